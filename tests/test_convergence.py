@@ -9,7 +9,7 @@ import pytest
 
 from wheelrail import Model, simulate, summary
 from wheelrail.greens import moving_greens
-from wheelrail.solver import max_time_step
+from wheelrail.assembly import max_time_step
 
 CASES = {
     "rounded-50": Model().replace(speed=50 / 3.6),

@@ -11,7 +11,8 @@ import wheelrail
 from wheelrail import Flat, Model, Run, simulate, summary
 from wheelrail.contact import static_approach
 from wheelrail.errors import NumericalInstabilityError, ParameterError
-from wheelrail.solver import max_time_step, prepare_greens
+from wheelrail.assembly import max_time_step
+from wheelrail.solver import prepare_greens
 
 
 # ---------------------------------------------------------------- the paper's numbers

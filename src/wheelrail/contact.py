@@ -6,37 +6,83 @@ the kernels with plain arrays.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from .core.contact import approach_for_force, bedding_force
 from .core.profile import round_profile
+from .flats import Flat, FlatKind, flat_geometry
 from .parameters import Contact
 
-__all__ = ["hertz_force", "hertz_approach", "spring_forces", "normal_force", "static_approach",
-           "linear_contact_stiffness", "round_gap"]
+__all__ = ["hertz_approach", "spring_forces", "normal_force", "static_approach",
+           "linear_contact_stiffness", "round_gap", "WINDOW_CLEARANCE", "WINDOW_MARGIN",
+           "window_needed", "widen_window"]
+
+#: clearance [m] that a new flat's corner must keep from the end of the contact window
+WINDOW_CLEARANCE = 2e-3
+#: margin [m] beyond a new flat's corner of a suggested (or automatically sized) window
+WINDOW_MARGIN = 0.01
 
 
-def hertz_force(contact: Contact, wheel_radius: float, approach):
-    """Hertz force [N] that the bedding reproduces on a smooth wheel of radius R [m].
+def window_needed(flats, wheel_radius: float):
+    """Half-lengths [m] of the contact window that the flats need: the least and a suggestion.
 
-    F = (4/3) E / (2 (1 - nu^2)) sqrt(R) delta^1.5 (NOTES.md).
+    The sharp corners of a new flat carry the contact while they pass, so both must lie
+    inside [-a', a'] with some clearance when the flat's centre is at the bottom:
+    a' >= l0*/2 + WINDOW_CLEARANCE (l0* the flat's length on the reduced wheel R/2).  The
+    suggestion is l0*/2 + WINDOW_MARGIN rounded up to whole mm.  Rounded flats end
+    tangentially and need nothing (the kernels still stop a run whose contact zone reaches
+    the window's edge).
+
+    Parameters
+    ----------
+    flats : iterable of Flat
+    wheel_radius : float, m
+        True wheel radius R.
+
+    Returns
+    -------
+    required : float, m
+        0 when no flat is new.
+    suggested : float, m
+        0 when no flat is new.
+    """
+    half = max((flat_geometry(fl, wheel_radius).length / 2 for fl in flats
+                if fl.kind is FlatKind.NEW), default=None)
+    if half is None:
+        return 0.0, 0.0
+    return half + WINDOW_CLEARANCE, math.ceil((half + WINDOW_MARGIN) * 1e3 - 1e-9) / 1e3
+
+
+def widen_window(contact: Contact, depths, wheel_radius: float) -> Contact:
+    """``contact`` with its window widened (never narrowed) for new flats of ``depths`` [m].
+
+    The half-length becomes the suggestion of :func:`window_needed` for the deepest new flat
+    when that is longer than the current one.  Springs that never touch do not change
+    the results.
 
     Parameters
     ----------
     contact : Contact
+    depths : iterable of float, m
+        Flat depths; the deepest sets the window (:func:`window_needed`).
     wheel_radius : float, m
-        True wheel radius R (the bedding acts on R* = R/2).
-    approach : array_like, m
-        Approach delta of wheel and rail.
+        True wheel radius R.
     """
-    d = np.maximum(np.asarray(approach, dtype=float), 0.0)
-    return 4.0 / 3.0 * contact.bedding_stiffness * math.sqrt(wheel_radius) * d ** 1.5
+    flats = [Flat(kind=FlatKind.NEW, depth=d) for d in depths if d > 0]
+    required, suggested = window_needed(flats, wheel_radius)
+    if suggested > contact.half_window:
+        return dataclasses.replace(contact, half_window=suggested)
+    return contact
 
 
 def hertz_approach(contact: Contact, wheel_radius: float, force: float) -> float:
-    """Inverse of :func:`hertz_force`: approach [m] under ``force``.
+    """Hertz approach [m] under ``force`` that the bedding reproduces on a smooth wheel.
+
+    delta = (F / ((4/3) k sqrt(R)))^(2/3) with k = E / (2 (1 - nu^2)) (NOTES.md), the inverse
+    of Hertz's F = (4/3) E / (2 (1 - nu^2)) sqrt(R) delta^1.5.
 
     Parameters
     ----------

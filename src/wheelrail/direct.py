@@ -32,8 +32,8 @@ from .errors import NumericalInstabilityError, ParameterError
 from .flats import flat_geometry
 from .parameters import Model, Wheel
 from .results import make_dataset
-from .solver import (FORCE_LIMIT_FACTOR, check_model, excitation_arrays, raise_for_status,
-                     run_positions, start_approach)
+from .assembly import (FORCE_LIMIT_FACTOR, check_model, excitation_arrays, raise_for_status,
+                       run_positions, start_approach)
 from .track import TrackModel, shape_functions
 
 __all__ = ["simulate_direct", "wheel_matrices", "contact_path"]
@@ -136,7 +136,7 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     ------
     ParameterError
         A parameter, the time step or the contact window is outside its valid range
-        (checked before any heavy work, :func:`wheelrail.solver.check_model`), the run
+        (checked before any heavy work, :func:`wheelrail.assembly.check_model`), the run
         leaves the track model, or the contact reaches the edge of the contact window.
     NumericalInstabilityError
         The contact force diverged.

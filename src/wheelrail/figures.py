@@ -31,9 +31,9 @@ import numpy as np
 
 from . import plotting
 from .errors import ParameterError
-from .flats import flat_geometry
+from .contact import widen_window
 from .greens import moving_greens
-from .parameters import Flat, FlatKind, Model
+from .parameters import Model
 from .results import summary
 from .solver import simulate
 from .studies import envelopes, sweep
@@ -68,10 +68,6 @@ FIG6_SPEEDS = tuple(v * _KMH for v in range(20, 201, 10))
 FIG9_DEPTHS = tuple(round(0.1 * i, 10) * _MM for i in range(2, 21))
 #: Figure 9 rounded-flat length as a multiple of the new flat's length l0 of the same depth
 FIG9_LENGTH_RATIO = 1.76
-#: clearance [m] kept between a new flat's corner on the reduced wheel and the window edge
-_WINDOW_MARGIN = 0.01
-
-
 class FigureName(str, enum.Enum):
     """Figures that :func:`make_figure` draws."""
 
@@ -374,9 +370,8 @@ def fig8(path=None, *, model=None, speeds=(50 * _KMH, 150 * _KMH), impact_positi
 def fig9_model(model=None, depths=FIG9_DEPTHS) -> Model:
     """The model for the depth study: the contact window widened to hold the deepest flat.
 
-    A new flat's corners on the reduced wheel lie l0*/2 either side of its centre; the
-    window half-length is raised (never lowered) to l0*/2 + 10 mm of the deepest new flat,
-    rounded up to whole mm.  Springs that never touch do not change the results.
+    The window is widened for the deepest new flat by :func:`wheelrail.contact.widen_window`
+    (l0*/2 + 10 mm on the reduced wheel, rounded up to whole mm; never narrowed).
 
     Parameters
     ----------
@@ -385,12 +380,7 @@ def fig9_model(model=None, depths=FIG9_DEPTHS) -> Model:
         Flat depths of the study.
     """
     m = _model(model)
-    d_max = max(depths)
-    geom = flat_geometry(Flat(kind=FlatKind.NEW, depth=d_max), m.wheel.radius)
-    need = math.ceil((geom.length / 2 + _WINDOW_MARGIN) * 1e3 - 1e-9) / 1e3
-    if need > m.contact.half_window:
-        m = m.replace(half_window=need)
-    return m
+    return m.replace(contact=widen_window(m.contact, depths, m.wheel.radius))
 
 
 def fig9_study(model=None, *, depths=FIG9_DEPTHS, speeds=(100 * _KMH,), positions=40,

@@ -1,4 +1,5 @@
-"""Wheel flat geometry (paper section 2) and its mapping onto the reduced wheel.
+"""Wheel flats (paper section 2): the parameters, the geometry and its mapping onto the
+reduced wheel.
 
 The bedding reproduces Hertz contact only on the reduced radius R* = R/2 (NOTES.md), so the
 flat is built on the reduced wheel with its true depth d: a new flat then has the shorter
@@ -8,15 +9,61 @@ its length to the new flat of the same depth, l* = (l / l0) l0*.
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
-from .parameters import Flat, FlatKind, new_flat_length
+from .errors import ParameterError
+from .validation import coerce_enum, param, validate
 
-__all__ = ["FlatGeometry", "flat_geometry", "contour", "profile"]
+__all__ = ["FlatKind", "Flat", "new_flat_length", "FlatGeometry", "flat_geometry", "contour",
+           "profile"]
+
+
+class FlatKind(str, enum.Enum):
+    """Type of wheel flat (paper section 2)."""
+
+    NONE = "none"        #: a round wheel
+    NEW = "new"          #: newly formed flat: a chord with sharp edges, eqs (1)-(4)
+    ROUNDED = "rounded"  #: rounded flat: cosine-shaped dip, eqs (5)-(8)
+
+
+def new_flat_length(depth: float, radius: float) -> float:
+    """Length l0 [m] of a new (chord) flat of depth ``depth`` [m] on a wheel of ``radius`` [m].
+
+    Paper eq. (1): Phi0/2 = arcsin(l0 / 2R) = arccos(1 - d/R).
+    """
+    half_angle = math.acos(1.0 - depth / radius)
+    return 2.0 * radius * math.sin(half_angle)
+
+
+@dataclass(frozen=True)
+class Flat:
+    """A wheel flat (paper section 2).
+
+    Attributes
+    ----------
+    kind : FlatKind
+        ``none``, ``new`` or ``rounded``.
+    depth : float, m
+        Flat depth d (kept true on the reduced wheel).
+    length : float, m
+        True length l of a rounded flat on the real wheel; it must exceed the length l0 of
+        the new flat of the same depth.  Ignored for new flats (their length follows from
+        the depth) and for a round wheel.
+    """
+
+    kind: FlatKind = FlatKind.ROUNDED
+    depth: float = param(0.9e-3, "m", 0.0, 0.01, "flat depth", symbol="d")
+    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l")
+
+    def __post_init__(self):
+        coerce_enum(self, "kind", FlatKind)
+        validate(self)
+
 
 _KIND_CODE = {FlatKind.NONE: KIND_NONE, FlatKind.NEW: KIND_NEW, FlatKind.ROUNDED: KIND_ROUNDED}
 
@@ -69,7 +116,10 @@ def flat_geometry(flat: Flat, wheel_radius: float, reduced: bool = True) -> Flat
         ratio = flat.length / new_flat_length(d, wheel_radius)
         l_here = ratio * 2 * R * math.sin(half0)
         if l_here >= 2 * R:
-            raise ValueError(f"rounded flat of length {flat.length} m does not fit on radius {R} m")
+            raise ParameterError(
+                f"Flat.length = {flat.length!r} m: the rounded flat does not fit on the reduced "
+                f"wheel of radius {R:g} m (its length there, {l_here:.4g} m, exceeds the "
+                f"diameter)")
         half = math.asin(l_here / (2 * R))
     return FlatGeometry(flat.kind, _KIND_CODE[flat.kind], R, d, half, 2 * R * math.sin(half))
 

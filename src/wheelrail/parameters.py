@@ -25,7 +25,9 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ConfigError, ParameterError
+from .flats import Flat, FlatKind, new_flat_length
 from .roughness import Irregularities
+from .validation import param, validate
 
 __all__ = [
     "FlatKind",
@@ -41,59 +43,6 @@ __all__ = [
 ]
 
 _INF = math.inf
-
-
-def _p(default, unit, symbol, lo, hi, doc, lo_open=True, hi_open=False, integer=False):
-    """A dataclass field with its unit, symbol, range and description in the metadata."""
-    return field(
-        default=default,
-        metadata=dict(
-            unit=unit, symbol=symbol, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-            integer=integer, doc=doc,
-        ),
-    )
-
-
-def _range_text(md) -> str:
-    lo = "(" if md["lo_open"] else "["
-    hi = ")" if md["hi_open"] or md["hi"] == _INF else "]"
-    unit = f" {md['unit']}" if md["unit"] not in ("", "-") else ""
-    return f"{lo}{md['lo']:g}, {md['hi']:g}{hi}{unit}"
-
-
-def _validate(obj) -> None:
-    """Check every field of a parameter dataclass against the range in its metadata."""
-    cls = type(obj).__name__
-    for f in dataclasses.fields(obj):
-        md = f.metadata
-        if "lo" not in md:
-            continue
-        value = getattr(obj, f.name)
-        where = f"{cls}.{f.name}"
-        if md["integer"]:
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ParameterError(
-                    f"{where} = {value!r} must be an integer in the valid range {_range_text(md)}")
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(
-                f"{where} = {value!r} must be a number in the valid range {_range_text(md)}")
-        v = float(value)
-        ok = math.isfinite(v) or (v == _INF and md["hi"] == _INF and not md["hi_open"])
-        if ok:
-            ok = (v > md["lo"] if md["lo_open"] else v >= md["lo"])
-            ok = ok and (v < md["hi"] if md["hi_open"] else v <= md["hi"])
-        if not ok:
-            raise ParameterError(f"{where} = {value!r} is outside the valid range {_range_text(md)}")
-        if not md["integer"]:
-            object.__setattr__(obj, f.name, float(value))
-
-
-class FlatKind(str, enum.Enum):
-    """Type of wheel flat (paper section 2)."""
-
-    NONE = "none"        #: a round wheel
-    NEW = "new"          #: newly formed flat: a chord with sharp edges, eqs (1)-(4)
-    ROUNDED = "rounded"  #: rounded flat: cosine-shaped dip, eqs (5)-(8)
 
 
 @dataclass(frozen=True)
@@ -125,17 +74,17 @@ class Wheel:
         Static wheel load P (axle load 24 t: 117.7 kN).
     """
 
-    mass: float = _p(592.5, "kg", "M_W", 0.0, 1e5, "wheel mass")
-    contact_mass: float = _p(3.0, "kg", "m_W", 0.0, 1e4, "contact mass")
-    suspension_stiffness: float = _p(1.12e6, "N/m", "k_S", 0.0, 1e10, "primary suspension stiffness")
-    suspension_damping: float = _p(13.2e3, "N s/m", "c_S", 0.0, 1e8, "primary suspension damping", lo_open=False)
-    stiffness: float = _p(2.4e9, "N/m", "k_W", 0.0, 1e12, "wheel stiffness")
-    damping: float = _p(155e3, "N s/m", "c_W", 0.0, 1e9, "wheel damping", lo_open=False)
-    radius: float = _p(0.45, "m", "R", 0.05, 2.0, "wheel radius")
-    preload: float = _p(117.7e3, "N", "P", 0.0, 1e7, "static wheel load")
+    mass: float = param(592.5, "kg", 0.0, 1e5, "wheel mass", symbol="M_W")
+    contact_mass: float = param(3.0, "kg", 0.0, 1e4, "contact mass", symbol="m_W")
+    suspension_stiffness: float = param(1.12e6, "N/m", 0.0, 1e10, "primary suspension stiffness", symbol="k_S")
+    suspension_damping: float = param(13.2e3, "N s/m", 0.0, 1e8, "primary suspension damping", symbol="c_S", lo_open=False)
+    stiffness: float = param(2.4e9, "N/m", 0.0, 1e12, "wheel stiffness", symbol="k_W")
+    damping: float = param(155e3, "N s/m", 0.0, 1e9, "wheel damping", symbol="c_W", lo_open=False)
+    radius: float = param(0.45, "m", 0.05, 2.0, "wheel radius", symbol="R")
+    preload: float = param(117.7e3, "N", 0.0, 1e7, "static wheel load", symbol="P")
 
     def __post_init__(self):
-        _validate(self)
+        validate(self)
 
 
 @dataclass(frozen=True)
@@ -174,22 +123,21 @@ class Track:
         Rail beam elements per sleeper bay (an even number puts a node at midspan).
     """
 
-    bending_stiffness: float = _p(6.4e6, "N m2", "EI", 0.0, 1e10, "rail bending stiffness")
-    shear_stiffness: float = _p(250e6, "N", "kGA", 0.0, 1e13, "rail shear stiffness")
-    mass_per_length: float = _p(60.0, "kg/m", "m'", 0.0, 1e4, "rail mass per length")
-    rotary_inertia: float = _p(7850.0 * 6.4e6 / 210e9, "kg m", "rho I", 0.0, 1e3,
-                               "rail rotary inertia per length", lo_open=False)
-    pad_stiffness: float = _p(120e6, "N/m", "k_P", 0.0, 1e12, "rail pad stiffness")
-    pad_damping: float = _p(16e3, "N s/m", "c_P", 0.0, 1e9, "rail pad damping", lo_open=False)
-    sleeper_mass: float = _p(125.0, "kg", "m_SL", 0.0, 1e5, "half-sleeper mass")
-    ballast_stiffness: float = _p(140e6, "N/m", "k_B", 0.0, 1e12, "ballast stiffness")
-    ballast_damping: float = _p(165e3, "N s/m", "c_B", 0.0, 1e9, "ballast damping", lo_open=False)
-    sleeper_spacing: float = _p(0.65, "m", "L_S", 0.05, 5.0, "sleeper spacing")
-    n_bays: int = _p(70, "-", "", 10, 1000, "sleeper bays in the model", lo_open=False, integer=True)
-    elements_per_bay: int = _p(8, "-", "", 1, 128, "beam elements per bay", lo_open=False, integer=True)
+    bending_stiffness: float = param(6.4e6, "N m2", 0.0, 1e10, "rail bending stiffness", symbol="EI")
+    shear_stiffness: float = param(250e6, "N", 0.0, 1e13, "rail shear stiffness", symbol="kGA")
+    mass_per_length: float = param(60.0, "kg/m", 0.0, 1e4, "rail mass per length", symbol="m'")
+    rotary_inertia: float = param(7850.0 * 6.4e6 / 210e9, "kg m", 0.0, 1e3, "rail rotary inertia per length", symbol="rho I", lo_open=False)
+    pad_stiffness: float = param(120e6, "N/m", 0.0, 1e12, "rail pad stiffness", symbol="k_P")
+    pad_damping: float = param(16e3, "N s/m", 0.0, 1e9, "rail pad damping", symbol="c_P", lo_open=False)
+    sleeper_mass: float = param(125.0, "kg", 0.0, 1e5, "half-sleeper mass", symbol="m_SL")
+    ballast_stiffness: float = param(140e6, "N/m", 0.0, 1e12, "ballast stiffness", symbol="k_B")
+    ballast_damping: float = param(165e3, "N s/m", 0.0, 1e9, "ballast damping", symbol="c_B", lo_open=False)
+    sleeper_spacing: float = param(0.65, "m", 0.05, 5.0, "sleeper spacing", symbol="L_S")
+    n_bays: int = param(70, "-", 10, 1000, "sleeper bays in the model", lo_open=False, integer=True)
+    elements_per_bay: int = param(8, "-", 1, 128, "beam elements per bay", lo_open=False, integer=True)
 
     def __post_init__(self):
-        _validate(self)
+        validate(self)
 
 
 @dataclass(frozen=True)
@@ -212,13 +160,13 @@ class Contact:
         Distance between neighbouring contact springs.
     """
 
-    youngs_modulus: float = _p(210e9, "Pa", "E", 1e6, 1e13, "Young's modulus")
-    poisson_ratio: float = _p(0.3, "-", "nu", 0.0, 0.5, "Poisson's ratio", lo_open=False, hi_open=True)
-    half_window: float = _p(0.025, "m", "a'", 1e-3, 0.2, "contact window half-length")
-    spring_spacing: float = _p(1e-4, "m", "dx'", 1e-6, 5e-3, "contact spring spacing")
+    youngs_modulus: float = param(210e9, "Pa", 1e6, 1e13, "Young's modulus", symbol="E")
+    poisson_ratio: float = param(0.3, "-", 0.0, 0.5, "Poisson's ratio", symbol="nu", lo_open=False, hi_open=True)
+    half_window: float = param(0.025, "m", 1e-3, 0.2, "contact window half-length", symbol="a'")
+    spring_spacing: float = param(1e-4, "m", 1e-6, 5e-3, "contact spring spacing", symbol="dx'")
 
     def __post_init__(self):
-        _validate(self)
+        validate(self)
         n = self.half_window / self.spring_spacing
         if n < 5:
             raise ParameterError(
@@ -242,45 +190,6 @@ class Contact:
         import numpy as np
         h = (self.n_springs - 1) // 2
         return np.arange(-h, h + 1) * self.spring_spacing
-
-
-def new_flat_length(depth: float, radius: float) -> float:
-    """Length l0 [m] of a new (chord) flat of depth ``depth`` [m] on a wheel of ``radius`` [m].
-
-    Paper eq. (1): Phi0/2 = arcsin(l0 / 2R) = arccos(1 - d/R).
-    """
-    half_angle = math.acos(1.0 - depth / radius)
-    return 2.0 * radius * math.sin(half_angle)
-
-
-@dataclass(frozen=True)
-class Flat:
-    """A wheel flat (paper section 2).
-
-    Attributes
-    ----------
-    kind : FlatKind
-        ``none``, ``new`` or ``rounded``.
-    depth : float, m
-        Flat depth d (kept true on the reduced wheel).
-    length : float, m
-        True length l of a rounded flat on the real wheel; it must exceed the length l0 of
-        the new flat of the same depth.  Ignored for new flats (their length follows from
-        the depth) and for a round wheel.
-    """
-
-    kind: FlatKind = FlatKind.ROUNDED
-    depth: float = _p(0.9e-3, "m", "d", 0.0, 0.01, "flat depth")
-    length: float = _p(0.1, "m", "l", 0.0, 1.0, "rounded flat length")
-
-    def __post_init__(self):
-        try:
-            kind = FlatKind(self.kind)
-        except ValueError:
-            raise ParameterError(
-                f"Flat.kind = {self.kind!r} is not one of {[k.value for k in FlatKind]}") from None
-        object.__setattr__(self, "kind", kind)
-        _validate(self)
 
 
 @dataclass(frozen=True)
@@ -316,16 +225,16 @@ class Run:
         table.
     """
 
-    speed: float = _p(50.0 / 3.6, "m/s", "v", 0.0, 150.0, "train speed")
-    time_step: float = _p(2e-5, "s", "dt", 0.0, 1e-3, "time step")
-    impact_position: float = _p(0.2, "-", "", 0.0, 1.0, "impact position in a bay", lo_open=False, hi_open=True)
-    run_in: float = _p(2.0, "m", "", 0.0, 100.0, "run-in distance")
-    run_out: float = _p(0.3, "m", "", 0.0, 100.0, "run-out distance")
-    greens_duration: float = _p(0.04, "s", "", 0.01, 2.0, "Green's function length", lo_open=False)
-    n_positions: int = _p(32, "-", "", 2, 1024, "excitation positions per bay", lo_open=False, integer=True)
+    speed: float = param(50.0 / 3.6, "m/s", 0.0, 150.0, "train speed", symbol="v")
+    time_step: float = param(2e-5, "s", 0.0, 1e-3, "time step", symbol="dt")
+    impact_position: float = param(0.2, "-", 0.0, 1.0, "impact position in a bay", lo_open=False, hi_open=True)
+    run_in: float = param(2.0, "m", 0.0, 100.0, "run-in distance")
+    run_out: float = param(0.3, "m", 0.0, 100.0, "run-out distance")
+    greens_duration: float = param(0.04, "s", 0.01, 2.0, "Green's function length", lo_open=False)
+    n_positions: int = param(32, "-", 2, 1024, "excitation positions per bay", lo_open=False, integer=True)
 
     def __post_init__(self):
-        _validate(self)
+        validate(self)
 
 
 _SECTIONS = {"wheel": Wheel, "track": Track, "contact": Contact, "flat": Flat, "run": Run}
@@ -557,15 +466,3 @@ class Model:
         out = {f"{s}_{k}": v for s, sec in d.items() for k, v in sec.items()}
         out.update(self.irregularities.attrs())
         return out
-
-
-def describe_parameters() -> str:
-    """A table of every parameter with unit, symbol, default and valid range (for docs)."""
-    lines = []
-    for name, cls in _SECTIONS.items():
-        for f in dataclasses.fields(cls):
-            md = f.metadata
-            if "lo" in md:
-                lines.append(f"{name}.{f.name}  [{md['unit']}]  {md['symbol']}  "
-                             f"default {f.default!r}  range {_range_text(md)}")
-    return "\n".join(lines)

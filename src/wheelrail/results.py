@@ -13,7 +13,7 @@ import json
 import numpy as np
 import xarray as xr
 
-__all__ = ["make_dataset", "summary", "WheelrailAccessor"]
+__all__ = ["make_dataset", "force_extrema", "summary", "WheelrailAccessor"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
@@ -75,6 +75,30 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
     return ds
 
 
+def force_extrema(force, x):
+    """The per-run reduction of a contact-force history (summaries and studies).
+
+    Parameters
+    ----------
+    force : ndarray (n_steps,), N
+        Contact force.
+    x : ndarray (n_steps,), m
+        Wheel-centre position of each step.
+
+    Returns
+    -------
+    max_force : float, N
+    min_force : float, N
+    loss_of_contact : bool
+        The force was zero at some step (no spring in contact).
+    x_max_force : float, m
+        Position of the (first) maximum.
+    """
+    F = np.asarray(force)
+    i = int(np.argmax(F))
+    return float(F[i]), float(F.min()), bool(np.any(F <= 0.0)), float(np.asarray(x)[i])
+
+
 def summary(ds: xr.Dataset) -> dict:
     """Key figures of a result: forces in kN, times in s.
 
@@ -87,16 +111,16 @@ def summary(ds: xr.Dataset) -> dict:
     -------
     dict with ``max_force_kN``, ``min_force_kN``, ``loss_of_contact`` (the force was zero at
     some step), ``static_force_kN``, ``x_max_force_m`` (where the peak occurred),
-    ``greens_time_s`` and ``wall_time_s``.
+    ``speed_kmh``, ``greens_time_s`` (loading or computing the Green's functions) and
+    ``wall_time_s`` (the time stepping).
     """
-    F = ds["contact_force"].values
-    i = int(np.argmax(F))
+    f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
     return dict(
-        max_force_kN=float(F.max() / 1e3),
-        min_force_kN=float(F.min() / 1e3),
-        loss_of_contact=bool(np.any(F <= 0.0)),
+        max_force_kN=f_max / 1e3,
+        min_force_kN=f_min / 1e3,
+        loss_of_contact=loss,
         static_force_kN=float(ds.attrs["static_force"] / 1e3),
-        x_max_force_m=float(ds["x"].values[i]),
+        x_max_force_m=x_max,
         speed_kmh=float(ds.attrs["run_speed"] * 3.6),
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),

@@ -70,6 +70,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .errors import ConfigError, ParameterError
+from .flats import Flat, FlatKind
+from .validation import coerce_enum, param, plain, validate
 
 __all__ = [
     "SourceType",
@@ -92,7 +94,6 @@ __all__ = [
     "combined_roughness",
     "table_spacing",
     "roughness_table",
-    "extra_flat_arrays",
     "source_from_text",
     "joint_from_text",
     "defect_from_text",
@@ -110,39 +111,8 @@ _HALF_BAND = 0.05
 
 
 # ----------------------------------------------------------------------------- validation
-def _f(default, unit, lo, hi, doc, lo_open=True, hi_open=False, integer=False):
-    """A field with unit and range metadata (the form :func:`parameters._validate` reads)."""
-    return field(default=default, metadata=dict(
-        unit=unit, symbol="", lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, integer=integer,
-        doc=doc))
-
-
-def _validate(obj) -> None:
-    from .parameters import _validate as validate
-
-    validate(obj)
-
-
-def _enum(obj, name, cls):
-    value = getattr(obj, name)
-    try:
-        object.__setattr__(obj, name, cls(value))
-    except ValueError:
-        raise ParameterError(
-            f"{type(obj).__name__}.{name} = {value!r} is not one of {[k.value for k in cls]}") from None
-
-
-def _plain(value):
-    """Enums as their values, tuples as lists (for TOML and JSON)."""
-    if isinstance(value, enum.Enum):
-        return value.value
-    if isinstance(value, tuple):
-        return [_plain(v) for v in value]
-    return value
-
-
 def _fields_dict(obj) -> dict[str, Any]:
-    return {f.name: _plain(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.init}
+    return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.init}
 
 
 def _from_table(cls, data, where: str, skip=("type",)):
@@ -375,14 +345,14 @@ class SineRoughness:
         Phase at X = 0 (rail) or s = 0 (wheel).
     """
 
-    wavelength: float = _f(0.05, "m", 1e-3, 100.0, "wavelength", lo_open=False)
-    amplitude: float = _f(1e-6, "m", 0.0, 0.01, "amplitude", lo_open=False)
-    phase: float = _f(0.0, "rad", -100.0, 100.0, "phase", lo_open=False)
+    wavelength: float = param(0.05, "m", 1e-3, 100.0, "wavelength", lo_open=False)
+    amplitude: float = param(1e-6, "m", 0.0, 0.01, "amplitude", lo_open=False)
+    phase: float = param(0.0, "rad", -100.0, 100.0, "phase", lo_open=False)
 
     type: ClassVar[SourceType] = SourceType.SINE
 
     def __post_init__(self):
-        _validate(self)
+        validate(self)
 
     def effective_wavelength(self, period: float | None = None) -> float:
         """Wavelength [m] used: as given, or rounded to period / n on a wheel of ``period`` [m]."""
@@ -440,14 +410,14 @@ class SpectrumRoughness:
     name: str = ""
     wavelengths: tuple = ()
     levels: tuple = ()
-    seed: int = _f(0, "-", 0, 2 ** 63 - 1, "seed", lo_open=False, integer=True)
-    length: float = _f(100.0, "m", 1.0, 1e4, "realisation period", lo_open=False)
-    level_offset: float = _f(0.0, "dB", -100.0, 100.0, "level offset", lo_open=False)
+    seed: int = param(0, "-", 0, 2 ** 63 - 1, "seed", lo_open=False, integer=True)
+    length: float = param(100.0, "m", 1.0, 1e4, "realisation period", lo_open=False)
+    level_offset: float = param(0.0, "dB", -100.0, 100.0, "level offset", lo_open=False)
 
     type: ClassVar[SourceType] = SourceType.SPECTRUM
 
     def __post_init__(self):
-        _validate(self)
+        validate(self)
         cls = type(self).__name__
         wl = tuple(float(w) for w in self.wavelengths)
         lv = tuple(float(v) for v in self.levels)
@@ -672,13 +642,13 @@ class RailJoint:
         Total dip angle 2 alpha = 4 d / l (0 when ``depth`` is given).
     """
 
-    position: float = _f(0.0, "m", -1e4, 1e4, "joint position", lo_open=False)
-    length: float = _f(0.5, "m", 0.0, 20.0, "dip length")
-    depth: float = _f(0.0, "m", 0.0, 0.05, "dip depth", lo_open=False)
-    dip_angle: float = _f(0.0, "rad", 0.0, 0.5, "total dip angle", lo_open=False)
+    position: float = param(0.0, "m", -1e4, 1e4, "joint position", lo_open=False)
+    length: float = param(0.5, "m", 0.0, 20.0, "dip length")
+    depth: float = param(0.0, "m", 0.0, 0.05, "dip depth", lo_open=False)
+    dip_angle: float = param(0.0, "rad", 0.0, 0.5, "total dip angle", lo_open=False)
 
     def __post_init__(self):
-        _validate(self)
+        validate(self)
         if (self.depth > 0) == (self.dip_angle > 0):
             raise ParameterError(
                 f"RailJoint: give exactly one of depth (= {self.depth!r} m, valid range "
@@ -714,14 +684,14 @@ class RailDefect:
         ``cosine`` (h (1 + cos(2 pi (X - X0) / l)) / 2) or ``triangle``.
     """
 
-    position: float = _f(0.0, "m", -1e4, 1e4, "defect position", lo_open=False)
-    length: float = _f(0.05, "m", 0.0, 20.0, "defect length")
-    height: float = _f(-1e-4, "m", -0.05, 0.05, "defect height", lo_open=False)
+    position: float = param(0.0, "m", -1e4, 1e4, "defect position", lo_open=False)
+    length: float = param(0.05, "m", 0.0, 20.0, "defect length")
+    height: float = param(-1e-4, "m", -0.05, 0.05, "defect height", lo_open=False)
     shape: DefectShape = DefectShape.COSINE
 
     def __post_init__(self):
-        _validate(self)
-        _enum(self, "shape", DefectShape)
+        validate(self)
+        coerce_enum(self, "shape", DefectShape)
 
     def evaluate(self, X) -> np.ndarray:
         """r [m] at the track positions ``X`` [m]."""
@@ -754,16 +724,14 @@ class ExtraFlat:
         True length l of a rounded flat (ignored for a new flat).
     """
 
-    angle: float = _f(math.pi, "rad", -_TWO_PI, _TWO_PI, "flat angle", lo_open=False)
+    angle: float = param(math.pi, "rad", -_TWO_PI, _TWO_PI, "flat angle", lo_open=False)
     kind: Any = "rounded"
-    depth: float = _f(0.9e-3, "m", 0.0, 0.01, "flat depth")
-    length: float = _f(0.1, "m", 0.0, 1.0, "rounded flat length")
+    depth: float = param(0.9e-3, "m", 0.0, 0.01, "flat depth")
+    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length")
 
     def __post_init__(self):
-        from .parameters import FlatKind
-
-        _validate(self)
-        _enum(self, "kind", FlatKind)
+        validate(self)
+        coerce_enum(self, "kind", FlatKind)
         if self.kind is FlatKind.NONE:
             raise ParameterError("ExtraFlat.kind = 'none': an extra flat must be 'new' or 'rounded'")
 
@@ -775,8 +743,6 @@ class ExtraFlat:
     @property
     def flat(self):
         """The flat as a :class:`~wheelrail.parameters.Flat`."""
-        from .parameters import Flat
-
         return Flat(kind=self.kind, depth=self.depth, length=self.length)
 
     def to_dict(self) -> dict[str, Any]:
@@ -1122,26 +1088,6 @@ def roughness_table(model, x_from: float, x_to: float, spacing: float | None = N
     n = int(math.ceil((x_to - x_from) / dx)) + 1
     X = x_from + dx * np.arange(max(n, 2))
     return float(x_from), float(dx), combined_roughness(model, X, spacing=dx)
-
-
-def extra_flat_arrays(model):
-    """The extra flats of ``model`` as kernel arrays on the reduced wheel.
-
-    Returns
-    -------
-    kinds : ndarray (n_f,), int64
-    depths : ndarray (n_f,), m
-    half_angles : ndarray (n_f,), rad
-    angles : ndarray (n_f,), rad
-        See :func:`wheelrail.core.profile.extra_flats_below`.
-    """
-    from .flats import flat_geometry
-
-    geoms = [flat_geometry(ef.flat, model.wheel.radius) for ef in model.irregularities.extra_flats]
-    return (np.array([g.code for g in geoms], dtype=np.int64),
-            np.array([g.depth for g in geoms], dtype=float),
-            np.array([g.half_angle for g in geoms], dtype=float),
-            np.array([ef.wrapped_angle for ef in model.irregularities.extra_flats], dtype=float))
 
 
 # ----------------------------------------------------------------------------- text forms

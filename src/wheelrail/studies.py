@@ -63,7 +63,8 @@ from .errors import ParameterError, WheelrailError
 from .greens import SCHEMA as GREENS_SCHEMA
 from .greens import MovingGreens, moving_greens, read_npz, write_npz
 from .parameters import FlatKind, Model, new_flat_length
-from .solver import check_model, simulate
+from .assembly import check_model
+from .solver import simulate
 
 __all__ = [
     "Backend",

@@ -1,0 +1,106 @@
+"""The validation framework of the parameter dataclasses (a leaf: it imports only errors).
+
+Every physical field of a parameter dataclass is declared with :func:`param`, which stores
+its unit, symbol, valid range and description in the field's metadata; ``__post_init__``
+calls :func:`validate`, which checks each such field against its range and raises
+:class:`~wheelrail.errors.ParameterError` naming the field, the value and the range.
+Discrete choices are Enums, coerced by :func:`coerce_enum`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+import numbers
+from dataclasses import field
+
+from .errors import ParameterError
+
+__all__ = ["param", "validate", "range_text", "coerce_enum", "plain"]
+
+_INF = math.inf
+
+
+def param(default, unit, lo, hi, doc, *, symbol="", lo_open=True, hi_open=False, integer=False):
+    """A dataclass field with its unit [SI], symbol, valid range and description.
+
+    Parameters
+    ----------
+    default : float or int
+        Default value, in ``unit``.
+    unit : str
+        SI unit ("-" for dimensionless).
+    lo, hi : float
+        Ends of the valid range, in ``unit``.
+    doc : str
+        One-line description.
+    symbol : str
+        Symbol in the paper.
+    lo_open, hi_open : bool
+        Whether each end is excluded.
+    integer : bool
+        The field takes whole numbers.
+    """
+    return field(default=default, metadata=dict(
+        unit=unit, symbol=symbol, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
+        integer=integer, doc=doc))
+
+
+def range_text(md) -> str:
+    """The valid range of a field's metadata as text, e.g. ``(0, 150] m/s``."""
+    lo = "(" if md["lo_open"] else "["
+    hi = ")" if md["hi_open"] or md["hi"] == _INF else "]"
+    unit = f" {md['unit']}" if md["unit"] not in ("", "-") else ""
+    return f"{lo}{md['lo']:g}, {md['hi']:g}{hi}{unit}"
+
+
+def validate(obj) -> None:
+    """Check every :func:`param` field of the dataclass ``obj`` against its range.
+
+    Integer fields take Python or numpy integers, the others any real number (numpy scalars
+    included; stored as float).  Raises ParameterError naming the field, the value and the
+    valid range.
+    """
+    cls = type(obj).__name__
+    for f in dataclasses.fields(obj):
+        md = f.metadata
+        if "lo" not in md:
+            continue
+        value = getattr(obj, f.name)
+        where = f"{cls}.{f.name}"
+        if md["integer"]:
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                raise ParameterError(
+                    f"{where} = {value!r} must be an integer in the valid range {range_text(md)}")
+        elif isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ParameterError(
+                f"{where} = {value!r} must be a number in the valid range {range_text(md)}")
+        v = float(value)
+        ok = math.isfinite(v) or (v == _INF and md["hi"] == _INF and not md["hi_open"])
+        if ok:
+            ok = (v > md["lo"] if md["lo_open"] else v >= md["lo"])
+            ok = ok and (v < md["hi"] if md["hi_open"] else v <= md["hi"])
+        if not ok:
+            raise ParameterError(f"{where} = {value!r} is outside the valid range {range_text(md)}")
+        object.__setattr__(obj, f.name, int(value) if md["integer"] else v)
+
+
+def coerce_enum(obj, name: str, cls) -> None:
+    """Replace the field ``name`` of the frozen dataclass ``obj`` by the member of the Enum
+    ``cls`` it names; ParameterError listing the valid values if it names none."""
+    value = getattr(obj, name)
+    try:
+        object.__setattr__(obj, name, cls(value))
+    except ValueError:
+        raise ParameterError(
+            f"{type(obj).__name__}.{name} = {value!r} is not one of {[k.value for k in cls]}") from None
+
+
+def plain(value):
+    """Enums as their values, tuples as lists (for TOML and JSON)."""
+    if isinstance(value, enum.Enum):
+        return value.value
+    if isinstance(value, tuple):
+        return [plain(v) for v in value]
+    return value
