@@ -28,12 +28,13 @@ from wheelrail.solver import prepare_greens  # noqa: E402
 
 
 def best(fn, n):
-    times = []
+    """Shortest of ``n`` calls and what that call returned (so that its figures belong to it)."""
+    runs = []
     for _ in range(n):
         t0 = time.perf_counter()
         out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+        runs.append((time.perf_counter() - t0, out))
+    return min(runs, key=lambda r: r[0])
 
 
 def main():

@@ -8,10 +8,13 @@ import pytest
 import xarray as xr
 
 from wheelrail.cli import main
+from wheelrail.cli.format import format_findings
+from wheelrail.cli.options import parse_positions, parse_values
 
 
 def _run(*args):
-    return subprocess.run([sys.executable, "-m", "wheelrail.cli", *args], capture_output=True, text=True)
+    """``python -m wheelrail ARGS`` in a fresh interpreter (exit status, one-line errors)."""
+    return subprocess.run([sys.executable, "-m", "wheelrail", *args], capture_output=True, text=True)
 
 
 def test_default_run_json(capsys):
@@ -46,6 +49,11 @@ def test_config_file_and_override(capsys, tmp_path):
     out = json.loads(capsys.readouterr().out)
     assert out["speed_kmh"] == pytest.approx(90.0)
     assert out["max_force_kN"] < 130   # round wheel: sleeper passing only
+    # an option overrides the file's value and leaves the rest of the file in force
+    assert main(["run", "--config", str(cfg), "--speed", "50", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["speed_kmh"] == pytest.approx(50.0)
+    assert out["max_force_kN"] < 130   # still the file's round wheel, not the default flat
 
 
 @pytest.mark.parametrize("args, words", [
@@ -54,9 +62,9 @@ def test_config_file_and_override(capsys, tmp_path):
     (["run", "--dt", "1e-3"], "Run.time_step"),
     (["run", "--config", "/nonexistent.toml"], "does not exist"),
 ])
-def test_bad_options_exit_nonzero_with_one_line(args, words):
+def test_bad_options_exit_2_with_one_line(args, words):
     r = _run(*args)
-    assert r.returncode != 0
+    assert r.returncode == 2
     err = r.stderr.strip()
     assert words in err
     assert "Traceback" not in err and len(err.splitlines()) == 1
@@ -69,8 +77,63 @@ def test_unknown_toml_key(tmp_path):
     assert r.returncode == 2 and "speeed" in r.stderr and "Traceback" not in r.stderr
 
 
+def test_python_m_wheelrail_is_the_command():
+    from wheelrail import __version__
+
+    r = _run("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"wheelrail {__version__}"
+    assert _run().returncode == 2          # no command: the help, status 2
+
+
 def test_help_states_units():
     r = _run("run", "--help")
     assert r.returncode == 0
     for unit in ("km/h", "mm", "[s]"):
         assert unit in r.stdout
+
+
+def test_help_does_not_load_the_plotting_or_cluster_stack():
+    code = ("import sys\n"
+            "from wheelrail.cli import main\n"
+            "for argv in (['--help'], ['run', '--help'], ['figure', '--help']):\n"
+            "    try:\n"
+            "        main(argv)\n"
+            "    except SystemExit:\n"
+            "        pass\n"
+            "heavy = ('matplotlib', 'dask', 'distributed', 'wheelrail.figures', 'wheelrail.plotting')\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy or m in heavy))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_value_lists():
+    assert parse_values("20:200:10", "--speeds") == [float(v) for v in range(20, 201, 10)]
+    depths = parse_values("0.2:2.0:0.1", "--depths")     # STOP included despite rounding
+    assert len(depths) == 19 and depths[0] == 0.2 and depths[-1] == 2.0
+    assert parse_values(" 50, 150 ", "--speeds") == [50.0, 150.0]
+    assert parse_values("0.9", "--depths") == [0.9]
+    assert parse_positions("40") == 40 and isinstance(parse_positions("40"), int)
+    assert parse_positions("0.1,0.6") == [0.1, 0.6]
+    for bad in ("200:20:10", "20:200:0", "20:200", "a,b", "", ","):
+        with pytest.raises(ValueError, match="--speeds"):
+            parse_values(bad, "--speeds")
+
+
+@pytest.mark.parametrize("command", [["sweep"], ["figure", "fig6", "--out", "never.png"]])
+def test_sweep_and_figure_read_the_grid_alike(command, capsys):
+    """The study-grid options are shared: a bad list is refused the same way by both."""
+    assert main([*command, "--speeds", "200:20:10"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("wheelrail: error: --speeds '200:20:10': give START:STOP:STEP")
+    assert len(err.splitlines()) == 1
+    assert main([*command, "--speeds", "50", "--depths", "1,x"]) == 2
+    assert "--depths '1,x'" in capsys.readouterr().err
+
+
+def test_findings_for_a_person():
+    lines = format_findings({"rounded": {"max_force_kN": [150.0, 160.0], "first_loss_kmh": 60.0,
+                                         "local_max_kmh": [40.0, 125.0]},
+                             "crossings_kmh": [], "increasing": True})
+    assert lines == ["  rounded:", "    first_loss_kmh: 60", "    local_max_kmh: 40, 125",
+                     "  crossings_kmh: none", "  increasing: True"]

@@ -17,11 +17,11 @@ import scipy.sparse
 import wheelrail
 from wheelrail import Contact, Flat, FlatKind, Model, Track
 from wheelrail import cli
-from wheelrail import direct as direct_mod
+from wheelrail import assembly as assembly_mod
 from wheelrail import wheel as wheel_mod
 from wheelrail.contact import hertz_approach
 from wheelrail.core.direct import banded_cholesky_solve, csr_matvec
-from wheelrail.direct import contact_path, simulate_direct, wheel_matrices
+from wheelrail.direct import simulate_direct
 from wheelrail.errors import NumericalInstabilityError, ParameterError
 from wheelrail.track import TrackModel
 from wheelrail.verify import IMPACT_WINDOW_BEFORE, compare, verify
@@ -189,7 +189,7 @@ def test_too_coarse_time_step_is_a_parameter_error():
 
 def test_diverging_force_is_an_instability_error(monkeypatch):
     # a force limit below the impact peak stands in for a diverging force
-    monkeypatch.setattr(direct_mod, "FORCE_LIMIT_FACTOR", 1.2)
+    monkeypatch.setattr(assembly_mod, "FORCE_LIMIT_FACTOR", 1.2)
     with pytest.raises(NumericalInstabilityError, match="time step"):
         simulate_direct(_model(FlatKind.NEW, 100, 0.2, run_in=0.3))
 
@@ -236,22 +236,27 @@ def test_csr_matvec_matches_scipy():
     np.testing.assert_allclose(out, A.toarray() @ x, rtol=1e-12, atol=1e-14)
 
 
-def test_wheel_matrices_match_state_space():
+def test_wheel_matrices_against_the_two_dof_closed_form():
+    """The wheel's matrices (used by the direct solver and the state space) against the
+    2-DOF chain's closed forms: static compliance 1/k_S + 1/k_W at the contact mass, and
+    the undamped natural frequencies, roots of
+    M m w^4 - (M k_W + m (k_S + k_W)) w^2 + k_S k_W = 0."""
     w = Model().wheel
-    M, C, K = wheel_matrices(w)
-    A, B, Cout = wheel_mod.state_space(w)
-    Minv = np.linalg.inv(M)
-    np.testing.assert_allclose(A[2:, :2], -Minv @ K, rtol=1e-12)
-    np.testing.assert_allclose(A[2:, 2:], -Minv @ C, rtol=1e-12)
-    np.testing.assert_allclose(B[2:], Minv @ [0.0, 1.0], rtol=1e-12)
-    # static compliance at the contact point
-    assert np.linalg.inv(K)[1, 1] == pytest.approx(wheel_mod.static_receptance(w), rel=1e-12)
+    M, C, K = wheel_mod.matrices(w)
+    assert np.linalg.inv(K)[1, 1] == pytest.approx(1 / w.suspension_stiffness + 1 / w.stiffness,
+                                                   rel=1e-12)
+    Mw, m, kS, kW = w.mass, w.contact_mass, w.suspension_stiffness, w.stiffness
+    a, b, c = Mw * m, -(Mw * kW + m * (kS + kW)), kS * kW
+    w2 = np.sort([(-b - np.sqrt(b * b - 4 * a * c)) / (2 * a), (-b + np.sqrt(b * b - 4 * a * c)) / (2 * a)])
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real), w2, rtol=1e-10)
+    # damping: zero net force for a rigid-body velocity of the wheel against the contact mass
+    np.testing.assert_allclose(C @ [1.0, 1.0], [w.suspension_damping, 0.0], rtol=1e-12)
 
 
 def test_contact_path_equals_load_vector():
     tm = TrackModel(Track())
     x = tm.origin + np.array([-1.3, -0.2, 0.0, 0.0405, 0.08125, 0.3, 0.64])
-    dofs, Nw, cint = contact_path(tm, x)
+    dofs, Nw, cint = tm.contact_path(x)
     dense = tm.load_vector(x)
     for i in range(len(x)):
         col = np.zeros(tm.layout.n_dof)

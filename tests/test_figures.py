@@ -1,13 +1,21 @@
-"""Every figure command produces its file (on a reduced grid and a coarse model), and the
-findings extracted for docs/validation.md are right on hand-made data."""
+"""Every figure command produces its file (on a reduced grid and a coarse model), the
+findings extracted for docs/validation.md are right on hand-made data, and figures are
+written headless without the backend being switched."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from wheelrail import Model, cli, figures
+from wheelrail import Model, figures
+from wheelrail.assembly import check_window
+from wheelrail.cli import main
+from wheelrail.cli.figure import FIGURE_NAMES
+from wheelrail.errors import ParameterError
 from conftest import coarse_model
 
 MAGIC = {".png": b"\x89PNG", ".pdf": b"%PDF", ".svg": b"<?xml"}
@@ -25,7 +33,7 @@ def config(tmp_path_factory):
 
 
 def run_figure(name, out, config, *extra):
-    rc = cli.main(["figure", name, "--out", str(out), "--config", str(config), "--quiet", *extra])
+    rc = main(["figure", name, "--out", str(out), "--config", str(config), "--quiet", *extra])
     assert rc == 0
     data = out.read_bytes()
     assert data.startswith(MAGIC[out.suffix]), out
@@ -48,22 +56,23 @@ def test_figure_command_writes_file(name, ext, extra, config, tmp_path, capsys):
 
 def test_figure_from_saved_study(config, tmp_path, capsys):
     study = tmp_path / "fig6.nc"
-    assert cli.main(["sweep", "--config", str(config), "--speeds", "60,140", "--positions", "2",
+    assert main(["sweep", "--config", str(config), "--speeds", "60,140", "--positions", "2",
                      "--flat", "rounded,new", "--out", str(study), "--workers", "1",
                      "--quiet"]) == 0
     run_figure("fig6", tmp_path / "from.png", config, "--from", str(study))
     out = capsys.readouterr().out
     assert "first_loss_kmh" in out
     # a finished study and grid options together are refused
-    assert cli.main(["figure", "fig6", "--out", str(tmp_path / "x.png"), "--from", str(study),
+    assert main(["figure", "fig6", "--out", str(tmp_path / "x.png"), "--from", str(study),
                      "--positions", "3"]) == 2
     # options a figure does not take are refused
-    assert cli.main(["figure", "greens", "--out", str(tmp_path / "y.png"), "--depths", "1"]) == 2
+    assert main(["figure", "greens", "--out", str(tmp_path / "y.png"), "--depths", "1"]) == 2
     assert "does not take" in capsys.readouterr().err
 
 
 def test_names_and_axis_units(config, tmp_path):
-    assert cli.FIGURE_NAMES == [f.value for f in figures.FigureName]
+    # the command line's copy (kept there so that --help needs no figures) is complete
+    assert FIGURE_NAMES == [f.value for f in figures.FigureName]
     model = Model.from_toml(config)
     fig = figures.fig7(model=model)
     labels = [ax.get_ylabel() for ax in fig.axes] + [ax.get_xlabel() for ax in fig.axes]
@@ -76,12 +85,23 @@ def test_names_and_axis_units(config, tmp_path):
 
 def test_fig9_window_holds_the_deepest_new_flat():
     m = Model()
+    depths = [0.5e-3, 2.0e-3, 1.0e-3]
+    d = max(depths)
+    # the corners of a new flat d deep on the reduced wheel R* = R/2: l0*/2 = sqrt(2 R* d - d^2)
+    # (paper eq. 1), to be held with 2 mm clearance
     R_red = m.wheel.radius / 2
-    d = 2.0e-3
-    half = math.sqrt(2 * R_red * d - d * d)          # half chord of the flat on R* = R/2
-    want = math.ceil((half + 0.01) * 1e3) / 1e3
-    assert figures.fig9_model(m, [0.5e-3, d]).contact.half_window == pytest.approx(want)
-    # never narrowed
+    need = math.sqrt(2 * R_red * d - d * d) + 2e-3
+    assert m.contact.half_window < need              # the default window is too short here
+    widened = figures.fig9_model(m, depths)
+    a = widened.contact.half_window
+    assert a >= need and a >= m.contact.half_window
+    # the deepest flat alone sets it, whatever the order
+    assert figures.fig9_model(m, [d]).contact.half_window == a
+    # the study's deepest new-flat run passes the solver's window check; the model's did not
+    check_window(widened.replace(kind="new", depth=d))
+    with pytest.raises(ParameterError, match="half_window"):
+        check_window(m.replace(kind="new", depth=d))
+    # a wider window is kept, never narrowed
     wide = m.replace(half_window=0.06)
     assert figures.fig9_model(wide, [d]).contact.half_window == 0.06
 
@@ -124,3 +144,25 @@ def test_fig9_findings_on_synthetic_data():
     assert f["crossings_mm"] == pytest.approx([1.0 + 0.5 * 20 / 30])
     assert f["rounded_above_mm"] == pytest.approx([1.5, 2.0])
     assert f["rounded"]["increasing"] and f["new"]["increasing"]
+
+
+@pytest.mark.parametrize("backend", ["ps", None])
+def test_figures_are_written_headless_and_the_backend_is_left_alone(backend, tmp_path):
+    """Without a display a figure is still written; a backend chosen through MPLBACKEND (here
+    the non-interactive PostScript one, standing for e.g. Jupyter's inline backend) is kept,
+    not switched to Agg; with none chosen matplotlib picks one itself."""
+    png = tmp_path / "r.png"
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MPLBACKEND")}
+    if backend is not None:
+        env["MPLBACKEND"] = backend
+    code = ("import sys, numpy as np, matplotlib\n"
+            "from wheelrail import plotting\n"
+            "f = np.geomspace(20.0, 3000.0, 30)\n"
+            "plotting.plot_receptance(f, [('track', 1e-9 / (1 + 1j * f / 500))], path=sys.argv[1])\n"
+            "print(matplotlib.get_backend())\n")
+    r = subprocess.run([sys.executable, "-c", code, str(png)], capture_output=True, text=True,
+                       env=env)
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes().startswith(MAGIC[".png"])
+    if backend is not None:
+        assert r.stdout.strip().splitlines()[-1].lower() == backend

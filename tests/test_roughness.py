@@ -47,9 +47,9 @@ from wheelrail.core.profile import extra_flats_below, round_profile, wheel_profi
 from wheelrail.errors import ConfigError, ParameterError
 from wheelrail.flats import contour, flat_geometry
 from wheelrail.greens import moving_greens
-from wheelrail.roughness import (ExtraFlat, FileRoughness, Irregularities, OutOfRoundness,
-                                 RailDefect, RailJoint, SineRoughness, SpectrumRoughness,
-                                 combined_roughness, read_profile_csv)
+from wheelrail.irregularities import (ExtraFlat, FileRoughness, Irregularities, OutOfRoundness,
+                                      RailDefect, RailJoint, SineRoughness, SpectrumRoughness,
+                                      combined_roughness, read_profile_csv)
 from wheelrail.spectra import force_spectrum
 from wheelrail.track import TrackModel
 

@@ -136,11 +136,16 @@ def test_contact_window_too_short_for_the_flat():
         simulate(m)
 
 
-def test_greens_for_another_speed_are_rejected():
+def test_greens_for_another_model_are_rejected():
+    """A table of another speed, time step or track must not be used silently."""
     m = Model()
     g = prepare_greens(m)
-    with pytest.raises(ParameterError, match="greens were computed for speed"):
+    with pytest.raises(ParameterError, match=r"another model: speed 13.88.* \(the model's: 20.0\)"):
         simulate(m.replace(speed=20.0), greens=g)
+    with pytest.raises(ParameterError, match=r"another model: track.pad_stiffness 120000000.0"):
+        simulate(m.replace(pad_stiffness=200e6), greens=g)
+    with pytest.raises(ParameterError, match=r"another model: .*n_positions 32 \(the model's: 64\)"):
+        simulate(m.replace(n_positions=64), greens=g)
 
 
 def test_public_api():

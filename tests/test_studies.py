@@ -1,13 +1,22 @@
 """Parameter studies: grid, values against direct simulations, execution backends, resuming.
 
 All studies here use a coarse model and a few runs; the reference values come from calling
-:func:`wheelrail.simulate` directly (not through the study code), from closed-form flat
-geometry, or from numpy reductions of the study's own per-run arrays.
+:func:`wheelrail.simulate` directly (not through the study code), from the paper's Figure 7
+cases, from closed-form flat geometry, from hand-made data, or from numpy reductions of the
+study's own per-run arrays.
+
+The runs are simulated in :mod:`wheelrail.studies.backends` (``backends.simulate`` is what
+the tests wrap) and the Green's functions are integrated in :mod:`wheelrail.studies.sweep`
+(``sweep_mod.moving_greens``).  ``wheelrail.studies.sweep`` is the function (re-exported by
+the package), so the module is taken from ``importlib.import_module``.
 """
 
+import importlib
+import io
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -21,8 +30,12 @@ import xarray as xr
 import wheelrail
 from wheelrail import Model, cli
 from wheelrail import studies
-from wheelrail.errors import ParameterError
+from wheelrail.errors import ParameterError, StudyError, WheelrailError
+from wheelrail.studies import backends
 from conftest import coarse_model
+
+sweep_mod = importlib.import_module("wheelrail.studies.sweep")
+progress_mod = importlib.import_module("wheelrail.studies.progress")
 
 KMH = 1 / 3.6
 SPEEDS = [60 * KMH, 140 * KMH]
@@ -53,7 +66,7 @@ class Crash(RuntimeError):
 
 
 class Counter:
-    """Wraps studies.simulate: counts calls, optionally raises Crash after ``stop_after``."""
+    """Wraps backends.simulate: counts calls, optionally raises Crash after ``stop_after``."""
 
     def __init__(self, stop_after=None, delay=0.0):
         self.calls = []
@@ -118,9 +131,17 @@ def test_values_equal_direct_simulation(reference, idx):
                                atol=1e-9)
 
 
-def test_loss_of_contact_consistent_with_min_force(reference):
-    np.testing.assert_array_equal(reference["loss_of_contact"].values,
-                                  reference["min_force"].values <= 0.0)
+def test_loss_of_contact_paper_cases():
+    """The paper's Figure 7 cases (rounded flat 0.9 mm x 100 mm, impact position 0.2) run as
+    a study: at 150 km/h the wheel loses contact (the force reaches 0), at 50 km/h it does not
+    and the lowest force is 48.6 kN (Fig. 7a, docs/validation.md)."""
+    ds = studies.sweep(Model(), speeds=[50 / 3.6, 150 / 3.6], positions=[0.2], flats="rounded",
+                       workers=1, progress=False)
+    slow, fast = (ds.isel(flat=0, depth=0, speed=c, position=0) for c in (0, 1))
+    assert not bool(slow["loss_of_contact"])
+    assert float(slow["min_force"]) / 1e3 == pytest.approx(48.6, abs=0.05)
+    assert bool(fast["loss_of_contact"])
+    assert float(fast["min_force"]) == 0.0
 
 
 def test_length_ratio_and_fixed_length():
@@ -156,8 +177,27 @@ def test_envelopes_match_numpy(reference):
         want = min(hits) if hits else math.nan
         got = float(env["first_loss_speed"].values[a, 0])
         assert (math.isnan(want) and math.isnan(got)) or got == want
+    # the table prints every (flat, speed) row of the envelopes, in km/h, kN and mm
     table = studies.envelope_table(env)
-    assert "140.0" in table and "first loss of contact" in table
+    rows = [line.split() for line in table.splitlines()
+            if line.split() and line.split()[0] in FLATS]
+    assert len(rows) == len(FLATS) * len(SPEEDS)
+    for a, flat in enumerate(FLATS):
+        for c, v in enumerate(SPEEDS):
+            row = rows[a * len(SPEEDS) + c]
+            assert row[0] == flat
+            assert float(row[1]) == pytest.approx(ds["depth"].values[0] * 1e3, abs=0.005)
+            assert float(row[2]) == pytest.approx(ds["length"].values[a, 0] * 1e3, abs=0.05)
+            assert float(row[3]) == pytest.approx(v * 3.6, abs=0.05)
+            assert float(row[4]) == pytest.approx(mx[a, 0, c].max() / 1e3, abs=0.05)
+            assert float(row[5]) == pytest.approx(mx[a, 0, c].min() / 1e3, abs=0.05)
+            assert float(row[6]) == pytest.approx(ds["min_force"].values[a, 0, c].min() / 1e3,
+                                                  abs=0.05)
+            assert int(row[7]) == int(lost[a, 0, c].sum())
+        hits = [v for c, v in enumerate(SPEEDS) if lost[a, 0, c].any()]
+        where = f"{min(hits) * 3.6:g} km/h" if hits else "never"
+        line = next(x for x in table.splitlines() if x.startswith(f"first loss of contact, {flat} "))
+        assert line.endswith(": " + where)
 
 
 def test_envelopes_first_loss_on_synthetic_study():
@@ -176,13 +216,15 @@ def test_envelopes_first_loss_on_synthetic_study():
     np.testing.assert_array_equal(env["max_force"].values[0, 0], [1.0, 3.0, 5.0])
     np.testing.assert_array_equal(env["max_force_lowest"].values[0, 0], [0.0, 2.0, 4.0])
     np.testing.assert_array_equal(env["min_force"].values[0, 0], [-1.0, -3.0, -5.0])
+    np.testing.assert_array_equal(env["n_loss_of_contact"].values[0, 0], [0, 1, 1])
+    np.testing.assert_array_equal(env["loss_of_contact"].values[0, 0], [False, True, True])
 
 
 def test_invalid_arguments_fail_before_work(monkeypatch):
     def boom(*a, **k):
         raise AssertionError("no Green's functions may be computed")
 
-    monkeypatch.setattr(studies, "moving_greens", boom)
+    monkeypatch.setattr(sweep_mod, "moving_greens", boom)
     m = coarse_model()
     kw = dict(speeds=SPEEDS, positions=2, progress=False)
     with pytest.raises(ParameterError, match="length_ratio"):
@@ -197,8 +239,21 @@ def test_invalid_arguments_fail_before_work(monkeypatch):
         studies.sweep(m, flats="rounded", depths=[2e-3], length=0.05, **kw)
     with pytest.raises(ParameterError, match="flat type"):
         studies.sweep(m, flats="square", **kw)
-    with pytest.raises(ValueError, match="client or scheduler"):
+    with pytest.raises(ParameterError, match="client or scheduler"):
         studies.sweep(m, client=object(), scheduler="tcp://localhost:1", **kw)
+    with pytest.raises(ParameterError, match="workers"):
+        studies.sweep(m, workers=0, **kw)
+    with pytest.raises(ParameterError, match="wheelrail.Model"):
+        studies.sweep({"run": {}}, **kw)
+
+
+def test_unreadable_greens_file_is_a_study_error(tmp_path):
+    """A worker that cannot read its speed's Green's functions raises a WheelrailError."""
+    bad = tmp_path / "greens-0.npz"
+    bad.write_bytes(b"not an npz file")
+    with pytest.raises(StudyError, match="cannot be read") as info:
+        backends._run_batch_file(str(bad), coarse_model(), [])
+    assert isinstance(info.value, WheelrailError)
 
 
 # ------------------------------------------------------------------------------- backends
@@ -228,7 +283,7 @@ def test_interrupted_study_resumes_without_recomputing(reference, tmp_path, monk
     n = reference.attrs["n_runs"]
     k = 5
     first = Counter(stop_after=k)
-    monkeypatch.setattr(studies, "simulate", first)
+    monkeypatch.setattr(backends, "simulate", first)
     with pytest.raises(Crash):
         studies.sweep(m, **kw)
     assert not out.exists()
@@ -236,7 +291,7 @@ def test_interrupted_study_resumes_without_recomputing(reference, tmp_path, monk
     assert len(recorded) == k and len(set(recorded)) == k
 
     second = Counter()
-    monkeypatch.setattr(studies, "simulate", second)
+    monkeypatch.setattr(backends, "simulate", second)
     ds = studies.sweep(m, **kw)
     assert len(second.calls) == n - k
     assert not set(first.calls) & set(second.calls)          # no finished run twice
@@ -248,8 +303,8 @@ def test_interrupted_study_resumes_without_recomputing(reference, tmp_path, monk
     def boom(*a, **k):
         raise AssertionError("a finished study must not compute anything")
 
-    monkeypatch.setattr(studies, "simulate", boom)
-    monkeypatch.setattr(studies, "moving_greens", boom)
+    monkeypatch.setattr(backends, "simulate", boom)
+    monkeypatch.setattr(sweep_mod, "moving_greens", boom)
     again = studies.sweep(m, **kw)
     assert_same_numbers(reference, again)
 
@@ -259,18 +314,18 @@ def test_sidecar_of_other_arguments_is_not_mixed_in(reference, tmp_path, monkeyp
     m = coarse_model()
     kw = dict(speeds=SPEEDS, flats=FLATS, workers=1, out=out, progress=False)
     # study A (other positions) interrupted, leaving its sidecar
-    monkeypatch.setattr(studies, "simulate", Counter(stop_after=4))
+    monkeypatch.setattr(backends, "simulate", Counter(stop_after=4))
     with pytest.raises(Crash):
         studies.sweep(m, positions=[0.1, 0.6], **kw)
     # study B with another model parameter, interrupted too
     m_b = m.replace(preload=100e3)
-    monkeypatch.setattr(studies, "simulate", Counter(stop_after=3))
+    monkeypatch.setattr(backends, "simulate", Counter(stop_after=3))
     with pytest.raises(Crash):
         studies.sweep(m_b, positions=N_POS, **kw)
     assert len(list(tmp_path.glob("study.nc.sweep-*.jsonl"))) == 2
     # the reference study shares neither sidecar: every run is computed
     count = Counter()
-    monkeypatch.setattr(studies, "simulate", count)
+    monkeypatch.setattr(backends, "simulate", count)
     ds = studies.sweep(m, positions=N_POS, **kw)
     assert len(count.calls) == reference.attrs["n_runs"]
     assert_same_numbers(reference, ds)
@@ -281,7 +336,7 @@ def test_sidecar_with_wrong_header_or_cut_line(reference, tmp_path, monkeypatch)
     m = coarse_model()
     kw = dict(speeds=SPEEDS, positions=N_POS, flats=FLATS, workers=1, out=out, progress=False)
     n = reference.attrs["n_runs"]
-    monkeypatch.setattr(studies, "simulate", Counter(stop_after=4))
+    monkeypatch.setattr(backends, "simulate", Counter(stop_after=4))
     with pytest.raises(Crash):
         studies.sweep(m, **kw)
     path, head, recorded = sidecar_records(out)
@@ -290,7 +345,7 @@ def test_sidecar_with_wrong_header_or_cut_line(reference, tmp_path, monkeypatch)
     last = text.rstrip(b"\n").rsplit(b"\n", 1)[1]
     path.write_bytes(text[:-1 - len(last) // 2])
     count = Counter(stop_after=1)          # compute one more, then stop again
-    monkeypatch.setattr(studies, "simulate", count)
+    monkeypatch.setattr(backends, "simulate", count)
     with pytest.raises(Crash):
         studies.sweep(m, **kw)
     _, _, recorded2 = sidecar_records(out)
@@ -300,7 +355,7 @@ def test_sidecar_with_wrong_header_or_cut_line(reference, tmp_path, monkeypatch)
     lines[0] = json.dumps(dict(head, key="0" * 64)).encode()
     path.write_bytes(b"\n".join(lines))
     count = Counter()
-    monkeypatch.setattr(studies, "simulate", count)
+    monkeypatch.setattr(backends, "simulate", count)
     ds = studies.sweep(m, **kw)
     assert len(count.calls) == n
     assert_same_numbers(reference, ds)
@@ -324,7 +379,7 @@ def test_parallel_study_interrupted_resumes(reference, tmp_path, monkeypatch):
     _, _, recorded = sidecar_records(out)
     assert 1 <= len(recorded) < n and len(set(recorded)) == len(recorded)
     count = Counter()
-    monkeypatch.setattr(studies, "simulate", count)
+    monkeypatch.setattr(backends, "simulate", count)
     ds = studies.sweep(m, workers=1, progress=False, **kw)
     assert len(count.calls) == n - len(recorded)
     assert_same_numbers(reference, ds)
@@ -337,11 +392,12 @@ def test_killed_process_resumes(reference, tmp_path, monkeypatch):
     script = textwrap.dedent(f"""
         import time, wheelrail
         from wheelrail import Model, Run, studies
-        real = studies.simulate
+        from wheelrail.studies import backends
+        real = backends.simulate
         def slow(model, **kw):
             time.sleep(0.15)
             return real(model, **kw)
-        studies.simulate = slow
+        backends.simulate = slow
         if __name__ == "__main__":
             m = Model(run=Run(time_step={run['run_time_step']!r}, greens_duration=0.02,
                               n_positions=16, run_in=1.0, run_out=0.2))
@@ -368,7 +424,7 @@ def test_killed_process_resumes(reference, tmp_path, monkeypatch):
     _, _, recorded = sidecar_records(out)
     assert 4 <= len(recorded) < n and len(set(recorded)) == len(recorded)
     count = Counter()
-    monkeypatch.setattr(studies, "simulate", count)
+    monkeypatch.setattr(backends, "simulate", count)
     ds = studies.sweep(coarse_model(), speeds=SPEEDS, positions=N_POS, flats=FLATS,
                        workers=1, out=out, progress=False)
     assert len(count.calls) == n - len(recorded)
@@ -422,7 +478,7 @@ def test_killed_parallel_study_leaves_no_workers_and_resumes(tmp_path, monkeypat
     n = 2 * 16
     assert 6 <= len(recorded) < n and len(set(recorded)) == len(recorded)
     count = Counter()
-    monkeypatch.setattr(studies, "simulate", count)
+    monkeypatch.setattr(backends, "simulate", count)
     resumed = studies.sweep(coarse_model(), **grid, workers=1, out=out, progress=False)
     assert len(count.calls) == n - len(recorded)
     monkeypatch.undo()
@@ -431,15 +487,47 @@ def test_killed_parallel_study_leaves_no_workers_and_resumes(tmp_path, monkeypat
 
 
 # ------------------------------------------------------------------------------- progress
-def test_progress_bar_text():
-    import io
+class FakeClock:
+    """Stands in for the ``time`` module of the progress bar: ``monotonic`` returns ``now``."""
 
+    def __init__(self, now=100.0):
+        self.now = now
+
+    def monotonic(self):
+        return self.now
+
+
+def test_progress_bar_rate_and_time_left(monkeypatch):
+    """4 runs resumed, 3 more in 3 s: 1 run/s over the new runs only, 3 runs (3 s) left."""
+    clock = FakeClock()
+    monkeypatch.setattr(progress_mod, "time", clock)
     s = io.StringIO()
     bar = studies.ProgressBar(10, done=4, stream=s, interval=0.0)
+    clock.now += 3.0
     bar.update(3)
     bar.close()
     line = s.getvalue().strip().splitlines()[-1]
-    assert "7/10 runs" in line and "(4 resumed)" in line and "runs/s" in line and "left" in line
+    m = re.search(r"\[([#-]+)\] (\d+)/(\d+) runs \((\d+) resumed\)\s+([\d.]+) runs/s\s+"
+                  r"elapsed (\S+)\s+left (\S+)", line)
+    assert m, line
+    bar_text, done, total, resumed, rate, elapsed, left = m.groups()
+    assert (int(done), int(total), int(resumed)) == (7, 10, 4)
+    assert bar_text == "#" * 16 + "-" * 8          # 7/10 of 24 characters
+    assert float(rate) == 1.0 and elapsed == "00:03" and left == "00:03"
+
+
+def test_progress_bar_writes_a_line_per_tenth_off_a_terminal(monkeypatch):
+    clock = FakeClock()
+    monkeypatch.setattr(progress_mod, "time", clock)
+    s = io.StringIO()
+    bar = studies.ProgressBar(40, stream=s, interval=0.0)
+    for _ in range(40):
+        clock.now += 1.0
+        bar.update(1)
+    lines = s.getvalue().splitlines()
+    # the first run, then every 10 %
+    assert [int(re.search(r"(\d+)/40 runs", x).group(1)) for x in lines] == [1, *range(4, 41, 4)]
+    assert lines[-1].endswith("left 00:00")
 
 
 # ------------------------------------------------------------------------------- command line

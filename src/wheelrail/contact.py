@@ -18,12 +18,23 @@ from .parameters import Contact
 
 __all__ = ["hertz_approach", "spring_forces", "normal_force", "static_approach",
            "linear_contact_stiffness", "round_gap", "WINDOW_CLEARANCE", "WINDOW_MARGIN",
-           "window_needed", "widen_window"]
+           "suggested_half_window", "window_needed", "widen_window"]
 
 #: clearance [m] that a new flat's corner must keep from the end of the contact window
 WINDOW_CLEARANCE = 2e-3
 #: margin [m] beyond a new flat's corner of a suggested (or automatically sized) window
 WINDOW_MARGIN = 0.01
+
+
+def suggested_half_window(half_length: float) -> float:
+    """Window half-length [m] suggested for a flat that spans ``half_length`` [m] either side
+    of its centre on the reduced wheel: half_length + WINDOW_MARGIN, rounded up to whole mm.
+
+    Parameters
+    ----------
+    half_length : float, m
+    """
+    return math.ceil((half_length + WINDOW_MARGIN) * 1e3 - 1e-9) / 1e3
 
 
 def window_needed(flats, wheel_radius: float):
@@ -53,7 +64,7 @@ def window_needed(flats, wheel_radius: float):
                 if fl.kind is FlatKind.NEW), default=None)
     if half is None:
         return 0.0, 0.0
-    return half + WINDOW_CLEARANCE, math.ceil((half + WINDOW_MARGIN) * 1e3 - 1e-9) / 1e3
+    return half + WINDOW_CLEARANCE, suggested_half_window(half)
 
 
 def widen_window(contact: Contact, depths, wheel_radius: float) -> Contact:

@@ -1,6 +1,6 @@
 """Exceptions raised by wheelrail."""
 
-__all__ = ["WheelrailError", "ParameterError", "NumericalInstabilityError", "ConfigError"]
+__all__ = ["WheelrailError", "ParameterError", "NumericalInstabilityError", "ConfigError", "StudyError"]
 
 
 class WheelrailError(Exception):
@@ -20,3 +20,12 @@ class ConfigError(WheelrailError, ValueError):
 
 class NumericalInstabilityError(WheelrailError, RuntimeError):
     """The time stepping diverged; the message suggests the fix."""
+
+
+class StudyError(WheelrailError, RuntimeError):
+    """A parameter study cannot be completed: a worker process died, a task was cancelled,
+    the study's Green's functions cannot be read back, or runs are missing.
+
+    The runs finished so far are kept in the study's sidecar file (with ``out``); running the
+    study again resumes it.
+    """

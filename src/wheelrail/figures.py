@@ -37,6 +37,7 @@ from .parameters import Model
 from .results import summary
 from .solver import simulate
 from .studies import envelopes, sweep
+from .units import KMH, MM
 
 __all__ = [
     "FigureName",
@@ -59,13 +60,11 @@ __all__ = [
     "make_figure",
 ]
 
-_KMH = 1 / 3.6   # the command line's conversion (wheelrail.cli.KMH)
-_MM = 1e-3
 
 #: Figure 6 speeds [m/s]: 20 to 200 km/h in steps of 10 km/h
-FIG6_SPEEDS = tuple(v * _KMH for v in range(20, 201, 10))
+FIG6_SPEEDS = tuple(v * KMH for v in range(20, 201, 10))
 #: Figure 9 depths [m]: 0.2 to 2.0 mm in steps of 0.1 mm
-FIG9_DEPTHS = tuple(round(0.1 * i, 10) * _MM for i in range(2, 21))
+FIG9_DEPTHS = tuple(round(0.1 * i, 10) * MM for i in range(2, 21))
 #: Figure 9 rounded-flat length as a multiple of the new flat's length l0 of the same depth
 FIG9_LENGTH_RATIO = 1.76
 class FigureName(str, enum.Enum):
@@ -92,7 +91,7 @@ def _load_study(study):
 
 
 # ---------------------------------------------------------------------------------- Fig. 4
-def greens_figure(path=None, *, model=None, speeds=(50 * _KMH, 100 * _KMH, 150 * _KMH), x0=None,
+def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * KMH), x0=None,
                   cache=True):
     """Wheel and moving track Green's functions (paper Fig. 4).
 
@@ -266,7 +265,7 @@ def fig6_findings(ds) -> dict:
 
 
 # ---------------------------------------------------------------------------------- Fig. 7
-def fig7_results(model=None, *, speeds=(50 * _KMH, 150 * _KMH), impact_position=0.2,
+def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.2,
                  spring_forces=False, cache=True):
     """Simulations of Figures 7 and 8: rounded flat at ``speeds``, one Green's integration.
 
@@ -298,7 +297,7 @@ def _titles(results):
     return [f"({letters[i]}) {ds.attrs['run_speed'] * 3.6:.0f} km/h" for i, ds in enumerate(results)]
 
 
-def fig7(path=None, *, model=None, speeds=(50 * _KMH, 150 * _KMH), impact_position=0.2,
+def fig7(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position=0.2,
          cache=True):
     """Displacements and contact force over x, rounded flat (paper Fig. 7).
 
@@ -336,7 +335,7 @@ def fig7_findings(results) -> dict:
 
 
 # ---------------------------------------------------------------------------------- Fig. 8
-def fig8(path=None, *, model=None, speeds=(50 * _KMH, 150 * _KMH), impact_position=0.2,
+def fig8(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position=0.2,
          x_range=(-0.1, 0.1), cache=True):
     """Force in each contact spring over x and x' (paper Fig. 8), one shared grey scale.
 
@@ -383,7 +382,7 @@ def fig9_model(model=None, depths=FIG9_DEPTHS) -> Model:
     return m.replace(contact=widen_window(m.contact, depths, m.wheel.radius))
 
 
-def fig9_study(model=None, *, depths=FIG9_DEPTHS, speeds=(100 * _KMH,), positions=40,
+def fig9_study(model=None, *, depths=FIG9_DEPTHS, speeds=(100 * KMH,), positions=40,
                length_ratio=FIG9_LENGTH_RATIO, workers=None, client=None, scheduler=None,
                save=None, progress=True, cache=True):
     """The Figure 9 study: new and rounded flats (l = 1.76 l0) over depth at 100 km/h.
@@ -430,7 +429,7 @@ def fig9(path=None, *, model=None, study=None, depths=None, speeds=None, positio
     grid = depths is not None or speeds is not None or positions is not None
     ds = _study_or_run(study, lambda: fig9_study(
         model, depths=FIG9_DEPTHS if depths is None else depths,
-        speeds=(100 * _KMH,) if speeds is None else speeds,
+        speeds=(100 * KMH,) if speeds is None else speeds,
         positions=40 if positions is None else positions, workers=workers, client=client,
         scheduler=scheduler, save=save, progress=progress, cache=cache), grid)
     fig = plotting.plot_study_depth(ds, path=path)

@@ -37,11 +37,12 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
+from .errors import NumericalInstabilityError, ParameterError
 from .parameters import Track
 from .track import TrackModel, shape_functions
 
 __all__ = ["MovingGreens", "compute_moving_greens", "moving_greens", "cache_dir", "SCHEMA",
-           "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz"]
+           "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz", "greens_key"]
 
 #: bump when the computation changes, so that old cache files are not used
 SCHEMA = 2
@@ -51,9 +52,12 @@ NEAR_DURATION = 2e-3
 NEAR_REFINEMENT = 4
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MovingGreens:
     """A table of moving Green's functions for one speed.
+
+    Compared and hashed by identity (it holds arrays); :attr:`key` says what it was computed
+    for, and :meth:`check_for` compares that with a model.
 
     Attributes
     ----------
@@ -71,7 +75,11 @@ class MovingGreens:
     element_length : float, m
     g_near : ndarray, shape (n_positions * NEAR_REFINEMENT, n_near + 1), m/(N s)
         The first n_near + 1 samples of the same functions at the finer positions
-        ``x0_near`` (every NEAR_REFINEMENT-th of them is a position of ``x0``).
+        x0_near[k] = k L_S / (n_positions NEAR_REFINEMENT) (every NEAR_REFINEMENT-th of
+        them is a position of ``x0``).
+    key : dict
+        What the table was computed for: the schema, the track's parameters, speed [m/s],
+        dt [s], duration [s], n_positions and the near-field settings (:func:`greens_key`).
     """
 
     speed: float
@@ -82,12 +90,32 @@ class MovingGreens:
     interior: np.ndarray
     element_length: float
     g_near: np.ndarray
+    key: dict
 
-    @property
-    def x0_near(self):
-        """Excitation positions of the near-field table [m], shape (n_near_positions,)."""
-        n = self.g_near.shape[0]
-        return np.arange(n) * (self.sleeper_spacing / n)
+    def check_for(self, track: Track, speed: float, dt: float, duration: float,
+                  n_positions: int) -> None:
+        """Raise ParameterError unless the table was computed for this track and settings.
+
+        Parameters
+        ----------
+        track : Track
+        speed : float, m/s
+        dt : float, s
+        duration : float, s
+        n_positions : int
+        """
+        want = greens_key(track, speed, dt, duration, n_positions)
+        if self.key == want:
+            return
+        got_track = self.key.get("track") or {}
+        diff = [f"track.{f} {got_track.get(f)!r} (the model's: {v!r})"
+                for f, v in want["track"].items() if got_track.get(f) != v]
+        diff += [f"{name} {self.key.get(name)!r} (the model's: {v!r})"
+                 for name, v in want.items() if name != "track" and self.key.get(name) != v]
+        raise ParameterError(
+            f"the Green's functions passed in (greens=) were computed for another model: "
+            f"{'; '.join(diff)}; compute them for this model "
+            f"(wheelrail.solver.prepare_greens(model)) or leave greens= out")
 
     @property
     def t(self):
@@ -102,14 +130,6 @@ class MovingGreens:
         a = s - np.floor(s)
         return (1 - a) * self.g[i] + a * self.g[(i + 1) % n]
 
-    def interior_at(self, x: float) -> float:
-        """Element-interior compliance [m/N] at track position ``x`` [m] (exact formula)."""
-        n = len(self.interior)
-        s = (x / self.element_length) % 1.0 * n
-        i = int(np.floor(s)) % n
-        a = s - np.floor(s)
-        return float((1 - a) * self.interior[i] + a * self.interior[(i + 1) % n])
-
 
 def cache_dir() -> Path:
     """Cache folder: ``$WHEELRAIL_CACHE``, else ``~/.cache/wheelrail``."""
@@ -117,7 +137,18 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "wheelrail"
 
 
-def _key(track: Track, speed: float, dt: float, duration: float, n_positions: int) -> dict:
+def greens_key(track: Track, speed: float, dt: float, duration: float, n_positions: int) -> dict:
+    """What a table depends on (the cache key): schema, track, speed [m/s], dt [s],
+    duration [s], n_positions and the near-field settings.
+
+    Parameters
+    ----------
+    track : Track
+    speed : float, m/s
+    dt : float, s
+    duration : float, s
+    n_positions : int
+    """
     return dict(schema=SCHEMA, track=asdict(track), speed=float(speed), dt=float(dt),
                 duration=float(duration), n_positions=int(n_positions),
                 near_duration=NEAR_DURATION, near_refinement=NEAR_REFINEMENT)
@@ -171,7 +202,7 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     ns = _n_samples(duration, dt)
     reach = tm.origin + L + float(np.max(speeds, initial=0.0)) * duration
     if reach > tm.length - 5 * L:
-        raise ValueError(
+        raise ParameterError(
             f"the moving point leaves the track model: speed * greens_duration = "
             f"{np.max(speeds) * duration:.3g} m, but only {tm.length - 5 * L - tm.origin - L:.3g} m "
             f"of track lie beyond the middle bay; use more bays (Track.n_bays) or shorter "
@@ -227,26 +258,28 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
         if progress is not None and (m % 500 == 0 or m == ns - 1):
             progress(m, ns - 1)
     if not (np.all(np.isfinite(g)) and np.all(np.isfinite(g_near))):
-        raise FloatingPointError("non-finite values in the track Green's functions")
+        raise NumericalInstabilityError(
+            "non-finite values in the track Green's functions: the Newmark integration of the "
+            "finite-element track diverged; check the track parameters (Track) and reduce the "
+            "time step (Run.time_step, --dt)")
     xi_int = np.linspace(0.0, 1.0, 65)[:-1]
     interior = tm.interior_compliance(tm.origin + xi_int * tm.le)
     x0 = x0_fine[coarse]
-    return [MovingGreens(float(v), float(dt), x0, g[i], L, interior, tm.le, g_near[i])
+    return [MovingGreens(float(v), float(dt), x0, g[i], L, interior, tm.le, g_near[i],
+                         greens_key(track, v, dt, duration, n_positions))
             for i, v in enumerate(speeds)]
 
 
 _ARRAYS = ("x0", "g", "interior", "g_near", "scalars")
 
 
-def write_npz(mg: MovingGreens, path, key: dict | None = None) -> None:
-    """Write ``mg`` to an ``.npz`` file (atomically), with ``key`` and a checksum of the data.
+def write_npz(mg: MovingGreens, path) -> None:
+    """Write ``mg`` to an ``.npz`` file (atomically), with its key and a checksum of the data.
 
     Parameters
     ----------
     mg : MovingGreens
     path : str or Path
-    key : dict, optional
-        The parameters the table was computed for (stored as JSON).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -256,7 +289,7 @@ def write_npz(mg: MovingGreens, path, key: dict | None = None) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
     os.close(fd)
     try:
-        np.savez(tmp, key=np.array(json.dumps(key or {}, sort_keys=True)),
+        np.savez(tmp, key=np.array(json.dumps(mg.key, sort_keys=True)),
                  checksum=np.array(checksum), **arrays)
         os.replace(tmp, path)
     finally:
@@ -267,7 +300,9 @@ def write_npz(mg: MovingGreens, path, key: dict | None = None) -> None:
 def read_npz(path, key: dict | None = None) -> MovingGreens | None:
     """Read a table written by :func:`write_npz`; None if it is damaged or not for ``key``.
 
-    Never unpickles.  With ``key`` given, the stored key must equal it.
+    Never unpickles.  With ``key`` given, the stored key must equal it; the stored speed and
+    time step must always equal those of the stored key, and the array shapes must be those
+    the key implies.
 
     Parameters
     ----------
@@ -276,7 +311,8 @@ def read_npz(path, key: dict | None = None) -> MovingGreens | None:
     """
     try:
         with np.load(path, allow_pickle=False) as z:
-            if key is not None and json.loads(str(z["key"])) != key:
+            stored_key = json.loads(str(z["key"]))
+            if key is not None and stored_key != key:
                 return None
             arrays = {n: np.array(z[n]) for n in _ARRAYS}
             if str(z["checksum"]) != _checksum(*(arrays[n] for n in _ARRAYS)):
@@ -286,14 +322,22 @@ def read_npz(path, key: dict | None = None) -> MovingGreens | None:
     if any(a.dtype != np.float64 for a in arrays.values()):
         return None
     sc = arrays["scalars"]
+    if sc.shape != (4,) or not isinstance(stored_key, dict):
+        return None
     mg = MovingGreens(float(sc[0]), float(sc[1]), arrays["x0"], arrays["g"], float(sc[2]),
-                      arrays["interior"], float(sc[3]), arrays["g_near"])
-    if key is not None:
-        ns = _n_samples(key["duration"], key["dt"])
-        nf = key["n_positions"] * key["near_refinement"]
-        if (mg.g.shape != (key["n_positions"], ns)
-                or mg.g_near.shape != (nf, _n_near(key["duration"], key["dt"]) + 1)):
-            return None
+                      arrays["interior"], float(sc[3]), arrays["g_near"], stored_key)
+    try:
+        ns = _n_samples(stored_key["duration"], stored_key["dt"])
+        nf = stored_key["n_positions"] * stored_key["near_refinement"]
+        n_near = _n_near(stored_key["duration"], stored_key["dt"])
+        consistent = (mg.speed == stored_key["speed"] and mg.dt == stored_key["dt"]
+                      and mg.sleeper_spacing == stored_key["track"]["sleeper_spacing"]
+                      and mg.g.shape == (stored_key["n_positions"], ns)
+                      and mg.g_near.shape == (nf, n_near + 1))
+    except (KeyError, TypeError):
+        return None
+    if not consistent:
+        return None
     if not (np.all(np.isfinite(mg.g)) and np.all(np.isfinite(mg.g_near))):
         return None
     return mg
@@ -326,7 +370,7 @@ def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions:
     out: dict[int, MovingGreens] = {}
     missing = []
     for i, v in enumerate(speeds):
-        key = _key(track, v, dt, duration, n_positions)
+        key = greens_key(track, v, dt, duration, n_positions)
         if folder is not None:
             mg = read_npz(folder / f"greens-{_key_hash(key)}.npz", key)
             if mg is not None:
@@ -339,9 +383,9 @@ def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions:
         for i, mg in zip(missing, computed):
             out[i] = mg
             if folder is not None:
-                key = _key(track, speeds[i], dt, duration, n_positions)
+                key = greens_key(track, speeds[i], dt, duration, n_positions)
                 try:
-                    write_npz(mg, folder / f"greens-{_key_hash(key)}.npz", key)
+                    write_npz(mg, folder / f"greens-{_key_hash(key)}.npz")
                 except OSError:
                     pass
     return [out[i] for i in range(len(speeds))]

@@ -7,7 +7,7 @@ raises :class:`~wheelrail.errors.ParameterError` naming the field, the value and
 A whole :class:`Model` reads from and writes to TOML (:meth:`Model.from_toml`,
 :meth:`Model.to_toml`); unknown keys are errors.  Roughness and discrete irregularities of
 rail and wheel form the optional section ``[irregularities]``
-(:class:`~wheelrail.roughness.Irregularities`, empty by default).
+(:class:`~wheelrail.irregularities.Irregularities`, empty by default).
 
 The defaults are the paper's (Pieringer, Kropp, Nielsen, section 3.1) together with the open
 choices recorded in ``shared/paper/NOTES.md``: steel E = 210 GPa, nu = 0.3, rotary inertia of
@@ -26,7 +26,7 @@ from typing import Any
 
 from .errors import ConfigError, ParameterError
 from .flats import Flat, FlatKind, new_flat_length
-from .roughness import Irregularities
+from .irregularities import Irregularities
 from .validation import param, validate
 
 __all__ = [
@@ -298,7 +298,7 @@ class Model:
     run : Run
     irregularities : Irregularities
         Roughness of rail and wheel, rail joints and defects, further flats and
-        out-of-roundness (:mod:`wheelrail.roughness`); empty by default.
+        out-of-roundness (:mod:`wheelrail.irregularities`); empty by default.
     """
 
     wheel: Wheel = field(default_factory=Wheel)
@@ -321,13 +321,7 @@ class Model:
                 f"(4 per element, {4 * epb}, is recommended)")
         R = self.wheel.radius
         fl = self.flat
-        if fl.kind is not FlatKind.NONE:
-            if fl.depth >= R / 2 * 0.5:
-                raise ParameterError(
-                    f"Flat.depth = {fl.depth!r} m is too deep for the reduced wheel "
-                    f"R* = {R / 2:g} m; valid range (0, {R / 4:g}) m")
-            if fl.depth <= 0:
-                raise ParameterError(f"Flat.depth = {fl.depth!r} m must be > 0 for a {fl.kind.value} flat")
+        # Flat.depth is in (0, 10 mm] and R >= 50 mm, so every flat fits on the reduced wheel
         if fl.kind is FlatKind.ROUNDED:
             l0 = new_flat_length(fl.depth, R)
             if not fl.length > l0:
@@ -340,10 +334,6 @@ class Model:
                     f"{2 * R:g} m; valid range ({l0:.6g}, {2 * R:g}) m")
         for i, ef in enumerate(self.irregularities.extra_flats):
             where = f"Irregularities.extra_flats[{i}]"
-            if ef.depth >= R / 2 * 0.5:
-                raise ParameterError(
-                    f"{where}.depth = {ef.depth!r} m is too deep for the reduced wheel "
-                    f"R* = {R / 2:g} m; valid range (0, {R / 4:g}) m")
             if ef.kind is FlatKind.ROUNDED:
                 l0 = new_flat_length(ef.depth, R)
                 if not l0 < ef.length < 2 * R:
@@ -351,16 +341,15 @@ class Model:
                         f"{where}.length = {ef.length!r} m: a rounded flat must be longer than "
                         f"the new flat of the same depth and shorter than the wheel diameter; "
                         f"valid range ({l0:.6g}, {2 * R:g}) m")
+        limit = run_in_limit(fl, R, self.irregularities)
         if fl.kind is not FlatKind.NONE and not self.irregularities.extra_flats:
             circumference = 2 * math.pi * R
-            limit = circumference - 0.5
             if self.run.run_in > limit:
                 raise ParameterError(
                     f"Run.run_in = {self.run.run_in!r} m: the run-in must end before the wheel "
                     f"turns once (circumference {circumference:.4g} m) so that no earlier impact "
                     f"falls into it; valid range (0, {limit:.4g}] m")
         elif self.irregularities.extra_flats:
-            limit = run_in_limit(fl, R, self.irregularities)
             if self.run.run_in > limit:
                 raise ParameterError(
                     f"Run.run_in = {self.run.run_in!r} m: no flat impact may fall into the run-in; "

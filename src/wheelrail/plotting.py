@@ -22,19 +22,16 @@ __all__ = [
 
 
 def _plt():
-    import matplotlib
+    """``matplotlib.pyplot``, imported on first use.
 
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "cairo") and not _interactive():
-        matplotlib.use("Agg")
+    The backend is left to matplotlib (``MPLBACKEND``, matplotlibrc, or its own default,
+    which falls back to Agg where no display can be opened) and never switched here, so
+    Jupyter's inline backend and macOS's native one keep working and a headless machine
+    still writes figures to files.  Nothing here calls ``plt.show()``.
+    """
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def _interactive() -> bool:
-    import os
-
-    return bool(os.environ.get("DISPLAY"))
 
 
 def save_figure(fig, path) -> None:

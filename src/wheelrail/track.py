@@ -294,6 +294,32 @@ class TrackModel:
         np.add.at(f, (dofs, cols), Nw)
         return f
 
+    def contact_path(self, x):
+        """Element DOFs, shape functions and interior compliance at many load positions.
+
+        The quantities of :meth:`load_vector` and :meth:`interior_compliance`, without the
+        dense (n_dof, n) load matrix.
+
+        Parameters
+        ----------
+        x : ndarray, shape (n,), m
+            Model positions of the load (the contact point).
+
+        Returns
+        -------
+        dofs : ndarray, shape (n, 4), int64
+            Global DOFs (w1, theta1, w2, theta2) of the element holding each position.
+        Nw : ndarray, shape (n, 4), -
+            Deflection shape functions there (load vector entries of a unit point load).
+        cint : ndarray, shape (n,), m/N
+            Element-interior compliance there.
+        """
+        x = np.asarray(x, dtype=float)
+        e, xi = self.locate(x)
+        Nw = shape_functions(xi, self.le, self.phi)[0]
+        return (np.ascontiguousarray(self.element_dofs(e), dtype=np.int64),
+                np.ascontiguousarray(Nw), np.ascontiguousarray(self.interior_compliance(x)))
+
     def interior_compliance(self, x):
         """Element-interior compliance [m/N] at model positions ``x`` [m]."""
         _, xi = self.locate(x)

@@ -4,7 +4,8 @@ Every physical field of a parameter dataclass is declared with :func:`param`, wh
 its unit, symbol, valid range and description in the field's metadata; ``__post_init__``
 calls :func:`validate`, which checks each such field against its range and raises
 :class:`~wheelrail.errors.ParameterError` naming the field, the value and the range.
-Discrete choices are Enums, coerced by :func:`coerce_enum`.
+Discrete choices are Enums, coerced by :func:`coerce_enum`.  :func:`fields_dict` and
+:func:`from_table` convert such dataclasses to and from the plain tables of TOML.
 """
 
 from __future__ import annotations
@@ -14,10 +15,12 @@ import enum
 import math
 import numbers
 from dataclasses import field
+from typing import Any
 
-from .errors import ParameterError
+from .errors import ConfigError, ParameterError
 
-__all__ = ["param", "validate", "range_text", "coerce_enum", "plain"]
+__all__ = ["param", "validate", "range_text", "coerce_enum", "plain", "fields_dict",
+           "from_table"]
 
 _INF = math.inf
 
@@ -48,7 +51,13 @@ def param(default, unit, lo, hi, doc, *, symbol="", lo_open=True, hi_open=False,
 
 
 def range_text(md) -> str:
-    """The valid range of a field's metadata as text, e.g. ``(0, 150] m/s``."""
+    """The valid range of a field's metadata as text, e.g. ``(0, 150] m/s``.
+
+    Parameters
+    ----------
+    md : mapping
+        The metadata of a :func:`param` field (``dataclasses.Field.metadata``).
+    """
     lo = "(" if md["lo_open"] else "["
     hi = ")" if md["hi_open"] or md["hi"] == _INF else "]"
     unit = f" {md['unit']}" if md["unit"] not in ("", "-") else ""
@@ -104,3 +113,51 @@ def plain(value):
     if isinstance(value, tuple):
         return [plain(v) for v in value]
     return value
+
+
+def fields_dict(obj) -> dict[str, Any]:
+    """The init fields of the dataclass ``obj`` as a plain dict (for TOML and JSON).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+
+    Returns
+    -------
+    dict
+        ``{field name: value}`` of the fields that ``__init__`` takes, values made plain by
+        :func:`plain` (Enums as their values, tuples as lists).
+    """
+    return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.init}
+
+
+def from_table(cls, data, where: str, skip=("type",)):
+    """Build the dataclass ``cls`` from a plain table (a TOML table), checking its keys.
+
+    Parameters
+    ----------
+    cls : dataclass type
+        The class to build; its init fields are the valid keys.
+    data : dict
+        The table.
+    where : str
+        Where the table stands, for the error messages (e.g. ``[irregularities.x] #1``).
+    skip : iterable of str
+        Keys accepted but not passed to ``cls`` (by default the ``type`` key of a source).
+
+    Returns
+    -------
+    cls instance
+
+    Raises
+    ------
+    ConfigError
+        ``data`` is not a table or holds an unknown key.
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where} must be a table, got {data!r}")
+    valid = {f.name for f in dataclasses.fields(cls) if f.init}
+    bad = set(data) - valid - set(skip)
+    if bad:
+        raise ConfigError(f"unknown key(s) {sorted(bad)} in {where}; valid keys: {sorted(valid)}")
+    return cls(**{k: v for k, v in data.items() if k not in skip})

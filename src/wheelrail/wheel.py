@@ -18,7 +18,31 @@ import scipy.linalg
 
 from .parameters import Wheel
 
-__all__ = ["state_space", "greens_function", "receptance", "static_receptance", "discretise"]
+__all__ = ["matrices", "state_space", "greens_function", "receptance", "static_receptance",
+           "discretise"]
+
+
+def matrices(wheel: Wheel):
+    """Mass, damping and stiffness matrices of the 2-DOF wheel, DOFs (u_M, u_m) upward.
+
+    The equations of motion of the module docstring: M z'' + C z' + K z = e_m F.
+
+    Parameters
+    ----------
+    wheel : Wheel
+
+    Returns
+    -------
+    M : ndarray, shape (2, 2), kg
+    C : ndarray, shape (2, 2), N s/m
+    K : ndarray, shape (2, 2), N/m
+    """
+    kS, cS = wheel.suspension_stiffness, wheel.suspension_damping
+    kW, cW = wheel.stiffness, wheel.damping
+    M = np.diag([wheel.mass, wheel.contact_mass])
+    C = np.array([[cS + cW, -cW], [-cW, cW]])
+    K = np.array([[kS + kW, -kW], [-kW, kW]])
+    return M, C, K
 
 
 def state_space(wheel: Wheel):
@@ -30,17 +54,13 @@ def state_space(wheel: Wheel):
     B : ndarray, shape (4,), 1/kg (force on the contact mass)
     C : ndarray, shape (4,), - (picks u_m [m])
     """
-    M, m = wheel.mass, wheel.contact_mass
-    kS, cS, kW, cW = wheel.suspension_stiffness, wheel.suspension_damping, wheel.stiffness, wheel.damping
-    Mm = np.diag([M, m])
-    K = np.array([[kS + kW, -kW], [-kW, kW]])
-    Cd = np.array([[cS + cW, -cW], [-cW, cW]])
+    Mm, Cd, K = matrices(wheel)
     Minv = np.linalg.inv(Mm)
     A = np.zeros((4, 4))
     A[:2, 2:] = np.eye(2)
     A[2:, :2] = -Minv @ K
     A[2:, 2:] = -Minv @ Cd
-    B = np.array([0.0, 0.0, 0.0, 1.0 / m])
+    B = np.array([0.0, 0.0, 0.0, 1.0 / wheel.contact_mass])
     C = np.array([0.0, 1.0, 0.0, 0.0])
     return A, B, C
 

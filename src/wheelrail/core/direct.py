@@ -23,9 +23,10 @@ Contact (Winkler bedding, eq. 19)::
     F = sum_j k dx' max(0, delta - s_j),   delta = xi_W - xi_R,
     s_j = z_W(phi, x'_j) - r(x + x'_j)
 
-with z_W the profile of the wheel with all its flats and r the combined roughness table
-(:func:`wheelrail.core.roughness.sample_roughness`, the same interpolation as the fast
-kernel).
+with z_W the profile of the wheel with all its flats and r the combined roughness table:
+the same gap function as the fast kernel (:func:`wheelrail.core.profile.window_gap`).  The
+inputs are the records of :mod:`wheelrail.core.records`, built by :mod:`wheelrail.assembly`;
+the run, contact, profile, roughness and output records are the fast kernel's.
 
 Time stepping: Newmark average acceleration (gamma = 1/2, beta = 1/4; unconditionally
 stable, no numerical damping) for track and wheel together.  With a0 = 4/dt^2, a1 = 2/dt,
@@ -56,8 +57,7 @@ import numpy as np
 from numba import njit
 
 from .contact import bedding_force, solve_contact
-from .profile import any_flat_in_window, extra_flats_below, round_profile, wheel_profile
-from .roughness import sample_roughness
+from .profile import round_profile, window_gap
 from .stepping import STATUS_EDGE, STATUS_OK, STATUS_UNSTABLE, record_contact
 
 __all__ = ["banded_cholesky_solve", "csr_matvec", "run_direct",
@@ -127,150 +127,107 @@ def csr_matvec(indptr, indices, data, x, out):
 
 
 @njit(cache=True)
-def run_direct(n0, n1, dt, U,
-               M_ptr, M_ind, M_dat, C_ptr, C_ind, C_dat,
-               dofs, Nw, cint, x,
-               Mw, Cw, Kw_inv,
-               xi_w0, P,
-               xp, R_red, kind, depth, half_angle, R_true, x_impact,
-               extra_kind, extra_depth, extra_half, extra_angle,
-               rough, rough_x0, rough_dx,
-               kdx, force_limit,
-               u, ud, udd, z, zd, zdd, work,
-               F_out, xiw_out, xir_out, clen_out, springs_out):
+def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
     """Integrate steps n0 .. n1 - 1 (step n0 > 0 advances from the state at n0 - 1).
 
-    Step 0 only evaluates the initial state (static equilibrium under P) and writes its
-    outputs.  The state arrays are updated in place, so a run can be split into chunks.
+    Step 0 only evaluates the initial state (static equilibrium under P: the static wheel
+    position xi_W0 is set so that the bedding carries P) and writes its outputs.  The state
+    is updated in place, so a run can be split into chunks.
 
     Parameters
     ----------
     n0, n1 : int, -
         First step and one past the last step of this chunk.
-    dt : float, s
-        Time step.
-    U : ndarray (bw + 1, n_dof), sqrt(N/m)
-        Banded Cholesky factor of K_eff = K + (4/dt^2) M + (2/dt) C.
-    M_ptr, M_ind, M_dat : ndarray, -, -, kg
-        Track mass matrix in CSR form.
-    C_ptr, C_ind, C_dat : ndarray, -, -, N s/m
-        Track damping matrix in CSR form.
-    dofs : ndarray (n_steps, 4), int, -
-        Global DOFs (w1, theta1, w2, theta2) of the element under the contact at each step.
-    Nw : ndarray (n_steps, 4), -
-        Deflection shape functions of that element at the contact point (the load vector
-        N and the read-out of the rail displacement).
-    cint : ndarray (n_steps,), m/N
-        Element-interior compliance at the contact point.
-    x : ndarray (n_steps,), m
-        Wheel-centre position (0 at a sleeper).
-    Mw : ndarray (2, 2), kg
-        Wheel mass matrix, DOFs (u_M, u_m) upward.
-    Cw : ndarray (2, 2), N s/m
-        Wheel damping matrix.
-    Kw_inv : ndarray (2, 2), m/N
-        Inverse of the wheel's Newmark matrix K_W + (4/dt^2) M_W + (2/dt) C_W.
-    xi_w0 : float, m
-        Static position of the contact point of the wheel (downward), set so that the
-        bedding carries P in the initial static state.
-    P : float, N
-        Static preload.
-    xp : ndarray (n_springs,), m
-        Spring positions x'.
-    R_red : float, m
-        Radius of the reduced wheel (see :func:`wheelrail.core.profile.wheel_profile`).
-    kind : int, -
-        Flat kind code (0 none, 1 new, 2 rounded).
-    depth : float, m
-        Flat depth.
-    half_angle : float, rad
-        Half centre angle of the flat on the reduced wheel.
-    R_true : float, m
-        True wheel radius: phi = (x - x_impact) / R_true.
-    x_impact : float, m
-        Wheel-centre position at which phi = 0.
-    extra_kind, extra_depth, extra_half, extra_angle : ndarray (n_f,), -, m, rad, rad
-        Further flats on the same wheel (empty: none), as in
-        :func:`wheelrail.core.stepping.run_fast`.
-    rough : ndarray (n_r,), m
-        Combined roughness sampled at rough_x0 + i * rough_dx (empty: none).
-    rough_x0 : float, m
-    rough_dx : float, m
-    kdx : float, N/m
-        Stiffness of one contact spring, k dx'.
-    force_limit : float, N
-        A force above this (or not finite) stops the run as unstable.
-    u, ud, udd : ndarray (n_dof,), m, m/s, m/s2
-        Track displacement, velocity and acceleration (downward); updated in place.
-    z, zd, zdd : ndarray (2,), m, m/s, m/s2
-        Wheel displacement, velocity and acceleration from the static equilibrium
-        (upward); updated in place.
-    work : ndarray (4, n_dof), -
-        Scratch space.
-    F_out : ndarray (n_steps,), N
-        Contact force.
-    xiw_out, xir_out : ndarray (n_steps,), m
-        Wheel and rail displacement at the contact point (downward).
-    clen_out : ndarray (n_steps,), m
-        Contact length.
-    springs_out : ndarray (n_steps, n_springs) or (0, n_springs), N
-        Force in each spring if its first dimension is n_steps.
+    run : RunRecord
+        Time step [s], positions [m], preload P [N], static approach [m], force limit [N].
+    track : FETrack
+        Banded Cholesky factor of K_eff = K + (4/dt^2) M + (2/dt) C [sqrt(N/m)], the track
+        mass [kg] and damping [N s/m] matrices in CSR form, and along the contact path the
+        element DOFs, deflection shape functions, element-interior compliance [m/N] and the
+        wheel-centre positions [m].
+    wheel : NewmarkWheel
+        Wheel mass [kg] and damping [N s/m] matrices, DOFs (u_M, u_m) upward, and the
+        inverse [m/N] of its Newmark matrix K_W + (4/dt^2) M_W + (2/dt) C_W.
+    contact : ContactRecord
+        Spring positions x' [m] and spring stiffness k dx' [N/m].
+    prof : ProfileRecord
+        Wheel profile with all flats on the reduced wheel.
+    rough : RoughnessRecord
+        Combined roughness table [m] (empty: none).
+    state : DirectState
+        Track displacement [m], velocity [m/s], acceleration [m/s2] (downward), wheel state
+        from the static equilibrium (upward) and scratch space; updated in place.
+    out : OutputRecord
+        Written with force [N], wheel and rail displacement at the contact point [m]
+        (downward), contact length [m], spring forces [N] (if stored) and xi_W0 [m].
 
     Returns
     -------
     status : int, -
-        0 ok, 1 unstable (force not finite or above ``force_limit``), 2 the contact reached
-        the edge of the window.
+        0 ok, 1 unstable (force not finite or above ``run.force_limit``), 2 the contact
+        reached the edge of the window.
     step : int, -
         Step at which the run stopped (n1 when ok).
     """
+    dt = run.dt
+    P = run.preload
+    u = state.u
+    ud = state.ud
+    udd = state.udd
+    z = state.z
+    zd = state.zd
+    zdd = state.zdd
+    U = track.U
+    dofs = track.dofs
+    Nw = track.Nw
+    cint = track.cint
+    x = track.x
+    Mw = wheel.M
+    Cw = wheel.C
+    Kw_inv = wheel.K_eff_inv
+    xp = contact.xp
+    kdx = contact.kdx
     n_dof = u.shape[0]
     ns = xp.shape[0]
     a0 = 4.0 / (dt * dt)
     a1 = 2.0 / dt
     a2 = 4.0 / dt
-    store_springs = springs_out.shape[0] == F_out.shape[0]
+    store_springs = out.springs.shape[0] == out.force.shape[0]
     s = np.empty(ns)
     cwork = np.empty(ns)
-    tmp_a = work[0]
-    tmp_b = work[1]
-    u_pred = work[2]
-    u_unit = work[3]
+    tmp_a = state.work[0]
+    tmp_b = state.work[1]
+    u_pred = state.work[2]
+    u_unit = state.work[3]
     rhs = np.empty(n_dof)
     zr = np.empty(2)
-    n_extra = extra_kind.shape[0]
-    use_rough = rough.shape[0] > 0
     base = np.empty(ns)
-    round_profile(xp, R_red, base)
+    round_profile(xp, prof.radius, base)
+    zbuf = np.empty(ns)
     zx = np.empty(ns)
     rbuf = np.empty(ns)
+    xi_w0 = out.xi_wheel0[0]
     for n in range(n0, n1):
-        phi = (x[n] - x_impact) / R_true
-        wheel_profile(phi, xp, R_red, kind, depth, half_angle, s)
-        if n_extra > 0 and any_flat_in_window(phi, extra_kind, extra_half, extra_angle,
-                                              xp[ns - 1], R_red):
-            extra_flats_below(phi, xp, R_red, extra_kind, extra_depth, extra_half, extra_angle,
-                              base, math.inf, s, zx)
-        if use_rough:
-            sample_roughness(rough, rough_x0, rough_dx, x[n], xp, rbuf)
-            for j in range(ns):
-                s[j] -= rbuf[j]
+        phi = (x[n] - run.x_impact) / prof.true_radius
+        window_gap(phi, x[n], xp, prof, rough, base, math.inf, rbuf, zbuf, zx, s)
         if n == 0:
             xr = cint[0] * P
             for k in range(4):
                 xr += Nw[0, k] * u[dofs[0, k]]
+            xi_w0 = run.static_approach + xr
+            out.xi_wheel0[0] = xi_w0
             delta = xi_w0 - z[1] - xr
             F, n_c = bedding_force(delta, s, kdx)
             xir = xr
-            if not (F <= force_limit) or not math.isfinite(delta):
+            if not (F <= run.force_limit) or not math.isfinite(delta):
                 return STATUS_UNSTABLE, n
         else:
             # --- track predictor (force-free part) and unit response
             for i in range(n_dof):
                 tmp_a[i] = a0 * u[i] + a2 * ud[i] + udd[i]
                 tmp_b[i] = a1 * u[i] + ud[i]
-            csr_matvec(M_ptr, M_ind, M_dat, tmp_a, rhs)
-            csr_matvec(C_ptr, C_ind, C_dat, tmp_b, tmp_a)
+            csr_matvec(track.M_ptr, track.M_ind, track.M_dat, tmp_a, rhs)
+            csr_matvec(track.C_ptr, track.C_ind, track.C_dat, tmp_b, tmp_a)
             for i in range(n_dof):
                 rhs[i] += tmp_a[i]
             banded_cholesky_solve(U, rhs, 0, u_pred)
@@ -301,7 +258,7 @@ def run_direct(n0, n1, dt, U,
             # delta = xi_w0 - (zm_pred + c_wheel (F - P)) - (r_pred + c_rail F)
             delta_hist = xi_w0 - zm_pred + c_wheel * P - r_pred
             F, delta, n_c = solve_contact(delta_hist, c_wheel + c_rail, s, kdx, cwork)
-            if not (F <= force_limit) or not math.isfinite(delta):
+            if not (F <= run.force_limit) or not math.isfinite(delta):
                 return STATUS_UNSTABLE, n
             # --- update track and wheel
             for i in range(n_dof):
@@ -319,9 +276,9 @@ def run_direct(n0, n1, dt, U,
                 zd[q] = zd_new
                 z[q] = zn
             xir = r_pred + c_rail * F
-        F_out[n] = F
-        xiw_out[n] = xi_w0 - z[1]
-        xir_out[n] = xir
-        if record_contact(n, delta, s, kdx, n_c, xp, clen_out, springs_out, store_springs):
+        out.force[n] = F
+        out.xi_wheel[n] = xi_w0 - z[1]
+        out.xi_rail[n] = xir
+        if record_contact(n, delta, s, kdx, n_c, xp, out, store_springs):
             return STATUS_EDGE, n
     return STATUS_OK, n1

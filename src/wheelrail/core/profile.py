@@ -22,8 +22,11 @@ import math
 
 from numba import njit
 
+from .roughness import sample_roughness
+
 __all__ = ["round_profile", "wheel_profile", "wheel_profile_below", "flat_in_window",
-           "any_flat_in_window", "extra_flats_below", "KIND_NONE", "KIND_NEW", "KIND_ROUNDED"]
+           "any_flat_in_window", "extra_flats_below", "window_gap", "KIND_NONE", "KIND_NEW",
+           "KIND_ROUNDED"]
 
 KIND_NONE = 0
 KIND_NEW = 1
@@ -218,3 +221,71 @@ def extra_flats_below(phi, xp, R, kinds, depths, half_angles, angles, base, limi
         for j in range(xp.shape[0]):
             if work[j] > out[j]:
                 out[j] = work[j]
+
+
+@njit(cache=True)
+def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s):
+    """Gap function s_j = z_W(phi, x'_j) - r(x + x'_j) [m] over the window (paper eq. 19).
+
+    z_W is the profile of the wheel with all its flats (the main flat of ``prof`` at the
+    angle 0 and its further flats, :func:`extra_flats_below`), r the combined roughness
+    table ``rough`` (:func:`wheelrail.core.roughness.sample_roughness`).  The one gap
+    function of both time-stepping kernels.
+
+    A flat only removes material (z_W >= the round profile), so a spring whose round profile
+    minus roughness lies at or above ``bound`` [m] cannot come into contact when the
+    approach is at most ``bound``; its flat profile is not evaluated (pass ``math.inf`` to
+    evaluate every spring).
+
+    Parameters
+    ----------
+    phi : float, rad
+        Wheel angle.
+    x : float, m
+        Wheel-centre position.
+    xp : ndarray (n,), m
+        Spring positions x' (symmetric, increasing).
+    prof : ProfileRecord
+    rough : RoughnessRecord
+    base : ndarray (n,), m
+        Round profile of the reduced wheel (:func:`round_profile`).
+    bound : float, m
+        Upper bound of the approach.
+    rbuf, z, zx : ndarray (n,), m
+        Scratch space.
+    s : ndarray (n,), m
+        Written with the gap function.
+    """
+    ns = xp.shape[0]
+    use_rough = rough.values.shape[0] > 0
+    if use_rough:
+        sample_roughness(rough.values, rough.x0, rough.dx, x, xp, rbuf)
+    a = xp[ns - 1]
+    R = prof.radius
+    main_here = prof.kind != KIND_NONE and flat_in_window(phi, prof.half_angle, a, R)
+    extra_here = (prof.extra_kind.shape[0] > 0
+                  and any_flat_in_window(phi, prof.extra_kind, prof.extra_half_angle,
+                                         prof.extra_angle, a, R))
+    if main_here or extra_here:
+        # bound per spring: base - r < bound  <=>  base < bound + r  (r <= rough.max)
+        limit = bound + rough.max if use_rough else bound
+        if main_here:
+            wheel_profile_below(phi, xp, R, prof.kind, prof.depth, prof.half_angle, base, limit, z)
+        else:
+            for j in range(ns):
+                z[j] = base[j]
+        if extra_here:
+            extra_flats_below(phi, xp, R, prof.extra_kind, prof.extra_depth,
+                              prof.extra_half_angle, prof.extra_angle, base, limit, z, zx)
+        if use_rough:
+            for j in range(ns):
+                s[j] = z[j] - rbuf[j]
+        else:
+            for j in range(ns):
+                s[j] = z[j]
+    elif use_rough:
+        for j in range(ns):
+            s[j] = base[j] - rbuf[j]
+    else:
+        for j in range(ns):
+            s[j] = base[j]

@@ -23,7 +23,7 @@ convolution), which with xi_W0 chosen so that F_0 = P is the static equilibrium 
 z_W is the profile of the wheel with all its flats: the flat of ``kind`` at the angle 0 and
 the further flats of the ``extra_*`` arrays at their angles (maximum of the single-flat
 profiles, :func:`wheelrail.core.profile.extra_flats_below`); r is the combined roughness
-table of rail and wheel over track position (:mod:`wheelrail.roughness`).
+table of rail and wheel over track position (:mod:`wheelrail.irregularities`).
 """
 
 import math
@@ -32,9 +32,7 @@ import numpy as np
 from numba import njit
 
 from .contact import solve_contact
-from .profile import (KIND_NONE, any_flat_in_window, extra_flats_below, flat_in_window,
-                      round_profile, wheel_profile_below)
-from .roughness import sample_roughness
+from .profile import round_profile, window_gap
 
 __all__ = ["run_fast", "record_contact", "STATUS_OK", "STATUS_UNSTABLE", "STATUS_EDGE"]
 
@@ -44,18 +42,18 @@ STATUS_EDGE = 2
 
 
 @njit(cache=True)
-def record_contact(n, delta, s, kdx, n_c, xp, clen_out, springs_out, store_springs):
-    """Store the contact length [m] (and the spring forces [N]) of step ``n``.
+def record_contact(n, delta, s, kdx, n_c, xp, out, store_springs):
+    """Store the contact length [m] (and the spring forces [N]) of step ``n`` in ``out``.
 
     Returns True when a spring at either edge of the window is in contact: the window is
     too short to hold the contact zone.
     """
     ns = s.shape[0]
-    clen_out[n] = n_c * (xp[1] - xp[0])
+    out.contact_length[n] = n_c * (xp[1] - xp[0])
     if store_springs:
         for j in range(ns):
             d = delta - s[j]
-            springs_out[n, j] = kdx * d if d > 0.0 else 0.0
+            out.springs[n, j] = kdx * d if d > 0.0 else 0.0
     return n_c > 0 and (delta - s[0] > 0.0 or delta - s[ns - 1] > 0.0)
 
 
@@ -125,76 +123,61 @@ def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
 
 
 @njit(cache=True)
-def run_fast(n_steps, dt, v, x_start, sleeper_spacing, W, W_near, interior, element_length,
-             Phi, G0, G1, Cw, delta_p, P,
-             xp, R_red, kind, depth, half_angle, R_true, x_impact,
-             extra_kind, extra_depth, extra_half, extra_angle,
-             rough, rough_x0, rough_dx, kdx, force_limit,
-             F_out, xiw_out, xir_out, clen_out, springs_out, xiw0_out):
-    """Integrate the contact force over ``n_steps`` steps.
+def run_fast(run, track, wheel, contact, prof, rough, out):
+    """Integrate the contact force over ``run.n_steps`` steps.
 
     Parameters
     ----------
-    n_steps : int
-    dt : float, s
-    v : float, m/s
-    x_start : float, m
-        Wheel-centre position at step 0 (x = 0 at a sleeper).
-    sleeper_spacing : float, m
-    W : ndarray (n_pos + 1, n_g), m/N
-        Convolution weights of the track; row n_pos repeats row 0 (periodic bay).  Used for
-        the lags n_near <= m < n_g.
-    W_near : ndarray (n_fine + 1, n_near), m/N
-        The same for the lags 0 <= m < n_near at the finer near-field positions.
-    interior : ndarray (n_int + 1,), m/N
-        Element-interior compliance over one element, periodic, last = first.
-    element_length : float, m
-    Phi, G0, G1, Cw : ndarray
-        Wheel discretisation (see :func:`wheelrail.wheel.discretise`).
-    delta_p : float, m
-        Static approach of the bedding under P; the static wheel position xi_W0 (the
-        suspension top held at xi_S(P)) is set at step 0 so that F_0 = P.
-    P : float, N
-        Static preload (force history before t = 0).
-    xp : ndarray (n_springs,), m
-        Spring positions x'.
-    R_red, kind, depth, half_angle : wheel profile (see :func:`wheel_profile`)
-    R_true : float, m
-        True wheel radius: phi = (x - x_impact) / R_true.
-    x_impact : float, m
-    extra_kind, extra_depth, extra_half, extra_angle : ndarray (n_f,), -, m, rad, rad
-        Further flats on the same wheel (empty: none): kind code, depth, half centre angle
-        on the reduced wheel and the angle theta_k of the flat's centre from the reference
-        point; flat k is at the bottom when phi = theta_k
-        (:func:`wheelrail.core.profile.extra_flats_below`).
-    rough : ndarray (n_r,), m
-        Combined roughness sampled at rough_x0 + i * rough_dx (empty: none).
-    kdx : float, N/m
-        Spring stiffness k dx'.
-    force_limit : float, N
-        A force above this (or not finite) stops the run as unstable.
-    F_out, xiw_out, xir_out, clen_out : ndarray (n_steps,)
-        Contact force [N], wheel and rail displacement [m], contact length [m].
-    springs_out : ndarray (n_steps, n_springs) or (0, n_springs)
-        Force in each spring [N] if its first dimension is n_steps.
-    xiw0_out : ndarray (1,)
-        Written with the static wheel position xi_W0 [m].
+    run : RunRecord
+        Steps, time step [s], speed [m/s], start and impact positions [m], preload P [N],
+        static approach of the bedding under P [m] and the force limit [N].  The static
+        wheel position xi_W0 (the suspension top held at xi_S(P)) is set at step 0 so that
+        F_0 = P.
+    track : GreensTrack
+        Convolution weights [m/N] of the moving Green's functions (lags >= n_near from
+        ``W``, lags < n_near from the near-field table ``W_near``), element-interior
+        compliance [m/N], element length and sleeper spacing [m].
+    wheel : StateSpaceWheel
+        First-order-hold discretisation of the wheel (:func:`wheelrail.wheel.discretise`).
+    contact : ContactRecord
+        Spring positions x' [m] and spring stiffness k dx' [N/m].
+    prof : ProfileRecord
+        Wheel profile with all flats on the reduced wheel.
+    rough : RoughnessRecord
+        Combined roughness table [m] (empty: none).
+    out : OutputRecord
+        Written with force [N], wheel and rail displacement [m], contact length [m], the
+        spring forces [N] (if ``out.springs`` has n_steps rows) and xi_W0 [m].
 
     Returns
     -------
     status : int
-        0 ok, 1 unstable (force not finite or above ``force_limit``), 2 contact reached the
-        edge of the window.
+        0 ok, 1 unstable (force not finite or above ``run.force_limit``), 2 contact reached
+        the edge of the window.
     step : int
         Step at which the run stopped (n_steps when ok).
     """
+    n_steps = run.n_steps
+    dt = run.dt
+    v = run.speed
+    x_start = run.x_start
+    P = run.preload
+    W = track.W
+    W_near = track.W_near
+    interior = track.interior
+    Phi = wheel.Phi
+    G0 = wheel.G0
+    G1 = wheel.G1
+    Cw = wheel.C
+    xp = contact.xp
+    kdx = contact.kdx
     n_pos = W.shape[0] - 1
     n_g = W.shape[1]
     n_fine = W_near.shape[0] - 1
     n_near = W_near.shape[1]
     n_int = interior.shape[0] - 1
     ns = xp.shape[0]
-    store_springs = springs_out.shape[0] == n_steps
+    store_springs = out.springs.shape[0] == n_steps
     # force history with n_g steps of prehistory at F = P, split for the linear
     # interpolation between the rows of each table: Fa = (1 - alpha) F, Fb = alpha F
     tot = n_g + n_steps
@@ -202,8 +185,8 @@ def run_fast(n_steps, dt, v, x_start, sleeper_spacing, W, W_near, interior, elem
     alpha = np.zeros(tot)
     row_n = np.zeros(tot, dtype=np.int64)
     alpha_n = np.zeros(tot)
-    _table_rows(x_start, v * dt, n_g, sleeper_spacing, n_pos, row, alpha)
-    _table_rows(x_start, v * dt, n_g, sleeper_spacing, n_fine, row_n, alpha_n)
+    _table_rows(x_start, v * dt, n_g, track.sleeper_spacing, n_pos, row, alpha)
+    _table_rows(x_start, v * dt, n_g, track.sleeper_spacing, n_fine, row_n, alpha_n)
     Fa = np.zeros(tot)
     Fb = np.zeros(tot)
     Fa_n = np.zeros(tot)
@@ -222,15 +205,12 @@ def run_fast(n_steps, dt, v, x_start, sleeper_spacing, W, W_near, interior, elem
     _segments(row, seg_id, seg_lo)
     _segments(row_n, seg_id_n, seg_lo_n)
     base = np.empty(ns)
-    round_profile(xp, R_red, base)
+    round_profile(xp, prof.radius, base)
     z = np.empty(ns)
     zx = np.empty(ns)
-    n_extra = extra_kind.shape[0]
     s = np.empty(ns)
     work = np.empty(ns)
     rbuf = np.zeros(ns)
-    lim = np.zeros(ns)
-    rmax = np.max(rough) if rough.shape[0] > 0 else 0.0
     state = np.zeros(Phi.shape[0])
     tmp = np.zeros(Phi.shape[0])
     cW = 0.0
@@ -238,7 +218,6 @@ def run_fast(n_steps, dt, v, x_start, sleeper_spacing, W, W_near, interior, elem
         cW += Cw[q] * G1[q]
     u_prev = 0.0
     xi_w0 = 0.0
-    use_rough = rough.shape[0] > 0
     for n in range(n_steps):
         kk = n_g + n
         x = x_start + n * v * dt
@@ -249,7 +228,7 @@ def run_fast(n_steps, dt, v, x_start, sleeper_spacing, W, W_near, interior, elem
         i0 = row_n[kk]
         a0 = alpha_n[kk]
         w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
-        e = (x / element_length) % 1.0 * n_int
+        e = (x / track.element_length) % 1.0 * n_int
         ie = int(math.floor(e))
         if ie >= n_int:
             ie = n_int - 1
@@ -268,46 +247,14 @@ def run_fast(n_steps, dt, v, x_start, sleeper_spacing, W, W_near, interior, elem
         delta_hist = xi_w0 - y_hist + cW * P - acc
         c = cW + w_now + c_int
         if n == 0:
-            xi_w0 = delta_p + acc + (w_now + c_int) * P
-            xiw0_out[0] = xi_w0
+            xi_w0 = run.static_approach + acc + (w_now + c_int) * P
+            out.xi_wheel0[0] = xi_w0
             delta_hist = xi_w0 + cW * P - acc
-        # --- wheel profile and roughness in the window.  The approach cannot exceed
-        # delta_hist, and a flat never lies below the round profile, so springs whose round
-        # profile minus roughness is above delta_hist stay out of contact.
-        phi = (x - x_impact) / R_true
-        if use_rough:
-            sample_roughness(rough, rough_x0, rough_dx, x, xp, rbuf)
-            for j in range(ns):
-                lim[j] = base[j] - rbuf[j]
-        main_here = kind != KIND_NONE and flat_in_window(phi, half_angle, xp[ns - 1], R_red)
-        extra_here = n_extra > 0 and any_flat_in_window(phi, extra_kind, extra_half, extra_angle,
-                                                        xp[ns - 1], R_red)
-        if main_here or extra_here:
-            # bound per spring: base - r < delta_hist  <=>  base < delta_hist + r
-            bound = delta_hist + rmax if use_rough else delta_hist
-            if main_here:
-                wheel_profile_below(phi, xp, R_red, kind, depth, half_angle, base, bound, z)
-            else:
-                for j in range(ns):
-                    z[j] = base[j]
-            if extra_here:
-                extra_flats_below(phi, xp, R_red, extra_kind, extra_depth, extra_half,
-                                  extra_angle, base, bound, z, zx)
-            if use_rough:
-                for j in range(ns):
-                    s[j] = z[j] - rbuf[j]
-            else:
-                for j in range(ns):
-                    s[j] = z[j]
-        else:
-            if use_rough:
-                for j in range(ns):
-                    s[j] = lim[j]
-            else:
-                for j in range(ns):
-                    s[j] = base[j]
+        # --- gap function; the approach cannot exceed delta_hist
+        phi = (x - run.x_impact) / prof.true_radius
+        window_gap(phi, x, xp, prof, rough, base, delta_hist, rbuf, z, zx, s)
         F, delta, n_c = solve_contact(delta_hist, c, s, kdx, work)
-        if not (F <= force_limit) or not math.isfinite(delta):
+        if not (F <= run.force_limit) or not math.isfinite(delta):
             return STATUS_UNSTABLE, n
         # --- store, advance the wheel state
         u = F - P
@@ -318,9 +265,9 @@ def run_fast(n_steps, dt, v, x_start, sleeper_spacing, W, W_near, interior, elem
         Fb[kk] = alpha[kk] * F
         Fa_n[kk] = (1.0 - alpha_n[kk]) * F
         Fb_n[kk] = alpha_n[kk] * F
-        F_out[n] = F
-        xiw_out[n] = xi_w0 - y_hist - cW * u
-        xir_out[n] = acc + (w_now + c_int) * F
-        if record_contact(n, delta, s, kdx, n_c, xp, clen_out, springs_out, store_springs):
+        out.force[n] = F
+        out.xi_wheel[n] = xi_w0 - y_hist - cW * u
+        out.xi_rail[n] = acc + (w_now + c_int) * F
+        if record_contact(n, delta, s, kdx, n_c, xp, out, store_springs):
             return STATUS_EDGE, n
     return STATUS_OK, n_steps

@@ -1,0 +1,131 @@
+"""Output for a person: the run summary, the verification table, the figure findings, progress.
+
+Plain functions from numbers to text; the JSON outputs are the dictionaries themselves.
+Lengths are shown in mm, speeds in km/h, forces in kN, as on the command line.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from ..units import KMH, MM
+
+__all__ = ["format_summary", "format_verify", "format_findings", "progress_printer"]
+
+
+def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=None) -> str:
+    """The summary of one run, as ``wheelrail run`` prints it.
+
+    Parameters
+    ----------
+    model : wheelrail.parameters.Model
+        The case that was run.
+    s : dict
+        :func:`wheelrail.results.summary` of its result.
+    solver : {"fast", "direct"}
+    out, plot, spectrum : str, optional
+        Files written (NetCDF result, figure, force spectrum figure), listed when given.
+    """
+    fl = model.flat
+    if fl.kind.value == "none":
+        flat = "round wheel"
+    elif fl.kind.value == "new":
+        flat = f"new flat {fl.depth / MM:g} mm deep"
+    else:
+        flat = f"rounded flat {fl.depth / MM:g} mm deep, {fl.length / MM:g} mm long"
+    lines = [
+        f"wheelrail: {flat}, {model.run.speed / KMH:g} km/h, impact position "
+        f"{model.run.impact_position:g} L_S",
+        f"  static force      {s['static_force_kN']:8.1f} kN",
+        f"  maximum force     {s['max_force_kN']:8.1f} kN  at x = {s['x_max_force_m']:.3f} m",
+        f"  minimum force     {s['min_force_kN']:8.1f} kN  "
+        f"({'loss of contact' if s['loss_of_contact'] else 'contact kept'})",
+        (f"  Green's functions {s['greens_time_s']:8.2f} s,  time stepping {s['wall_time_s']:.3f} s"
+         if solver == "fast" else
+         f"  direct time integration {s['wall_time_s']:.3f} s"),
+    ]
+    if out:
+        lines.append(f"  result written to {out}")
+    if plot:
+        lines.append(f"  figure written to {plot}")
+    if spectrum:
+        lines.append(f"  force spectrum written to {spectrum}")
+    return "\n".join(lines)
+
+
+def format_verify(r) -> str:
+    """The comparison table of ``wheelrail verify``.
+
+    Parameters
+    ----------
+    r : dict
+        :func:`wheelrail.verify.verify` of the case.
+    """
+    lines = [
+        f"wheelrail verify: {'round wheel' if r['flat'] == 'none' else r['flat'] + ' flat'}, "
+        f"{r['speed_kmh']:g} km/h, impact position "
+        f"{r['impact_position']:g} L_S",
+        f"  {'':22s} {'fast':>10s} {'direct':>10s} {'fast-direct':>12s}",
+        f"  {'maximum force [kN]':22s} {r['max_force_fast_kN']:10.2f} {r['max_force_direct_kN']:10.2f} "
+        f"{r['max_force_diff_kN']:+12.3f}  ({r['max_force_diff_pct']:+.3f} %)",
+        f"  {'minimum force [kN]':22s} {r['min_force_fast_kN']:10.2f} {r['min_force_direct_kN']:10.2f} "
+        f"{r['min_force_diff_kN']:+12.3f}  ({r['min_force_diff_pct']:+.3f} % of fast peak)",
+        f"  {'time of peak [s]':22s} {r['t_max_fast_s']:10.5f} {r['t_max_direct_s']:10.5f}",
+        f"  {'x of peak [m]':22s} {r['x_max_fast_m']:10.4f} {r['x_max_direct_m']:10.4f}",
+        f"  {'time stepping [s]':22s} {r['wall_time_fast_s']:10.3f} {r['wall_time_direct_s']:10.3f}",
+        f"  RMS force difference over x = {r['window_start_m']:.3f} .. {r['window_end_m']:.3f} m: "
+        f"{r['rms_diff_kN']:.3f} kN ({r['rms_diff_pct']:.3f} % of fast peak)",
+    ]
+    return "\n".join(lines)
+
+
+#: keys of figure findings that are the plotted curves themselves, not printed
+_CURVES = ("max_force_kN", "spread_kN", "speeds_kmh", "depths_mm")
+
+
+def format_findings(findings, indent="  ") -> list:
+    """Lines for the findings of a figure (nested dicts indent; curves are left out).
+
+    Parameters
+    ----------
+    findings : dict
+        ``Figure.findings`` of :mod:`wheelrail.figures`.
+    indent : str
+
+    Returns
+    -------
+    list of str
+    """
+    lines = []
+    for key, value in findings.items():
+        if isinstance(value, dict):
+            lines.append(f"{indent}{key}:")
+            lines += format_findings(value, indent + "  ")
+        elif key in _CURVES and isinstance(value, list):
+            continue
+        elif isinstance(value, float):
+            lines.append(f"{indent}{key}: {value:.4g}")
+        elif isinstance(value, list):
+            lines.append(f"{indent}{key}: " + (", ".join(f"{v:.4g}" for v in value) or "none"))
+        else:
+            lines.append(f"{indent}{key}: {value}")
+    return lines
+
+
+def progress_printer(label):
+    """A ``progress(done, total)`` callback that shows a percentage on a terminal's stderr.
+
+    Nothing is written when stderr is not a terminal (logs, pipes).
+
+    Parameters
+    ----------
+    label : str
+        What is being computed, written before the percentage.
+    """
+    def progress(done, total):
+        if sys.stderr.isatty():
+            sys.stderr.write(f"\r{label}: {100 * done / total:5.1f} %")
+            if done >= total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+    return progress

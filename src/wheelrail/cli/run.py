@@ -1,0 +1,73 @@
+"""``wheelrail run``: one simulation, printed as a summary or JSON, optionally saved and drawn."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from .format import format_summary, progress_printer
+from .options import add_json_option, add_model_options, add_no_cache_option, model_from_args
+
+__all__ = ["add_parser", "cmd_run"]
+
+
+def add_parser(sub):
+    """Add the ``run`` subcommand to the subparsers ``sub``; returns its parser."""
+    p = sub.add_parser(
+        "run", help="one simulation (default: the paper's Figure 7(a) case)",
+        description=(
+            "Run one simulation of the fast wheel/rail model. With no options: rounded flat "
+            "0.9 mm deep and 100 mm long, 50 km/h, impact position 0.2 (the paper's Figure 7a). "
+            "Units on the command line: speed in km/h, depth and length in mm, time step in s; "
+            "the config file and all outputs are SI (N, m, s)."),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    add_model_options(p)
+    p.add_argument("--out", metavar="FILE.nc", help="write the result Dataset to NetCDF")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="figure of wheel and rail displacement and contact force over x "
+                        "(PNG, PDF or SVG by extension)")
+    p.add_argument("--spectrum", metavar="FILE.png",
+                   help="figure of the contact force spectrum after the run-in: narrow-band PSD "
+                        "[N^2/Hz] and one-third-octave band levels [dB re 1 N] (PNG, PDF or SVG "
+                        "by extension)")
+    p.add_argument("--springs", action="store_true",
+                   help="also store the force in each contact spring (in --out)")
+    add_json_option(p, "the summary")
+    add_no_cache_option(p)
+    p.add_argument("--solver", choices=["fast", "direct"], default="fast",
+                   help="fast: the Green's-function model; direct: the verification solver "
+                        "(direct time integration of the finite-element track)")
+    p.set_defaults(func=cmd_run)
+    return p
+
+
+def cmd_run(args) -> int:
+    """Run the case of ``args``; write and draw what was asked; print the summary. Returns 0."""
+    from ..results import summary
+    from ..solver import simulate
+
+    model = model_from_args(args)
+    if args.solver == "direct":
+        from ..direct import simulate_direct
+
+        ds = simulate_direct(model, spring_forces=args.springs,
+                             progress=progress_printer("time stepping"))
+    else:
+        ds = simulate(model, spring_forces=args.springs, cache=not args.no_cache,
+                      progress=progress_printer("Green's functions"))
+    s = summary(ds)
+    if args.out:
+        ds.wheelrail.to_netcdf(args.out)
+    if args.plot:
+        ds.wheelrail.plot(args.plot)
+    if args.spectrum:
+        from ..plotting import plot_force_spectrum
+        from ..spectra import force_spectrum
+
+        plot_force_spectrum(force_spectrum(ds), args.spectrum)
+    if args.json:
+        print(json.dumps(s))
+    else:
+        print(format_summary(model, s, solver=args.solver, out=args.out, plot=args.plot,
+                             spectrum=args.spectrum))
+    return 0

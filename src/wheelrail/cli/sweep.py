@@ -1,0 +1,66 @@
+"""``wheelrail sweep``: a parameter study over flat type, depth, speed and impact position."""
+
+from __future__ import annotations
+
+from ..units import MM
+from .options import add_study_options, grid_from_args, model_from_args
+
+__all__ = ["add_parser", "cmd_sweep"]
+
+
+def add_parser(sub):
+    """Add the ``sweep`` subcommand to the subparsers ``sub``; returns its parser."""
+    p = sub.add_parser(
+        "sweep", help="parameter study over speed, impact position, flat type, depth and length",
+        description=(
+            "Run a parameter study: one simulation for every combination of flat type, depth, "
+            "speed and impact position, in parallel over all cores (or on a Dask cluster), and "
+            "print per speed the highest and lowest force over the impact positions and the "
+            "first speed with loss of contact. With --out, finished runs are kept next to the "
+            "file: an interrupted study run again with the same arguments resumes. Units on "
+            "the command line: km/h and mm; the output file is SI (N, m, m/s)."))
+    add_study_options(
+        p, speeds_required=True,
+        speeds_help="train speeds [km/h]: START:STOP:STEP (STOP included), e.g. 20:200:10, "
+                    "or a comma list",
+        positions_default="40",
+        positions_help="impact positions: a number N (i/N, i = 0 .. N-1, evenly over one "
+                       "sleeper bay) or a comma list of fractions of a bay (default 40)",
+        depths_help="flat depths [mm]: a value, a comma list or START:STOP:STEP "
+                    "(default: the model's, 0.9)",
+        workers_help="local worker processes (default: one per core; 1: serial)",
+        scheduler_help="run on a Dask distributed cluster, e.g. tcp://HOST:8786")
+    p.add_argument("--flat", dest="flats", default="rounded", metavar="TYPES",
+                   help="flat types, a comma list of none, new, rounded (default rounded)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--length", dest="length_mm", type=float, metavar="MM",
+                   help="true length of the rounded flats [mm] (default: the model's, 100)")
+    g.add_argument("--length-ratio", type=float, metavar="R",
+                   help="rounded length = R times the length of the new flat of the same depth "
+                        "(the paper's Figure 9: 1.76)")
+    p.add_argument("--out", metavar="FILE.nc",
+                   help="write the study to NetCDF; finished runs are kept next to it while it "
+                        "runs, so that an interrupted study resumes")
+    p.set_defaults(func=cmd_sweep)
+    return p
+
+
+def cmd_sweep(args) -> int:
+    """Run the study of ``args`` and print its envelopes. Returns 0."""
+    from ..studies import envelope_table, envelopes, sweep
+
+    model = model_from_args(args)
+    grid = grid_from_args(args)
+    flats = [f.strip() for f in args.flats.split(",") if f.strip()]
+    ds = sweep(model, speeds=grid["speeds"], positions=grid["positions"], flats=flats,
+               depths=grid.get("depths"),
+               length=None if args.length_mm is None else args.length_mm * MM,
+               length_ratio=args.length_ratio, workers=args.workers, scheduler=args.scheduler,
+               out=args.out, progress=not args.quiet, cache=not args.no_cache)
+    n = ds.sizes
+    print(f"wheelrail sweep: {n['flat']} flat type(s) x {n['depth']} depth(s) x {n['speed']} "
+          f"speed(s) x {n['position']} impact position(s) = {ds.attrs['n_runs']} runs")
+    print(envelope_table(envelopes(ds)))
+    if args.out:
+        print(f"study written to {args.out}")
+    return 0

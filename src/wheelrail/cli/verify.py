@@ -1,0 +1,38 @@
+"""``wheelrail verify``: the fast solver against the direct time integration on one case."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from .format import format_verify, progress_printer
+from .options import add_json_option, add_model_options, add_no_cache_option, model_from_args
+
+__all__ = ["add_parser", "cmd_verify"]
+
+
+def add_parser(sub):
+    """Add the ``verify`` subcommand to the subparsers ``sub``; returns its parser."""
+    p = sub.add_parser(
+        "verify", help="compare the fast solver with the direct time integration on one case",
+        description=(
+            "Run the fast solver and the direct (verification) solver on the same case and "
+            "compare peak and minimum contact force, where the peaks occur and the RMS of the "
+            "force difference over the impact window (from 0.05 m before the impact position "
+            "to the end of the run), relative to the fast peak. Model options as for 'run'."),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    add_model_options(p)
+    add_json_option(p, "the table")
+    add_no_cache_option(p)
+    p.set_defaults(func=cmd_verify)
+    return p
+
+
+def cmd_verify(args) -> int:
+    """Run both solvers on the case of ``args`` and print the comparison. Returns 0."""
+    from ..verify import verify
+
+    model = model_from_args(args)
+    r = verify(model, cache=not args.no_cache, progress=progress_printer("Green's functions"))
+    print(json.dumps(r) if args.json else format_verify(r))
+    return 0

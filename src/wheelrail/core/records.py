@@ -1,0 +1,106 @@
+"""The kernels' inputs: a few named records of plain SI floats and arrays.
+
+Both time-stepping kernels (:func:`wheelrail.core.stepping.run_fast` and
+:func:`wheelrail.core.direct.run_direct`) take the same records for what they share (the run,
+the contact, the wheel profile, the roughness and the outputs) and one record each for the
+track and the wheel, which they integrate by different methods.  The records are
+namedtuples: numba compiles functions that take them, caches them on disk, and reading a
+field costs nothing in the loop.  :mod:`wheelrail.assembly` builds them from a Model; the
+same name means the same quantity in both kernels.
+"""
+
+from collections import namedtuple
+
+__all__ = ["RunRecord", "ContactRecord", "ProfileRecord", "RoughnessRecord", "OutputRecord",
+           "GreensTrack", "StateSpaceWheel", "FETrack", "NewmarkWheel", "DirectState"]
+
+RunRecord = namedtuple("RunRecord", [
+    "n_steps",        # int: steps of the run
+    "dt",             # float, s: time step
+    "speed",          # float, m/s: train speed v
+    "x_start",        # float, m: wheel-centre position at step 0 (x = 0 at a sleeper)
+    "x_impact",       # float, m: wheel-centre position at which phi = 0
+    "preload",        # float, N: static wheel load P (the force before t = 0)
+    "static_approach",  # float, m: approach of the bedding under P at the start
+    "force_limit",    # float, N: a force above this (or not finite) stops the run as unstable
+])
+RunRecord.__doc__ = "The run: steps, time step, speed, positions, preload and limits."
+
+ContactRecord = namedtuple("ContactRecord", [
+    "xp",             # ndarray (n_springs,), m: spring positions x' in the window
+    "kdx",            # float, N/m: stiffness of one spring, k dx'
+])
+ContactRecord.__doc__ = "The Winkler bedding: spring positions and spring stiffness."
+
+ProfileRecord = namedtuple("ProfileRecord", [
+    "radius",         # float, m: radius of the reduced wheel R* = R/2 the profile is built on
+    "kind",           # int: main flat's kind code (0 none, 1 new, 2 rounded)
+    "depth",          # float, m: main flat's depth
+    "half_angle",     # float, rad: main flat's half centre angle on the reduced wheel
+    "true_radius",    # float, m: true wheel radius R, phi = (x - x_impact) / R
+    "extra_kind",     # ndarray (n_f,), int64: further flats' kind codes (empty: none)
+    "extra_depth",    # ndarray (n_f,), m
+    "extra_half_angle",  # ndarray (n_f,), rad
+    "extra_angle",    # ndarray (n_f,), rad: angle theta_k of each further flat's centre
+])
+ProfileRecord.__doc__ = "The wheel profile: main flat and further flats on the reduced wheel."
+
+RoughnessRecord = namedtuple("RoughnessRecord", [
+    "values",         # ndarray (n_r,), m: combined roughness at x0 + i dx (empty: none)
+    "x0",             # float, m
+    "dx",             # float, m
+    "max",            # float, m: largest value (0 when empty), bounds the gap search
+])
+RoughnessRecord.__doc__ = "The combined roughness table of rail and wheel over track position."
+
+OutputRecord = namedtuple("OutputRecord", [
+    "force",          # ndarray (n_steps,), N: contact force
+    "xi_wheel",       # ndarray (n_steps,), m: wheel displacement at the contact (downward)
+    "xi_rail",        # ndarray (n_steps,), m: rail displacement at the contact (downward)
+    "contact_length",  # ndarray (n_steps,), m
+    "springs",        # ndarray (n_steps or 0, n_springs), N: force in each spring if stored
+    "xi_wheel0",      # ndarray (1,), m: written with the static wheel position xi_W0
+])
+OutputRecord.__doc__ = "Output arrays, written by the kernel."
+
+GreensTrack = namedtuple("GreensTrack", [
+    "W",              # ndarray (n_pos + 1, n_g), m/N: convolution weights, last row = first
+    "W_near",         # ndarray (n_fine + 1, n_near), m/N: near-field weights
+    "interior",       # ndarray (n_int + 1,), m/N: element-interior compliance, last = first
+    "element_length",  # float, m
+    "sleeper_spacing",  # float, m
+])
+GreensTrack.__doc__ = "The track as tabulated moving Green's functions (fast kernel)."
+
+StateSpaceWheel = namedtuple("StateSpaceWheel", [
+    "Phi",            # ndarray (4, 4): state transition over one step
+    "G0",             # ndarray (4,), per N: input matrix of the force at the step's start
+    "G1",             # ndarray (4,), per N: input matrix of the force at the step's end
+    "C",              # ndarray (4,): output row, u_m = C x
+])
+StateSpaceWheel.__doc__ = "The wheel as its exact first-order-hold discretisation (fast kernel)."
+
+FETrack = namedtuple("FETrack", [
+    "U",              # ndarray (bw + 1, n_dof), sqrt(N/m): banded Cholesky factor of K_eff
+    "M_ptr", "M_ind", "M_dat",  # CSR mass matrix (kg)
+    "C_ptr", "C_ind", "C_dat",  # CSR damping matrix (N s/m)
+    "dofs",           # ndarray (n_steps, 4), int64: DOFs of the element under the contact
+    "Nw",             # ndarray (n_steps, 4): its deflection shape functions at the contact
+    "cint",           # ndarray (n_steps,), m/N: element-interior compliance at the contact
+    "x",              # ndarray (n_steps,), m: wheel-centre position of each step
+])
+FETrack.__doc__ = "The track as its finite-element matrices along the contact path (direct)."
+
+NewmarkWheel = namedtuple("NewmarkWheel", [
+    "M",              # ndarray (2, 2), kg: mass matrix, DOFs (u_M, u_m) upward
+    "C",              # ndarray (2, 2), N s/m: damping matrix
+    "K_eff_inv",      # ndarray (2, 2), m/N: inverse of K + (4/dt^2) M + (2/dt) C
+])
+NewmarkWheel.__doc__ = "The wheel as its matrices for the Newmark scheme (direct kernel)."
+
+DirectState = namedtuple("DirectState", [
+    "u", "ud", "udd",  # ndarray (n_dof,), m, m/s, m/s2: track state (downward)
+    "z", "zd", "zdd",  # ndarray (2,), m, m/s, m/s2: wheel state from static equilibrium (up)
+    "work",           # ndarray (4, n_dof): scratch space
+])
+DirectState.__doc__ = "The direct kernel's state, updated in place (a run may be chunked)."

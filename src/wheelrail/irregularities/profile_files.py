@@ -1,0 +1,85 @@
+"""Measured profiles from CSV files (rail and wheel roughness, out-of-roundness).
+
+:func:`read_profile_csv` reads the two-column files that
+:class:`~wheelrail.irregularities.FileRoughness` and
+:class:`~wheelrail.irregularities.OutOfRoundness` take, and checks them, naming the file
+and the line of any fault.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["read_profile_csv"]
+
+
+def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
+    """Read a measured profile: two comma-separated columns of numbers.
+
+    Format: UTF-8 text, one sample per line, ``position,value`` in SI units (for rail and
+    wheel roughness: position [m], roughness [m]; for
+    :class:`~wheelrail.irregularities.OutOfRoundness`: angle [rad], radius deviation [m]).
+    Blank lines and lines starting with ``#`` are ignored; the first other line may be a
+    header of non-numeric names (``position_m,roughness_m``), which is skipped.  Positions
+    must be finite and strictly increasing; at least two samples.
+
+    Parameters
+    ----------
+    path : str or Path
+    columns : pair of str
+        Names of the two columns for the error messages.
+
+    Returns
+    -------
+    positions, values : ndarray, shape (n,)
+
+    Raises
+    ------
+    ConfigError
+        The file cannot be read or is malformed; the message names the file and the line.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"profile file {str(path)!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"profile file {str(path)!r} cannot be read: {exc}") from None
+    pos, val = [], []
+    seen_data_or_header = False
+    expect = f"two comma-separated numbers ({columns[0]}, {columns[1]})"
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        parts = [p.strip() for p in line.split(",")]
+        where = f"profile file {str(path)!r}, line {lineno}"
+        numbers = []
+        for p in parts:
+            try:
+                numbers.append(float(p))
+            except ValueError:
+                numbers.append(None)
+        if not seen_data_or_header and all(n is None for n in numbers):
+            seen_data_or_header = True      # a header line of names
+            continue
+        seen_data_or_header = True
+        if len(parts) != 2 or any(n is None for n in numbers):
+            raise ConfigError(f"{where}: expected {expect}, got {raw.strip()!r}")
+        x, y = numbers
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ConfigError(f"{where}: values must be finite, got {raw.strip()!r}")
+        if pos and not x > pos[-1]:
+            raise ConfigError(
+                f"{where}: {columns[0]} must increase strictly, got {x!r} after {pos[-1]!r}")
+        pos.append(x)
+        val.append(y)
+    if len(pos) < 2:
+        raise ConfigError(f"profile file {str(path)!r} holds {len(pos)} sample(s); at least 2 "
+                          f"lines of {expect} are needed")
+    return np.array(pos), np.array(val)

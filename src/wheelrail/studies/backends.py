@@ -1,0 +1,270 @@
+"""Execution of a parameter study's batches: serial, a local process pool, Dask.
+
+A batch is a list of runs at one speed, ``[(index, overrides), ...]`` (index (flat, depth,
+speed, position) into the grid, overrides the keyword arguments of
+:meth:`wheelrail.Model.replace`).  :func:`_run_batch` simulates it with the speed's moving
+Green's functions and returns per run ``(index, max_force [N], min_force [N],
+loss_of_contact (bool), x_max_force [m])`` (:func:`wheelrail.results.force_extrema`).
+
+* ``_run_serial``: in this process;
+* ``_run_processes``: a local process pool (``forkserver`` or ``spawn``) started in the
+  background by ``_PoolStarter`` while the Green's functions are computed; each speed's
+  Green's functions are written once to a temporary file that a worker reads at most once
+  (``_run_batch_file``, a per-worker cache of a few files); a worker ignores Ctrl-C and
+  exits when the study's process has died (``_worker_init``);
+* ``_run_dask``: a Dask distributed cluster; each speed's Green's functions are scattered
+  once to the workers, lost ones are sent again.
+
+Each backend hands every finished batch to a recorder (``record(records)``, see
+:mod:`wheelrail.studies.store`).
+"""
+
+from __future__ import annotations
+
+import enum
+import multiprocessing as mp
+import os
+import shutil
+import signal
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from ..errors import StudyError, WheelrailError
+from ..greens import MovingGreens, read_npz, write_npz
+from ..parameters import Model
+from ..results import force_extrema
+from ..solver import simulate
+
+__all__ = ["Backend"]
+
+
+class Backend(str, enum.Enum):
+    """How the runs of a study are executed."""
+
+    SERIAL = "serial"        #: one after the other in this process
+    PROCESSES = "processes"  #: a local pool of worker processes
+    DASK = "dask"            #: a Dask distributed cluster
+
+
+# ---------------------------------------------------------------------------------- runs
+def _run_batch(greens: MovingGreens, model: Model, batch) -> list:
+    """Run a batch of runs at one speed.
+
+    Parameters
+    ----------
+    greens : MovingGreens
+        The track's moving Green's functions for the batch's speed.
+    model : Model
+        Base model.
+    batch : list of (index tuple, dict)
+        Run index and the keyword arguments of :meth:`Model.replace`.
+
+    Returns
+    -------
+    list of (index, max_force [N], min_force [N], loss_of_contact, x_max_force [m])
+    """
+    out = []
+    for idx, over in batch:
+        ds = simulate(model.replace(**over), greens=greens, cache=False)
+        out.append((tuple(idx), *force_extrema(ds["contact_force"].values, ds["x"].values)))
+    return out
+
+
+def _load_greens(path: str) -> MovingGreens:
+    mg = read_npz(path)
+    if mg is None:
+        raise StudyError(f"the study's Green's functions in {path!r} cannot be read")
+    return mg
+
+
+_WORKER_GREENS: dict[str, MovingGreens] = {}
+_WORKER_GREENS_MAX = 4
+
+
+def _run_batch_file(path: str, model: Model, batch) -> list:
+    """:func:`_run_batch` with the Green's functions read from ``path`` (once per worker)."""
+    mg = _WORKER_GREENS.get(path)
+    if mg is None:
+        if len(_WORKER_GREENS) >= _WORKER_GREENS_MAX:
+            _WORKER_GREENS.pop(next(iter(_WORKER_GREENS)))
+        mg = _WORKER_GREENS[path] = _load_greens(path)
+    return _run_batch(mg, model, batch)
+
+
+# ---------------------------------------------------------------------------------- workers
+def _process_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            state = fh.read().rsplit(b")", 1)[1].split()[0]
+        return state not in (b"Z", b"X")
+    except (OSError, IndexError):
+        return True
+
+
+def _worker_init(main_pid: int) -> None:
+    """Pool worker set-up: leave Ctrl-C to the study's process; exit when it has died.
+
+    Without the watch a worker of a SIGKILLed study would wait for work forever (its parent
+    is the forkserver, which in turn waits for its workers).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch():
+        while True:
+            time.sleep(1.0)
+            if not _process_alive(main_pid):
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="wheelrail-parent-watch").start()
+
+
+def _mp_context():
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["wheelrail.studies"])
+        return ctx
+    return mp.get_context("spawn")
+
+
+def _cpu_count() -> int:
+    """CPU cores [-] this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def _worker_ready() -> int:
+    return os.getpid()
+
+
+class _PoolStarter(threading.Thread):
+    """Starts a process pool in the background (while the Green's functions are computed)."""
+
+    def __init__(self, workers: int):
+        super().__init__(daemon=True, name="wheelrail-pool-start")
+        self.workers = workers
+        self.pool = None
+        self.error = None
+        self.start()
+
+    def run(self):
+        from concurrent.futures import ProcessPoolExecutor
+
+        try:
+            ex = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(),
+                                     initializer=_worker_init, initargs=(os.getpid(),))
+            self.pool = ex
+            for _ in range(self.workers):
+                ex.submit(_worker_ready)
+        except BaseException as exc:   # re-raised in the main thread by get()
+            self.error = exc
+
+    def get(self):
+        """The pool, once started."""
+        self.join()
+        if self.error is not None:
+            raise self.error
+        return self.pool
+
+    def shutdown(self):
+        self.join()
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+# ---------------------------------------------------------------------------------- backends
+def _run_serial(greens, model, batches, rec):
+    for si, batch in batches:
+        for run in batch:
+            rec.record(_run_batch(greens[si], model, [run]))
+
+
+def _harvest(futures, rec):
+    """Record the results of futures that finish anyway (already running), ignore errors."""
+    for f in futures:
+        if f.cancelled():
+            continue
+        try:
+            rec.record(f.result())
+        except BaseException:
+            pass
+
+
+def _run_processes(greens, model, batches, ex, rec):
+    from concurrent.futures import FIRST_COMPLETED, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    tmp = Path(tempfile.mkdtemp(prefix="wheelrail-sweep-"))
+    try:
+        paths = {}
+        for si, mg in greens.items():
+            paths[si] = str(tmp / f"greens-{si}.npz")
+            write_npz(mg, Path(paths[si]))
+        futures = []
+        try:
+            futures = [ex.submit(_run_batch_file, paths[si], model, batch) for si, batch in batches]
+            pending = set(futures)
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    rec.record(f.result())
+        except BrokenProcessPool as exc:
+            raise StudyError(
+                "a worker process of the study died (killed, out of memory, or started from a "
+                "script that lacks the `if __name__ == \"__main__\":` guard); the finished runs "
+                "are saved, run the study again to resume") from exc
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            if rec.bar is not None:
+                running = sum(1 for f in futures if not f.cancelled() and not f.done())
+                if running:
+                    rec.bar.message(f"stopping: waiting for {running} running batch(es) to finish")
+            _harvest(futures, rec)
+            raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _run_dask(greens, model, batches, client, rec):
+    from distributed import as_completed
+
+    scattered = {si: client.scatter(mg, broadcast=True, hash=False) for si, mg in greens.items()}
+    futures = {}
+
+    def submit(si, batch, attempt=0):
+        cost = sum(1.0 / greens[si].speed for _ in batch)
+        f = client.submit(_run_batch, scattered[si], model, batch, pure=False, retries=2,
+                          priority=int(1000 * cost))
+        futures[f] = (si, batch, attempt)
+        return f
+
+    try:
+        ac = as_completed([submit(si, b) for si, b in batches], loop=client.loop)
+        for f in ac:
+            si, batch, attempt = futures.pop(f)
+            if f.status == "error" or f.status == "cancelled":
+                exc = f.exception() if f.status == "error" else None
+                if isinstance(exc, WheelrailError) or attempt >= 3:
+                    raise exc if exc is not None else StudyError("a study task was cancelled")
+                # lost data or worker: send this speed's Green's functions again and retry
+                scattered[si] = client.scatter(greens[si], broadcast=True, hash=False)
+                ac.add(submit(si, batch, attempt + 1))
+                continue
+            rec.record(f.result())
+            f.release()
+    except BaseException:
+        client.cancel(list(futures))
+        raise
+    finally:
+        client.cancel(list(scattered.values()))

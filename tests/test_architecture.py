@@ -1,0 +1,192 @@
+"""The package's layering: data flows one way, parameters -> assembly -> kernel -> results.
+
+Every module of wheelrail belongs to one layer of :data:`LAYERS` (lowest first).  A module may
+import from its own layer and the layers below, never from a layer above, and the import
+graph has no cycle.  Imports inside functions count as much as those at the top of a module
+(a lazy import is for a heavy optional library, never to dodge a cycle); the one documented
+exception is the result accessor's ``.plot``, which delegates to the plotting layer.
+"""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parent.parent / "src"
+PACKAGE = SRC / "wheelrail"
+
+#: (layer, module prefixes), lowest first
+LAYERS = [
+    ("foundation", ["wheelrail.errors", "wheelrail.validation", "wheelrail.units",
+                    "wheelrail._version"]),
+    ("kernels", ["wheelrail.core"]),
+    ("flats", ["wheelrail.flats"]),
+    ("irregularities", ["wheelrail.irregularities"]),
+    ("parameters", ["wheelrail.parameters"]),
+    ("subsystems", ["wheelrail.wheel", "wheelrail.track", "wheelrail.contact"]),
+    ("greens", ["wheelrail.greens"]),
+    ("assembly", ["wheelrail.assembly"]),
+    ("results", ["wheelrail.results", "wheelrail.spectra"]),
+    ("solvers", ["wheelrail.solver", "wheelrail.direct"]),
+    ("verification", ["wheelrail.verify"]),
+    ("studies", ["wheelrail.studies"]),
+    ("plotting", ["wheelrail.plotting"]),
+    ("figures", ["wheelrail.figures"]),
+    ("package", ["wheelrail"]),          # the public API, which the command line uses
+    ("cli", ["wheelrail.cli", "wheelrail.__main__"]),
+]
+
+#: upward imports that are part of the design, with the reason
+ALLOWED_UPWARD = {
+    ("wheelrail.results", "wheelrail.plotting"):
+        "ds.wheelrail.plot() delegates to the plotting module, imported when called",
+}
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(SRC).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def _modules() -> dict:
+    return {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _is_module(name: str, modules) -> bool:
+    return name in modules
+
+
+def _imports(name: str, path: Path, modules) -> set:
+    """wheelrail modules that module ``name`` imports, anywhere in its body."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] == "wheelrail":
+                    found.add(alias.name)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.split(".")[0] != "wheelrail":
+                continue
+            for alias in node.names:
+                sub = f"{mod}.{alias.name}"
+                found.add(sub if _is_module(sub, modules) else mod)
+    found.discard(name)
+    return {m for m in found if m in modules}
+
+
+def _layer(name: str) -> int:
+    best, level = -1, None
+    for i, (_, prefixes) in enumerate(LAYERS):
+        for p in prefixes:
+            if (name == p or name.startswith(p + ".")) and len(p) > best:
+                best, level = len(p), i
+    if level is None:
+        raise AssertionError(f"module {name} belongs to no layer: add it to LAYERS")
+    return level
+
+
+@pytest.fixture(scope="module")
+def graph():
+    modules = _modules()
+    return {name: _imports(name, path, modules) for name, path in modules.items()}
+
+
+def test_every_module_has_a_layer(graph):
+    for name in graph:
+        _layer(name)
+
+
+def test_no_module_imports_from_a_layer_above(graph):
+    bad = []
+    for name, deps in graph.items():
+        for dep in deps:
+            if _layer(dep) > _layer(name) and (name, dep) not in ALLOWED_UPWARD:
+                bad.append(f"{name} ({LAYERS[_layer(name)][0]}) imports {dep} "
+                           f"({LAYERS[_layer(dep)][0]})")
+    assert not bad, "imports from a layer above:\n" + "\n".join(sorted(bad))
+
+
+def _cycles(graph) -> list:
+    """Strongly connected components with more than one module (Tarjan)."""
+    index, low, on_stack, stack, out = {}, {}, set(), [], []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_cycle(graph):
+    # a package's __init__ re-exporting its submodules is not a cycle of the design
+    edges = {n: {d for d in deps if not n.startswith(d + ".")} for n, deps in graph.items()}
+    assert _cycles(edges) == []
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_the_layer_check_sees_an_upward_import(tmp_path):
+    modules = {"wheelrail.flats": tmp_path / "flats.py", "wheelrail.solver": tmp_path / "s.py"}
+    (tmp_path / "flats.py").write_text("def f():\n    from .solver import simulate\n")
+    deps = _imports("wheelrail.flats", tmp_path / "flats.py", modules)
+    assert deps == {"wheelrail.solver"}
+    assert _layer("wheelrail.solver") > _layer("wheelrail.flats")
+
+
+def test_kernels_import_only_numpy_numba_and_each_other():
+    """numba kernels take plain arrays: no dataclass, xarray or matplotlib imports there."""
+    allowed = {"math", "numpy", "numba", "collections"}
+    for path in sorted((PACKAGE / "core").glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                roots = {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                roots = set() if node.level else {(node.module or "").split(".")[0]}
+            else:
+                continue
+            assert roots <= allowed, f"{path.name} imports {roots - allowed}"
+
+
+def test_every_module_declares_all():
+    for name, path in _modules().items():
+        if name.endswith("__main__"):
+            continue
+        tree = ast.parse(path.read_text())
+        names = {t.id for node in tree.body if isinstance(node, (ast.Assign, ast.AnnAssign))
+                 for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+                 if isinstance(t, ast.Name)}
+        assert "__all__" in names, f"{name} has no __all__"
