@@ -175,7 +175,7 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
 def _study_or_run(study, runner, grid_given):
     if study is not None:
         if grid_given:
-            raise ValueError("give either a finished study or grid options, not both")
+            raise ParameterError("give either a finished study or grid options, not both")
         return _load_study(study)
     return runner()
 
@@ -498,13 +498,13 @@ def make_figure(name, path=None, **options):
     try:
         key = FigureName(name)
     except ValueError:
-        raise ValueError(f"unknown figure {name!r}; choose from {[f.value for f in FigureName]}") from None
+        raise ParameterError(f"unknown figure {name!r}; choose from {[f.value for f in FigureName]}") from None
     fn = _FUNCTIONS[key]
     accepted = set(inspect.signature(fn).parameters) - {"path"}
     given = {k: v for k, v in options.items() if v is not None}
     bad = sorted(k for k in given if k not in accepted and k not in _OPTIONAL)
     if bad:
-        raise ValueError(f"figure {key.value} does not take the option(s) {bad}; it takes "
+        raise ParameterError(f"figure {key.value} does not take the option(s) {bad}; it takes "
                          f"{sorted(accepted)}")
     kwargs = {k: v for k, v in given.items() if k in accepted}
     return fn(path, **kwargs)

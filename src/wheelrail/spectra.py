@@ -25,6 +25,8 @@ import math
 import numpy as np
 import xarray as xr
 
+from .errors import ParameterError
+
 __all__ = ["force_spectrum", "third_octave_bands", "band_levels", "nominal_frequency",
            "WINDOW_BEFORE_IMPACT"]
 
@@ -134,7 +136,7 @@ def force_spectrum(ds: xr.Dataset, *, x_range=None, segment_length: float | None
     lo, hi = float(x_range[0]), float(x_range[1])
     sel = (x >= lo) & (x <= hi)
     if int(sel.sum()) < 16:
-        raise ValueError(f"the analysis window x = {lo:.4g} .. {hi:.4g} m holds {int(sel.sum())} "
+        raise ParameterError(f"the analysis window x = {lo:.4g} .. {hi:.4g} m holds {int(sel.sum())} "
                          f"samples; at least 16 are needed")
     Fw = F[sel]
     dt = float(t[1] - t[0])

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import ParameterError
 from .parameters import Model
 
 __all__ = ["verify", "compare", "IMPACT_WINDOW_BEFORE"]
@@ -35,7 +36,7 @@ def compare(fast, direct) -> dict:
     Fd = direct["contact_force"].values
     if Ff.shape != Fd.shape or not np.allclose(fast["x"].values, direct["x"].values,
                                                 rtol=0.0, atol=1e-9):
-        raise ValueError("the two results are not on the same time grid")
+        raise ParameterError("the two results are not on the same time grid")
     t = fast["time"].values
     x = fast["x"].values
     x_impact = float(fast.attrs["x_impact"])

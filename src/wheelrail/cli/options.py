@@ -14,6 +14,7 @@ imported inside the functions, so that ``--help`` stays fast.
 
 from __future__ import annotations
 
+from ..errors import ParameterError
 from ..units import KMH, MM
 
 __all__ = [
@@ -205,8 +206,8 @@ def parse_values(text, what) -> list:
         if not values:
             raise ValueError
     except ValueError:
-        raise ValueError(f"{what} {text!r}: give START:STOP:STEP (STEP > 0, STOP included) or a "
-                         f"comma list of numbers") from None
+        raise ParameterError(f"{what} {text!r}: give START:STOP:STEP (STEP > 0, STOP included) or a "
+                             f"comma list of numbers") from None
     return values
 
 
@@ -316,7 +317,7 @@ def _irregularities_from_args(model, args):
         for t in texts:
             if t.strip().lower().endswith(".csv"):
                 if path:
-                    raise ValueError(f"--out-of-roundness {t!r}: only one out-of-roundness file "
+                    raise ParameterError(f"--out-of-roundness {t!r}: only one out-of-roundness file "
                                      f"can be given (already {path!r})")
                 path = t.strip()
             else:
@@ -330,7 +331,7 @@ def _irregularities_from_args(model, args):
     if getattr(args, "distance", None) is not None:
         run_out = args.distance - model.run.run_in
         if not run_out > 0:
-            raise ValueError(f"--distance {args.distance!r} m must exceed the run-in "
+            raise ParameterError(f"--distance {args.distance!r} m must exceed the run-in "
                              f"Run.run_in = {model.run.run_in!r} m; valid range "
                              f"({model.run.run_in:g}, {model.run.run_in + 100:g}] m")
         over["run_out"] = run_out
