@@ -1,4 +1,5 @@
-"""The Winkler contact model (paper section 3.2): forces, Hertz reference, linearisation.
+"""The Winkler contact model (paper section 3.2): forces, Hertz approach, linearisation, and
+the one rule for the contact window's length.
 
 Public wrappers around :mod:`wheelrail.core.contact`: they unpack the dataclasses and call
 the kernels with plain arrays.
