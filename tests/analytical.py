@@ -106,3 +106,53 @@ def rotated_contour_profile(r_func, phi, R, x_prime, n=200001):
     zq = -s * X + c * Y + R
     order = np.argsort(xq)
     return np.interp(x_prime, xq[order], zq[order])
+
+
+def bedding_force_on_circle(k, R_star, delta):
+    """Force [N] of a continuous bedding k [N/m2] on a circle of radius R_star [m] at approach delta [m].
+
+    F = k int_{-c}^{c} (delta - (R* - sqrt(R*^2 - x^2))) dx,  c^2 = R*^2 - (R* - delta)^2,
+    by adaptive quadrature: the limit of the discrete springs as their spacing tends to zero.
+    """
+    c = np.sqrt(R_star ** 2 - (R_star - delta) ** 2)
+    val, _ = scipy.integrate.quad(lambda x: delta - (R_star - np.sqrt(R_star ** 2 - x ** 2)), -c, c,
+                                  epsabs=0.0, epsrel=1e-13, limit=200)
+    return k * val
+
+
+def circle_versus_parabola(R_star, delta):
+    """Relative change [-] of the bedding force from the Hertz parabola to the true circle.
+
+    z = x^2/(2R*) + x^4/(8R*^3) + ...: the quartic term takes int x^4/(8R*^3) dx = a^5/(20 R*^3)
+    from the parabola's (4/3) delta a (a^2 = 2 R* delta), i.e. -(3/40) (a/R*)^2 to leading order.
+    """
+    a2 = 2 * R_star * delta
+    return -3.0 / 40.0 * a2 / R_star ** 2
+
+
+def bernoulli2(theta):
+    """Periodic Bernoulli polynomial B2({theta}) = t^2 - t + 1/6, t the fractional part of theta."""
+    t = np.mod(theta, 1.0)
+    return t * t - t + 1.0 / 6.0
+
+
+def spring_sum_error(k, R_star, delta, h, theta):
+    """Leading error [N] of the spring sum h sum_j f(j h) against the integral of f (Euler-Maclaurin).
+
+    f = k (delta - z)_+ is smooth except at the contact edges +-c, where its slope jumps by
+    J = k c / sqrt(R*^2 - c^2).  Each such kink adds -(h^2/2) J B2(theta) to the trapezoidal
+    sum over the whole line (theta: the edge's distance from the nearest spring inside the
+    contact, in spacings); both edges of the symmetric contact sit at the same theta.
+    """
+    c = np.sqrt(R_star ** 2 - (R_star - delta) ** 2)
+    J = k * c / np.sqrt(R_star ** 2 - c ** 2)
+    return -h ** 2 * J * bernoulli2(theta)
+
+
+def pinned_pinned_euler_bernoulli(EI, rhoA, L, rhoI=0.0):
+    """First bending frequency [Hz] of a simply supported Rayleigh (rhoI > 0) or Euler-Bernoulli span L.
+
+    w^2 = EI k^4 / (rhoA + rhoI k^2),  k = pi / L  (no shear deformation).
+    """
+    k = np.pi / L
+    return float(np.sqrt(EI * k ** 4 / (rhoA + rhoI * k ** 2)) / (2 * np.pi))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import analytical as an
-from wheelrail import Contact, Model, Track, Wheel
+from wheelrail import Model, Track, Wheel
 from wheelrail import contact as contact_mod
 from wheelrail import wheel as wheel_mod
 from wheelrail.track import (TrackModel, element_matrices, interior_compliance, pinned_pinned_frequency,
@@ -12,31 +12,65 @@ from wheelrail.track import (TrackModel, element_matrices, interior_compliance, 
 
 
 # ---------------------------------------------------------------- Hertz contact
+def _hertz_bound(ct, R, delta):
+    """Analytic deviation of the discrete bedding from Hertz: the circle-versus-parabola term
+    -(3/40)(a/R*)^2 and the bound h^2 J / 6 (|B2| <= 1/6) of the spring-sum error relative to
+    the force (see test_convergence for the order of the latter)."""
+    Rs = R / 2
+    circle = an.circle_versus_parabola(Rs, delta)
+    F = an.hertz_force(ct.youngs_modulus, ct.poisson_ratio, R, delta)
+    spacing = abs(an.spring_sum_error(ct.bedding_stiffness, Rs, delta, ct.spring_spacing, 0.0)) / F
+    return circle, spacing
+
+
 @pytest.mark.parametrize("force", [117.7e3, 50e3, 250e3])
 def test_bedding_reproduces_hertz(force):
+    """F = (4/3) E/(2(1-nu^2)) sqrt(R) delta^1.5 from the springs on the reduced wheel R/2,
+    within the analytic deviation (measured -1.0e-4, -1.4e-5, -1.4e-4 of the force: the circle
+    term -7.3e-5, -4.1e-5, -1.2e-4 plus spring-sum errors inside their bounds)."""
     m = Model()
     ct, R = m.contact, m.wheel.radius
     delta = (force / an.hertz_force(ct.youngs_modulus, ct.poisson_ratio, R, 1.0)) ** (2 / 3)
     gap = contact_mod.round_gap(ct, R)
     F = contact_mod.normal_force(ct, delta, gap)
-    assert F == pytest.approx(force, rel=5e-3)
+    circle, spacing = _hertz_bound(ct, R, delta)
+    assert abs(F / force - 1 - circle) <= spacing
 
 
-def test_hertz_at_preload_within_half_percent():
+def test_static_approach_is_hertzian():
+    """The approach at which the bedding carries P: in equilibrium with P, and Hertz's force
+    at that approach is P within the same analytic deviation (measured 1.0e-4)."""
     m = Model()
     ct, R, P = m.contact, m.wheel.radius, m.wheel.preload
     d_bed = contact_mod.static_approach(ct, R, P)
+    assert contact_mod.normal_force(ct, d_bed, contact_mod.round_gap(ct, R)) == pytest.approx(P, rel=1e-12)
     F_hertz = an.hertz_force(ct.youngs_modulus, ct.poisson_ratio, R, d_bed)
-    assert abs(F_hertz - P) / P < 5e-3
+    circle, spacing = _hertz_bound(ct, R, d_bed)
+    assert abs(P / F_hertz - 1 - circle) <= spacing
+    # hertz_approach is the inverse of Hertz's law
+    assert contact_mod.hertz_approach(ct, R, P) == pytest.approx(
+        (P / an.hertz_force(ct.youngs_modulus, ct.poisson_ratio, R, 1.0)) ** (2 / 3), rel=1e-12)
 
 
-def test_springs_in_tension_carry_nothing():
-    ct = Contact()
-    gap = contact_mod.round_gap(ct, 0.45)
-    f = contact_mod.spring_forces(ct, 1e-4, gap)
-    assert np.all(f >= 0)
-    assert np.all(f[gap > 1e-4] == 0)
+def test_contact_patch_is_hertzian_and_springs_lift_off():
+    """The springs in compression span the contact length 2a of the wheel of radius R/2,
+    a^2 = 2 (R/2) delta (within a spacing at each edge); a lifted wheel carries nothing."""
+    m = Model()
+    ct, R = m.contact, m.wheel.radius
+    gap = contact_mod.round_gap(ct, R)
+    x = ct.positions
+    for P in (50e3, 117.7e3, 250e3):
+        delta = contact_mod.hertz_approach(ct, R, P)
+        a = np.sqrt(R * delta)
+        f = contact_mod.spring_forces(ct, delta, gap)
+        loaded = x[f > 0]
+        assert loaded.min() == pytest.approx(-a, abs=ct.spring_spacing)
+        assert loaded.max() == pytest.approx(a, abs=ct.spring_spacing)
+        # the springs' forces and the kernel's total are two computations of eq. (19)
+        assert f.sum() == pytest.approx(contact_mod.normal_force(ct, delta, gap), rel=1e-12)
+    # loss of contact: the wheel lifted by 1 um off the rail
     assert contact_mod.normal_force(ct, -1e-6, gap) == 0.0
+    assert np.all(contact_mod.spring_forces(ct, -1e-6, gap) == 0.0)
 
 
 # ---------------------------------------------------------------- 2-DOF wheel
@@ -135,19 +169,30 @@ def test_static_deflection_matches_flexibility_method(track_model, where):
     ref = an.discretely_supported_static(t.bending_stiffness, t.shear_stiffness, k_eff, L,
                                          t.n_bays, x, x)[0]
     fe = tm.static_deflection(x)
-    assert fe == pytest.approx(ref, rel=1e-4)
+    # the element stiffness is exact and the interior compliance restores the deflection
+    # inside the element, so FE and flexibility method agree to round-off (measured 4e-11)
+    assert fe == pytest.approx(ref, rel=1e-8)
 
 
-def test_element_interior_compliance_is_needed(track_model):
-    """Without the interior compliance the FE deflection inside an element is wrong by ~1 %."""
+@pytest.mark.parametrize("xi", [0.5, 0.3])
+def test_nodal_interpolation_misses_exactly_the_clamped_element_deflection(track_model, xi):
+    """Under a load inside an element the nodal interpolation misses the deflection of that
+    element clamped at both ends (NOTES.md: the shear kink, about F l_e / (4 kGA) at
+    mid-element): exact minus nodally interpolated deflection is the clamped-clamped
+    Timoshenko beam's, which at mid-element is l_e^3/(192 EI) + l_e/(4 kGA), 1.1 % of the total."""
     tm = track_model
     t = tm.track
-    x = tm.origin + tm.le / 2
+    EI, kGA, le = t.bending_stiffness, t.shear_stiffness, tm.le
+    x = tm.origin + xi * le
     k_eff = t.pad_stiffness * t.ballast_stiffness / (t.pad_stiffness + t.ballast_stiffness)
-    ref = an.discretely_supported_static(t.bending_stiffness, t.shear_stiffness, k_eff,
-                                         t.sleeper_spacing, t.n_bays, x, x)[0]
+    ref = an.discretely_supported_static(EI, kGA, k_eff, t.sleeper_spacing, t.n_bays, x, x)[0]
     nodal_only = tm.static_deflection(x, x_read=x)
-    assert abs(nodal_only - ref) / ref > 5e-3
+    # clamped-clamped Timoshenko beam, load at a = xi le, b = le - a:
+    # bending a^3 b^3 / (3 EI le^3), shear a b / (kGA le)
+    a, b = xi * le, (1 - xi) * le
+    clamped = a ** 3 * b ** 3 / (3 * EI * le ** 3) + a * b / (kGA * le)
+    assert ref - nodal_only == pytest.approx(clamped, rel=1e-6)
+    assert clamped / ref > 5e-3      # not negligible
 
 
 def test_closely_supported_beam_tends_to_winkler_foundation():
@@ -162,7 +207,8 @@ def test_closely_supported_beam_tends_to_winkler_foundation():
     for dx in (0.0, 0.3, 0.8):
         fe = tm.static_deflection(x, x_read=x + dx)
         ref = an.winkler_beam_deflection(track.bending_stiffness, k_f, dx)
-        assert fe == pytest.approx(ref, rel=2e-3, abs=2e-3 * an.winkler_beam_deflection(track.bending_stiffness, k_f, 0))
+        # measured within 7e-7 of the Winkler deflection
+        assert fe == pytest.approx(ref, rel=1e-5, abs=1e-5 * an.winkler_beam_deflection(track.bending_stiffness, k_f, 0))
 
 
 # ---------------------------------------------------------------- receptance
@@ -171,8 +217,18 @@ def _peaks(f, a):
     return f[i], a[i]
 
 
-def test_pinned_pinned_frequency_analytic():
-    assert pinned_pinned_frequency(Track()) == pytest.approx(940, rel=0.01)
+@pytest.mark.parametrize("rotary", [False, True])
+def test_pinned_pinned_frequency_has_the_shear_rigid_limits(rotary):
+    """Without shear deformation the Timoshenko span frequency is the Rayleigh beam's,
+    w^2 = EI k^4 / (rhoA + rhoI k^2), and without rotary inertia the Euler-Bernoulli beam's,
+    (pi/L)^2 sqrt(EI/rhoA) / (2 pi); at kGA = 1e13 N within the shear term EI k^2 / kGA.
+    (Its convergence with the FE track is checked in test_convergence.)"""
+    t = Track(shear_stiffness=1e13, **({} if rotary else dict(rotary_inertia=0.0)))
+    ref = an.pinned_pinned_euler_bernoulli(t.bending_stiffness, t.mass_per_length,
+                                           t.sleeper_spacing, t.rotary_inertia)
+    shear = t.bending_stiffness * (np.pi / t.sleeper_spacing) ** 2 / t.shear_stiffness
+    assert pinned_pinned_frequency(t) == pytest.approx(ref, rel=shear)
+    assert pinned_pinned_frequency(t) < ref          # shear can only soften
 
 
 def test_receptance_peaks(track_model):
@@ -184,7 +240,8 @@ def test_receptance_peaks(track_model):
     # the largest peak near 1 kHz at midspan is the pinned-pinned resonance
     band = (fp > 700) & (fp < 1200)
     f_pp = fp[band][np.argmax(ap[band])]
-    assert f_pp == pytest.approx(pinned_pinned_frequency(tm.track), rel=0.02)
+    # measured 942 Hz on the 2 Hz grid against 943.1 Hz: the peak of the damped track
+    assert f_pp == pytest.approx(pinned_pinned_frequency(tm.track), rel=5e-3)
     # above a sleeper the pinned-pinned frequency is an anti-resonance: far smaller response
     j = np.argmin(np.abs(f - f_pp))
     assert slp[j] < 0.5 * mid[j]
@@ -192,16 +249,16 @@ def test_receptance_peaks(track_model):
     low = fp[(fp < 600)]
     assert np.any((low > 70) & (low < 160))
     assert np.any((low > 200) & (low < 450))
-    # quasi-static limit equals the static deflection
+    # quasi-static limit equals the static deflection: inertia enters as (f / f_1)^2 ~ 1e-8
     assert np.abs(tm.receptance(tm.origin + 0.325, [0.01])[0]) == pytest.approx(
-        tm.static_deflection(tm.origin + 0.325), rel=1e-3)
+        tm.static_deflection(tm.origin + 0.325), rel=1e-6)
 
 
 def test_reported_resonances():
     peaks = receptance_peaks(Track())
     f_sb, f_rp, f_pp = (peaks[k][0] for k in ("sleeper_on_ballast", "rail_on_pads", "pinned_pinned"))
     assert 70 < f_sb < 160 and 200 < f_rp < 450
-    assert f_pp == pytest.approx(pinned_pinned_frequency(Track()), rel=0.02)
+    assert f_pp == pytest.approx(pinned_pinned_frequency(Track()), rel=5e-3)
     # a rail on stiffer pads has a higher rail-on-pads resonance
     stiff = receptance_peaks(Track(pad_stiffness=480e6))
     assert stiff["rail_on_pads"][0] > f_rp * 1.2

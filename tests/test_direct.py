@@ -2,9 +2,10 @@
 
 The direct solver shares the model with the fast solver but none of its approximations
 (tabulated and interpolated moving Green's functions, their truncation, the convolution), so
-agreement of the two is a cross-method check of the fast solver (issue 4): peak force within
-1 % and RMS force difference over the impact within 2 % of the peak, for both flat types at
-50, 100 and 150 km/h and two impact positions.  These tolerances are the issue's.
+agreement of the two is a cross-method check of the fast solver (issue 4), for both flat
+types at 50, 100 and 150 km/h and two impact positions.  The tolerances are set at about twice
+what the two solvers achieve today (worst case of the twelve, in the comments): the issue's
+original 1 % and 2 % would hide a regression ten times larger than today's difference.
 """
 
 import json
@@ -19,15 +20,19 @@ from wheelrail import Contact, Flat, FlatKind, Model, Track
 from wheelrail import cli
 from wheelrail import assembly as assembly_mod
 from wheelrail import wheel as wheel_mod
-from wheelrail.contact import hertz_approach
+from wheelrail.contact import hertz_approach, normal_force, round_gap
 from wheelrail.core.direct import banded_cholesky_solve, csr_matvec
 from wheelrail.direct import simulate_direct
 from wheelrail.errors import NumericalInstabilityError, ParameterError
 from wheelrail.track import TrackModel
 from wheelrail.verify import IMPACT_WINDOW_BEFORE, compare, verify
 
-PEAK_TOL_PCT = 1.0   # issue 4: peak force, fast vs direct
-RMS_TOL_PCT = 2.0    # issue 4: RMS of the force difference over the impact, of the peak
+# fast vs direct, in % of the fast solver's peak force; measured worst case of the 12 cases:
+PEAK_TOL_PCT = 0.12      # peak force: 0.066 % (new flat, 50 km/h, position 0.7)
+RMS_TOL_PCT = 0.18       # RMS of the difference over the impact window: 0.098 % (rounded, 150, 0.2)
+MAX_DIFF_TOL_PCT = 0.6   # largest difference over the impact window: 0.32 % (rounded, 150, 0.2)
+MIN_TOL_PCT = 0.05       # minimum force (unloading, loss of contact): 0.025 % (rounded, 150, 0.7)
+PEAK_STEPS_TOL = 2       # position of the peak, in steps v dt: 1 step (100 km/h)
 
 KINDS = (FlatKind.ROUNDED, FlatKind.NEW)   # defaults: 0.9 mm deep, rounded 100 mm long
 SPEEDS_KMH = (50, 100, 150)
@@ -76,9 +81,10 @@ def test_fast_force_history_agrees_with_direct(cases, kind, kmh, pos):
     rms_pct = 100 * np.sqrt(np.mean(d ** 2)) / peak
     assert rms_pct <= RMS_TOL_PCT
     assert r["rms_diff_pct"] == pytest.approx(rms_pct)
-    # the peaks occur at the same place (within 1 % of a bay)
-    L = Model().track.sleeper_spacing
-    assert abs(r["x_max_fast_m"] - r["x_max_direct_m"]) < 0.01 * L
+    assert 100 * np.max(np.abs(d)) / peak <= MAX_DIFF_TOL_PCT
+    # the peaks occur at the same place, within PEAK_STEPS_TOL time steps of travel
+    step = fast.attrs["run_speed"] * fast.attrs["run_time_step"]
+    assert abs(r["x_max_fast_m"] - r["x_max_direct_m"]) <= PEAK_STEPS_TOL * step * (1 + 1e-9)
 
 
 def test_loss_of_contact_agrees(cases):
@@ -86,7 +92,9 @@ def test_loss_of_contact_agrees(cases):
     for key, (fast, direct, _) in cases.items():
         Ff, Fd = fast["contact_force"].values, direct["contact_force"].values
         peak = Ff.max()
-        assert abs(Ff.min() - Fd.min()) <= 0.02 * peak, key
+        assert abs(Ff.min() - Fd.min()) <= MIN_TOL_PCT / 100 * peak, key
+        # and both agree on whether contact is lost
+        assert (Ff.min() == 0.0) == (Fd.min() == 0.0), key
 
 
 # ---------------------------------------------------------------- direct solver on its own
@@ -130,15 +138,20 @@ def test_start_from_static_equilibrium():
     # rail: the static deflection under P (includes the element-interior compliance)
     assert ds["rail_displacement"].values[0] == pytest.approx(
         P * tm.static_deflection(tm.origin + x0), rel=1e-9)
-    # wheel minus rail: the Hertz approach under P of the bedding on the reduced wheel,
-    # F = (4/3) k sqrt(R) delta^1.5 with the true R (NOTES.md); the discrete bedding within 1 %
+    # wheel minus rail: the approach at which the discrete bedding carries P ...
     approach = ds["wheel_displacement"].values[0] - ds["rail_displacement"].values[0]
-    assert approach == pytest.approx(hertz_approach(m.contact, m.wheel.radius, P), rel=0.01)
+    gap = round_gap(m.contact, m.wheel.radius)
+    assert normal_force(m.contact, approach, gap) == pytest.approx(P, rel=1e-9)
+    # ... which is Hertz's, F = (4/3) k sqrt(R) delta^1.5 with the true R (NOTES.md), up to
+    # the circle's departure from the parabola and the spring spacing: delta changes by 2/3
+    # of the force's -(3/40)(a/R*)^2 = -7.3e-5 and -2.9e-5 (measured 6.7e-5 in delta)
+    assert approach == pytest.approx(hertz_approach(m.contact, m.wheel.radius, P), rel=1.5e-4)
 
 
 def test_static_start_is_forgotten_after_run_in():
     # the slowest build-up is near 150 km/h (NOTES.md); a 0.3 m longer run-in, i.e. another
-    # start state, must not change the impact by more than a fifth of the issue's tolerances
+    # start state, changes the peak by 0.033 % and the force over the impact by 0.10 % (RMS)
+    # of the peak: as much as the fast solver differs from the direct one at 150 km/h
     m = _model(FlatKind.ROUNDED, 150, 0.2)
     a = simulate_direct(m)
     b = simulate_direct(m.replace(run_in=2.3))
@@ -147,8 +160,8 @@ def test_static_start_is_forgotten_after_run_in():
     Fb = np.interp(xa, b["x"].values, b["contact_force"].values)
     w = xa >= a.attrs["x_impact"] - IMPACT_WINDOW_BEFORE
     peak = Fa.max()
-    assert abs(peak - b["contact_force"].values.max()) < 0.2 * PEAK_TOL_PCT / 100 * peak
-    assert np.sqrt(np.mean((Fa - Fb)[w] ** 2)) < 0.2 * RMS_TOL_PCT / 100 * peak
+    assert abs(peak - b["contact_force"].values.max()) < 0.07 / 100 * peak
+    assert np.sqrt(np.mean((Fa - Fb)[w] ** 2)) < 0.2 / 100 * peak
 
 
 def test_direct_dataset_matches_fast_layout(cases):

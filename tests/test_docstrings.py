@@ -1,14 +1,19 @@
-"""Every public function documents every argument, and every module declares __all__."""
+"""Every public function documents every argument, with units; every module declares __all__.
+
+Numpy-style sections are parsed: an entry is a line ``name : type[, unit][, optional]`` (or a
+line of names without a type, ``a, b, c``, documented together) at the section's indentation.
+"""
 
 import importlib
 import inspect
 import pkgutil
+import re
 
 import pytest
 
 import wheelrail
 
-MODULES = sorted(m.name for m in pkgutil.walk_packages(wheelrail.__path__, "wheelrail."))
+MODULES = ["wheelrail"] + sorted(m.name for m in pkgutil.walk_packages(wheelrail.__path__, "wheelrail."))
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -20,24 +25,96 @@ def test_module_has_all(name):
 
 
 def _public_callables():
+    seen = set()
     for name in MODULES:
         mod = importlib.import_module(name)
         for item in getattr(mod, "__all__", []):
             obj = getattr(mod, item)
+            # plain functions and classes; the numba kernels (dispatchers) are left out, as
+            # they were before the units check was added (several document arguments in prose)
             if inspect.isfunction(obj) or inspect.isclass(obj):
-                yield f"{name}.{item}", obj
+                if id(obj) not in seen:
+                    seen.add(id(obj))
+                    yield f"{name}.{item}", obj
 
 
-@pytest.mark.parametrize("qualname, obj", list(_public_callables()), ids=lambda v: v if isinstance(v, str) else "")
+PUBLIC = list(_public_callables())
+
+
+def sections(doc):
+    """The numpy sections of a docstring: {title: [lines]}."""
+    lines = doc.splitlines()
+    out, cur = {}, None
+    for i, line in enumerate(lines):
+        if (line.strip() and not line.startswith(" ") and i + 1 < len(lines)
+                and re.fullmatch(r"-{3,}", lines[i + 1].strip())):
+            cur = line.strip()
+            out[cur] = []
+        elif cur is not None and not re.fullmatch(r"-{3,}", line.strip()):
+            out[cur].append(line)
+    return out
+
+
+def entries(lines):
+    """{name: type-and-unit text} of the entries of a section."""
+    out = {}
+    for line in lines:
+        if not line.strip() or line.startswith(" "):
+            continue
+        names, _, typ = line.partition(" : ")
+        for n in names.split(","):
+            n = n.strip().lstrip("*")
+            if re.fullmatch(r"[A-Za-z_]\w*", n):
+                out[n] = typ.strip()
+    return out
+
+
+def _arguments(obj):
+    return [p.name for p in inspect.signature(obj).parameters.values()
+            if p.name not in ("self", "cls") and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+
+
+@pytest.mark.parametrize("qualname, obj", PUBLIC, ids=[q for q, _ in PUBLIC])
 def test_arguments_are_documented(qualname, obj):
     doc = inspect.getdoc(obj) or ""
     assert doc, f"{qualname} has no docstring"
     if inspect.isclass(obj):
         return          # dataclass fields are checked in test_parameters
-    if getattr(obj, "py_func", None) is not None:   # numba dispatcher
-        obj = obj.py_func
-    sig = inspect.signature(obj)
-    for p in sig.parameters.values():
-        if p.name in ("self", "cls") or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
-            continue
-        assert p.name in doc, f"{qualname}: argument {p.name!r} not documented"
+    params = entries(sections(doc).get("Parameters", []))
+    for name in _arguments(obj):
+        if params:
+            # a Parameters section must have an entry for every argument
+            assert name in params, f"{qualname}: argument {name!r} has no entry in Parameters"
+        else:
+            # functions documented in prose (short helpers): mentioned
+            assert name in doc, f"{qualname}: argument {name!r} not documented"
+
+
+# one SI unit factor, an optional exponent ("m2", "s^-1"); units are factors joined by " ",
+# "/" or "*", e.g. "N s/m", "m/(N s)", "kg m2"; "-" is dimensionless; "units ..." is generic
+_FACTOR = r"\(?(?:kg|m|s|N|Pa|Hz|rad|J|W|dB|bytes)(?:\^?-?\d+)?\)?"
+UNIT = re.compile(rf"^(?:-|1/{_FACTOR}|{_FACTOR}(?:\s*[ /*]\s*{_FACTOR})*|units\b.*)$")
+
+# float arguments whose unit is the caller's: the bounds and default of a declared field take
+# the unit given in the same call (validation.param's ``unit``)
+GENERIC_UNIT = {("wheelrail.validation.param", n) for n in ("default", "lo", "hi")}
+
+
+def test_unit_grammar():
+    for good in ("m", "N s/m", "N m2", "kg/m", "m/(N s)", "1/s", "-", "Hz", "units of x", "rad"):
+        assert UNIT.match(good), good
+    for bad in ("meters", "", "optional", "float", "m per s"):
+        assert not UNIT.match(bad), bad
+
+
+@pytest.mark.parametrize("qualname, obj", PUBLIC, ids=[q for q, _ in PUBLIC])
+def test_float_arguments_carry_a_unit(qualname, obj):
+    """Every ``name : float, UNIT`` entry of a Parameters or Attributes section has a unit."""
+    secs = sections(inspect.getdoc(obj) or "")
+    for title in ("Parameters", "Attributes"):
+        for name, typ in entries(secs.get(title, [])).items():
+            if not re.match(r"float\b", typ) or (qualname, name) in GENERIC_UNIT:
+                continue
+            fields = [f.strip() for f in typ.split(",")[1:] if f.strip() != "optional"]
+            assert fields and UNIT.match(fields[0]), (
+                f"{qualname}: {title} entry {name!r} of type {typ!r} has no unit")

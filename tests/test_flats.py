@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import analytical as an
-from wheelrail import Flat, FlatKind, Model, new_flat_length
+from wheelrail import Flat, Model, new_flat_length
 from wheelrail.errors import ParameterError
 from wheelrail.flats import contour, flat_geometry, profile
 
@@ -79,4 +79,3 @@ def test_rounded_flat_must_be_longer_than_new_flat():
         Model(flat=Flat(kind="rounded", depth=0.9e-3, length=0.05))
     Model(flat=Flat(kind="rounded", depth=0.9e-3, length=l0 * 1.01))
     Model(flat=Flat(kind="new", depth=0.9e-3, length=0.01))   # length ignored for new flats
-    assert FlatKind("new") is FlatKind.NEW

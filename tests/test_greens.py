@@ -1,5 +1,6 @@
 """Track Green's functions: static limits, the moving limit v -> 0, and the disk cache."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -26,7 +27,9 @@ def test_integral_of_stationary_greens_function_is_static_deflection(stationary_
     g = stationary_long.g[i]
     integral = np.trapezoid(g, dx=DT)
     static = tm.static_deflection(tm.origin + local)   # at a node: no interior compliance
-    assert integral == pytest.approx(static, rel=5e-3)
+    # int g dt = H(0), the static receptance; what is left after 0.3 s and the trapezoidal
+    # rule's error measure 8e-6 (midspan) and 5e-8 (sleeper)
+    assert integral == pytest.approx(static, rel=5e-5)
 
 
 def test_moving_greens_function_tends_to_stationary_as_speed_tends_to_zero():
@@ -44,11 +47,30 @@ def test_moving_point_must_stay_on_the_model():
         compute_moving_greens(Track(n_bays=20), [50.0], DT, 0.3, 8)
 
 
-def test_interpolation_between_positions_is_periodic():
-    mg = compute_moving_greens(Track(), [10.0], DT, 0.005, 8)[0]
-    np.testing.assert_allclose(mg.at(0.0), mg.g[0])
-    np.testing.assert_allclose(mg.at(0.65), mg.g[0])
-    np.testing.assert_allclose(mg.at(0.65 * 1.5 / 8), 0.5 * (mg.g[1] + mg.g[2]))
+def test_interpolation_between_positions_converges_at_second_order():
+    """Linear interpolation over the excitation position x0 against the computed functions.
+
+    A table of n positions is every (64/n)-th row of the 64-position table (one integration,
+    each column independent), so the rows in between are the exact functions there.  The
+    functions vary smoothly with x0 inside an element (cubic shape functions) and the
+    positions of 8, 16 and 32 per bay include the element nodes (8 elements per bay), so
+    the interpolation error is O(dx0^2) (measured order 1.96: 37 %, 9.3 %, 2.4 % of the
+    largest value).  The table is periodic over the bay.
+    """
+    ref = compute_moving_greens(Track(), [10.0], DT, 0.005, 64)[0]
+    L = ref.sleeper_spacing
+    scale = np.max(np.abs(ref.g))
+    ns = np.array([8, 16, 32])
+    err = []
+    for n in ns:
+        k = 64 // n
+        sub = dataclasses.replace(ref, x0=ref.x0[::k], g=ref.g[::k])
+        err.append(max(np.max(np.abs(sub.at(ref.x0[j]) - ref.g[j])) for j in range(64) if j % k)
+                   / scale)
+        np.testing.assert_allclose(sub.at(ref.x0[k] + 3 * L), ref.g[k], rtol=0,
+                                   atol=1e-9 * scale)                        # periodic
+    order = float(np.polyfit(np.log(L / ns), np.log(err), 1)[0])
+    assert order == pytest.approx(2.0, abs=0.15)
 
 
 # ---------------------------------------------------------------- cache

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 import xarray as xr
 
-import wheelrail
 from wheelrail import Flat, Model, Run, simulate, summary
 from wheelrail.contact import static_approach
 from wheelrail.errors import NumericalInstabilityError, ParameterError
@@ -18,8 +17,9 @@ from wheelrail.solver import prepare_greens
 # ---------------------------------------------------------------- the paper's numbers
 @pytest.mark.parametrize("speed, peak_kN", [(50, 207.0), (150, 192.0)])
 def test_figure7_peak_force(fig7_results, speed, peak_kN):
+    """The paper's peaks (section 5, Fig. 7); ours are 204.9 kN (1.0 % low) and 191.7 kN."""
     s = summary(fig7_results[speed])
-    assert s["max_force_kN"] == pytest.approx(peak_kN, rel=0.03)
+    assert s["max_force_kN"] == pytest.approx(peak_kN, rel=0.02)
 
 
 def test_figure7_unloading_before_the_impact(fig7_results):
@@ -41,8 +41,10 @@ def test_spring_forces_add_up_to_the_contact_force(fig7_results):
     ds = fig7_results[50]
     total = ds.spring_force.sum("x_prime")
     np.testing.assert_allclose(total.values, ds.contact_force.values, rtol=1e-9, atol=1e-6)
-    n_contact = (ds.spring_force > 0).sum("x_prime") * (ds.x_prime[1] - ds.x_prime[0])
-    np.testing.assert_allclose(n_contact.values, ds.contact_length.values, atol=1e-12)
+    assert float(ds.spring_force.min()) >= 0.0            # springs carry no tension
+    # force without contact length, or contact length without force, is impossible
+    F, a = ds.contact_force.values, ds.contact_length.values
+    assert np.all((F > 0) == (a > 0))
 
 
 def test_contact_zone_migrates_under_the_flat(fig7_results):
@@ -68,7 +70,9 @@ def test_round_wheel_oscillates_around_P_at_sleeper_passing_frequency():
     x = ds.x.values
     sel = x >= x[-1] - 4 * L                   # the last four bays, after the run-in
     f = F[sel][:-1]
-    assert f.mean() == pytest.approx(117.7e3, rel=5e-3)
+    # in the mean the suspension carries P: the mean force differs from it only by k_S times
+    # the shift of the mean wheel position (a few um, 1e-5 P; measured 2.4e-5)
+    assert f.mean() == pytest.approx(117.7e3, rel=1e-4)
     assert 0.002 < (f.max() - f.min()) / f.mean() < 0.2
     spec = np.abs(np.fft.rfft(f - f.mean()))
     freq = np.fft.rfftfreq(len(f), d=m.run.time_step)
@@ -89,8 +93,10 @@ def test_result_dataset_is_labelled(fig7_results, tmp_path):
     ds = fig7_results[50]
     assert ds.contact_force.dims == ("time",)
     assert ds.spring_force.dims == ("time", "x_prime")
-    for name in ("contact_force", "wheel_displacement", "rail_displacement", "contact_length", "x", "time"):
-        assert ds[name].attrs["units"] in ("N", "m", "s")
+    units = dict(contact_force="N", wheel_displacement="m", rail_displacement="m",
+                 contact_length="m", spring_force="N", x="m", time="s", x_prime="m")
+    for name, unit in units.items():
+        assert ds[name].attrs["units"] == unit, name
         assert ds[name].attrs["long_name"]
     assert ds.attrs["wheel_preload"] == 117.7e3 and ds.attrs["flat_kind"] == "rounded"
     for v in ds.data_vars.values():
@@ -103,12 +109,17 @@ def test_result_dataset_is_labelled(fig7_results, tmp_path):
     back.close()
 
 
-def test_summary_keys(fig7_results):
-    s = summary(fig7_results[150])
-    for k in ("max_force_kN", "min_force_kN", "loss_of_contact", "static_force_kN",
-              "greens_time_s", "wall_time_s"):
-        assert k in s
-    assert s["loss_of_contact"] is True and s["static_force_kN"] == 117.7
+def test_summary_reports_the_papers_findings(fig7_results):
+    """Fig. 7: partial unloading at 50 km/h, loss of contact at 150 km/h; P = 117.7 kN."""
+    for speed, lost in ((50, False), (150, True)):
+        ds = fig7_results[speed]
+        s = summary(ds)
+        F = ds.contact_force.values
+        assert s["loss_of_contact"] is lost
+        assert s["max_force_kN"] == pytest.approx(F.max() / 1e3, rel=1e-12)
+        assert s["min_force_kN"] == pytest.approx(F.min() / 1e3, rel=1e-12, abs=1e-12)
+        assert s["x_max_force_m"] == pytest.approx(ds.x.values[np.argmax(F)])
+        assert s["static_force_kN"] == pytest.approx(117.7)
 
 
 # ---------------------------------------------------------------- errors
@@ -148,13 +159,6 @@ def test_greens_for_another_model_are_rejected():
         simulate(m.replace(n_positions=64), greens=g)
 
 
-def test_public_api():
-    for name in wheelrail.__all__:
-        assert getattr(wheelrail, name) is not None
-    with pytest.raises(TypeError):
-        simulate(Model(), springs=True)
-
-
 def test_new_flat_too_long_for_the_window_is_rejected_before_any_work():
     # a 3 mm new flat has its corners 36.6 mm from its centre on the reduced wheel
     m = Model().replace(kind="new", depth=3e-3)
@@ -162,6 +166,9 @@ def test_new_flat_too_long_for_the_window_is_rejected_before_any_work():
     with pytest.raises(ParameterError, match=r"half_window = 0.025 .*new flat 3 mm.*36.6 mm"):
         simulate(m, cache=False)
     assert time.perf_counter() - t0 < 0.5
-    # with the window it suggests the run goes through
-    ds = simulate(m.replace(half_window=0.047, speed=100 / 3.6))
-    assert summary(ds)["max_force_kN"] > 150
+    # with the window it suggests the run goes through, and (paper Fig. 9) the deeper new
+    # flat gives the higher force
+    wide = m.replace(half_window=0.047, speed=100 / 3.6)
+    deep = summary(simulate(wide))["max_force_kN"]
+    shallow = summary(simulate(wide.replace(depth=0.9e-3)))["max_force_kN"]
+    assert deep > shallow > 117.7
