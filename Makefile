@@ -1,17 +1,29 @@
-# Two commands do everything on a fresh machine with Python 3.11 and pip:
+# Two commands do everything on a fresh machine with Python >= 3.11 and pip:
 #   make demo   set up .venv with pinned dependencies, run the paper's default case, write its figure
 #   make test   the same set-up, then the test suite
-PYTHON ?= $(shell command -v python3.11 || command -v python3)
+PYTHON ?= $(shell command -v python3.13 || command -v python3.12 || command -v python3.11 || command -v python3)
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    := out
+# exits 0 on Python >= 3.11 (pyproject's requires-python), 1 on an older one
+IS_311 := -c "import sys; sys.exit(sys.version_info < (3, 11))"
 
-.PHONY: demo test bench setup clean
+# A .venv made by an older or a broken Python (or by one that has since been removed) is
+# rebuilt: its stamp counts as out of date, and the recipe removes it first.
+ifneq ($(shell $(PY) $(IS_311) >/dev/null 2>&1 && echo ok),ok)
+$(STAMP): FORCE
+endif
+
+.PHONY: demo test bench setup clean FORCE
 
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml requirements/lock.txt
+	@$(PYTHON) $(IS_311) 2>/dev/null || { echo "make: '$(PYTHON)' is not Python >= 3.11;" \
+	    "run e.g. make $(MAKECMDGOALS) PYTHON=python3.11"; exit 1; }
+	@$(PY) $(IS_311) 2>/dev/null || { echo "make: $(VENV) has no working Python >= 3.11: rebuilding it"; \
+	    rm -rf $(VENV); }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements/lock.txt
@@ -30,3 +42,5 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) $(OUT) .wheelrail-cache
+
+FORCE:

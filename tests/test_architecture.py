@@ -168,7 +168,7 @@ def test_the_layer_check_sees_an_upward_import(tmp_path):
 
 def test_kernels_import_only_numpy_numba_and_each_other():
     """numba kernels take plain arrays: no dataclass, xarray or matplotlib imports there."""
-    allowed = {"math", "numpy", "numba", "collections"}
+    allowed = {"__future__", "math", "time", "numpy", "numba", "collections"}
     for path in sorted((PACKAGE / "core").glob("*.py")):
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):

@@ -137,3 +137,42 @@ def test_findings_for_a_person():
                              "crossings_kmh": [], "increasing": True})
     assert lines == ["  rounded:", "    first_loss_kmh: 60", "    local_max_kmh: 40, 125",
                      "  crossings_kmh: none", "  increasing: True"]
+
+
+def test_deep_new_flat_runs_as_typed():
+    """The issue's command: a new flat 1.2 mm deep needs more than the default 25 mm window;
+    it is sized automatically (a note on stderr), the JSON on stdout stays clean."""
+    r = _run("run", "--speed", "150", "--flat", "new", "--depth", "1.2", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["speed_kmh"] == pytest.approx(150.0) and out["static_force_kN"] == pytest.approx(117.7)
+    assert r.stderr.startswith("wheelrail: note: contact window widened")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["run", "--speed", "541"], "--speed 541: outside the valid range (0, 540] km/h"),
+    (["run", "--set", "run.speeed=1"], "--set run.speeed=1: unknown key 'speeed' in [run]"),
+    (["run", "--flat", "new", "--length", "20"], "--length 20: a new flat's length follows"),
+    (["run", "--springs"], "give --out FILE.nc"),
+    (["run", "--flat", "none", "--rail-joint", "x=-5,length=0.5,depth=1e-3"],
+     "lies before the run's start"),
+    (["sweep", "--speeds", "100", "--flat", "new", "--length", "20"],
+     "--length 20: the study has no rounded flats"),
+])
+def test_new_errors_exit_2_with_one_line(args, words):
+    r = _run(*args)
+    assert r.returncode == 2
+    err = r.stderr.strip()
+    assert words in err
+    assert "Traceback" not in err and len(err.splitlines()) == 1
+
+
+def test_config_command_writes_a_model_that_reads_back(tmp_path):
+    from wheelrail import Model
+
+    r = _run("config")
+    assert r.returncode == 0, r.stderr
+    p = tmp_path / "m.toml"
+    p.write_text(r.stdout)
+    assert Model.from_toml(p) == Model()
+    assert "# [m/s] train speed v; valid range (0, 150] m/s" in r.stdout

@@ -123,7 +123,7 @@ def test_pinned_pinned_frequency_converges_with_the_element_count(rail, epb, ord
     over = {} if rail == "timoshenko" else dict(shear_stiffness=1e13, rotary_inertia=0.0)
     f_exact = pinned_pinned_frequency(Track(**over))
     h = Track().sleeper_spacing / np.array(epb)
-    err = np.array([fe_pinned_pinned_frequency(Track(n_bays=10, elements_per_bay=n, **over)) - f_exact
+    err = np.array([fe_pinned_pinned_frequency(Track(n_bays=13, elements_per_bay=n, **over)) - f_exact
                     for n in epb])
     assert np.all(err > 0)       # Rayleigh quotient: the FE frequency is an upper bound
     assert observed_order(h, err) == pytest.approx(order, abs=tol)

@@ -23,6 +23,7 @@ quantities are SI.
 """
 
 from ._version import __version__
+from .assembly import Limits
 from .errors import ConfigError, NumericalInstabilityError, ParameterError, StudyError, WheelrailError
 from .greens import MovingGreens, moving_greens
 from .parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
@@ -36,5 +37,5 @@ __all__ = [
     "Model", "Wheel", "Track", "Contact", "Flat", "FlatKind", "Run", "new_flat_length",
     "simulate", "simulate_direct", "verify", "summary", "sweep", "envelopes", "moving_greens", "MovingGreens",
     "WheelrailError", "ParameterError", "ConfigError", "NumericalInstabilityError", "StudyError",
-    "__version__",
+    "Limits", "__version__",
 ]

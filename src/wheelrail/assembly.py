@@ -14,7 +14,9 @@ path and the wheel's Newmark matrices for the direct one.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import os
+import warnings
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -27,18 +29,22 @@ from .core.records import (ContactRecord, DirectState, FETrack, GreensTrack, New
                            OutputRecord, ProfileRecord, RoughnessRecord, RunRecord,
                            StateSpaceWheel)
 from .core.roughness import sample_roughness
-from .core.stepping import STATUS_EDGE, STATUS_UNSTABLE
-from .errors import NumericalInstabilityError, ParameterError
+from .core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
+from .errors import NumericalInstabilityError, ParameterError, WheelrailWarning
 from .flats import FlatGeometry, FlatKind, flat_geometry
-from .greens import MovingGreens
+from .greens import MovingGreens, check_reach
 from .track import TrackModel
 from .irregularities import roughness_table
+from .irregularities.profile_files import MAX_PROFILE_VALUE
 from .parameters import Model
 
 __all__ = ["Assembly", "assemble_fast", "assemble_direct", "check_model", "check_time_step",
+           "Limits", "Estimate", "estimate", "check_resources", "check_track_length",
            "check_window", "max_time_step", "run_positions", "raise_for_status",
            "convolution_weights", "excitation_arrays", "extra_flat_arrays", "start_approach",
-           "FORCE_LIMIT_FACTOR", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
+           "FORCE_LIMIT_FACTOR", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS",
+           "MAX_EXTENDED_RUN_OUT", "TrackIrregularity", "discrete_irregularities", "run_stretch",
+           "irregularities_outside", "cover_irregularities", "warn_irregularities_outside"]
 
 #: a contact force above this many times the preload is taken as numerical divergence: no
 #: wheel/rail impact comes near it (the paper's largest is 2.7 P), and a run-away must be
@@ -110,15 +116,368 @@ def check_time_step(model: Model) -> None:
             f"(0, {dt_max:.3g}] s (use --dt {dt_max / 2:.1e} or smaller)")
 
 
-def check_model(model: Model) -> None:
-    """All checks that must pass before any heavy work: time step and contact window.
+def _physical_memory() -> float:
+    """Physical memory of this machine [bytes] (8 GiB where it cannot be read)."""
+    try:
+        return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, ValueError, OSError):
+        return 8.0 * 2 ** 30
+
+
+@dataclass(frozen=True)
+class Limits:
+    """How much one run may take; :func:`check_model` refuses a model that needs more.
+
+    Attributes
+    ----------
+    memory : float, bytes
+        Memory of one run's arrays (kernel history and tables, outputs, spring forces, the
+        Green's-function integration).  Default 4 GiB, or half of this machine's physical
+        memory where that is less.
+    seconds : float, s
+        Estimated time of one run's time stepping plus its Green's functions on one core.
+        Default 120 s (the paper's default case takes 0.04 s plus 3 s for its Green's
+        functions).
+    """
+
+    memory: float = field(default_factory=lambda: min(4.0 * 2 ** 30, 0.5 * _physical_memory()))
+    seconds: float = 120.0
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What one run of a model costs, estimated before any work (:func:`estimate`).
+
+    Attributes
+    ----------
+    n_steps : int
+        Time steps of the run.
+    n_lags : int
+        Samples of each moving Green's function (the convolution length).
+    memory : float, bytes
+        Largest memory of one stage (Green's functions or time stepping).
+    seconds : float, s
+        Time of the Green's functions (when not cached) plus the time stepping, on one core.
+    """
+
+    n_steps: int
+    n_lags: int
+    memory: float
+    seconds: float
+
+
+#: measured on the development machine (benchmarks/bench_single.py): time per step and
+#: convolution lag of the fast kernel [s], per step of the direct kernel and degree of
+#: freedom [s], per Green's-function step and excitation position at 70 bays x 8 elements [s]
+_SECONDS_PER_STEP_LAG = 2.5e-9
+_SECONDS_PER_DIRECT_STEP_DOF = 4e-8
+_SECONDS_PER_GREENS_STEP_COLUMN = 5e-5
+
+
+def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False) -> Estimate:
+    """Steps, memory [bytes] and time [s] that one run of ``model`` needs (no heavy work).
+
+    Parameters
+    ----------
+    model : Model
+    solver : str
+        ``"fast"`` or ``"direct"``.
+    spring_forces : bool
+        Whether the force of every spring at every step is stored.
+    """
+    r, tr = model.run, model.track
+    n_steps = int(math.ceil((r.run_in + r.run_out) / (r.speed * r.time_step))) + 1
+    n_lags = int(round(r.greens_duration / r.time_step)) + 1
+    n_springs = model.contact.n_springs
+    outputs = 8.0 * n_steps * (8 + (n_springs if spring_forces else 0))
+    n_elements = tr.n_bays * tr.elements_per_bay
+    if solver == "direct":
+        n_dof = 3 * n_elements
+        memory = outputs + 8.0 * n_steps * 9 + 8.0 * n_dof * 40
+        seconds = _SECONDS_PER_DIRECT_STEP_DOF * n_steps * n_dof
+        return Estimate(n_steps, 0, memory, seconds)
+    kernel = 8.0 * (12 * (n_steps + n_lags) + 2 * (r.n_positions + 1) * n_lags)
+    # the integration reads out every position at every lag: element DOFs, shape values
+    greens = 8.0 * 11 * r.n_positions * n_lags
+    scale = n_elements / (70 * 8)
+    seconds = (_SECONDS_PER_STEP_LAG * n_steps * n_lags
+               + _SECONDS_PER_GREENS_STEP_COLUMN * scale * n_lags * r.n_positions)
+    return Estimate(n_steps, n_lags, max(outputs + kernel, greens), seconds)
+
+
+def _gb(x: float) -> str:
+    return f"{x / 2 ** 30:.3g} GiB"
+
+
+def check_resources(model: Model, limits: Limits | None = None, *, solver: str = "fast",
+                    spring_forces: bool = False) -> Estimate:
+    """Raise ParameterError if one run of ``model`` needs more than ``limits`` allow.
+
+    The message gives the estimate, the limit and what to change.
+
+    Parameters
+    ----------
+    model : Model
+    limits : Limits, optional
+        Default :class:`Limits`.
+    solver : str
+        ``"fast"`` or ``"direct"``.
+    spring_forces : bool
+        Whether the spring forces are stored.
+
+    Returns
+    -------
+    Estimate
+    """
+    limits = Limits() if limits is None else limits
+    est = estimate(model, solver=solver, spring_forces=spring_forces)
+    r = model.run
+    what = (f"{est.n_steps} time steps (run_in + run_out = {r.run_in + r.run_out:g} m at "
+            f"{r.speed:g} m/s with dt = {r.time_step:g} s)")
+    if est.n_lags:
+        what += f" and Green's functions of {est.n_lags} samples (greens_duration / dt)"
+    fixes = ("shorten the run (Run.run_in, Run.run_out), raise the speed or the time step "
+             "(Run.time_step, --dt), shorten the Green's functions (Run.greens_duration)")
+    if spring_forces:
+        fixes += " or do not store the spring forces (--springs)"
+    if est.memory > limits.memory:
+        raise ParameterError(
+            f"the run needs about {_gb(est.memory)} of memory, more than the limit of "
+            f"{_gb(limits.memory)}: {what}; {fixes}, or raise the limit "
+            f"(Limits(memory=...), --max-memory)")
+    if est.seconds > limits.seconds:
+        raise ParameterError(
+            f"the run would take about {est.seconds:.3g} s on one core, more than the limit of "
+            f"{limits.seconds:g} s: {what}; {fixes}, or raise the limit "
+            f"(Limits(seconds=...), --max-time)")
+    return est
+
+
+def check_track_length(model: Model, solver: str = "fast") -> None:
+    """Raise ParameterError if the finite-element track is too short for the run.
+
+    Fast solver: the moving load of the Green's functions must stay in the model
+    (:func:`wheelrail.greens.check_reach`).  Direct solver: the whole run, with the contact
+    window, must stay END_MARGIN_BAYS bays from either end of the model.
+
+    Parameters
+    ----------
+    model : Model
+    solver : str
+        ``"fast"`` or ``"direct"``.
+    """
+    tr = model.track
+    if solver != "direct":
+        check_reach(tr, model.run.speed, model.run.greens_duration)
+        return
+    _, x = run_positions(model)
+    L = tr.sleeper_spacing
+    origin, length = (tr.n_bays // 2) * L, tr.n_bays * L      # as TrackModel lays them out
+    margin = END_MARGIN_BAYS * L + model.contact.half_window
+    if origin + x[0] < margin or origin + x[-1] > length - margin:
+        raise ParameterError(
+            f"the run from x = {x[0]:.4g} m to {x[-1]:.4g} m leaves the track model (origin "
+            f"{origin:g} m, length {length:g} m, {END_MARGIN_BAYS} bays kept free at "
+            f"either end); shorten Run.run_in / Run.run_out or use more bays (Track.n_bays = "
+            f"{tr.n_bays})")
+
+
+def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fast",
+                spring_forces: bool = False) -> None:
+    """All checks that must pass before any heavy work: time step, contact window, track
+    length, size.
+
+    Discrete irregularities that the run misses give a warning
+    (:func:`warn_irregularities_outside`), not an error.
+
+    Parameters
+    ----------
+    model : Model
+    limits : Limits, optional
+        How much one run may take (:func:`check_resources`); default :class:`Limits`.
+    solver : str
+        ``"fast"`` or ``"direct"``.
+    spring_forces : bool
+        Whether the spring forces are stored.
+    """
+    check_time_step(model)
+    check_window(model)
+    check_track_length(model, solver)
+    check_resources(model, limits, solver=solver, spring_forces=spring_forces)
+    warn_irregularities_outside(model)   # discrete irregularities the run misses: a warning
+
+
+# ----------------------------------------------------------------------------- irregularities
+#: the longest run-out [m] that :func:`cover_irregularities` extends a run to: far enough for
+#: a joint or a second flat a few metres on, short enough that a mistyped position (500 m
+#: for 5.00 m) is an error instead of a run a hundred times longer than asked for
+MAX_EXTENDED_RUN_OUT = 20.0
+
+
+@dataclass(frozen=True)
+class TrackIrregularity:
+    """Where the wheel meets a discrete irregularity on the track.
+
+    Attributes
+    ----------
+    name : str
+        What it is, for messages ("rail joint #1", "the impact of extra flat #1 ...").
+    start, end : float, m
+        Track positions X of its ends (equal for the impact of a flat).
+    """
+
+    name: str
+    start: float
+    end: float
+
+    def where(self) -> str:
+        """Its position as text, e.g. ``x = 4.75 .. 5.25 m``."""
+        if self.start == self.end:
+            return f"x = {self.start:.4g} m"
+        return f"x = {self.start:.4g} .. {self.end:.4g} m"
+
+
+def discrete_irregularities(model: Model) -> list[TrackIrregularity]:
+    """The rail joints, rail defects and the impacts of the extra flats of ``model``.
+
+    A joint or defect spans ``position -+ length / 2``.  An extra flat at the angle theta
+    (wrapped to [0, 2 pi)) first hits after x_impact at x_impact + R theta (the run-in,
+    before x_impact, is free of impacts by :func:`wheelrail.parameters.run_in_limit`).
+    Roughness (which covers the whole run) and out-of-roundness (periodic) are not discrete.
 
     Parameters
     ----------
     model : Model
     """
-    check_time_step(model)
-    check_window(model)
+    irr = model.irregularities
+    out = []
+    for i, j in enumerate(irr.rail_joints):
+        out.append(TrackIrregularity(f"rail joint #{i + 1}", j.position - j.length / 2,
+                                     j.position + j.length / 2))
+    for i, d in enumerate(irr.rail_defects):
+        out.append(TrackIrregularity(f"rail defect #{i + 1}", d.position - d.length / 2,
+                                     d.position + d.length / 2))
+    x_impact = model.run.impact_position * model.track.sleeper_spacing
+    for i, ef in enumerate(irr.extra_flats):
+        x = x_impact + model.wheel.radius * ef.wrapped_angle
+        out.append(TrackIrregularity(
+            f"the impact of extra flat #{i + 1} (angle {ef.angle:.4g} rad)", x, x))
+    return out
+
+
+def run_stretch(model: Model) -> tuple[float, float]:
+    """First and last wheel-centre position [m] of the run (:func:`run_positions`).
+
+    Parameters
+    ----------
+    model : Model
+    """
+    _, x = run_positions(model)
+    return float(x[0]), float(x[-1])
+
+
+def irregularities_outside(model: Model):
+    """The discrete irregularities (:func:`discrete_irregularities`) that the run misses.
+
+    One lies *before* the run when it ends before the run starts, *after* it when it ends
+    after the run's last position (the run does not pass all of it).
+
+    Parameters
+    ----------
+    model : Model
+
+    Returns
+    -------
+    before, after : list of TrackIrregularity
+    """
+    items = discrete_irregularities(model)
+    if not items:
+        return [], []
+    x0, x1 = run_stretch(model)
+    return [it for it in items if it.end < x0], [it for it in items if it.end > x1]
+
+
+def _stretch_text(model: Model) -> str:
+    x0, x1 = run_stretch(model)
+    r = model.run
+    return (f"the run goes over x = {x0:.4g} .. {x1:.4g} m (run_in = {r.run_in:g} m before and "
+            f"run_out = {r.run_out:g} m after x_impact = "
+            f"{r.impact_position * model.track.sleeper_spacing:.4g} m)")
+
+
+def cover_irregularities(model: Model, *, extend: bool = True,
+                         limit: float = MAX_EXTENDED_RUN_OUT) -> Model:
+    """``model`` with its run long enough for every discrete irregularity, or an error.
+
+    What the command line does with a model it built from what the user typed (the
+    solvers only warn, :func:`warn_irregularities_outside`).  An irregularity after the
+    run's end is covered by raising ``run_out`` to reach its far end plus the run-out the
+    model has (as the run goes on ``run_out`` after the main impact), up to ``limit``.  One
+    before the run's start is an error: the start is where the run begins from static
+    equilibrium, and with flats the run-in is bounded
+    (:func:`wheelrail.parameters.run_in_limit`), so moving it is the user's choice
+    (``run_in``).
+
+    Parameters
+    ----------
+    model : Model
+    extend : bool
+        False: raise for an irregularity after the end too (the user chose the run-out).
+    limit : float, m
+        Longest run-out the run is extended to.
+
+    Raises
+    ------
+    ParameterError
+        An irregularity lies before the run, or after it and cannot be covered; the message
+        names it, its position and the run's stretch.
+    """
+    before, after = irregularities_outside(model)
+    if before:
+        it = before[0]
+        raise ParameterError(
+            f"{it.name} ({it.where()}) lies before the run's start, so it would be ignored: "
+            f"{_stretch_text(model)}; lengthen the run-in (Run.run_in, --run-in) or move it")
+    if not after:
+        return model
+    x_impact = model.run.impact_position * model.track.sleeper_spacing
+    far = max(after, key=lambda it: it.end)
+    need = far.end - x_impact + model.run.run_out
+    if not extend:
+        raise ParameterError(
+            f"{far.name} ({far.where()}) lies after the run's end, so it would be ignored: "
+            f"{_stretch_text(model)}; lengthen the run to Run.run_out >= {need:.4g} m "
+            f"(--distance {model.run.run_in + need:.4g}) or move it")
+    if need > limit:
+        raise ParameterError(
+            f"{far.name} ({far.where()}) lies after the run's end: {_stretch_text(model)}; "
+            f"covering it takes a run-out of {need:.4g} m, more than the {limit:g} m a run is "
+            f"extended to automatically; give the run's length (Run.run_out, --distance) or "
+            f"move it")
+    return model.replace(run_out=need)
+
+
+def warn_irregularities_outside(model: Model) -> None:
+    """Warn (:class:`~wheelrail.errors.WheelrailWarning`) about discrete irregularities that
+    the run misses, so that they are not ignored silently.
+
+    The solvers run the model they are given: an irregularity outside the run has no effect
+    on the result, which can be intended (a study over impact positions with a joint that
+    some runs do not reach), so the library warns instead of raising; the command line,
+    which builds the model from what the user typed, covers them or raises
+    (:func:`cover_irregularities`).
+
+    Parameters
+    ----------
+    model : Model
+    """
+    before, after = irregularities_outside(model)
+    if before or after:
+        parts = ([f"{it.name} ({it.where()}) lies before the run's start" for it in before]
+                 + [f"{it.name} ({it.where()}) lies after the run's end" for it in after])
+        warnings.warn(f"{'; '.join(parts)}: {_stretch_text(model)}, so "
+                      f"{'they have' if len(parts) > 1 else 'it has'} no effect on the result",
+                      WheelrailWarning, stacklevel=4)
 
 
 def raise_for_status(status, step, x, dt, force_limit, contact, geom, what) -> None:
@@ -127,7 +486,8 @@ def raise_for_status(status, step, x, dt, force_limit, contact, geom, what) -> N
     Parameters
     ----------
     status : int
-        Kernel status (:mod:`wheelrail.core.stepping`: 0 ok, 1 unstable, 2 window edge).
+        Kernel status (:mod:`wheelrail.core.stepping`: 0 ok, 1 unstable, 2 window edge,
+        3 no convergence of the contact equation).
     step : int
         Step at which the kernel stopped.
     x : ndarray, m
@@ -146,6 +506,11 @@ def raise_for_status(status, step, x, dt, force_limit, contact, geom, what) -> N
             f"the {what} went numerically unstable at t = {step * dt:.4g} s "
             f"(x = {x[step]:.4g} m): the contact force left the range [0, {force_limit:.3g}] N. "
             f"Reduce the time step (Run.time_step = {dt:g} s, --dt), e.g. to {dt / 2:.2g} s")
+    if status == STATUS_NO_CONVERGENCE:
+        raise NumericalInstabilityError(
+            f"the contact equation of the {what} did not converge at t = {step * dt:.4g} s "
+            f"(x = {x[step]:.4g} m): the gap function holds non-finite or absurd values; "
+            f"check the roughness and irregularities of the model")
     if status == STATUS_EDGE:
         need = max(contact.half_window + WINDOW_MARGIN, suggested_half_window(geom.length / 2))
         raise ParameterError(
@@ -221,6 +586,19 @@ def excitation_arrays(model: Model, x_start: float, x_end: float, roughness=None
     if roughness is not None:
         e_x0, e_dx, e_val = roughness
         e_val = np.ascontiguousarray(e_val, dtype=float)
+        if not (math.isfinite(float(e_x0)) and float(e_dx) > 0 and math.isfinite(float(e_dx))):
+            raise ParameterError(
+                f"roughness table: x0 = {e_x0!r} m and dx = {e_dx!r} m must be finite, dx > 0")
+        if e_val.ndim != 1 or e_val.shape[0] < 2:
+            raise ParameterError(
+                f"roughness table: values must be one row of at least 2 samples, got shape "
+                f"{e_val.shape}")
+        bad = ~np.isfinite(e_val) | (np.abs(e_val) > MAX_PROFILE_VALUE)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ParameterError(
+                f"roughness table: value [{i}] = {float(e_val[i])!r} m is outside the valid range "
+                f"[-{MAX_PROFILE_VALUE:g}, {MAX_PROFILE_VALUE:g}] m")
         if table is None:
             table = (float(e_x0), float(e_dx), e_val)
         else:
@@ -263,7 +641,13 @@ def start_approach(model: Model, x_start: float, rough, r_x0: float, r_dx: float
     r = np.empty(len(xp))
     sample_roughness(rough, r_x0, r_dx, float(x_start), xp, r)
     kdx = ct.bedding_stiffness * ct.spring_spacing
-    return float(approach_for_force(float(w.preload), round_gap(ct, w.radius) - r, kdx))
+    delta = float(approach_for_force(float(w.preload), round_gap(ct, w.radius) - r, kdx))
+    if not math.isfinite(delta):
+        raise NumericalInstabilityError(
+            f"no approach of the bedding carries the preload P = {w.preload:g} N at the start "
+            f"x = {x_start:.4g} m: the roughness under the contact window holds non-finite or "
+            f"absurd values; check the roughness and irregularities of the model")
+    return delta
 
 
 # ----------------------------------------------------------------------------- records
@@ -420,23 +804,11 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     spring_forces : bool
         Allocate the output of the force in each spring.
 
-    Raises
-    ------
-    ParameterError
-        The run leaves the track model (with END_MARGIN_BAYS bays kept free at either end).
     """
     shared = _shared(model, roughness, spring_forces)
     x = shared["x"]
     tr, dt = model.track, model.run.time_step
     tm = TrackModel(tr)
-    margin = END_MARGIN_BAYS * tr.sleeper_spacing + model.contact.half_window
-    lo, hi = tm.origin + x[0], tm.origin + x[-1]
-    if lo < margin or hi > tm.length - margin:
-        raise ParameterError(
-            f"the run from x = {x[0]:.4g} m to {x[-1]:.4g} m leaves the track model (origin "
-            f"{tm.origin:g} m, length {tm.length:g} m, {END_MARGIN_BAYS} bays kept free at "
-            f"either end); shorten Run.run_in / Run.run_out or use more bays (Track.n_bays = "
-            f"{tr.n_bays})")
     bw = tm.bandwidth
     a0, a1 = 4.0 / dt ** 2, 2.0 / dt
     U = scipy.linalg.cholesky_banded(tm.banded(tm.K + a0 * tm.M + a1 * tm.C, bw))

@@ -68,7 +68,8 @@ def window_needed(flats, wheel_radius: float):
     return half + WINDOW_CLEARANCE, suggested_half_window(half)
 
 
-def widen_window(contact: Contact, depths, wheel_radius: float) -> Contact:
+def widen_window(contact: Contact, depths, wheel_radius: float, *,
+                 only_if_too_short: bool = False) -> Contact:
     """``contact`` with its window widened (never narrowed) for new flats of ``depths`` [m].
 
     The half-length becomes the suggestion of :func:`window_needed` for the deepest new flat
@@ -82,9 +83,17 @@ def widen_window(contact: Contact, depths, wheel_radius: float) -> Contact:
         Flat depths; the deepest sets the window (:func:`window_needed`).
     wheel_radius : float, m
         True wheel radius R.
+    only_if_too_short : bool
+        Widen only a window shorter than the flat requires (the ``required`` length of
+        :func:`window_needed`, which :func:`wheelrail.assembly.check_window` enforces), so
+        that a window that holds the flat already, and the runs made with it, stay as they
+        are (the command line's automatic window).  False: widen whenever the suggestion
+        is longer (Figure 9's study).
     """
     flats = [Flat(kind=FlatKind.NEW, depth=d) for d in depths if d > 0]
     required, suggested = window_needed(flats, wheel_radius)
+    if only_if_too_short and required <= contact.half_window:
+        return contact
     if suggested > contact.half_window:
         return dataclasses.replace(contact, half_window=suggested)
     return contact
@@ -93,7 +102,7 @@ def widen_window(contact: Contact, depths, wheel_radius: float) -> Contact:
 def hertz_approach(contact: Contact, wheel_radius: float, force: float) -> float:
     """Hertz approach [m] under ``force`` that the bedding reproduces on a smooth wheel.
 
-    delta = (F / ((4/3) k sqrt(R)))^(2/3) with k = E / (2 (1 - nu^2)) (NOTES.md), the inverse
+    delta = (F / ((4/3) k sqrt(R)))^(2/3) with k = E / (2 (1 - nu^2)) (docs/model.md), the inverse
     of Hertz's F = (4/3) E / (2 (1 - nu^2)) sqrt(R) delta^1.5.
 
     Parameters

@@ -26,8 +26,9 @@ import time
 
 import numpy as np
 
-from .assembly import assemble_direct, check_model, raise_for_status
+from .assembly import Limits, assemble_direct, check_model, raise_for_status
 from .core.direct import run_direct
+from .core.jit import ensure_compiled
 from .errors import NumericalInstabilityError
 from .parameters import Model
 from .results import make_dataset
@@ -39,7 +40,7 @@ _N_CHUNKS = 20
 
 
 def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, roughness=None,
-                    progress=None):
+                    progress=None, limits: Limits | None = None):
     """Run one simulation by direct time integration (the verification solver).
 
     Parameters
@@ -55,6 +56,8 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
         the bedding through the same table and interpolation as in the fast solver.
     progress : callable, optional
         Called as ``progress(done, total)`` (steps) during the time stepping.
+    limits : Limits, optional
+        Memory [bytes] and time [s] one run may take (as in :func:`wheelrail.solver.simulate`).
 
     Returns
     -------
@@ -63,7 +66,8 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
         and ``x`` [m] samples: ``contact_force`` [N], ``wheel_displacement`` and
         ``rail_displacement`` [m] at the contact point (downward), ``contact_length`` [m]
         (and ``spring_force`` [N]); ``attrs["solver"] = "direct"``, ``greens_time_s = 0``,
-        ``setup_time_s`` (assembly and factorisation) and ``wall_time_s`` (time stepping).
+        ``setup_time_s`` (assembly and factorisation), ``wall_time_s`` (time stepping) and,
+        on the first run in a process, ``compile_time_s`` (numba compiling the kernel).
 
     Raises
     ------
@@ -78,11 +82,12 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
         model = Model()
     elif not isinstance(model, Model):
         raise TypeError(f"simulate_direct() takes a wheelrail.Model, got {type(model).__name__}")
-    check_model(model)
+    check_model(model, limits, solver="direct", spring_forces=spring_forces)
     t0 = time.perf_counter()
     asm = assemble_direct(model, roughness=roughness, spring_forces=spring_forces)
     setup = time.perf_counter() - t0
     n_steps, dt = asm.run.n_steps, asm.run.dt
+    compile_time = ensure_compiled(run_direct, (0, 0, *asm.kernel_args()))   # before the clock
     t1 = time.perf_counter()
     bounds = np.linspace(0, n_steps, min(_N_CHUNKS, n_steps) + 1).astype(int)
     status, step = 0, n_steps
@@ -103,7 +108,7 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     ds = make_dataset(model, asm.x, dt, out.force, out.xi_wheel, out.xi_rail,
                       out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
                       greens_time=0.0, wall_time=wall, x_impact=asm.run.x_impact,
-                      static_wheel=float(out.xi_wheel0[0]))
+                      static_wheel=float(out.xi_wheel0[0]), compile_time=compile_time)
     ds.attrs["solver"] = "direct"
     ds.attrs["setup_time_s"] = float(setup)
     return ds

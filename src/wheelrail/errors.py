@@ -1,10 +1,40 @@
 """Exceptions raised by wheelrail."""
 
-__all__ = ["WheelrailError", "ParameterError", "NumericalInstabilityError", "ConfigError", "StudyError"]
+__all__ = ["WheelrailError", "ParameterError", "NumericalInstabilityError", "ConfigError", "StudyError",
+           "WheelrailWarning"]
 
 
 class WheelrailError(Exception):
-    """Base class of all errors raised on purpose by wheelrail."""
+    """Base class of all errors raised on purpose by wheelrail.
+
+    Errors about one parameter say which, so that a caller that knows where the value came
+    from (the command line: which option, typed how) can restate the message in its terms.
+
+    Parameters
+    ----------
+    message : str
+        The full message, in SI units and the library's field names.
+    field : str, optional
+        The parameter the error is about: ``Class.field`` (``"Run.speed"``) for a value out
+        of range, or a dotted key ``section.field`` (``"run.speeed"``) for a key that names
+        no field.
+    reason : str, optional
+        What is wrong, without the value and the valid range (None: the value lies outside
+        the valid range).
+    valid : tuple (lo, hi, lo_open, hi_open, unit), optional
+        The valid range in SI ``unit``.
+
+    Attributes
+    ----------
+    field, reason, valid
+        As given.
+    """
+
+    def __init__(self, message="", *, field=None, reason=None, valid=None):
+        super().__init__(message)
+        self.field = field
+        self.reason = reason
+        self.valid = valid
 
 
 class ParameterError(WheelrailError, ValueError):
@@ -29,3 +59,8 @@ class StudyError(WheelrailError, RuntimeError):
     The runs finished so far are kept in the study's sidecar file (with ``out``); running the
     study again resumes it.
     """
+
+
+class WheelrailWarning(UserWarning):
+    """Something in the input has no effect or was adjusted, e.g. a rail joint outside the
+    stretch of track that the run goes over."""

@@ -359,8 +359,10 @@ def fig8(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position
                            q=ds["spring_force"].values / spacing,   # N per spring -> N/m
                            x_impact=ds.attrs["x_impact"], title=title))
     x_imp = results[0].attrs["x_impact"]
-    fig = plotting.plot_spring_forces(panels, path=path,
-                                      xlim=(x_imp + x_range[0], x_imp + x_range[1]))
+    ip = float(results[0].attrs["run_impact_position"])
+    fig = plotting.plot_spring_forces(
+        panels, path=path, xlim=(x_imp + x_range[0], x_imp + x_range[1]),
+        title=f"{plotting.flat_description(results[0].attrs)}, impact position {ip:g} L_S")
     fig.findings = fig7_findings(results)
     return fig
 

@@ -1,7 +1,7 @@
 """Wheel flats (paper section 2): the parameters, the geometry and its mapping onto the
 reduced wheel.
 
-The bedding reproduces Hertz contact only on the reduced radius R* = R/2 (NOTES.md), so the
+The bedding reproduces Hertz contact only on the reduced radius R* = R/2 (docs/model.md), so the
 flat is built on the reduced wheel with its true depth d: a new flat then has the shorter
 length l0* = 2 R* sin(Phi0*/2), cos(Phi0*/2) = 1 - d/R*; a rounded flat keeps the ratio of
 its length to the new flat of the same depth, l* = (l / l0) l0*.

@@ -42,7 +42,8 @@ from .parameters import Track
 from .track import TrackModel, shape_functions
 
 __all__ = ["MovingGreens", "compute_moving_greens", "moving_greens", "cache_dir", "SCHEMA",
-           "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz", "greens_key"]
+           "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz", "greens_key",
+           "check_reach"]
 
 #: bump when the computation changes, so that old cache files are not used
 SCHEMA = 2
@@ -137,6 +138,38 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "wheelrail"
 
 
+def _bays_needed(track: Track, speed: float, duration: float) -> int:
+    """Fewest bays n with (n // 2 + 1) L + v T <= (n - 5) L (see :func:`check_reach`)."""
+    n = 13
+    while (n // 2 + 1) * track.sleeper_spacing + speed * duration > (n - 5) * track.sleeper_spacing:
+        n += 1
+    return n
+
+
+def check_reach(track: Track, speed: float, duration: float) -> None:
+    """Raise ParameterError if the moving load leaves the track model within ``duration``.
+
+    The excitation starts in the middle bay (index n_bays // 2, from the model coordinate
+    (n_bays // 2) L) and moves v T during the Green's function; it must stay 5 bays from the
+    model's end: (n_bays // 2 + 1) L + v T <= (n_bays - 5) L.
+
+    Parameters
+    ----------
+    track : Track
+    speed : float, m/s
+    duration : float, s
+        Length of the Green's functions.
+    """
+    L, n = track.sleeper_spacing, track.n_bays
+    if (n // 2 + 1) * L + speed * duration > (n - 5) * L:
+        raise ParameterError(
+            f"Track.n_bays = {n!r} is too few for the Green's functions: the moving load "
+            f"travels speed * greens_duration = {speed * duration:.3g} m from the middle bay, "
+            f"but only {(n - 5 - n // 2 - 1) * L:.3g} m of track lie beyond it (5 bays are "
+            f"kept free at the end); use at least {_bays_needed(track, speed, duration)} bays "
+            f"(Track.n_bays) or shorter Green's functions (Run.greens_duration)")
+
+
 def greens_key(track: Track, speed: float, dt: float, duration: float, n_positions: int) -> dict:
     """What a table depends on (the cache key): schema, track, speed [m/s], dt [s],
     duration [s], n_positions and the near-field settings.
@@ -197,16 +230,10 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     list of MovingGreens, one per speed
     """
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    check_reach(track, float(np.max(speeds, initial=0.0)), duration)
     tm = TrackModel(track)
     L = track.sleeper_spacing
     ns = _n_samples(duration, dt)
-    reach = tm.origin + L + float(np.max(speeds, initial=0.0)) * duration
-    if reach > tm.length - 5 * L:
-        raise ParameterError(
-            f"the moving point leaves the track model: speed * greens_duration = "
-            f"{np.max(speeds) * duration:.3g} m, but only {tm.length - 5 * L - tm.origin - L:.3g} m "
-            f"of track lie beyond the middle bay; use more bays (Track.n_bays) or shorter "
-            f"Green's functions")
     n_near = _n_near(duration, dt)
     n_fine = n_positions * NEAR_REFINEMENT
     coarse = np.arange(0, n_fine, NEAR_REFINEMENT)              # coarse positions among the fine

@@ -9,15 +9,24 @@ A whole :class:`Model` reads from and writes to TOML (:meth:`Model.from_toml`,
 rail and wheel form the optional section ``[irregularities]``
 (:class:`~wheelrail.irregularities.Irregularities`, empty by default).
 
+A model built from several layers (the defaults, a config file, overrides of single fields
+such as the command line's options) is merged as plain tables first and validated once, on
+the result (:meth:`Model.from_layers`, :func:`read_config`, :func:`merge_layers`).  A result
+carries its model in its attributes (:meth:`Model.attrs`) and gives it back
+(:meth:`Model.from_dataset`).
+
 The defaults are the paper's (Pieringer, Kropp, Nielsen, section 3.1) together with the open
-choices recorded in ``shared/paper/NOTES.md``: steel E = 210 GPa, nu = 0.3, rotary inertia of
+choices listed in ``docs/model.md``: steel E = 210 GPa, nu = 0.3, rotary inertia of
 the UIC60 rail from I = EI/E and rho = 7850 kg/m3, contact window a' = 25 mm.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import enum
+import inspect
+import json
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -27,7 +36,7 @@ from typing import Any
 from .errors import ConfigError, ParameterError
 from .flats import Flat, FlatKind, new_flat_length
 from .irregularities import Irregularities
-from .validation import param, validate
+from .validation import param, range_text, validate
 
 __all__ = [
     "FlatKind",
@@ -40,6 +49,9 @@ __all__ = [
     "Irregularities",
     "new_flat_length",
     "run_in_limit",
+    "read_config",
+    "merge_layers",
+    "field_key",
 ]
 
 _INF = math.inf
@@ -133,7 +145,7 @@ class Track:
     ballast_stiffness: float = param(140e6, "N/m", 0.0, 1e12, "ballast stiffness", symbol="k_B")
     ballast_damping: float = param(165e3, "N s/m", 0.0, 1e9, "ballast damping", symbol="c_B", lo_open=False)
     sleeper_spacing: float = param(0.65, "m", 0.05, 5.0, "sleeper spacing", symbol="L_S")
-    n_bays: int = param(70, "-", 10, 1000, "sleeper bays in the model", lo_open=False, integer=True)
+    n_bays: int = param(70, "-", 13, 1000, "sleeper bays in the model", lo_open=False, integer=True)
     elements_per_bay: int = param(8, "-", 1, 128, "beam elements per bay", lo_open=False, integer=True)
 
     def __post_init__(self):
@@ -172,7 +184,10 @@ class Contact:
             raise ParameterError(
                 f"Contact.spring_spacing = {self.spring_spacing!r} m gives fewer than 5 springs "
                 f"per half window (half_window = {self.half_window!r} m); valid range "
-                f"(0, {self.half_window / 5:g}] m")
+                f"(0, {self.half_window / 5:g}] m", field="Contact.spring_spacing",
+                reason=f"gives fewer than 5 springs per half window (half_window = "
+                       f"{self.half_window!r} m)",
+                valid=(0.0, self.half_window / 5, True, False, "m"))
 
     @property
     def bedding_stiffness(self) -> float:
@@ -242,6 +257,139 @@ _SECTIONS = {"wheel": Wheel, "track": Track, "contact": Contact, "flat": Flat, "
 _OPTIONAL = {"irregularities": Irregularities}
 #: the flat's position must be this far [m] out of the run-in's start (see run_in_limit)
 _RUN_IN_MARGIN = 0.5
+
+
+#: comments of the TOML text (Model.to_toml_text) on the checks that join several fields
+_TOML_NOTES = {
+    "contact": ("half_window must be shorter than R/2 and hold a new flat's corners "
+                "(wheelrail.contact.window_needed)",),
+    "flat": ("length: the true length of a rounded flat, longer than the new flat of the "
+             "same depth; a new flat's length follows from its depth",),
+    "run": ("run_in: with flats, no impact may fall into it (one flat: at most 2 pi R - 0.5 m)",
+            "n_positions: at least 2 per beam element (2 * track.elements_per_bay)"),
+}
+
+
+def _toml_value(value) -> str:
+    """``value`` (a field of a section: number, string or Enum) as a TOML value."""
+    if isinstance(value, enum.Enum):
+        value = value.value
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    raise TypeError(f"cannot write {value!r} as a TOML value")
+
+
+def _plain_attr(value):
+    """A NetCDF attribute (numpy scalar or one-element array) as a plain Python value."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+        if isinstance(value, list) and len(value) == 1:
+            value = value[0]
+    return value
+
+
+def read_config(path) -> dict:
+    """The model description of a TOML file as a nested dict ``{section: {field: value}}``.
+
+    Relative file paths in ``[irregularities]`` are made relative to the file's folder
+    (:meth:`Irregularities.resolve_paths`), so the table can be merged with others
+    (:func:`merge_layers`) and built anywhere.  Nothing is validated here.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Raises
+    ------
+    ConfigError
+        The file does not exist or is not valid TOML.
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"config file {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ConfigError(f"config file {str(path)!r} is a folder") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+    if "irregularities" in data:
+        data["irregularities"] = Irregularities.resolve_paths(data["irregularities"], path.parent)
+    return data
+
+
+def merge_layers(config=None, overrides=None) -> dict:
+    """A config table with overrides of single fields applied (a new dict; nothing validated).
+
+    What is in neither stays out: :meth:`Model.from_dict` fills in the defaults.
+
+    Parameters
+    ----------
+    config : dict, optional
+        ``{section: {field: value}}`` (e.g. :func:`read_config`).
+    overrides : dict, optional
+        ``{"section.field": value}``; a longer dotted key reaches into a table of the
+        optional section (``"irregularities.out_of_roundness.harmonics"``).
+
+    Raises
+    ------
+    ConfigError
+        A key is not dotted, or names no section or no field of its section (the message
+        lists the valid ones; the error's ``field`` is the key).
+    """
+    data = copy.deepcopy(config) if config else {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"model description must be a table, got {type(data).__name__}")
+    every = {**_SECTIONS, **_OPTIONAL}
+    for key, value in (overrides or {}).items():
+        parts = str(key).split(".")
+        if len(parts) < 2 or not all(p.strip() for p in parts):
+            raise ConfigError(f"{key!r} is not a key SECTION.FIELD; valid sections: {list(every)}",
+                              field=key)
+        section, name = parts[0], parts[1]
+        if section not in every:
+            raise ConfigError(f"unknown section {section!r} in {key!r}; valid sections: "
+                              f"{list(every)}", field=key)
+        valid = sorted(f.name for f in dataclasses.fields(every[section]) if f.init)
+        if name not in valid:
+            raise ConfigError(f"unknown key {name!r} in [{section}]; valid keys: {valid}",
+                              field=key)
+        node = data.setdefault(section, {})
+        for part in parts[1:-1]:
+            if not isinstance(node, dict):
+                break
+            node = node.setdefault(part, {})
+        if not isinstance(node, dict):
+            raise ConfigError(f"[{'.'.join(parts[:-1])}] must be a table to set {key!r}", field=key)
+        node[parts[-1]] = value
+    return data
+
+
+def field_key(field: str) -> str | None:
+    """The dotted key ``section.field`` of a parameter named ``Class.field`` (as in
+    :attr:`ParameterError.field`), e.g. ``"Run.speed"`` -> ``"run.speed"``; None when the
+    class is not a section of :class:`Model`.
+
+    Parameters
+    ----------
+    field : str
+    """
+    cls, _, name = str(field).partition(".")
+    for section, sec_cls in _SECTIONS.items():
+        if sec_cls.__name__ == cls and name:
+            return f"{section}.{name}"
+    return None
 
 
 def _flat_angles(flat: Flat, irregularities: Irregularities) -> list[float]:
@@ -318,7 +466,10 @@ class Model:
                 f"Run.n_positions = {npos!r} gives fewer than 2 excitation positions per beam "
                 f"element (Track.elements_per_bay = {epb!r}): the moving Green's functions vary "
                 f"within an element and the table would miss it; valid range [{2 * epb}, 1024] "
-                f"(4 per element, {4 * epb}, is recommended)")
+                f"(4 per element, {4 * epb}, is recommended)", field="Run.n_positions",
+                reason=f"gives fewer than 2 excitation positions per beam element "
+                       f"(Track.elements_per_bay = {epb!r}; {4 * epb} are recommended)",
+                valid=(2 * epb, 1024, False, False, "-"))
         R = self.wheel.radius
         fl = self.flat
         # Flat.depth is in (0, 10 mm] and R >= 50 mm, so every flat fits on the reduced wheel
@@ -327,11 +478,15 @@ class Model:
             if not fl.length > l0:
                 raise ParameterError(
                     f"Flat.length = {fl.length!r} m: a rounded flat must be longer than the new "
-                    f"flat of the same depth, l0 = {l0:.6g} m; valid range ({l0:.6g}, {2 * R:g}) m")
+                    f"flat of the same depth, l0 = {l0:.6g} m; valid range ({l0:.6g}, {2 * R:g}) m",
+                    field="Flat.length", reason="a rounded flat must be longer than the new flat "
+                                                "of the same depth", valid=(l0, 2 * R, True, True, "m"))
             if fl.length >= 2 * R:
                 raise ParameterError(
                     f"Flat.length = {fl.length!r} m must be shorter than the wheel diameter "
-                    f"{2 * R:g} m; valid range ({l0:.6g}, {2 * R:g}) m")
+                    f"{2 * R:g} m; valid range ({l0:.6g}, {2 * R:g}) m", field="Flat.length",
+                    reason="a rounded flat must be shorter than the wheel diameter",
+                    valid=(l0, 2 * R, True, True, "m"))
         for i, ef in enumerate(self.irregularities.extra_flats):
             where = f"Irregularities.extra_flats[{i}]"
             if ef.kind is FlatKind.ROUNDED:
@@ -348,19 +503,29 @@ class Model:
                 raise ParameterError(
                     f"Run.run_in = {self.run.run_in!r} m: the run-in must end before the wheel "
                     f"turns once (circumference {circumference:.4g} m) so that no earlier impact "
-                    f"falls into it; valid range (0, {limit:.4g}] m")
+                    f"falls into it; valid range (0, {limit:.4g}] m", field="Run.run_in",
+                    reason=f"the run-in must end before the wheel turns once (circumference "
+                           f"{circumference:.4g} m) so that no earlier impact falls into it",
+                    valid=(0.0, limit, True, False, "m"))
         elif self.irregularities.extra_flats:
             if self.run.run_in > limit:
+                angles = [round(a, 4) for a in _flat_angles(fl, self.irregularities)]
                 raise ParameterError(
                     f"Run.run_in = {self.run.run_in!r} m: no flat impact may fall into the run-in; "
-                    f"with flats at {[round(a, 4) for a in _flat_angles(fl, self.irregularities)]} "
+                    f"with flats at {angles} "
                     f"rad the last impact before x_impact lies {limit + _RUN_IN_MARGIN:.4g} m "
                     f"before it; valid range (0, {limit:.4g}] m (wheel_radius * min(2 pi - "
-                    f"angle) - {_RUN_IN_MARGIN:g} m)")
+                    f"angle) - {_RUN_IN_MARGIN:g} m)", field="Run.run_in",
+                    reason=f"no flat impact may fall into the run-in (flats at {angles} rad: the "
+                           f"last impact before x_impact lies {limit + _RUN_IN_MARGIN:.4g} m "
+                           f"before it)", valid=(0.0, limit, True, False, "m"))
         if self.contact.half_window >= R / 2:
             raise ParameterError(
                 f"Contact.half_window = {self.contact.half_window!r} m must be shorter than the "
-                f"reduced radius R* = {R / 2:g} m; valid range [0.001, {R / 2:g}) m")
+                f"reduced radius R* = {R / 2:g} m; valid range [0.001, {R / 2:g}) m",
+                field="Contact.half_window",
+                reason=f"must be shorter than the reduced radius R* = R/2 = {R / 2:g} m",
+                valid=(0.001, R / 2, False, True, "m"))
 
     # ------------------------------------------------------------------ conversion
     def replace(self, **sections) -> "Model":
@@ -428,22 +593,126 @@ class Model:
         """Read a model from a TOML file (sections wheel, track, contact, flat, run and the
         optional irregularities; SI units).  Relative file paths in ``[irregularities]`` are
         taken relative to the TOML file's folder."""
-        path = Path(path)
-        try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except FileNotFoundError:
-            raise ConfigError(f"config file {str(path)!r} does not exist") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
-        return cls.from_dict(data, base_dir=path.parent)
+        return cls.from_dict(read_config(path))
+
+    @classmethod
+    def from_layers(cls, config=None, overrides=None) -> "Model":
+        """The model of three layers, validated once: the defaults, then a config, then
+        overrides of single fields.
+
+        The layers are merged as plain tables (:func:`merge_layers`) and only the result is
+        built and checked (:meth:`from_dict`), so a config that is valid only together with
+        the overrides (a smaller wheel in the file, the shorter run-in it needs as an
+        override) is accepted, and every check runs once.
+
+        Parameters
+        ----------
+        config : str, Path or dict, optional
+            A TOML file (read by :func:`read_config`: its relative file paths are taken
+            relative to its folder) or a nested dict ``{section: {field: value}}``; None: the
+            defaults only.
+        overrides : dict, optional
+            ``{"section.field": value}`` in SI units, e.g. ``{"run.speed": 30.0,
+            "contact.half_window": 0.034}``; applied in order, over the config.
+
+        Raises
+        ------
+        ConfigError
+            The file cannot be read, or a key names no section or field (the error's
+            ``field`` is the dotted key).
+        ParameterError
+            A value or a combination is invalid (the error's ``field`` names the parameter).
+        """
+        if config is None:
+            data = {}
+        elif isinstance(config, dict):
+            data = config
+        else:
+            data = read_config(config)
+        return cls.from_dict(merge_layers(data, overrides))
+
+    @classmethod
+    def from_dataset(cls, ds) -> "Model":
+        """The model of a result, rebuilt from its attributes (:meth:`attrs`).
+
+        Reads the ``<section>_<field>`` attributes of the five sections (all must be there)
+        and the ``irregularities_<field>`` JSON texts, and ignores every other attribute
+        (timings, ``x_impact``).  Works on the result of :func:`wheelrail.simulate` and
+        :func:`wheelrail.simulate_direct`, also after a round trip through NetCDF; a study of
+        :func:`wheelrail.sweep` leaves out the fields its grid varies (speed, flat, impact
+        position), so it holds no whole model.
+
+        Parameters
+        ----------
+        ds : xarray.Dataset or mapping
+            A result, or its ``attrs``.
+
+        Raises
+        ------
+        ConfigError
+            An attribute of the model is missing (not a wheelrail result).
+        """
+        import json
+
+        attrs = getattr(ds, "attrs", ds)
+        data, missing = {}, []
+        for name, sec_cls in _SECTIONS.items():
+            data[name] = {}
+            for f in dataclasses.fields(sec_cls):
+                key = f"{name}_{f.name}"
+                if key in attrs:
+                    data[name][f.name] = _plain_attr(attrs[key])
+                else:
+                    missing.append(key)
+        if missing:
+            raise ConfigError(f"the attributes hold no whole model (not a wheelrail result?): "
+                              f"missing {missing}")
+        irr = {f.name: json.loads(str(attrs[f"irregularities_{f.name}"]))
+               for f in dataclasses.fields(Irregularities) if f"irregularities_{f.name}" in attrs}
+        if irr:
+            data["irregularities"] = irr
+        return cls.from_dict(data)
+
+    def to_toml_text(self) -> str:
+        """The model as TOML text, each field with its unit and valid range as a comment.
+
+        :meth:`from_toml` reads it back to an equal model (floats are written with ``repr``,
+        which round-trips exactly).  The five sections come first, one line per field; the
+        ``[irregularities]`` section follows when there is one.
+        """
+        lines = ["# wheelrail model: every value in SI units; each comment gives the unit, what",
+                 "# the value is (with the paper's symbol) and its valid range. Read it with",
+                 "# `wheelrail run --config FILE` or wheelrail.Model.from_toml(FILE); a section or",
+                 "# field left out takes the default.", ""]
+        for name, sec_cls in _SECTIONS.items():
+            sec = getattr(self, name)
+            lines.append(f"[{name}]")
+            lines.append(f"# {(inspect.getdoc(sec_cls) or '').splitlines()[0]}")
+            lines += [f"# {note}" for note in _TOML_NOTES.get(name, ())]
+            for f in dataclasses.fields(sec):
+                value = getattr(sec, f.name)
+                md = f.metadata
+                if "unit" in md:
+                    what = f"{md['doc']} {md['symbol']}".strip()
+                    comment = f"[{md['unit']}] {what}; valid range {range_text(md)}"
+                elif isinstance(value, enum.Enum):
+                    comment = "one of " + ", ".join(repr(k.value) for k in type(value))
+                else:
+                    comment = ""
+                text = f"{f.name} = {_toml_value(value)}"
+                lines.append(f"{text:<36s} # {comment}" if comment else text)
+            lines.append("")
+        if not self.irregularities.is_empty:
+            import tomli_w
+
+            lines.append("# roughness and discrete irregularities (wheelrail.irregularities)")
+            lines.append(tomli_w.dumps({"irregularities": self.irregularities.to_dict()}))
+        return "\n".join(lines).rstrip("\n") + "\n"
 
     def to_toml(self, path) -> None:
-        """Write the model to a TOML file that :meth:`from_toml` reads back unchanged."""
-        import tomli_w
-
-        with open(path, "wb") as fh:
-            tomli_w.dump(self.to_dict(), fh)
+        """Write the model to a TOML file that :meth:`from_toml` reads back unchanged (the
+        text of :meth:`to_toml_text`, with units and valid ranges as comments)."""
+        Path(path).write_text(self.to_toml_text(), encoding="utf-8")
 
     def attrs(self) -> dict[str, Any]:
         """Flat {section_field: value} dict for NetCDF attributes (numbers and strings only).

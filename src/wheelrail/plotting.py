@@ -17,8 +17,17 @@ __all__ = [
     "plot_study_speed",
     "plot_study_depth",
     "plot_force_spectrum",
+    "flat_description",
     "FLAT_STYLES",
+    "SPECTRUM_F_MAX",
+    "SPECTRUM_RANGE_DB",
 ]
+
+#: highest frequency [Hz] a force spectrum figure shows (or the Nyquist frequency if lower):
+#: above a few kHz the contact filter and the time step leave little that means anything
+SPECTRUM_F_MAX = 5000.0
+#: a force spectrum figure shows this many dB below its peak
+SPECTRUM_RANGE_DB = 80.0
 
 
 def _plt():
@@ -37,6 +46,42 @@ def _plt():
 def save_figure(fig, path) -> None:
     """Save ``fig`` to ``path``; the format (PNG, PDF, SVG) follows the extension."""
     fig.savefig(path, dpi=150, bbox_inches="tight")
+
+
+def flat_description(attrs) -> str:
+    """The wheel of a result in words: "round wheel", "new flat 0.9 mm deep, 80 mm long", ...
+
+    Parameters
+    ----------
+    attrs : dict
+        A result's ``attrs`` (``flat_kind``, ``flat_depth`` [m], ``flat_length`` [m],
+        ``wheel_radius`` [m]).  The length of a new flat is l0 of its depth (paper eq. 1).
+    """
+    kind = str(attrs.get("flat_kind", ""))
+    if kind in ("none", ""):
+        return "round wheel" if kind == "none" else "wheel"
+    depth = float(attrs.get("flat_depth", float("nan")))
+    if kind == "new":
+        from .flats import new_flat_length
+
+        radius = attrs.get("wheel_radius")
+        if radius is None:
+            return f"new flat {depth * 1e3:g} mm deep"
+        length = new_flat_length(depth, float(radius))
+        return f"new flat {depth * 1e3:g} mm deep, {length * 1e3:.1f} mm long"
+    return f"{kind} flat {depth * 1e3:g} mm deep, {float(attrs.get('flat_length', 0)) * 1e3:g} mm long"
+
+
+def _run_description(attrs) -> str:
+    """Speed and impact position of a result: "50 km/h, impact position 0.2 L_S"."""
+    return (f"{float(attrs.get('run_speed', float('nan'))) * 3.6:.0f} km/h, impact position "
+            f"{float(attrs.get('run_impact_position', 0)):g} L_S")
+
+
+def _impact_label(attrs) -> str:
+    if str(attrs.get("flat_kind", "")) == "none":
+        return "\u03c6 = 0 (reference point at the bottom)"
+    return "\u03c6 = 0 (flat's centre at the bottom)"
 
 
 def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
@@ -60,7 +105,7 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     """
     plt = _plt()
     if axes is None:
-        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 6), layout="constrained")
     else:
         fig = axes[0].figure
     x = ds["x"].values
@@ -71,17 +116,19 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     ax1.set_ylabel("displacement [mm] (down)")
     ax1.invert_yaxis()
     ax1.legend(loc="best")
-    ax2.plot(x, ds["contact_force"].values / 1e3, "k-")
+    ax2.plot(x, ds["contact_force"].values / 1e3, "k-", label="contact force")
+    _static_line(ax2, ds)
     ax2.set_ylabel("contact force [kN]")
     ax2.set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)")
     for ax in axes:
         if x_imp is not None:
-            ax.axvline(x_imp, color="0.5", lw=0.8)
+            ax.axvline(x_imp, color="0.5", lw=0.8,
+                       label=_impact_label(ds.attrs) if ax is ax2 else None)
         ax.grid(True, lw=0.3)
+    ax2.legend(loc="best", fontsize=8)
     if title is None:
-        title = (f"{ds.attrs.get('flat_kind', '')} flat, {ds.attrs.get('run_speed', 0) * 3.6:.0f} km/h, "
-                 f"impact position {ds.attrs.get('run_impact_position', 0):g} L_S")
-    ax1.set_title(title)
+        title = f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}"
+    ax1.set_title(title, fontsize=11)
     if isinstance(xlim, str) and xlim == "impact" and x_imp is not None:
         xlim = (max(x[0], x_imp - 0.3), x[-1])
     if xlim is not None and not isinstance(xlim, str):
@@ -126,22 +173,31 @@ def plot_greens(t_wheel, g_wheel, curves, path=None, x0=None):
     matplotlib.figure.Figure
     """
     plt = _plt()
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6.5))
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 7), layout="constrained")
     ax1.plot(t_wheel * 1e3, g_wheel * 1e6, "k-")
-    ax1.set_title("(a) wheel")
+    ax1.set_title("(a) wheel, at the contact point")
     ax1.set_ylabel("g_W [\u00b5m/(N s)]")
+    # the curves coincide over the first milliseconds and differ in the tail, where the
+    # loaded point has moved on: each its own colour, line style and width, the tail enlarged
     styles = ["-", "--", "-.", ":"]
+    tail = ax2.inset_axes([0.45, 0.42, 0.53, 0.5])
     for i, (label, t, g) in enumerate(curves):
-        ax2.plot(t * 1e3, g * 1e6, color="k", ls=styles[i % len(styles)], label=label)
-    where = "" if x0 is None else f", excitation at x0 = {x0:.3f} m from a sleeper"
+        style = dict(color=f"C{i}", ls=styles[i % len(styles)], lw=2.0 - 0.4 * (i % 3))
+        ax2.plot(t * 1e3, g * 1e6, label=label, **style)
+        late = t >= 4e-3
+        tail.plot(t[late] * 1e3, g[late] * 1e6, **style)
+    tail.set_title("tail, enlarged", fontsize=8)
+    tail.tick_params(labelsize=7)
+    tail.grid(True, lw=0.3)
+    where = "" if x0 is None else f"\nimpulse at x0 = {x0:.3f} m from a sleeper"
     ax2.set_title(f"(b) track, moving Green's functions{where}")
     ax2.set_ylabel("g_R,v [\u00b5m/(N s)]")
-    ax2.legend(loc="best")
+    ax2.legend(loc="upper left", bbox_to_anchor=(0.1, 0.97), title="train speed", fontsize=8,
+               title_fontsize=8)
     for ax in (ax1, ax2):
         ax.set_xlabel("time t [ms]")
         ax.grid(True, lw=0.3)
         ax.axhline(0.0, color="0.5", lw=0.5)
-    fig.tight_layout()
     return _finish(fig, path)
 
 
@@ -164,7 +220,7 @@ def plot_receptance(frequency, curves, path=None, marks=()):
     import numpy as np
 
     plt = _plt()
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5),
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5), layout="constrained",
                                    gridspec_kw=dict(height_ratios=[2, 1]))
     styles = ["-", "--", "-.", ":"]
     for i, (label, H) in enumerate(curves):
@@ -181,7 +237,6 @@ def plot_receptance(frequency, curves, path=None, marks=()):
     ax1.set_title("track point receptance")
     for ax in (ax1, ax2):
         ax.grid(True, which="both", lw=0.3)
-    fig.tight_layout()
     return _finish(fig, path)
 
 
@@ -203,18 +258,21 @@ def plot_results_side_by_side(results, path=None, titles=None, xlim=None):
     """
     plt = _plt()
     n = len(results)
-    fig, axes = plt.subplots(2, n, figsize=(5.5 * n, 6.5), squeeze=False)
+    fig, axes = plt.subplots(2, n, figsize=(5.5 * n, 6.5), squeeze=False, layout="constrained")
     for j, ds in enumerate(results):
         title = None if titles is None else titles[j]
         plot_result(ds, axes=(axes[0, j], axes[1, j]), title=title)
         if xlim is not None:
             for ax in axes[:, j]:
                 ax.set_xlim(*xlim)
-    fig.tight_layout()
+    wheels = {flat_description(ds.attrs) for ds in results}
+    if titles is not None and len(wheels) == 1:
+        ip = float(results[0].attrs.get("run_impact_position", 0))
+        fig.suptitle(f"{wheels.pop()}, impact position {ip:g} L_S")
     return _finish(fig, path)
 
 
-def plot_spring_forces(panels, path=None, xlim=None):
+def plot_spring_forces(panels, path=None, xlim=None, title=None):
     """Force distribution in the contact zone over x and x' (paper Fig. 8).
 
     One shared grey scale for all panels.
@@ -228,6 +286,8 @@ def plot_spring_forces(panels, path=None, xlim=None):
     path : str or Path, optional
     xlim : (float, float), m, optional
         Range of x shown (default each panel's whole run).
+    title : str, optional
+        Title above all panels (e.g. the flat, :func:`flat_description`).
 
     Returns
     -------
@@ -237,7 +297,10 @@ def plot_spring_forces(panels, path=None, xlim=None):
 
     plt = _plt()
     n = len(panels)
-    fig, axes = plt.subplots(n, 1, figsize=(7, 3.2 * n + 0.6), squeeze=False)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 3.2 * n + 0.6), squeeze=False,
+                             layout="constrained")
+    if title:
+        fig.suptitle(title)
     axes = axes[:, 0]
     vmax = 0.0
     crops = []
@@ -256,7 +319,7 @@ def plot_spring_forces(panels, path=None, xlim=None):
         if x.size:
             im = ax.imshow(q.T, origin="lower", aspect="auto", cmap="Greys", vmin=0.0, vmax=vmax,
                            extent=[x[0], x[-1], xp[0], xp[-1]], interpolation="nearest")
-        ax.axvline(p["x_impact"], color="k", lw=0.8)
+        ax.axvline(p["x_impact"], color="k", lw=0.8, label="\u03c6 = 0 (flat's centre at the bottom)")
         ax.axhline(0.0, color="0.6", lw=0.5, ls=":")
         ax.set_ylabel("x' [mm] (ahead of wheel centre)")
         ax.set_title(p.get("title", ""))
@@ -273,12 +336,16 @@ def _static_line(ax, ds):
 
 
 def _series(ds):
-    """(flat, depth) combinations of a study with their label suffix."""
+    """(flat, depth) combinations of a study with their label suffix (depth and length)."""
     out = []
-    nd = ds.sizes["depth"]
     for flat in ds["flat"].values:
         for depth in ds["depth"].values:
-            suffix = f", {depth * 1e3:g} mm" if nd > 1 else ""
+            suffix = ""
+            if str(flat) != "none":
+                suffix = f" {depth * 1e3:g} mm deep"
+                if "length" in ds.coords:
+                    length = float(ds["length"].sel(flat=flat, depth=depth))
+                    suffix += f", {length * 1e3:.3g} mm long"
             out.append((str(flat), depth, suffix))
     return out
 
@@ -287,8 +354,15 @@ def _plot_study(ds, dim, scale, xlabel, series, title, path, title_size=None):
     """Max and min force of every impact position over ``dim`` for each (flat, depth) series."""
     import numpy as np
 
+    from .errors import ParameterError
+
+    varied = [d for d in ds["max_force"].dims if d not in ("flat", "depth", "speed", "position")]
+    if varied:
+        raise ParameterError(
+            f"the study varies {', '.join(varied)}: plot one variant at a time, e.g. "
+            f"ds.sel({{{varied[0]!r}: value}}) or ds.isel({{{varied[0]!r}: 0}})")
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    fig, ax = plt.subplots(figsize=(7.5, 5.5), layout="constrained")
     xv = ds[dim].values * scale
     n_pos = ds.sizes["position"]
     xx = np.repeat(xv[:, None], n_pos, axis=1)
@@ -306,7 +380,6 @@ def _plot_study(ds, dim, scale, xlabel, series, title, path, title_size=None):
     ax.grid(True, lw=0.3)
     ax.legend(loc="best", fontsize=8)
     ax.set_title(title, fontsize=title_size)
-    fig.tight_layout()
     return _finish(fig, path)
 
 
@@ -326,7 +399,8 @@ def plot_study_speed(ds, path=None, title=None):
     """
     series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
     if title is None:
-        title = f"maximum and minimum contact force, {ds.sizes['position']} impact positions"
+        title = (f"maximum and minimum contact force over speed\n"
+                 f"{ds.sizes['position']} impact positions per speed")
     return _plot_study(ds, "speed", 3.6, "train speed v [km/h]", series, title, path)
 
 
@@ -348,9 +422,10 @@ def plot_study_depth(ds, path=None, title=None):
     if title is None:
         v = float(ds["speed"].values[0]) * 3.6
         ratio = ds.attrs.get("length_ratio")
-        extra = f", rounded length {ratio:g} l0" if ratio is not None else ""
-        title = (f"maximum and minimum contact force at {v:g} km/h, "
-                 f"{ds.sizes['position']} impact positions{extra}")
+        extra = (f"; rounded flats {ratio:g} times as long as a new flat of their depth"
+                 if ratio is not None else "")
+        title = (f"maximum and minimum contact force over flat depth at {v:g} km/h\n"
+                 f"{ds.sizes['position']} impact positions per depth{extra}")
     return _plot_study(ds, "depth", 1e3, "flat depth d [mm]", series, title, path, title_size=10)
 
 
@@ -367,27 +442,33 @@ def plot_force_spectrum(spec, path=None, title=None, f_range=None):
         Save the figure there (PNG, PDF or SVG by extension).
     title : str, optional
     f_range : (float, float), Hz, optional
-        Frequency range shown (default: that of the bands).
+        Frequency range shown (default: from the lowest band up to :data:`SPECTRUM_F_MAX` or
+        the Nyquist frequency, whichever is lower).
 
     Returns
     -------
     matplotlib.figure.Figure
+        Both panels show :data:`SPECTRUM_RANGE_DB` below their peak in the range shown.
     """
     import numpy as np
 
     plt = _plt()
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5))
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5), layout="constrained")
     f = spec["frequency"].values
     psd = spec["psd"].values
     lo = spec["band_lower"].values
     hi = spec["band_upper"].values
     lev = spec["band_level"].values
     if f_range is None:
-        f_range = (lo[0], hi[-1]) if lo.size else (max(f[1], 1.0), f[-1])
+        f_top = min(SPECTRUM_F_MAX, float(f[-1]))            # f[-1]: the Nyquist frequency
+        f_range = (lo[0] if lo.size else max(f[1], 1.0), f_top)
     sel = (f > 0) & (f >= f_range[0]) & (f <= f_range[1])
     ax1.loglog(f[sel], np.maximum(psd[sel], 1e-300), "k-", lw=0.8)
     ax1.set_ylabel("PSD of the contact force [N\u00b2/Hz]")
-    ok = np.isfinite(lev)
+    if sel.any() and psd[sel].max() > 0:
+        peak = float(psd[sel].max())
+        ax1.set_ylim(peak * 10 ** (-SPECTRUM_RANGE_DB / 10), peak * 3)
+    ok = np.isfinite(lev) & (hi > f_range[0]) & (lo < f_range[1])
     if ok.any():
         edges = np.concatenate([lo[ok][:1], hi[ok]])
         ax2.stairs(lev[ok], edges, color="k", fill=False, baseline=None)
@@ -396,12 +477,16 @@ def plot_force_spectrum(spec, path=None, title=None, f_range=None):
     ax2.set_ylabel(f"band level [{spec['band_level'].attrs.get('units', 'dB re 1 N')}]")
     ax2.set_xlabel("frequency f [Hz] (one-third-octave bands below)")
     ax2.set_xlim(*f_range)
+    if ok.any():
+        top = float(lev[ok].max())
+        ax2.set_ylim(top - SPECTRUM_RANGE_DB, top + 5.0)
     for ax in (ax1, ax2):
         ax.grid(True, which="both", lw=0.3)
     if title is None:
-        v = spec.attrs.get("speed", float("nan")) * 3.6
-        title = (f"contact force spectrum, {v:.0f} km/h, x = {spec.attrs.get('x_start', 0):.2f} .. "
-                 f"{spec.attrs.get('x_end', 0):.2f} m, rms {spec.attrs.get('rms_force', 0) / 1e3:.2f} kN")
+        a = spec.attrs
+        v = a.get("speed", float("nan")) * 3.6
+        title = (f"contact force spectrum: {flat_description(a)}, {v:.0f} km/h\n"
+                 f"x = {a.get('x_start', 0):.2f} .. {a.get('x_end', 0):.2f} m, "
+                 f"rms {a.get('rms_force', 0) / 1e3:.2f} kN")
     ax1.set_title(title, fontsize=10)
-    fig.tight_layout()
     return _finish(fig, path)

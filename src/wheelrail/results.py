@@ -13,11 +13,13 @@ import json
 import numpy as np
 import xarray as xr
 
-__all__ = ["make_dataset", "force_extrema", "summary", "WheelrailAccessor"]
+from ._version import __version__
+
+__all__ = ["make_dataset", "force_extrema", "summary", "netcdf_encoding", "WheelrailAccessor"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
-                 x_impact, static_wheel) -> xr.Dataset:
+                 x_impact, static_wheel, compile_time=0.0) -> xr.Dataset:
     """Label the kernel's output arrays as a Dataset (see :func:`wheelrail.solver.simulate`).
 
     Parameters
@@ -36,6 +38,9 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         Spring forces, if requested.
     greens_time, wall_time : float, s
         Time spent on the Green's functions and on the time stepping.
+    compile_time : float, s
+        Time numba spent compiling the kernel (or loading it from its disk cache) before the
+        time stepping; stored as ``compile_time_s`` when not zero.
     x_impact : float, m
         Where phi = 0.
     static_wheel : float, m
@@ -64,6 +69,7 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
     attrs = model.attrs()
     attrs.update(
         title="wheelrail simulation",
+        wheelrail_version=__version__,
         solver="fast",
         x_impact=float(x_impact),
         static_force=float(model.wheel.preload),
@@ -71,6 +77,8 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         greens_time_s=float(greens_time),
         wall_time_s=float(wall_time),
     )
+    if compile_time:
+        attrs["compile_time_s"] = float(compile_time)
     ds.attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
     return ds
 
@@ -127,6 +135,27 @@ def summary(ds: xr.Dataset) -> dict:
     )
 
 
+def netcdf_encoding(ds: xr.Dataset, complevel: int = 4) -> dict:
+    """NetCDF encoding that compresses every numeric array (zlib, lossless).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    complevel : int, 1 .. 9
+        zlib compression level.
+
+    Returns
+    -------
+    dict
+        ``{name: {"zlib": True, "complevel": complevel}}`` for each data variable and
+        coordinate with at least one dimension and a numeric or boolean dtype (text cannot be
+        compressed in NetCDF-4); pass it as ``ds.to_netcdf(path, encoding=...)``.
+    """
+    return {name: dict(zlib=True, complevel=int(complevel))
+            for name, var in ds.variables.items()
+            if var.ndim > 0 and var.dtype.kind in "biufc"}
+
+
 @xr.register_dataset_accessor("wheelrail")
 class WheelrailAccessor:
     """``ds.wheelrail``: summary, plotting and output of a wheelrail result."""
@@ -148,8 +177,12 @@ class WheelrailAccessor:
         return plot_result(self._ds, path=path, **kwargs)
 
     def to_netcdf(self, path) -> None:
-        """Write the result to NetCDF (attributes that NetCDF cannot hold become JSON)."""
+        """Write the result to NetCDF-4, its arrays zlib-compressed (:func:`netcdf_encoding`).
+
+        Attributes that NetCDF cannot hold become JSON.  The values read back are the ones
+        written (the compression is lossless).
+        """
         ds = self._ds.copy()
         ds.attrs = {k: (v if isinstance(v, (int, float, str, np.number)) else json.dumps(v))
                     for k, v in ds.attrs.items()}
-        ds.to_netcdf(path)
+        ds.to_netcdf(path, engine="netcdf4", encoding=netcdf_encoding(ds))

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import time
 
-from .assembly import assemble_fast, check_model, raise_for_status
+from .assembly import Limits, assemble_fast, check_model, raise_for_status
+from .core.jit import ensure_compiled
 from .core.stepping import run_fast
 from .greens import MovingGreens, moving_greens
 from .parameters import Model
@@ -37,7 +38,8 @@ def prepare_greens(model: Model, cache=True, progress=None) -> MovingGreens:
 
 
 def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=True,
-             greens: MovingGreens | None = None, roughness=None, progress=None):
+             greens: MovingGreens | None = None, roughness=None, progress=None,
+             limits: Limits | None = None):
     """Run one simulation of the fast model.
 
     Parameters
@@ -58,6 +60,10 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         ``irregularities`` describe (:mod:`wheelrail.irregularities`).
     progress : callable, optional
         ``progress(done, total)`` while Green's functions are computed.
+    limits : Limits, optional
+        Memory [bytes] and time [s] one run may take; a model that needs more is refused
+        before any work (:func:`wheelrail.assembly.check_resources`).  Default
+        :class:`~wheelrail.assembly.Limits`.
 
     Returns
     -------
@@ -65,7 +71,9 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         Over ``time`` [s]: ``x``, ``contact_force``, ``wheel_displacement``,
         ``rail_displacement``, ``contact_length`` (and ``spring_force``); the model's
         parameters, ``x_impact``, the static force and wheel position and the timings in
-        ``attrs`` (:func:`wheelrail.results.make_dataset`).
+        ``attrs`` (:func:`wheelrail.results.make_dataset`): ``wall_time_s`` is the time
+        stepping alone; the first run in a process also has ``compile_time_s``, numba
+        compiling the kernel (or loading it from its disk cache) before the clock starts.
 
     Raises
     ------
@@ -79,14 +87,16 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         model = Model()
     elif not isinstance(model, Model):
         raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
-    check_model(model)
+    check_model(model, limits, solver="fast", spring_forces=spring_forces)
     t0 = time.perf_counter()
     if greens is None:
         greens = prepare_greens(model, cache=cache, progress=progress)
     greens_time = time.perf_counter() - t0
     asm = assemble_fast(model, greens, roughness=roughness, spring_forces=spring_forces)
+    args = asm.kernel_args()
+    compile_time = ensure_compiled(run_fast, args)   # numba: compiled before the clock starts
     t1 = time.perf_counter()
-    status, step = run_fast(*asm.kernel_args())
+    status, step = run_fast(*args)
     wall = time.perf_counter() - t1
     raise_for_status(status, step, asm.x, asm.run.dt, asm.run.force_limit, model.contact,
                      asm.geometry, "time stepping")
@@ -94,4 +104,4 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     return make_dataset(model, asm.x, asm.run.dt, out.force, out.xi_wheel, out.xi_rail,
                         out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
                         greens_time=greens_time, wall_time=wall, x_impact=asm.run.x_impact,
-                        static_wheel=float(out.xi_wheel0[0]))
+                        static_wheel=float(out.xi_wheel0[0]), compile_time=compile_time)

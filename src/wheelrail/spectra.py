@@ -118,7 +118,8 @@ def force_spectrum(ds: xr.Dataset, *, x_range=None, segment_length: float | None
         [dB re 1 N] over ``band`` [Hz] (with ``band_lower``, ``band_upper``,
         ``band_nominal``); attrs: the window (``x_start``, ``x_end`` [m], ``duration`` [s]),
         ``resolution`` [Hz], ``rms_force`` [N] of F - mean, ``mean_force`` [N],
-        ``reference_force`` [N] and the model's speed.
+        ``reference_force`` [N], the model's speed and its flat (``flat_kind``,
+        ``flat_depth``, ``flat_length``, ``wheel_radius``, for the figure's title).
 
     Raises
     ------
@@ -177,6 +178,8 @@ def force_spectrum(ds: xr.Dataset, *, x_range=None, segment_length: float | None
             reference_force=float(reference),
             speed=float(ds.attrs.get("run_speed", math.nan)),
             solver=str(ds.attrs.get("solver", "")),
+            **{k: ds.attrs[k] for k in ("flat_kind", "flat_depth", "flat_length", "wheel_radius")
+               if k in ds.attrs},
         ),
     )
     return out

@@ -14,7 +14,7 @@ A point load between two nodes is distributed with the element's shape functions
 displacement is read with the same functions.  The shear kink of a Timoshenko beam under a
 point load lies inside the element and is missed by the nodal interpolation; it is restored
 exactly in statics by :func:`interior_compliance`, the deflection of the element with both
-ends clamped (see NOTES.md, "a point load between the nodes").
+ends clamped (see docs/model.md, "A point load inside a Timoshenko element").
 """
 
 from __future__ import annotations

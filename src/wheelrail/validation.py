@@ -19,7 +19,7 @@ from typing import Any
 
 from .errors import ConfigError, ParameterError
 
-__all__ = ["param", "validate", "range_text", "coerce_enum", "plain", "fields_dict",
+__all__ = ["param", "validate", "range_text", "valid_range", "coerce_enum", "plain", "fields_dict",
            "from_table"]
 
 _INF = math.inf
@@ -64,6 +64,20 @@ def range_text(md) -> str:
     return f"{lo}{md['lo']:g}, {md['hi']:g}{hi}{unit}"
 
 
+def valid_range(md) -> tuple:
+    """The valid range of a field's metadata as ``(lo, hi, lo_open, hi_open, unit)`` (SI).
+
+    The form of :attr:`wheelrail.errors.WheelrailError.valid`, which lets a caller restate
+    the range in other units.
+
+    Parameters
+    ----------
+    md : mapping
+        The metadata of a :func:`param` field (``dataclasses.Field.metadata``).
+    """
+    return (md["lo"], md["hi"], md["lo_open"], md["hi_open"] or md["hi"] == _INF, md["unit"])
+
+
 def validate(obj) -> None:
     """Check every :func:`param` field of the dataclass ``obj`` against its range.
 
@@ -81,17 +95,20 @@ def validate(obj) -> None:
         if md["integer"]:
             if isinstance(value, bool) or not isinstance(value, numbers.Integral):
                 raise ParameterError(
-                    f"{where} = {value!r} must be an integer in the valid range {range_text(md)}")
+                    f"{where} = {value!r} must be an integer in the valid range {range_text(md)}",
+                    field=where, reason="must be an integer", valid=valid_range(md))
         elif isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ParameterError(
-                f"{where} = {value!r} must be a number in the valid range {range_text(md)}")
+                f"{where} = {value!r} must be a number in the valid range {range_text(md)}",
+                field=where, reason="must be a number", valid=valid_range(md))
         v = float(value)
         ok = math.isfinite(v) or (v == _INF and md["hi"] == _INF and not md["hi_open"])
         if ok:
             ok = (v > md["lo"] if md["lo_open"] else v >= md["lo"])
             ok = ok and (v < md["hi"] if md["hi_open"] else v <= md["hi"])
         if not ok:
-            raise ParameterError(f"{where} = {value!r} is outside the valid range {range_text(md)}")
+            raise ParameterError(f"{where} = {value!r} is outside the valid range {range_text(md)}",
+                                 field=where, valid=valid_range(md))
         object.__setattr__(obj, f.name, int(value) if md["integer"] else v)
 
 
@@ -103,7 +120,9 @@ def coerce_enum(obj, name: str, cls) -> None:
         object.__setattr__(obj, name, cls(value))
     except ValueError:
         raise ParameterError(
-            f"{type(obj).__name__}.{name} = {value!r} is not one of {[k.value for k in cls]}") from None
+            f"{type(obj).__name__}.{name} = {value!r} is not one of {[k.value for k in cls]}",
+            field=f"{type(obj).__name__}.{name}",
+            reason=f"not one of {[k.value for k in cls]}") from None
 
 
 def plain(value):

@@ -5,17 +5,32 @@ Every option that more than one subcommand takes is declared here, once:
 * :func:`add_model_options`: one case (``run``, ``verify``), in field units (km/h, mm), with
   :func:`add_irregularity_options` (SI, m and rad);
 * :func:`add_study_options`: the study grid and how it runs (``sweep``, ``figure``);
+* both take the options of single model fields (:func:`add_field_options`: ``--set
+  SECTION.FIELD=VALUE`` in SI, ``--radius``, ``--axle-load``/``--preload``,
+  ``--pad-stiffness``; and ``--half-window``, ``--run-in``);
 * :func:`add_impact_position_option`, :func:`add_json_option`, :func:`add_no_cache_option`.
 
-:func:`model_from_args` turns the parsed options into a :class:`~wheelrail.parameters.Model`
-(field units to SI), :func:`grid_from_args` the grid options into SI lists.  Heavy modules are
-imported inside the functions, so that ``--help`` stays fast.
+:func:`model_from_args` turns the parsed options into a :class:`~wheelrail.parameters.Model`,
+the same way for every command (:func:`build_model`): the defaults, then the ``--config``
+file (a table), then the options as overrides of single fields in SI
+(:func:`overrides_from_args`), merged and validated once
+(:meth:`~wheelrail.parameters.Model.from_layers`).  Each override remembers its option and
+the value as typed (:class:`Origin`), so that an error about a field an option set quotes
+the option in its units (``--speed 541: outside the valid range (0, 540] km/h``); errors
+about fields from the file or the defaults keep the library's words.  Then, unless the user
+chose them, the contact window is sized for the deepest new flat and the run extended over
+the discrete irregularities (notes on stderr); options that would have no effect are errors.
+:func:`grid_from_args` turns the grid options into SI lists.  Heavy modules are imported
+inside the functions, so that ``--help`` stays fast.
 """
 
 from __future__ import annotations
 
-from ..errors import ParameterError
-from ..units import KMH, MM
+import sys
+from typing import NamedTuple
+
+from ..errors import ConfigError, ParameterError, WheelrailError
+from ..units import KMH, KN, MM, MN_PER_M, TONNE_FORCE
 
 __all__ = [
     "add_model_options",
@@ -28,16 +43,86 @@ __all__ = [
     "parse_positions",
     "grid_from_args",
     "model_from_args",
+    "add_field_options",
+    "Origin",
+    "FIELD_OPTIONS",
+    "parse_set",
+    "overrides_from_args",
+    "build_model",
+    "number",
+    "study_model_options",
+    "check_study_options",
 ]
 
 
 # ------------------------------------------------------------------------ single options
+class _Number(float):
+    """A float that remembers the text it was typed as (for messages in the user's terms)."""
+
+    text: str
+
+
+def number(text: str) -> float:
+    """The argparse type of the numeric model options: a float that keeps ``.text``, the
+    value as typed.
+
+    Parameters
+    ----------
+    text : str
+    """
+    value = _Number(text)
+    value.text = str(text).strip()
+    return value
+
+
 def _add_config_option(p, help) -> None:
     p.add_argument("--config", metavar="FILE.toml", help=help)
 
 
 def _add_dt_option(p) -> None:
-    p.add_argument("--dt", type=float, metavar="S", help="time step [s]")
+    p.add_argument("--dt", type=number, metavar="S", help="time step [s]")
+
+
+def _add_half_window_option(p) -> None:
+    p.add_argument("--half-window", type=number, metavar="MM",
+                   help="half-length a' of the contact window [mm] (default 25, widened "
+                        "automatically for a deep new flat unless given here, with --set or in "
+                        "--config); it must hold the whole flat on the reduced wheel R/2 and "
+                        "the contact patch")
+
+
+def _add_run_in_option(p) -> None:
+    p.add_argument("--run-in", type=number, metavar="M",
+                   help="run-in [m] before the impact position (default 2); with flats no impact "
+                        "may fall into it (at most 2 pi R - 0.5 m for one flat)")
+
+
+def add_field_options(p) -> None:
+    """Options that set single model fields: ``--set``, ``--radius``, ``--axle-load`` or
+    ``--preload``, ``--pad-stiffness`` (read by :func:`overrides_from_args`).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    """
+    g = p.add_argument_group(
+        "model fields",
+        "Set any field of the model: --set in SI units with the field names of a --config file "
+        "(sections wheel, track, contact, flat, run), the others in the units in brackets. They "
+        "override --config; one field may be set by one option only.")
+    g.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+                   help="set one model field, SI units, the value as in TOML (e.g. --set "
+                        "track.ballast_stiffness=70e6 [N/m], --set run.n_positions=64, --set "
+                        "flat.kind=new); repeat it for several fields")
+    g.add_argument("--radius", type=number, metavar="MM", help="wheel radius R [mm] (default 450)")
+    load = g.add_mutually_exclusive_group()
+    load.add_argument("--axle-load", type=number, metavar="T",
+                      help="axle load [t] (default 24); the wheel load is half of its weight, "
+                           "P = axle load / 2 * 9.80665 m/s2 (two wheels to an axle)")
+    load.add_argument("--preload", type=number, metavar="KN",
+                      help="static wheel load P [kN] (default 117.7)")
+    g.add_argument("--pad-stiffness", type=number, metavar="MN/M",
+                   help="rail pad stiffness k_P [MN/m] (default 120)")
 
 
 def add_impact_position_option(p, help: str) -> None:
@@ -49,7 +134,7 @@ def add_impact_position_option(p, help: str) -> None:
     help : str
         The option's help text (it differs between a single run and a study).
     """
-    p.add_argument("--impact-position", type=float, metavar="FRACTION", help=help)
+    p.add_argument("--impact-position", type=number, metavar="FRACTION", help=help)
 
 
 def add_json_option(p, instead_of: str) -> None:
@@ -77,18 +162,18 @@ def add_model_options(p) -> None:
     """
     _add_config_option(p, "model in TOML (sections wheel, track, contact, flat, run; SI units); "
                           "options given here override it")
-    p.add_argument("--speed", type=float, metavar="KMH", help="train speed [km/h] (default 50)")
+    p.add_argument("--speed", type=number, metavar="KMH", help="train speed [km/h] (default 50)")
     p.add_argument("--flat", choices=["none", "new", "rounded"], help="wheel flat type (default rounded)")
-    p.add_argument("--depth", type=float, metavar="MM", help="flat depth [mm] (default 0.9)")
-    p.add_argument("--length", type=float, metavar="MM",
-                   help="true length of a rounded flat [mm] (default 100)")
+    p.add_argument("--depth", type=number, metavar="MM", help="flat depth [mm] (default 0.9)")
+    p.add_argument("--length", type=number, metavar="MM",
+                   help="true length of a rounded flat [mm] (default 100; an error with a new "
+                        "flat, whose length follows from its depth)")
     add_impact_position_option(
         p, "fraction of a sleeper bay, measured from a sleeper, at which the wheel centre stands "
            "when phi = 0, i.e. when the flat's centre is at the bottom (default 0.2)")
     _add_dt_option(p)
-    p.add_argument("--half-window", type=float, metavar="MM",
-                   help="half-length a' of the contact window [mm] (default 25); it must hold "
-                        "the whole flat on the reduced wheel R/2 and the contact patch")
+    _add_half_window_option(p)
+    add_field_options(p)
     add_irregularity_options(p)
 
 
@@ -120,13 +205,13 @@ def add_irregularity_options(p) -> None:
                    help="seed of the spectrum realisations on the command line: the k-th "
                         "spectrum:NAME source (rail first, then wheel; k = 0, 1, ...) uses seed "
                         "N + k (default 0)")
-    g.add_argument("--distance", type=float, metavar="M",
+    g.add_argument("--distance", type=number, metavar="M",
                    help="length of track [m] the wheel centre runs over, run-in included (sets "
                         "the run-out to DISTANCE minus the run-in); a round wheel has no limit of "
-                        "one revolution")
-    g.add_argument("--run-in", type=float, metavar="M",
-                   help="run-in [m] before the impact position (default 2); with flats no impact "
-                        "may fall into it (at most 2 pi R - 0.5 m for one flat)")
+                        "one revolution. Without it the run is extended, up to a run-out of 20 m, "
+                        "over the rail joints, rail defects and extra-flat impacts that lie after "
+                        "its end")
+    _add_run_in_option(g)
     g.add_argument("--rail-joint", action="append", metavar="x=X,length=L,depth=D|angle=A",
                    help="dipped rail joint: a V-shaped dip at X [m], L [m] long, D [m] deep or "
                         "with the total dip angle A [rad] (D = A L / 4)")
@@ -149,8 +234,9 @@ def add_study_options(p, *, speeds_help: str, positions_help: str, depths_help: 
                       positions_default=None) -> None:
     """Add the options of a study: base model, grid (km/h, mm) and how it runs.
 
-    Declares ``--config``, ``--dt``, ``--speeds``, ``--positions``, ``--depths``,
-    ``--workers``, ``--scheduler``, ``--no-cache`` and ``--quiet``; the grid is read by
+    Declares ``--config``, ``--dt``, ``--half-window``, ``--run-in``, the field options of
+    :func:`add_field_options`, ``--speeds``, ``--positions``, ``--depths``, ``--workers``,
+    ``--scheduler``, ``--no-cache`` and ``--quiet``; the grid is read by
     :func:`grid_from_args`.  Each subcommand supplies the
     words that say what the options mean to it.
 
@@ -167,6 +253,9 @@ def add_study_options(p, *, speeds_help: str, positions_help: str, depths_help: 
     """
     _add_config_option(p, "base model in TOML (sections wheel, track, contact, flat, run; SI units)")
     _add_dt_option(p)
+    _add_half_window_option(p)
+    _add_run_in_option(p)
+    add_field_options(p)
     p.add_argument("--speeds", required=speeds_required, metavar="KMH", help=speeds_help)
     p.add_argument("--positions", default=positions_default, metavar="N|LIST", help=positions_help)
     p.add_argument("--depths", metavar="MM", help=depths_help)
@@ -250,89 +339,432 @@ def grid_from_args(args) -> dict:
 
 
 # ------------------------------------------------------------------------ the Model
-def model_from_args(args):
-    """The Model that the common options describe (config file, then overrides).
+class Origin(NamedTuple):
+    """Where an override came from: the option and the value as the user typed them.
+
+    Attributes
+    ----------
+    option : str
+        The option, e.g. ``"--speed"`` or ``"--set"``.
+    typed : str
+        Its value as typed, e.g. ``"541"`` or ``"run.speed=200"``.
+    factor : float, units of the field per unit of the option
+        SI units per unit of the option (``KMH`` for km/h); 1 for ``--set``.
+    unit : str or None
+        The option's unit as the messages write it (``"km/h"``, ``""`` for a pure number);
+        None: the field's own SI unit (``--set``).
+    offset : float, units of the option
+        Added after the conversion: the option's value = SI value / factor + offset
+        (``--distance``, which is the run-out plus the run-in).
+    """
+
+    option: str
+    typed: str
+    factor: float = 1.0
+    unit: str | None = None
+    offset: float = 0.0
+
+    def text(self) -> str:
+        """The option as typed, e.g. ``--speed 541``."""
+        return f"{self.option} {self.typed}"
+
+
+#: the options that set one model field: (argparse dest, option, dotted key, SI per unit
+#: of the option, the option's unit); ``--flat``, ``--distance`` and ``--set`` are read apart
+FIELD_OPTIONS = [
+    ("speed", "--speed", "run.speed", KMH, "km/h"),
+    ("depth", "--depth", "flat.depth", MM, "mm"),
+    ("length", "--length", "flat.length", MM, "mm"),
+    ("impact_position", "--impact-position", "run.impact_position", 1.0, ""),
+    ("dt", "--dt", "run.time_step", 1.0, "s"),
+    ("half_window", "--half-window", "contact.half_window", MM, "mm"),
+    ("run_in", "--run-in", "run.run_in", 1.0, "m"),
+    ("radius", "--radius", "wheel.radius", MM, "mm"),
+    ("axle_load", "--axle-load", "wheel.preload", TONNE_FORCE / 2, "t"),
+    ("preload", "--preload", "wheel.preload", KN, "kN"),
+    ("pad_stiffness", "--pad-stiffness", "track.pad_stiffness", MN_PER_M, "MN/m"),
+]
+
+
+def parse_set(text: str):
+    """``SECTION.FIELD=VALUE`` of ``--set`` as (key, value); VALUE is read as a TOML value
+    (numbers, ``"text"``, ``[..]``), a bare word as a string (``flat.kind=new``).
+
+    Parameters
+    ----------
+    text : str
+
+    Raises
+    ------
+    ParameterError
+        No ``=`` or no key.
+    """
+    import tomllib
+
+    key, eq, raw = str(text).partition("=")
+    key, raw = key.strip(), raw.strip()
+    if not eq or not key:
+        raise ParameterError(f"--set {text!r}: give SECTION.FIELD=VALUE in SI units, e.g. "
+                             f"--set track.pad_stiffness=60e6")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def _typed(value) -> str:
+    return getattr(value, "text", None) or f"{value:g}"
+
+
+def overrides_from_args(args):
+    """The options of ``args`` that set single fields, as SI overrides and their origins.
+
+    ``--set`` and the options of :data:`FIELD_OPTIONS` (converted to SI) and ``--flat``;
+    ``--distance`` and the irregularity options need the merged config and are read by
+    :func:`build_model`.
 
     Parameters
     ----------
     args : argparse.Namespace
-        Parsed options (speed in km/h, lengths in mm are converted to SI here).
+
+    Returns
+    -------
+    overrides : dict
+        ``{"section.field": SI value}``.
+    origins : dict
+        ``{"section.field": Origin}``.
+
+    Raises
+    ------
+    ParameterError
+        A malformed ``--set``, or two options that set the same field.
+    """
+    over, origins = {}, {}
+
+    def put(key, value, origin):
+        if key in over:
+            raise ParameterError(f"{origins[key].text()} and {origin.text()} both set {key}; "
+                                 f"give one")
+        over[key], origins[key] = value, origin
+
+    for text in getattr(args, "set", None) or []:
+        key, value = parse_set(text)
+        put(key, value, Origin("--set", str(text).strip()))
+    if getattr(args, "flat", None) is not None:
+        put("flat.kind", args.flat, Origin("--flat", args.flat))
+    for dest, option, key, factor, unit in FIELD_OPTIONS:
+        value = getattr(args, dest, None)
+        if value is not None:
+            put(key, float(value) * factor, Origin(option, _typed(value), factor, unit))
+    return over, origins
+
+
+def _restate(exc, origins):
+    """``exc`` in the user's terms when the field it is about was set by an option."""
+    from ..parameters import field_key
+
+    field = getattr(exc, "field", None)
+    if not field:
+        return exc
+    key = field_key(field) or field
+    origin = origins.get(key)
+    if origin is None:
+        return exc
+    valid, reason = getattr(exc, "valid", None), getattr(exc, "reason", None)
+    if valid is None:
+        body = reason or str(exc)
+    else:
+        lo, hi, lo_open, hi_open, si_unit = valid
+        f, off, unit = ((1.0, 0.0, si_unit) if origin.unit is None
+                        else (origin.factor, origin.offset, origin.unit))
+        rng = (f"{'(' if lo_open else '['}{lo / f + off:g}, {hi / f + off:g}"
+               f"{')' if hi_open else ']'}{'' if unit in ('', '-') else ' ' + unit}")
+        body = f"{reason}; valid range {rng}" if reason else f"outside the valid range {rng}"
+    if origin.option != "--set" and "." in field and field != key:
+        body += f" ({field})"
+    return type(exc)(f"{origin.text()}: {body}", field=field, reason=reason, valid=valid)
+
+
+def _section(data, name) -> dict:
+    sec = data.get(name, {})
+    return sec if isinstance(sec, dict) else {}
+
+
+def _irregularity_overrides(args, merged):
+    """The roughness and irregularity options as overrides of whole ``irregularities``
+    fields (the file's items followed by the command line's), and whether any extra flat of
+    the command line took the main flat's depth and length."""
+    from ..flats import Flat, FlatKind
+    from ..irregularities import (SpectrumRoughness, defect_from_text, extra_flat_from_text,
+                                  harmonic_from_text, joint_from_text, source_from_text)
+
+    irr = _section(merged, "irregularities")
+    over = {}
+
+    def items(name):
+        found = irr.get(name, [])
+        return list(found) if isinstance(found, list) else found
+
+    seed = getattr(args, "seed", None) or 0
+    k = 0
+    for name in ("rail_roughness", "wheel_roughness"):
+        texts = getattr(args, name, None) or []
+        if texts:
+            new = []
+            for text in texts:
+                src = source_from_text(text, seed=seed + k)
+                k += isinstance(src, SpectrumRoughness)
+                new.append(src.to_dict())
+            over[f"irregularities.{name}"] = items(name) + new
+    if getattr(args, "seed", None) is not None and k == 0:
+        raise ParameterError(f"--seed {args.seed}: no spectrum:NAME source on the command line "
+                             f"uses it (--rail-roughness or --wheel-roughness spectrum:NAME; a "
+                             f"spectrum in --config has its own seed)")
+    for name, option, parse in (("rail_joints", "rail_joint", joint_from_text),
+                                ("rail_defects", "rail_defect", defect_from_text)):
+        texts = getattr(args, option, None) or []
+        if texts:
+            over[f"irregularities.{name}"] = items(name) + [parse(t).to_dict() for t in texts]
+    took = {"depth": False, "length": False}
+    texts = getattr(args, "extra_flat", None) or []
+    if texts:
+        try:
+            main = Flat(**_section(merged, "flat"))
+        except (WheelrailError, TypeError):
+            main = None      # the model's validation reports it
+        new = []
+        for text in texts:
+            ef = extra_flat_from_text(text, default=main)
+            keys = {item.partition("=")[0].strip() for item in text.split(",")}
+            if main is not None and main.kind is not FlatKind.NONE:
+                took["depth"] |= "depth" not in keys
+                took["length"] |= "length" not in keys and ef.kind is FlatKind.ROUNDED
+            new.append(ef.to_dict())
+        over["irregularities.extra_flats"] = items("extra_flats") + new
+    texts = getattr(args, "out_of_roundness", None) or []
+    if texts:
+        oor = irr.get("out_of_roundness")
+        oor = dict(oor) if isinstance(oor, dict) else {}
+        harmonics = list(oor.get("harmonics", []))
+        path = oor.get("path", "")
+        for t in texts:
+            if t.strip().lower().endswith(".csv"):
+                if path:
+                    raise ParameterError(f"--out-of-roundness {t!r}: only one out-of-roundness file "
+                                         f"can be given (already {path!r})")
+                path = t.strip()
+            else:
+                harmonics.append(list(harmonic_from_text(t)))
+        oor.update(harmonics=harmonics, path=path)
+        over["irregularities.out_of_roundness"] = oor
+    return over, took
+
+
+def _check_no_ops(args, model, took) -> None:
+    """Options that would have no effect on ``model`` are errors (exit status 2)."""
+    from ..flats import FlatKind, new_flat_length
+
+    kind = model.flat.kind
+    length = getattr(args, "length", None)
+    if length is not None and kind is not FlatKind.ROUNDED and not took["length"]:
+        if kind is FlatKind.NEW:
+            l0 = new_flat_length(model.flat.depth, model.wheel.radius)
+            why = (f"a new flat's length follows from its depth ({l0 / MM:.4g} mm for "
+                   f"{model.flat.depth / MM:g} mm)")
+        else:
+            why = "a round wheel (--flat none) has no flat"
+        raise ParameterError(f"--length {_typed(length)}: {why}; --length is the true length of "
+                             f"a rounded flat (--flat rounded)")
+    depth = getattr(args, "depth", None)
+    if depth is not None and kind is FlatKind.NONE and not took["depth"]:
+        raise ParameterError(f"--depth {_typed(depth)}: a round wheel (--flat none) has no flat; "
+                             f"give --flat new or rounded")
+
+
+def _auto_window(model, new_flat_depths):
+    """``model`` with the contact window widened for its deepest new flat when it is too
+    short (:func:`wheelrail.contact.widen_window`), and the note that says so."""
+    from ..contact import widen_window
+    from ..flats import FlatKind
+
+    flats = [model.flat] + [ef.flat for ef in model.irregularities.extra_flats]
+    depths = [fl.depth for fl in flats if fl.kind is FlatKind.NEW]
+    depths += [model.flat.depth if d is None else d for d in new_flat_depths]
+    if not depths:
+        return model, None
+    try:
+        contact = widen_window(model.contact, depths, model.wheel.radius, only_if_too_short=True)
+        if contact == model.contact:
+            return model, None
+        wider = model.replace(contact=contact)
+    except WheelrailError:
+        return model, None            # no valid wider window: check_window says what is wrong
+    return wider, (f"contact window widened to a' = {contact.half_window / MM:g} mm (from "
+                   f"{model.contact.half_window / MM:g} mm) for the new flat "
+                   f"{max(depths) / MM:g} mm deep; --half-window sets it")
+
+
+def _cover_run(model, extend, positions):
+    """``model`` with its run extended over the discrete irregularities after its end, at
+    every impact position of ``positions`` (None: the model's), and the note that says so."""
+    from ..assembly import cover_irregularities, discrete_irregularities
+
+    if not discrete_irregularities(model):
+        return model, None
+    cases = [model] if not positions else [
+        model.replace(impact_position=p) for p in (min(positions), max(positions))]
+    run_out = max(cover_irregularities(m, extend=extend).run.run_out for m in cases)
+    if run_out == model.run.run_out:
+        return model, None
+    return model.replace(run_out=run_out), (
+        f"run-out raised from {model.run.run_out:g} m to {run_out:.4g} m so that the run passes "
+        f"the rail joints, defects and flat impacts after its end; --distance sets it")
+
+
+def build_model(args, *, new_flat_depths=(), positions=None):
+    """The Model the options describe and the notes on what was adjusted.
+
+    One way for every command: the defaults, then the ``--config`` file as a table
+    (:func:`wheelrail.parameters.read_config`), then the options as overrides of single
+    fields in SI (:func:`overrides_from_args`; ``--distance`` and the irregularity options,
+    which add to the file's items), validated once
+    (:meth:`wheelrail.parameters.Model.from_layers`).  An error about a field that an option
+    set is restated with the option, the value as typed and the valid range in the option's
+    units.  Then:
+
+    * options with no effect (``--length`` without a rounded flat, ``--depth`` on a round
+      wheel, ``--seed`` without a spectrum) are errors;
+    * the contact window is widened for the deepest new flat where it is too short
+      (:func:`wheelrail.contact.widen_window`), unless ``--half-window``, ``--set
+      contact.half_window`` or the file set it (then a short window stays an error of
+      :func:`wheelrail.assembly.check_window`);
+    * the run is extended over the rail joints, rail defects and extra-flat impacts after
+      its end (:func:`wheelrail.assembly.cover_irregularities`, up to a run-out of 20 m),
+      unless ``--distance``, ``--set run.run_out`` or the file set the run-out (then one
+      outside is an error); one before the run's start is always an error.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options (speed in km/h, lengths in mm, ...; converted to SI here).
+    new_flat_depths : sequence of float, m
+        Depths of further new flats the model must hold (a study's grid); None in it stands
+        for the depth of the model's flat.
+    positions : sequence of float, optional
+        Impact positions the run must cover the irregularities at (a study's grid).
+
+    Returns
+    -------
+    model : wheelrail.parameters.Model
+    notes : list of str
+        What was adjusted automatically, for the user.
+
+    Raises
+    ------
+    ParameterError, ConfigError
+        Bad options or config (exit status 2 on the command line).
+    """
+    from ..parameters import Model, Run, merge_layers, read_config
+
+    config = read_config(args.config) if getattr(args, "config", None) else {}
+    over, origins = overrides_from_args(args)
+    try:
+        merged = merge_layers(config, over)
+        distance = getattr(args, "distance", None)
+        run_in = _section(merged, "run").get("run_in", Run.__dataclass_fields__["run_in"].default)
+        if not isinstance(run_in, (int, float)) or isinstance(run_in, bool):
+            distance = None           # the run-in itself is invalid: the validation says so
+        if distance is not None:
+            if not distance - run_in > 0:
+                raise ParameterError(f"--distance {_typed(distance)} m must exceed the run-in "
+                                     f"Run.run_in = {run_in!r} m; valid range "
+                                     f"({run_in:g}, {run_in + 100:g}] m")
+            if "run.run_out" in over:
+                raise ParameterError(f"{origins['run.run_out'].text()} and --distance "
+                                     f"{_typed(distance)} both set run.run_out; give one")
+            over["run.run_out"] = float(distance) - float(run_in)
+            origins["run.run_out"] = Origin("--distance", _typed(distance), 1.0, "m", float(run_in))
+        irr_over, took = _irregularity_overrides(args, merged)
+        over.update(irr_over)
+        model = Model.from_layers(config, over)
+    except (ParameterError, ConfigError) as exc:
+        raise _restate(exc, origins) from None
+    _check_no_ops(args, model, took)
+    notes = []
+    if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):
+        model, note = _auto_window(model, new_flat_depths)
+        notes += [note] if note else []
+    user_run_out = "run.run_out" in over or "run_out" in _section(config, "run")
+    model, note = _cover_run(model, not user_run_out, positions)
+    notes += [note] if note else []
+    return model, notes
+
+
+def study_model_options(grid, flats) -> dict:
+    """What the base model of a study must hold, as keywords of :func:`model_from_args`.
+
+    The window must hold the deepest new flat of the grid (when ``new`` is among the flat
+    types: the grid's depths, or the model's own depth), and the run must cover the
+    irregularities at the first and the last impact position.
+
+    Parameters
+    ----------
+    grid : dict
+        :func:`grid_from_args` of the study.
+    flats : list of str
+        The study's flat types.
+    """
+    out = {}
+    if "new" in flats:
+        out["new_flat_depths"] = list(grid.get("depths") or [None])
+    positions = grid.get("positions")
+    if isinstance(positions, int):
+        positions = [i / positions for i in range(positions)] if positions > 0 else None
+    if positions:
+        out["positions"] = list(positions)
+    return out
+
+
+def check_study_options(args, flats) -> None:
+    """A study's options that would have no effect are errors: ``--length`` or
+    ``--length-ratio`` without rounded flats, ``--depths`` with round wheels only.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    flats : list of str
+        The study's flat types (``--flat``).
+    """
+    if "rounded" not in flats:
+        for dest, option in (("length_mm", "--length"), ("length_ratio", "--length-ratio")):
+            value = getattr(args, dest, None)
+            if value is not None:
+                raise ParameterError(
+                    f"{option} {_typed(value)}: the study has no rounded flats (--flat "
+                    f"{','.join(flats)}); {option} sets the length of rounded flats, a new "
+                    f"flat's length follows from its depth")
+    if flats and set(flats) == {"none"} and getattr(args, "depths", None) is not None:
+        raise ParameterError(f"--depths {args.depths}: the study has round wheels only (--flat "
+                             f"none); give --flat new or rounded")
+
+
+def model_from_args(args, *, new_flat_depths=(), positions=None):
+    """The Model the options describe (:func:`build_model`); its notes go to stderr.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    new_flat_depths : sequence of float, m
+        See :func:`build_model`.
+    positions : sequence of float, optional
+        See :func:`build_model`.
 
     Returns
     -------
     wheelrail.parameters.Model
     """
-    from ..parameters import Model
-
-    model = Model.from_toml(args.config) if getattr(args, "config", None) else Model()
-    over = {}
-    if getattr(args, "speed", None) is not None:
-        over["speed"] = args.speed * KMH
-    if getattr(args, "flat", None) is not None:
-        over["kind"] = args.flat
-    if getattr(args, "depth", None) is not None:
-        over["depth"] = args.depth * MM
-    if getattr(args, "length", None) is not None:
-        over["length"] = args.length * MM
-    if getattr(args, "impact_position", None) is not None:
-        over["impact_position"] = args.impact_position
-    if getattr(args, "dt", None) is not None:
-        over["time_step"] = args.dt
-    if getattr(args, "half_window", None) is not None:
-        over["half_window"] = args.half_window * MM
-    if getattr(args, "run_in", None) is not None:
-        over["run_in"] = args.run_in
-    model = model.replace(**over) if over else model
-    return _irregularities_from_args(model, args)
-
-
-def _irregularities_from_args(model, args):
-    """``model`` with the roughness, irregularity and run-length options of ``args`` applied."""
-    from ..irregularities import (Irregularities, OutOfRoundness, SpectrumRoughness,
-                                  defect_from_text, extra_flat_from_text, harmonic_from_text,
-                                  joint_from_text, source_from_text)
-
-    irr = model.irregularities
-    seed = getattr(args, "seed", None) or 0
-    k = 0
-    kw = {}
-    for name in ("rail_roughness", "wheel_roughness"):
-        items = list(getattr(irr, name))
-        for text in getattr(args, name, None) or []:
-            src = source_from_text(text, seed=seed + k)
-            k += isinstance(src, SpectrumRoughness)
-            items.append(src)
-        kw[name] = tuple(items)
-    kw["rail_joints"] = irr.rail_joints + tuple(
-        joint_from_text(t) for t in getattr(args, "rail_joint", None) or [])
-    kw["rail_defects"] = irr.rail_defects + tuple(
-        defect_from_text(t) for t in getattr(args, "rail_defect", None) or [])
-    kw["extra_flats"] = irr.extra_flats + tuple(
-        extra_flat_from_text(t, default=model.flat) for t in getattr(args, "extra_flat", None) or [])
-    oor = irr.out_of_roundness
-    texts = getattr(args, "out_of_roundness", None) or []
-    if texts:
-        harmonics = list(oor.harmonics) if oor is not None else []
-        path = oor.path if oor is not None else ""
-        for t in texts:
-            if t.strip().lower().endswith(".csv"):
-                if path:
-                    raise ParameterError(f"--out-of-roundness {t!r}: only one out-of-roundness file "
-                                     f"can be given (already {path!r})")
-                path = t.strip()
-            else:
-                harmonics.append(harmonic_from_text(t))
-        oor = OutOfRoundness(harmonics=tuple(harmonics), path=path)
-    kw["out_of_roundness"] = oor
-    over = {}
-    new = Irregularities(**kw)
-    if new != irr:
-        over["irregularities"] = new
-    if getattr(args, "distance", None) is not None:
-        run_out = args.distance - model.run.run_in
-        if not run_out > 0:
-            raise ParameterError(f"--distance {args.distance!r} m must exceed the run-in "
-                             f"Run.run_in = {model.run.run_in!r} m; valid range "
-                             f"({model.run.run_in:g}, {model.run.run_in + 100:g}] m")
-        over["run_out"] = run_out
-    return model.replace(**over) if over else model
+    model, notes = build_model(args, new_flat_depths=new_flat_depths, positions=positions)
+    for note in notes:
+        print(f"wheelrail: note: {note}", file=sys.stderr)
+    return model

@@ -31,7 +31,8 @@ def add_parser(sub):
                         "[N^2/Hz] and one-third-octave band levels [dB re 1 N] (PNG, PDF or SVG "
                         "by extension)")
     p.add_argument("--springs", action="store_true",
-                   help="also store the force in each contact spring (in --out)")
+                   help="also store the force in each contact spring in the --out file (an error "
+                        "without --out)")
     add_json_option(p, "the summary")
     add_no_cache_option(p)
     p.add_argument("--solver", choices=["fast", "direct"], default="fast",
@@ -43,9 +44,13 @@ def add_parser(sub):
 
 def cmd_run(args) -> int:
     """Run the case of ``args``; write and draw what was asked; print the summary. Returns 0."""
+    from ..errors import ParameterError
     from ..results import summary
     from ..solver import simulate
 
+    if args.springs and not args.out:
+        raise ParameterError("--springs stores the force of every contact spring in the result "
+                             "file, and there is none: give --out FILE.nc as well")
     model = model_from_args(args)
     if args.solver == "direct":
         from ..direct import simulate_direct

@@ -1,24 +1,30 @@
-"""``wheelrail sweep``: a parameter study over flat type, depth, speed and impact position."""
+"""``wheelrail sweep``: a parameter study over flat type, depth, speed, impact position and
+any model field (``--vary SECTION.FIELD=VALUES``, SI)."""
 
 from __future__ import annotations
 
 from ..units import MM
-from .options import add_study_options, grid_from_args, model_from_args
+from ..errors import ParameterError
+from .options import (add_study_options, check_study_options, grid_from_args, model_from_args,
+                      parse_values, study_model_options)
 
-__all__ = ["add_parser", "cmd_sweep"]
+__all__ = ["add_parser", "cmd_sweep", "vary_from_args"]
 
 
 def add_parser(sub):
     """Add the ``sweep`` subcommand to the subparsers ``sub``; returns its parser."""
     p = sub.add_parser(
-        "sweep", help="parameter study over speed, impact position, flat type, depth and length",
+        "sweep", help="parameter study over speed, impact position, flat type, depth, length "
+                      "and any model field (--vary)",
         description=(
             "Run a parameter study: one simulation for every combination of flat type, depth, "
-            "speed and impact position, in parallel over all cores (or on a Dask cluster), and "
+            "speed, impact position and the values of any model field given with --vary (e.g. "
+            "--vary track.pad_stiffness=60e6,120e6,240e6), in parallel over all cores (or on a "
+            "Dask cluster), and "
             "print per speed the highest and lowest force over the impact positions and the "
             "first speed with loss of contact. With --out, finished runs are kept next to the "
             "file: an interrupted study run again with the same arguments resumes. Units on "
-            "the command line: km/h and mm; the output file is SI (N, m, m/s)."))
+            "the command line: km/h and mm (--vary: SI); the output file is SI (N, m, m/s)."))
     add_study_options(
         p, speeds_required=True,
         speeds_help="train speeds [km/h]: START:STOP:STEP (STOP included), e.g. 20:200:10, "
@@ -41,25 +47,64 @@ def add_parser(sub):
     p.add_argument("--out", metavar="FILE.nc",
                    help="write the study to NetCDF; finished runs are kept next to it while it "
                         "runs, so that an interrupted study resumes")
+    p.add_argument("--vary", action="append", metavar="SECTION.FIELD=VALUES",
+                   help="also vary a model field, in SI units (unlike --speeds and --depths): "
+                        "VALUES a comma list or START:STOP:STEP (STOP included), e.g. "
+                        "--vary track.pad_stiffness=60e6,120e6,240e6 [N/m] or --vary "
+                        "wheel.preload=80e3:120e3:20e3 [N]; any field of the sections wheel, "
+                        "track, contact, run (the field names of a --config file); repeat it to "
+                        "vary several fields (each a dimension of the study). The track's "
+                        "Green's functions are computed once per track variant")
     p.set_defaults(func=cmd_sweep)
     return p
+
+
+def vary_from_args(texts) -> dict:
+    """The ``--vary SECTION.FIELD=VALUES`` options as ``{key: [values]}`` (SI, in order).
+
+    Parameters
+    ----------
+    texts : list of str or None
+        The options as typed; VALUES a comma list or START:STOP:STEP (:func:`parse_values`).
+
+    Raises
+    ------
+    ParameterError
+        An option without ``=``, a key given twice or values that are not numbers (keys and
+        values are checked against the model by :func:`wheelrail.studies.sweep`).
+    """
+    vary = {}
+    for text in texts or []:
+        key, eq, values = str(text).partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise ParameterError(f"--vary {text!r}: give SECTION.FIELD=VALUES, e.g. "
+                                 f"--vary track.pad_stiffness=60e6,120e6,240e6")
+        if key in vary:
+            raise ParameterError(f"--vary {key}: given twice; give all its values in one option")
+        vary[key] = parse_values(values, f"--vary {key}")
+    return vary
 
 
 def cmd_sweep(args) -> int:
     """Run the study of ``args`` and print its envelopes. Returns 0."""
     from ..studies import envelope_table, envelopes, sweep
 
-    model = model_from_args(args)
     grid = grid_from_args(args)
     flats = [f.strip() for f in args.flats.split(",") if f.strip()]
+    check_study_options(args, flats)
+    model = model_from_args(args, **study_model_options(grid, flats))
+    vary = vary_from_args(args.vary)
     ds = sweep(model, speeds=grid["speeds"], positions=grid["positions"], flats=flats,
                depths=grid.get("depths"),
                length=None if args.length_mm is None else args.length_mm * MM,
-               length_ratio=args.length_ratio, workers=args.workers, scheduler=args.scheduler,
-               out=args.out, progress=not args.quiet, cache=not args.no_cache)
+               length_ratio=args.length_ratio, vary=vary or None, workers=args.workers,
+               scheduler=args.scheduler, out=args.out, progress=not args.quiet,
+               cache=not args.no_cache)
     n = ds.sizes
+    varied = "".join(f" x {n[k]} {k} value(s)" for k in ds["max_force"].dims[4:])
     print(f"wheelrail sweep: {n['flat']} flat type(s) x {n['depth']} depth(s) x {n['speed']} "
-          f"speed(s) x {n['position']} impact position(s) = {ds.attrs['n_runs']} runs")
+          f"speed(s) x {n['position']} impact position(s){varied} = {ds.attrs['n_runs']} runs")
     print(envelope_table(envelopes(ds)))
     if args.out:
         print(f"study written to {args.out}")

@@ -8,6 +8,8 @@ roughness).  A spring carries k dx' dzeta_j when dzeta_j >= 0 and nothing in ten
     F_n = sum_j k dx' max(0, delta - s_j),   k = E / (2 (1 - nu^2)).
 """
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -47,11 +49,16 @@ def solve_contact(delta_hist, c, s, kdx, work):
     Since delta <= delta_hist, only springs with s_j < delta_hist can carry force; they are
     gathered into ``work`` (length >= len(s)) first.
 
+    Each Newton step that does not end the iteration takes at least one spring out of
+    contact, so at most (number of candidates + 1) steps are needed; ``n_contact = -1``
+    reports that this bound was reached (only non-finite inputs can do that).
+
     Returns
     -------
     force : float, N
     delta : float, m
     n_contact : int
+        Springs in contact; -1 if the iteration did not converge.
     """
     m = 0
     for j in range(s.shape[0]):
@@ -65,28 +72,44 @@ def solve_contact(delta_hist, c, s, kdx, work):
     F, n = bedding_force(delta, cand, kdx)
     if c == 0.0:
         return F, delta, n
-    for _ in range(200):
+    for _ in range(m + 2):
         g = delta - delta_hist + c * F
         delta = delta - g / (1.0 + c * kdx * n)
         F_new, n_new = bedding_force(delta, cand, kdx)
         if n_new == n:
             return F_new, delta, n_new
         F, n = F_new, n_new
-    return F, delta, n
+    return F, delta, -1
 
 
 @njit(cache=True)
 def approach_for_force(P, s, kdx):
-    """Approach delta [m] at which the bedding carries the force ``P`` [N] (P > 0)."""
+    """Approach delta [m] at which the bedding carries the force ``P`` [N] (P > 0).
+
+    Brackets the root from above by doubling (at most 200 times) and then follows Newton's
+    method down, which is exact once the set of springs in contact repeats (at most
+    len(s) + 2 steps).  Returns NaN when either bound is reached (non-finite or absurd
+    inputs) instead of looping.
+    """
     lo = np.min(s)
-    hi = lo + 1.0
-    while bedding_force(hi, s, kdx)[0] < P:
-        hi = lo + 2.0 * (hi - lo)
+    if not (math.isfinite(lo) and P > 0.0 and kdx > 0.0):
+        return math.nan
+    step = max(1.0, 8.0 * 2.220446049250313e-16 * abs(lo))   # at least a few ulps of lo
+    hi = lo + step
+    bracketed = False
     for _ in range(200):
+        if bedding_force(hi, s, kdx)[0] >= P:
+            bracketed = True
+            break
+        step *= 2.0
+        hi = lo + step
+    if not bracketed:
+        return math.nan
+    for _ in range(s.shape[0] + 2):
         # exact in the linear piece: Newton from the upper side (F convex increasing)
         F, n = bedding_force(hi, s, kdx)
         new = hi - (F - P) / (kdx * n)
         if abs(new - hi) <= 1e-16 + 1e-13 * abs(hi):
             return new
         hi = new
-    return hi
+    return math.nan

@@ -58,10 +58,10 @@ from numba import njit
 
 from .contact import bedding_force, solve_contact
 from .profile import round_profile, window_gap
-from .stepping import STATUS_EDGE, STATUS_OK, STATUS_UNSTABLE, record_contact
+from .stepping import (STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE,
+                       record_contact)
 
-__all__ = ["banded_cholesky_solve", "csr_matvec", "run_direct",
-           "STATUS_OK", "STATUS_UNSTABLE", "STATUS_EDGE"]
+__all__ = ["banded_cholesky_solve", "csr_matvec", "run_direct"]
 
 
 @njit(cache=True)
@@ -165,7 +165,7 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
     -------
     status : int, -
         0 ok, 1 unstable (force not finite or above ``run.force_limit``), 2 the contact
-        reached the edge of the window.
+        reached the edge of the window, 3 the contact equation did not converge.
     step : int, -
         Step at which the run stopped (n1 when ok).
     """
@@ -258,6 +258,8 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
             # delta = xi_w0 - (zm_pred + c_wheel (F - P)) - (r_pred + c_rail F)
             delta_hist = xi_w0 - zm_pred + c_wheel * P - r_pred
             F, delta, n_c = solve_contact(delta_hist, c_wheel + c_rail, s, kdx, cwork)
+            if n_c < 0:
+                return STATUS_NO_CONVERGENCE, n
             if not (F <= run.force_limit) or not math.isfinite(delta):
                 return STATUS_UNSTABLE, n
             # --- update track and wheel

@@ -34,11 +34,13 @@ from numba import njit
 from .contact import solve_contact
 from .profile import round_profile, window_gap
 
-__all__ = ["run_fast", "record_contact", "STATUS_OK", "STATUS_UNSTABLE", "STATUS_EDGE"]
+__all__ = ["run_fast", "record_contact", "STATUS_OK", "STATUS_UNSTABLE", "STATUS_EDGE",
+           "STATUS_NO_CONVERGENCE"]
 
 STATUS_OK = 0
 STATUS_UNSTABLE = 1
 STATUS_EDGE = 2
+STATUS_NO_CONVERGENCE = 3
 
 
 @njit(cache=True)
@@ -153,7 +155,7 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
     -------
     status : int
         0 ok, 1 unstable (force not finite or above ``run.force_limit``), 2 contact reached
-        the edge of the window.
+        the edge of the window, 3 the contact equation did not converge.
     step : int
         Step at which the run stopped (n_steps when ok).
     """
@@ -254,6 +256,8 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
         phi = (x - run.x_impact) / prof.true_radius
         window_gap(phi, x, xp, prof, rough, base, delta_hist, rbuf, z, zx, s)
         F, delta, n_c = solve_contact(delta_hist, c, s, kdx, work)
+        if n_c < 0:
+            return STATUS_NO_CONVERGENCE, n
         if not (F <= run.force_limit) or not math.isfinite(delta):
             return STATUS_UNSTABLE, n
         # --- store, advance the wheel state

@@ -107,12 +107,48 @@ class Irregularities:
             d["out_of_roundness"] = self.out_of_roundness.to_dict()
         return d
 
+    @staticmethod
+    def resolve_paths(data: dict, base_dir) -> dict:
+        """A copy of the table ``data`` ([irregularities]) with its relative file paths (of
+        ``file`` sources and of the out-of-roundness) taken relative to ``base_dir``.
+
+        What :meth:`from_dict` does with its ``base_dir``; a caller that merges tables from
+        several places (a TOML file and the command line) resolves each one's paths first.
+
+        Parameters
+        ----------
+        data : dict
+            The [irregularities] table; anything that is not a table is returned unchanged
+            (:meth:`from_dict` reports it).
+        base_dir : str or Path
+        """
+        if not isinstance(data, dict):
+            return data
+
+        def resolve(path):
+            p = Path(str(path))
+            return str(p if p.is_absolute() else Path(base_dir) / p)
+
+        out = dict(data)
+        for name in ("rail_roughness", "wheel_roughness"):
+            items = out.get(name)
+            if isinstance(items, list):
+                out[name] = [dict(it, path=resolve(it["path"]))
+                             if isinstance(it, dict) and it.get("type") == "file" and "path" in it
+                             else it for it in items]
+        oor = out.get("out_of_roundness")
+        if isinstance(oor, dict) and oor.get("path"):
+            out["out_of_roundness"] = dict(oor, path=resolve(oor["path"]))
+        return out
+
     @classmethod
     def from_dict(cls, data: dict, base_dir=None) -> "Irregularities":
         """Build from a nested dict (TOML); relative file paths are taken relative to
-        ``base_dir`` when given.  Unknown keys raise ConfigError."""
+        ``base_dir`` when given (:meth:`resolve_paths`).  Unknown keys raise ConfigError."""
         if not isinstance(data, dict):
             raise ConfigError("[irregularities] must be a table")
+        if base_dir is not None:
+            data, base_dir = cls.resolve_paths(data, base_dir), None
         valid = [f.name for f in dataclasses.fields(cls)]
         bad = set(data) - set(valid)
         if bad:

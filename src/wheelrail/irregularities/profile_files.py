@@ -15,7 +15,12 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["read_profile_csv"]
+__all__ = ["read_profile_csv", "MAX_PROFILE_VALUE"]
+
+#: largest magnitude [m] of a value in a profile file: a roughness, or a radius deviation, of
+#: 5 cm is far beyond any real rail or wheel (the bounds of the other sources: a sine's
+#: amplitude up to 1 cm, a rail defect's height and a joint's dip up to 5 cm)
+MAX_PROFILE_VALUE = 0.05
 
 
 def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
@@ -26,7 +31,8 @@ def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
     :class:`~wheelrail.irregularities.OutOfRoundness`: angle [rad], radius deviation [m]).
     Blank lines and lines starting with ``#`` are ignored; the first other line may be a
     header of non-numeric names (``position_m,roughness_m``), which is skipped.  Positions
-    must be finite and strictly increasing; at least two samples.
+    must be finite and strictly increasing; values finite and at most MAX_PROFILE_VALUE
+    (5 cm) in magnitude; at least two samples.
 
     Parameters
     ----------
@@ -74,6 +80,10 @@ def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
         x, y = numbers
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ConfigError(f"{where}: values must be finite, got {raw.strip()!r}")
+        if abs(y) > MAX_PROFILE_VALUE:
+            raise ConfigError(
+                f"{where}: {columns[1]} = {y!r} is outside the valid range "
+                f"[-{MAX_PROFILE_VALUE:g}, {MAX_PROFILE_VALUE:g}] m (values are in metres)")
         if pos and not x > pos[-1]:
             raise ConfigError(
                 f"{where}: {columns[0]} must increase strictly, got {x!r} after {pos[-1]!r}")

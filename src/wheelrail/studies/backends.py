@@ -1,19 +1,25 @@
 """Execution of a parameter study's batches: serial, a local process pool, Dask.
 
-A batch is a list of runs at one speed, ``[(index, overrides), ...]`` (index (flat, depth,
-speed, position) into the grid, overrides the keyword arguments of
-:meth:`wheelrail.Model.replace`).  :func:`_run_batch` simulates it with the speed's moving
-Green's functions and returns per run ``(index, max_force [N], min_force [N],
-loss_of_contact (bool), x_max_force [m])`` (:func:`wheelrail.results.force_extrema`).
+A batch is a list of runs that share one table of moving Green's functions (one speed of
+one track variant), ``[(index, overrides), ...]`` (index (flat, depth, speed, position,
+*vary) into the grid, overrides the run's values for
+:func:`wheelrail.studies.grid.apply_overrides`: the grid's fields and the varied ones).
+:func:`_run_batch` simulates it with that table and returns per run ``(index, max_force [N],
+min_force [N], loss_of_contact (bool), x_max_force [m])``
+(:func:`wheelrail.results.force_extrema`).
+
+The backends take the tables as a dict ``{table key: MovingGreens}`` and the batches as
+``[(table key, batch), ...]``; a table key is any hashable (the study uses (track variant,
+speed index)).
 
 * ``_run_serial``: in this process;
 * ``_run_processes``: a local process pool (``forkserver`` or ``spawn``) started in the
-  background by ``_PoolStarter`` while the Green's functions are computed; each speed's
-  Green's functions are written once to a temporary file that a worker reads at most once
-  (``_run_batch_file``, a per-worker cache of a few files); a worker ignores Ctrl-C and
+  background by ``_PoolStarter`` while the Green's functions are computed; each table is
+  written once to a temporary file that a worker reads at most once (``_run_batch_file``, a
+  per-worker cache of a few files keyed by the file's path); a worker ignores Ctrl-C and
   exits when the study's process has died (``_worker_init``);
-* ``_run_dask``: a Dask distributed cluster; each speed's Green's functions are scattered
-  once to the workers, lost ones are sent again.
+* ``_run_dask``: a Dask distributed cluster; each table is scattered once to the workers,
+  lost ones are sent again.
 
 Each backend hands every finished batch to a recorder (``record(records)``, see
 :mod:`wheelrail.studies.store`).
@@ -36,6 +42,7 @@ from ..greens import MovingGreens, read_npz, write_npz
 from ..parameters import Model
 from ..results import force_extrema
 from ..solver import simulate
+from .grid import apply_overrides
 
 __all__ = ["Backend"]
 
@@ -50,16 +57,16 @@ class Backend(str, enum.Enum):
 
 # ---------------------------------------------------------------------------------- runs
 def _run_batch(greens: MovingGreens, model: Model, batch) -> list:
-    """Run a batch of runs at one speed.
+    """Run a batch of runs that share one table of moving Green's functions.
 
     Parameters
     ----------
     greens : MovingGreens
-        The track's moving Green's functions for the batch's speed.
+        The track's moving Green's functions for the batch's speed (and track variant).
     model : Model
         Base model.
     batch : list of (index tuple, dict)
-        Run index and the keyword arguments of :meth:`Model.replace`.
+        Run index and the run's values (:func:`wheelrail.studies.grid.apply_overrides`).
 
     Returns
     -------
@@ -67,7 +74,7 @@ def _run_batch(greens: MovingGreens, model: Model, batch) -> list:
     """
     out = []
     for idx, over in batch:
-        ds = simulate(model.replace(**over), greens=greens, cache=False)
+        ds = simulate(apply_overrides(model, over), greens=greens, cache=False)
         out.append((tuple(idx), *force_extrema(ds["contact_force"].values, ds["x"].values)))
     return out
 
@@ -184,9 +191,9 @@ class _PoolStarter(threading.Thread):
 
 # ---------------------------------------------------------------------------------- backends
 def _run_serial(greens, model, batches, rec):
-    for si, batch in batches:
+    for gk, batch in batches:
         for run in batch:
-            rec.record(_run_batch(greens[si], model, [run]))
+            rec.record(_run_batch(greens[gk], model, [run]))
 
 
 def _harvest(futures, rec):
@@ -207,12 +214,12 @@ def _run_processes(greens, model, batches, ex, rec):
     tmp = Path(tempfile.mkdtemp(prefix="wheelrail-sweep-"))
     try:
         paths = {}
-        for si, mg in greens.items():
-            paths[si] = str(tmp / f"greens-{si}.npz")
-            write_npz(mg, Path(paths[si]))
+        for n, (gk, mg) in enumerate(greens.items()):
+            paths[gk] = str(tmp / f"greens-{n}.npz")
+            write_npz(mg, Path(paths[gk]))
         futures = []
         try:
-            futures = [ex.submit(_run_batch_file, paths[si], model, batch) for si, batch in batches]
+            futures = [ex.submit(_run_batch_file, paths[gk], model, batch) for gk, batch in batches]
             pending = set(futures)
             while pending:
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -239,27 +246,27 @@ def _run_processes(greens, model, batches, ex, rec):
 def _run_dask(greens, model, batches, client, rec):
     from distributed import as_completed
 
-    scattered = {si: client.scatter(mg, broadcast=True, hash=False) for si, mg in greens.items()}
+    scattered = {gk: client.scatter(mg, broadcast=True, hash=False) for gk, mg in greens.items()}
     futures = {}
 
-    def submit(si, batch, attempt=0):
-        cost = sum(1.0 / greens[si].speed for _ in batch)
-        f = client.submit(_run_batch, scattered[si], model, batch, pure=False, retries=2,
+    def submit(gk, batch, attempt=0):
+        cost = sum(1.0 / greens[gk].speed for _ in batch)
+        f = client.submit(_run_batch, scattered[gk], model, batch, pure=False, retries=2,
                           priority=int(1000 * cost))
-        futures[f] = (si, batch, attempt)
+        futures[f] = (gk, batch, attempt)
         return f
 
     try:
-        ac = as_completed([submit(si, b) for si, b in batches], loop=client.loop)
+        ac = as_completed([submit(gk, b) for gk, b in batches], loop=client.loop)
         for f in ac:
-            si, batch, attempt = futures.pop(f)
+            gk, batch, attempt = futures.pop(f)
             if f.status == "error" or f.status == "cancelled":
                 exc = f.exception() if f.status == "error" else None
                 if isinstance(exc, WheelrailError) or attempt >= 3:
                     raise exc if exc is not None else StudyError("a study task was cancelled")
-                # lost data or worker: send this speed's Green's functions again and retry
-                scattered[si] = client.scatter(greens[si], broadcast=True, hash=False)
-                ac.add(submit(si, batch, attempt + 1))
+                # lost data or worker: send this table of Green's functions again and retry
+                scattered[gk] = client.scatter(greens[gk], broadcast=True, hash=False)
+                ac.add(submit(gk, batch, attempt + 1))
                 continue
             rec.record(f.result())
             f.release()

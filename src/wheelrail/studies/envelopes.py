@@ -2,19 +2,29 @@
 
 :func:`envelopes` reduces a :func:`wheelrail.studies.sweep` result over the impact
 positions: highest and lowest maximum contact force [N], lowest minimum force [N], loss of
-contact at any position and the number of such positions, and per (flat, depth) the lowest
-speed of the grid [m/s] with loss of contact.  :func:`envelope_table` prints it (speeds in
-km/h, forces in kN, lengths in mm).
+contact at any position and the number of such positions, and per (flat, depth, *vary) the
+lowest speed of the grid [m/s] with loss of contact.  The dimensions of varied model fields
+(``vary``) are kept.  :func:`envelope_table` prints it (speeds in km/h, forces in kN, lengths
+in mm; the values of varied fields in SI with their units, one block per variant).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import xarray as xr
 
+from .grid import GRID_DIMS
+
 __all__ = ["envelopes", "envelope_table"]
+
+
+def _vary_dims(ds) -> list:
+    """The dimensions of varied model fields: those of the study that the grid does not have."""
+    dims = ds["max_force"].dims if "max_force" in ds else tuple(ds.dims)
+    return [d for d in dims if d not in GRID_DIMS]
 
 
 def envelopes(ds: xr.Dataset) -> xr.Dataset:
@@ -28,22 +38,20 @@ def envelopes(ds: xr.Dataset) -> xr.Dataset:
     Returns
     -------
     xarray.Dataset
-        Over (flat, depth, speed): ``max_force`` [N] (highest maximum over the positions),
-        ``max_force_lowest`` [N] (lowest maximum), ``min_force`` [N] (lowest minimum),
-        ``loss_of_contact`` (bool, at any position) and ``n_loss_of_contact`` (number of
-        positions with loss of contact); over (flat, depth): ``first_loss_speed`` [m/s], the
-        lowest speed of the grid at which contact is lost (NaN if never).
+        Over (flat, depth, speed, *vary): ``max_force`` [N] (highest maximum over the
+        positions), ``max_force_lowest`` [N] (lowest maximum), ``min_force`` [N] (lowest
+        minimum), ``loss_of_contact`` (bool, at any position) and ``n_loss_of_contact``
+        (number of positions with loss of contact); over (flat, depth, *vary):
+        ``first_loss_speed`` [m/s], the lowest speed of the grid at which contact is lost
+        (NaN if never).
     """
+    vdims = _vary_dims(ds)
     loss = ds["loss_of_contact"].astype(bool)
     lost_any = loss.any("position")
     speeds = ds["speed"].values
-    la = lost_any.transpose("flat", "depth", "speed").values
-    first = np.full(la.shape[:2], np.nan)
-    for a in range(la.shape[0]):
-        for b in range(la.shape[1]):
-            hit = speeds[la[a, b]]
-            if hit.size:
-                first[a, b] = hit.min()
+    la = lost_any.transpose("flat", "depth", *vdims, "speed").values
+    hit = np.where(la, speeds, np.inf).min(axis=-1, initial=np.inf)
+    first = np.where(np.isfinite(hit), hit, np.nan)
     env = xr.Dataset(
         data_vars=dict(
             max_force=ds["max_force"].max("position").assign_attrs(
@@ -56,7 +64,7 @@ def envelopes(ds: xr.Dataset) -> xr.Dataset:
                 long_name="loss of contact at any impact position"),
             n_loss_of_contact=loss.sum("position").astype(np.int64).assign_attrs(
                 units="1", long_name="number of impact positions with loss of contact"),
-            first_loss_speed=(("flat", "depth"), first, dict(
+            first_loss_speed=(("flat", "depth", *vdims), first, dict(
                 units="m/s", long_name="lowest speed of the grid with loss of contact")),
         ),
         attrs=dict(ds.attrs, n_positions=int(ds.sizes["position"])),
@@ -64,8 +72,8 @@ def envelopes(ds: xr.Dataset) -> xr.Dataset:
     return env
 
 
-def envelope_table(env: xr.Dataset) -> str:
-    """Text table of :func:`envelopes` (speeds in km/h, forces in kN, lengths in mm)."""
+def _block(env: xr.Dataset) -> list:
+    """The table lines of one variant: a row per (flat, depth, speed), then first losses."""
     n_pos = env.attrs.get("n_positions", "?")
     head = (f"{'flat':8s} {'depth':>6s} {'length':>7s} {'speed':>7s} {'max F':>8s} "
             f"{'lowest':>8s} {'min F':>8s} {'lost':>6s}\n"
@@ -86,4 +94,32 @@ def envelope_table(env: xr.Dataset) -> str:
             fl = float(e["first_loss_speed"])
             where = "never" if math.isnan(fl) else f"{fl * 3.6:g} km/h"
             firsts.append(f"first loss of contact, {flat} flat {depth * 1e3:g} mm: {where}")
-    return "\n".join(lines + [""] + firsts)
+    return lines + [""] + firsts
+
+
+def _value_text(env, dim, value) -> str:
+    unit = env[dim].attrs.get("units", "")
+    unit = "" if unit in ("", "1", "-") else f" {unit}"
+    return f"{dim} = {value:g}{unit}"
+
+
+def envelope_table(env: xr.Dataset) -> str:
+    """Text table of :func:`envelopes` (speeds in km/h, forces in kN, lengths in mm).
+
+    A study with varied model fields gets one block per variant, headed by the variant's
+    values (SI, with their units).
+
+    Parameters
+    ----------
+    env : xarray.Dataset
+        A result of :func:`envelopes`.
+    """
+    vdims = _vary_dims(env)
+    if not vdims:
+        return "\n".join(_block(env))
+    blocks = []
+    for values in itertools.product(*(env[d].values for d in vdims)):
+        sel = dict(zip(vdims, values))
+        head = ", ".join(_value_text(env, d, v) for d, v in sel.items())
+        blocks.append("\n".join([head] + _block(env.sel(sel))))
+    return "\n\n".join(blocks)

@@ -1,19 +1,24 @@
 """The grid of a parameter study and its key.
 
-A study's runs are indexed (flat, depth, speed, position): flat types, flat depths d [m],
-train speeds v [m/s] and impact positions [-] (fractions of a sleeper bay from a sleeper, in
-[0, 1)).  :func:`make_grid` resolves the arguments of :func:`wheelrail.studies.sweep` into a
-:class:`StudyGrid`, including the true flat length l [m] of every (flat, depth).
+A study's runs are indexed (flat, depth, speed, position, *vary): flat types, flat depths d
+[m], train speeds v [m/s], impact positions [-] (fractions of a sleeper bay from a sleeper,
+in [0, 1)) and, for every varied model field (``vary={"track.pad_stiffness": [...]}``), its
+values [SI].  :func:`make_grid` resolves the arguments of :func:`wheelrail.studies.sweep`
+into a :class:`StudyGrid`, including the true flat length l [m] of every (flat, depth) (and
+of every varied wheel radius), and checks every varied key and value.
 :meth:`StudyGrid.key` hashes the grid, the model parameters the grid does not set and the
 wheelrail version and schemas: the name of a study's sidecar and the ``study_key`` of its
-result.
+result.  :func:`apply_overrides` builds the model of one run from the base model and
+:meth:`StudyGrid.overrides`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,21 +26,69 @@ import numpy as np
 from .._version import __version__
 from ..errors import ParameterError
 from ..greens import SCHEMA as GREENS_SCHEMA
-from ..parameters import FlatKind, Model, new_flat_length
+from ..parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
 
-__all__ = ["StudyGrid", "make_grid", "STUDY_SCHEMA"]
+__all__ = ["StudyGrid", "make_grid", "vary_keys", "vary_metadata", "apply_overrides",
+           "STUDY_SCHEMA", "GRID_DIMS"]
 
-#: bump when the meaning of a study's numbers changes, so that old sidecars are not used
-STUDY_SCHEMA = 1
+#: bump when the meaning of a study's numbers or of its sidecar records changes, so that old
+#: sidecars are not used (2: records index (flat, depth, speed, position, *vary))
+STUDY_SCHEMA = 2
 
 #: model fields that the grid sets for every run (left out of the study's key and attrs)
 _SWEPT = {("run", "speed"), ("run", "impact_position"), ("flat", "kind"), ("flat", "depth"),
           ("flat", "length")}
 
+#: the argument of :func:`sweep` (and option of ``wheelrail sweep``) that sets each swept field
+_SWEPT_ARGUMENT = {
+    ("run", "speed"): "speeds= (--speeds)",
+    ("run", "impact_position"): "positions= (--positions)",
+    ("flat", "kind"): "flats= (--flat)",
+    ("flat", "depth"): "depths= (--depths)",
+    ("flat", "length"): "length= or length_ratio= (--length, --length-ratio)",
+}
+
+#: the model sections whose fields a study can vary, in the order of :meth:`Model.to_dict`
+_VARY_SECTIONS = {"wheel": Wheel, "track": Track, "contact": Contact, "flat": Flat, "run": Run}
+
+#: the grid dimensions, in front of the varied ones
+GRID_DIMS = ("flat", "depth", "speed", "position")
+
+
+def _vary_fields() -> dict:
+    """{"section.field": dataclasses.Field} of every field a study can vary."""
+    out = {}
+    for s, cls in _VARY_SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            if "unit" in f.metadata and (s, f.name) not in _SWEPT:
+                out[f"{s}.{f.name}"] = f
+    return out
+
+
+def vary_keys() -> list[str]:
+    """The keys ``SECTION.FIELD`` that ``vary`` of :func:`sweep` accepts (in model order).
+
+    Every numerical field of the sections wheel, track, contact, flat and run, except those
+    the grid sets itself (run.speed, run.impact_position, flat.kind, flat.depth,
+    flat.length).
+    """
+    return list(_vary_fields())
+
+
+def vary_metadata(key: str) -> dict:
+    """The field metadata of a varied key: ``unit``, ``doc`` (description), range, ...
+
+    Parameters
+    ----------
+    key : str
+        ``SECTION.FIELD``, one of :func:`vary_keys`.
+    """
+    return dict(_vary_fields()[key].metadata)
+
 
 @dataclass(frozen=True)
 class StudyGrid:
-    """The grid of a parameter study; runs are indexed (flat, depth, speed, position).
+    """The grid of a parameter study; runs are indexed (flat, depth, speed, position, *vary).
 
     Attributes
     ----------
@@ -44,14 +97,20 @@ class StudyGrid:
     depths : tuple of float, m
         Flat depths d.
     lengths : tuple of tuple of float, m, shape (n_flats, n_depths)
-        True flat length of each (flat, depth): the rounded flat's length l, the new flat's
-        l0 (which follows from its depth), NaN for a round wheel.
+        True flat length of each (flat, depth) on the base model's wheel: the rounded flat's
+        length l, the new flat's l0 (which follows from its depth), NaN for a round wheel.
     speeds : tuple of float, m/s
         Train speeds v.
     positions : tuple of float, -
         Impact positions, fractions of a sleeper bay from a sleeper, in [0, 1).
     length_ratio : float or None, -
         l / l0 of the rounded flats when the lengths were set by a ratio.
+    vary : tuple of (str, tuple), SI
+        Varied model fields: ``(("track.pad_stiffness", (60e6, 120e6)), ...)``, one grid
+        dimension each, named by the key, in this order after the position.
+    radius_lengths : tuple or None, m, shape (n_radii, n_flats, n_depths)
+        With ``wheel.radius`` varied: the lengths of each (flat, depth) on each radius (a new
+        flat's l0 and a length set by ``length_ratio`` depend on it); None otherwise.
     """
 
     flats: tuple
@@ -60,6 +119,8 @@ class StudyGrid:
     speeds: tuple
     positions: tuple
     length_ratio: float | None = None
+    vary: tuple = ()
+    radius_lengths: tuple | None = None
 
     def __post_init__(self):
         for name in ("flats", "depths", "speeds", "positions"):
@@ -80,11 +141,33 @@ class StudyGrid:
                 raise ParameterError(f"StudyGrid.depths: {d!r} m is outside the valid range (0, inf) m")
         if len(self.lengths) != len(self.flats) or any(len(r) != len(self.depths) for r in self.lengths):
             raise ParameterError("StudyGrid.lengths must have the shape (n_flats, n_depths)")
+        keys = [k for k, _ in self.vary]
+        if len(set(keys)) != len(keys):
+            raise ParameterError(f"StudyGrid.vary = {keys!r} has repeated keys")
+        for k, values in self.vary:
+            if len(values) == 0:
+                raise ParameterError(f"vary {k!r} is empty; give at least one value")
+            if len(set(values)) != len(values):
+                raise ParameterError(f"vary {k!r} = {list(values)!r} has repeated values")
+        if (self.radius_lengths is None) == ("wheel.radius" in keys):
+            raise ParameterError("StudyGrid.radius_lengths must be given exactly when "
+                                 "wheel.radius is varied")
 
     @property
-    def shape(self) -> tuple[int, int, int, int]:
-        """(n_flats, n_depths, n_speeds, n_positions)."""
-        return (len(self.flats), len(self.depths), len(self.speeds), len(self.positions))
+    def vary_keys(self) -> tuple:
+        """The varied keys ``SECTION.FIELD``, the names of the dimensions after ``position``."""
+        return tuple(k for k, _ in self.vary)
+
+    @property
+    def dims(self) -> tuple:
+        """Dimension names: (flat, depth, speed, position, *vary_keys)."""
+        return GRID_DIMS + self.vary_keys
+
+    @property
+    def shape(self) -> tuple:
+        """(n_flats, n_depths, n_speeds, n_positions, *n_values of each varied key)."""
+        return ((len(self.flats), len(self.depths), len(self.speeds), len(self.positions))
+                + tuple(len(v) for _, v in self.vary))
 
     @property
     def n_runs(self) -> int:
@@ -92,23 +175,43 @@ class StudyGrid:
         return int(np.prod(self.shape))
 
     def indices(self):
-        """All run indices (flat, depth, speed, position) in C order."""
+        """All run indices (flat, depth, speed, position, *vary) in C order."""
         return [tuple(int(i) for i in idx) for idx in np.ndindex(*self.shape)]
 
+    def variant_indices(self):
+        """All indices of the varied values, (i_key1, i_key2, ...) in C order; [()] if none."""
+        return [tuple(int(i) for i in idx) for idx in np.ndindex(*self.shape[4:])]
+
+    def variant(self, vidx) -> dict:
+        """{key: value} of the varied fields at the variant index ``vidx`` (SI)."""
+        return {k: values[i] for (k, values), i in zip(self.vary, vidx)}
+
+    def length_at(self, a: int, b: int, vidx=()) -> float:
+        """True flat length [m] of (flat a, depth b) in the variant ``vidx``."""
+        if self.radius_lengths is None:
+            return self.lengths[a][b]
+        r = self.vary_keys.index("wheel.radius")
+        return self.radius_lengths[vidx[r]][a][b]
+
     def overrides(self, idx) -> dict:
-        """Keyword arguments of :meth:`Model.replace` for the run ``idx``."""
-        a, b, c, d = idx
+        """The run ``idx``'s values for :func:`apply_overrides`: the keyword arguments of
+        :meth:`Model.replace` for the grid's fields, ``"SECTION.FIELD": value`` for the varied
+        ones."""
+        a, b, c, d = idx[:4]
+        vidx = tuple(idx[4:])
         kind = self.flats[a]
         over = dict(kind=kind.value, depth=self.depths[b], speed=self.speeds[c],
                     impact_position=self.positions[d])
         if kind is FlatKind.ROUNDED:
-            over["length"] = self.lengths[a][b]
+            over["length"] = self.length_at(a, b, vidx)
+        over.update(self.variant(vidx))
         return over
 
     def key(self, model: Model) -> str:
         """Hash [hex] of the grid, of every model parameter that the grid does not set and of
         the wheelrail version and schemas (a sidecar of another version is not used)."""
-        base = {s: {k: v for k, v in sec.items() if (s, k) not in _SWEPT}
+        fixed = _SWEPT | {tuple(k.split(".", 1)) for k in self.vary_keys}
+        base = {s: {k: v for k, v in sec.items() if (s, k) not in fixed}
                 for s, sec in model.to_dict().items()}
         payload = dict(
             study_schema=STUDY_SCHEMA, greens_schema=GREENS_SCHEMA, version=__version__,
@@ -116,9 +219,41 @@ class StudyGrid:
             irregularities=model.irregularities.digest(),
             flats=[f.value for f in self.flats], depths=list(self.depths),
             lengths=[[None if math.isnan(x) else x for x in row] for row in self.lengths],
-            speeds=list(self.speeds), positions=list(self.positions))
+            speeds=list(self.speeds), positions=list(self.positions),
+            vary=[[k, list(v)] for k, v in self.vary],
+            radius_lengths=None if self.radius_lengths is None else [
+                [[None if math.isnan(x) else x for x in row] for row in t]
+                for t in self.radius_lengths])
         text = json.dumps(payload, sort_keys=True, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
+
+
+#: the section of each field the grid sets (the bare names of :meth:`StudyGrid.overrides`)
+_BARE_SECTION = {f: s for s, f in _SWEPT}
+
+
+def apply_overrides(model: Model, over: dict) -> Model:
+    """The model of one run: ``model`` with the values of :meth:`StudyGrid.overrides`.
+
+    Every section is replaced at once (one :class:`Model`, whose cross-field checks see the
+    run's final values).
+
+    Parameters
+    ----------
+    model : Model
+        Base model.
+    over : dict
+        Bare names of the grid's fields (``kind``, ``depth``, ``length``, ``speed``,
+        ``impact_position``) and ``"SECTION.FIELD"`` keys, SI values.
+    """
+    by_section: dict[str, dict] = {}
+    for k, v in over.items():
+        s, _, f = k.rpartition(".")
+        by_section.setdefault(s or _BARE_SECTION[f], {})[f] = v
+    if not by_section:
+        return model
+    return model.replace(**{s: dataclasses.replace(getattr(model, s), **fs)
+                            for s, fs in by_section.items()})
 
 
 def _floats(values, name) -> tuple:
@@ -128,8 +263,86 @@ def _floats(values, name) -> tuple:
     return tuple(float(v) for v in arr)
 
 
+def _resolve_vary(model: Model, vary) -> tuple:
+    """``vary`` as ((key, values), ...), every key known and every value valid for its field.
+
+    A value is checked by building the field's section with it (the section's own range
+    checks); the cross-field checks of each whole run's model follow in :func:`sweep`.
+    """
+    if vary is None:
+        return ()
+    if not isinstance(vary, Mapping):
+        raise ParameterError(f"vary must be a mapping {{'SECTION.FIELD': values}}, got "
+                             f"{type(vary).__name__}")
+    fields = _vary_fields()
+    out = []
+    seen = set()
+    for raw, values in vary.items():
+        key = str(raw).strip().lower()
+        section, _, name = key.rpartition(".")
+        if (section, name) in _SWEPT:
+            raise ParameterError(
+                f"vary {raw!r}: {key} is a dimension of every study; give its values with "
+                f"{_SWEPT_ARGUMENT[(section, name)]}, not vary")
+        if key not in fields:
+            hint = [k for k in fields if k.rpartition(".")[2] == name]
+            did = f" (did you mean {' or '.join(hint)}?)" if hint else ""
+            raise ParameterError(
+                f"vary {raw!r}: unknown key{did}; valid keys (SECTION.FIELD, SI units): "
+                f"{', '.join(fields)}")
+        if key in seen:
+            raise ParameterError(f"vary {raw!r}: {key} is given twice")
+        seen.add(key)
+        md = fields[key].metadata
+        unit = f" {md['unit']}" if md["unit"] not in ("", "-") else ""
+        try:
+            arr = np.atleast_1d(np.asarray(values, dtype=float))
+        except (TypeError, ValueError):
+            arr = None
+        if arr is None or arr.ndim != 1 or arr.size == 0:
+            raise ParameterError(f"vary {key}: {values!r} is not a number or a non-empty 1-D "
+                                 f"sequence of numbers [{md['unit']}]")
+        vals = []
+        for v in arr.tolist():
+            if md["integer"] and float(v).is_integer():
+                v = int(v)
+            try:
+                dataclasses.replace(getattr(model, section), **{name: v})
+            except ParameterError as exc:
+                raise ParameterError(f"vary {key} = {v!r}{unit}: {exc}") from None
+            vals.append(v)
+        if len(set(vals)) != len(vals):
+            raise ParameterError(f"vary {key} = {vals!r} has repeated values")
+        out.append((key, tuple(vals)))
+    return tuple(out)
+
+
+def _lengths(model: Model, kinds, depths, radius, length, length_ratio) -> tuple:
+    """True flat lengths [m] of each (flat, depth) on a wheel of ``radius`` [m]."""
+    lengths = []
+    for kind in kinds:
+        row = []
+        for d in depths:
+            if kind is FlatKind.NONE:
+                row.append(math.nan)
+                continue
+            if not (0 < d < radius):
+                raise ParameterError(f"depth {d!r} m is outside the valid range (0, {radius:g}) m")
+            l0 = new_flat_length(d, radius)
+            if kind is FlatKind.NEW:
+                row.append(l0)
+            elif length_ratio is not None:
+                row.append(length_ratio * l0)
+            elif length is not None:
+                row.append(length)
+            else:
+                row.append(model.flat.length)
+        lengths.append(tuple(row))
+    return tuple(lengths)
+
+
 def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=None, length=None,
-              length_ratio=None) -> StudyGrid:
+              length_ratio=None, vary=None) -> StudyGrid:
     """Resolve the arguments of :func:`sweep` into a :class:`StudyGrid`.
 
     Parameters
@@ -148,6 +361,9 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
         Rounded length as a multiple of the new flat's length of the same depth,
         l = R l0(d) with :func:`wheelrail.new_flat_length` (paper Fig. 9: 1.76).
         Default (neither ``length`` nor ``length_ratio``): the model's flat length.
+    vary : mapping of str to float or sequence of float, SI, optional
+        Further model fields to vary, ``{"SECTION.FIELD": values}`` (:func:`vary_keys`);
+        each value is checked against its field's range here.
     """
     if length is not None and length_ratio is not None:
         raise ParameterError("give either length or length_ratio, not both")
@@ -166,7 +382,6 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
         except ValueError:
             raise ParameterError(f"flat type {f!r} is not one of {[k.value for k in FlatKind]}") from None
     dep = (model.flat.depth,) if depths is None else _floats(depths, "depths")
-    R = model.wheel.radius
     if length_ratio is not None:
         length_ratio = float(length_ratio)
         if not (math.isfinite(length_ratio) and length_ratio > 1.0):
@@ -175,24 +390,12 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
                 f"flat is longer than the new flat of the same depth")
     if length is not None:
         length = float(length)
-    lengths = []
-    for kind in kinds:
-        row = []
-        for d in dep:
-            if kind is FlatKind.NONE:
-                row.append(math.nan)
-                continue
-            if not (0 < d < R):
-                raise ParameterError(f"depth {d!r} m is outside the valid range (0, {R:g}) m")
-            l0 = new_flat_length(d, R)
-            if kind is FlatKind.NEW:
-                row.append(l0)
-            elif length_ratio is not None:
-                row.append(length_ratio * l0)
-            elif length is not None:
-                row.append(length)
-            else:
-                row.append(model.flat.length)
-        lengths.append(tuple(row))
-    return StudyGrid(tuple(kinds), dep, tuple(lengths), _floats(speeds, "speeds"), pos,
-                     length_ratio)
+    varied = _resolve_vary(model, vary)
+    lengths = _lengths(model, kinds, dep, model.wheel.radius, length, length_ratio)
+    radius_lengths = None
+    for k, values in varied:
+        if k == "wheel.radius":
+            radius_lengths = tuple(_lengths(model, kinds, dep, R, length, length_ratio)
+                                   for R in values)
+    return StudyGrid(tuple(kinds), dep, lengths, _floats(speeds, "speeds"), pos,
+                     length_ratio, varied, radius_lengths)

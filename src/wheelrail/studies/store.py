@@ -7,7 +7,7 @@ of the maximum [m] (x = 0 at a sleeper).
 * the sidecar (:func:`sidecar_path`, :func:`read_sidecar`, ``_Sidecar``): JSON lines next
   to the study's output file, one finished run a line (format in :mod:`wheelrail.studies`);
 * ``_Recorder``: collects finished runs into the result arrays of shape (flat, depth, speed,
-  position), the sidecar and the progress bar;
+  position, *vary), the sidecar and the progress bar;
 * ``_dataset``: the study's xarray Dataset from the result arrays; ``_write_netcdf`` and
   ``_load_finished`` write a finished study to NetCDF and read it back.
 """
@@ -25,7 +25,8 @@ import xarray as xr
 
 from .._version import __version__
 from ..parameters import Model
-from .grid import _SWEPT, STUDY_SCHEMA, StudyGrid
+from ..results import netcdf_encoding
+from .grid import _SWEPT, STUDY_SCHEMA, StudyGrid, vary_metadata
 
 __all__ = ["sidecar_path", "read_sidecar", "RESULT_VARIABLES"]
 
@@ -55,7 +56,7 @@ def read_sidecar(path, key: str, shape) -> dict | None:
     key : str
         Hash of the study's grid and model.
     shape : tuple of int
-        Shape of the study grid (flat, depth, speed, position).
+        Shape of the study grid (flat, depth, speed, position, *vary).
     """
     path = Path(path)
     try:
@@ -84,7 +85,7 @@ def read_sidecar(path, key: str, shape) -> dict | None:
             values = (float(mx), float(mn), bool(loss), float(xm))
         except (ValueError, KeyError, TypeError):
             continue
-        if len(idx) != 4 or any(not 0 <= i < n for i, n in zip(idx, shape)):
+        if len(idx) != len(shape) or any(not 0 <= i < n for i, n in zip(idx, shape)):
             continue
         if not all(math.isfinite(v) for v in (values[0], values[1], values[3])):
             continue
@@ -95,10 +96,11 @@ def read_sidecar(path, key: str, shape) -> dict | None:
 class _Sidecar:
     """Append-only record of finished runs (flushed per batch, fsynced every few seconds)."""
 
-    def __init__(self, path: Path, key: str, shape, valid: bool):
+    def __init__(self, path: Path, key: str, shape, valid: bool, dims=None):
         self.path = path
         self.key = key
         self.shape = shape
+        self.dims = dims
         self._fh = None
         self._valid = valid
         self._last_sync = 0.0
@@ -115,6 +117,8 @@ class _Sidecar:
         else:
             fh = open(self.path, "wb")
             head = dict(wheelrail_sweep=STUDY_SCHEMA, key=self.key, shape=list(self.shape))
+            if self.dims is not None:
+                head["dims"] = list(self.dims)
             fh.write(json.dumps(head).encode() + b"\n")
         self._fh = fh
 
@@ -172,8 +176,21 @@ class _Recorder:
 
 
 # ---------------------------------------------------------------------------------- dataset
+def _vary_coord(key: str, values) -> tuple:
+    """The coordinate of a varied field: its values with the field's unit and description."""
+    md = vary_metadata(key)
+    unit = "1" if md["unit"] in ("", "-") else md["unit"]
+    dtype = np.int64 if md["integer"] else float
+    return (key, np.array(values, dtype=dtype), dict(units=unit, long_name=md["doc"]))
+
+
 def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict) -> xr.Dataset:
-    dims = ("flat", "depth", "speed", "position")
+    dims = grid.dims
+    if grid.radius_lengths is None:
+        length = (("flat", "depth"), np.array(grid.lengths, dtype=float))
+    else:
+        length = (("flat", "depth", "wheel.radius"),
+                  np.moveaxis(np.array(grid.radius_lengths, dtype=float), 0, -1))
     ds = xr.Dataset(
         data_vars=dict(
             max_force=(dims, arrays["max_force"], dict(
@@ -192,15 +209,18 @@ def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict) -> xr
             speed=("speed", np.array(grid.speeds), dict(units="m/s", long_name="train speed")),
             position=("position", np.array(grid.positions), dict(
                 units="1", long_name="impact position, fraction of a sleeper bay from a sleeper")),
-            length=(("flat", "depth"), np.array(grid.lengths, dtype=float), dict(
+            length=(*length, dict(
                 units="m", long_name="true flat length (new flat: l0 of its depth)")),
+            **{k: _vary_coord(k, values) for k, values in grid.vary},
         ),
     )
+    fixed = _SWEPT | {tuple(k.split(".", 1)) for k in grid.vary_keys}
     attrs = {k: v for k, v in model.attrs().items()
-             if tuple(k.split("_", 1)) not in _SWEPT}
+             if tuple(k.split("_", 1)) not in fixed}
     attrs.update(title="wheelrail parameter study", wheelrail_version=__version__,
-                 study_key=key, study_schema=STUDY_SCHEMA, n_runs=grid.n_runs,
-                 static_force=float(model.wheel.preload))
+                 study_key=key, study_schema=STUDY_SCHEMA, n_runs=grid.n_runs)
+    if "wheel.preload" not in grid.vary_keys:      # else the coordinate holds it
+        attrs["static_force"] = float(model.wheel.preload)
     if grid.length_ratio is not None:
         attrs["length_ratio"] = float(grid.length_ratio)
     attrs.update(extra)
@@ -212,7 +232,7 @@ def _write_netcdf(ds: xr.Dataset, out: Path) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     try:
-        ds.to_netcdf(tmp)
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=netcdf_encoding(ds))
         os.replace(tmp, out)
     finally:
         if tmp.exists():

@@ -1,0 +1,45 @@
+"""``wheelrail config``: write a model as TOML, each field with its unit and valid range."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import ParameterError
+from .options import add_model_options, model_from_args
+
+__all__ = ["add_parser", "cmd_config"]
+
+
+def add_parser(sub):
+    """Add the ``config`` subcommand to the subparsers ``sub``; returns its parser."""
+    p = sub.add_parser(
+        "config", help="write the default model (or the one the options describe) as TOML",
+        description=(
+            "Write a whole model as TOML, SI units, each field with its unit and valid range "
+            "as a comment: the defaults (the paper's), or the model the options describe "
+            "(the same options as 'run', applied as 'run' applies them, so that 'wheelrail "
+            "run --config FILE' runs exactly that model). Without FILE the text goes to "
+            "stdout."),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("file", nargs="?", metavar="FILE", help="TOML file to write (default: stdout)")
+    p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    add_model_options(p)
+    p.set_defaults(func=cmd_config)
+    return p
+
+
+def cmd_config(args) -> int:
+    """Write the model of ``args`` as TOML to ``args.file`` or stdout. Returns 0."""
+    model = model_from_args(args)
+    text = model.to_toml_text()
+    if args.file is None:
+        sys.stdout.write(text)
+        return 0
+    path = Path(args.file)
+    if path.exists() and not args.force:
+        raise ParameterError(f"{str(path)!r} exists; give --force to overwrite it")
+    path.write_text(text, encoding="utf-8")
+    print(f"wheelrail: model written to {path}", file=sys.stderr)
+    return 0

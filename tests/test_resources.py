@@ -1,0 +1,104 @@
+"""The size of a run is estimated and checked before any heavy work.
+
+The estimate is checked against what a run really takes (the growth of the process's peak
+resident memory, measured in a subprocess) and the refusals against their messages: the
+estimate, the limit and what to change.
+"""
+
+import math
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+from wheelrail import Limits, Model, ParameterError, simulate, simulate_direct
+from wheelrail.assembly import check_model, estimate
+
+
+def test_step_counts_follow_from_the_run_settings():
+    m = Model()
+    r = m.run
+    e = estimate(m)
+    assert e.n_steps == math.ceil((r.run_in + r.run_out) / (r.speed * r.time_step)) + 1
+    assert e.n_lags == round(r.greens_duration / r.time_step) + 1
+
+
+_RSS = """
+import sys, threading, time
+from wheelrail import Model, simulate
+from wheelrail.assembly import estimate
+from wheelrail.solver import prepare_greens
+
+def rss():
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * 4096
+
+small = Model().replace(kind="none", run_in=0.3, run_out=0.1)
+simulate(small, spring_forces=True)            # compile, load the Green's functions
+m = Model().replace(kind="none", run_out=float(sys.argv[1]))
+g = prepare_greens(m)
+base, peak, done = rss(), [0], threading.Event()
+
+def sample():
+    while not done.is_set():
+        peak[0] = max(peak[0], rss())
+        time.sleep(0.002)
+
+t = threading.Thread(target=sample)
+t.start()
+ds = simulate(m, greens=g, spring_forces=True)
+peak[0] = max(peak[0], rss())
+done.set()
+t.join()
+print(peak[0] - base, estimate(m, spring_forces=True).memory)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/statm")
+def test_memory_estimate_matches_the_measured_peak():
+    """A 42 m run with spring forces (151,201 steps x 501 springs, about 0.6 GiB): the
+    estimate lies within 25 % of the growth of the resident memory while it runs (sampled
+    every 2 ms; glibc's mmap threshold fixed so that large arrays come from fresh pages)."""
+    env = dict(os.environ, MALLOC_MMAP_THRESHOLD_="131072")
+    out = subprocess.run([sys.executable, "-c", _RSS, "40"], capture_output=True, text=True,
+                         check=True, timeout=300, env=env).stdout.split()
+    measured, estimated = float(out[0]), float(out[1])
+    assert estimated == pytest.approx(measured, rel=0.25)
+
+
+@pytest.mark.parametrize("over, needle", [
+    (dict(time_step=1e-9), r"needs about 105 GiB of memory, more than the limit"),
+    (dict(time_step=1e-7), r"would take about 2\.3e\+03 s on one core"),
+])
+def test_oversized_runs_are_refused_at_once(over, needle):
+    m = Model().replace(**over)
+    t0 = time.perf_counter()
+    with pytest.raises(ParameterError, match=needle) as exc:
+        simulate(m, cache=False)
+    assert time.perf_counter() - t0 < 1.0
+    msg = str(exc.value)
+    assert "time steps" in msg and "Run.time_step" in msg and "raise the limit" in msg
+
+
+def test_spring_forces_count_and_the_advice_names_them():
+    m = Model().replace(kind="none", speed=15 / 3.6, run_out=98.0)   # 1.2 million steps
+    check_model(m)                                                    # without springs
+    with pytest.raises(ParameterError, match=r"do not store the spring forces"):
+        check_model(m, spring_forces=True)
+    with pytest.raises(ParameterError, match=r"GiB of memory"):
+        simulate_direct(m.replace(n_bays=400), spring_forces=True)
+
+
+def test_a_larger_limit_lets_a_run_through():
+    m = Model().replace(time_step=1e-7)
+    with pytest.raises(ParameterError):
+        check_model(m)
+    check_model(m, Limits(seconds=1e4))
+
+
+def test_default_limits():
+    lim = Limits()
+    assert 0 < lim.memory <= 4 * 2 ** 30
+    assert lim.seconds == 120.0
