@@ -57,7 +57,7 @@ import numpy as np
 from numba import njit
 
 from .contact import bedding_force, solve_contact
-from .profile import round_profile, window_gap
+from .profile import gap_is_round, round_profile, window_gap
 from .stepping import (STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE,
                        record_contact)
 
@@ -207,9 +207,16 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
     zx = np.empty(ns)
     rbuf = np.empty(ns)
     xi_w0 = out.xi_wheel0[0]
+    s_is_base = False
+    n_extra = prof.extra_kind.shape[0]
+    n_rough = rough.values.shape[0]
+    half_window = xp[ns - 1]
     for n in range(n0, n1):
         phi = (x[n] - run.x_impact) / prof.true_radius
-        window_gap(phi, x[n], xp, prof, rough, base, math.inf, rbuf, zbuf, zx, s)
+        if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius, n_extra,
+                                           n_rough, half_window)):
+            s_is_base = window_gap(phi, x[n], xp, prof, rough, base, math.inf, rbuf, zbuf, zx, s,
+                                   s_is_base)
         if n == 0:
             xr = cint[0] * P
             for k in range(4):
@@ -281,6 +288,7 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
         out.force[n] = F
         out.xi_wheel[n] = xi_w0 - z[1]
         out.xi_rail[n] = xir
-        if record_contact(n, delta, s, kdx, n_c, xp, out, store_springs):
+        if record_contact(n, delta, s, kdx, n_c, xp, out.contact_length, out.springs,
+                          store_springs):
             return STATUS_EDGE, n
     return STATUS_OK, n1

@@ -25,8 +25,8 @@ from numba import njit
 from .roughness import sample_roughness
 
 __all__ = ["round_profile", "wheel_profile", "wheel_profile_below", "flat_in_window",
-           "any_flat_in_window", "extra_flats_below", "window_gap", "KIND_NONE", "KIND_NEW",
-           "KIND_ROUNDED"]
+           "any_flat_in_window", "extra_flats_below", "gap_is_round", "window_gap",
+           "KIND_NONE", "KIND_NEW", "KIND_ROUNDED"]
 
 KIND_NONE = 0
 KIND_NEW = 1
@@ -224,7 +224,33 @@ def extra_flats_below(phi, xp, R, kinds, depths, half_angles, angles, base, limi
 
 
 @njit(cache=True)
-def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s):
+def gap_is_round(phi, kind, half_angle, radius, n_extra, n_rough, half_window):
+    """True when the gap function is the round profile: no roughness table (``n_rough``
+    samples), no further flats (``n_extra``) and the main flat out of the window.
+
+    Parameters
+    ----------
+    phi : float, rad
+        Wheel angle.
+    kind : int
+        Main flat's kind code.
+    half_angle : float, rad
+        Main flat's half centre angle on the reduced wheel.
+    radius : float, m
+        Radius of the reduced wheel.
+    n_extra : int
+        Number of further flats.
+    n_rough : int
+        Samples of the roughness table.
+    half_window : float, m
+        Largest |x'| of the window.
+    """
+    return (n_rough == 0 and n_extra == 0
+            and (kind == KIND_NONE or not flat_in_window(phi, half_angle, half_window, radius)))
+
+
+@njit(cache=True)
+def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base):
     """Gap function s_j = z_W(phi, x'_j) - r(x + x'_j) [m] over the window (paper eq. 19).
 
     z_W is the profile of the wheel with all its flats (the main flat of ``prof`` at the
@@ -255,8 +281,23 @@ def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s):
         Scratch space.
     s : ndarray (n,), m
         Written with the gap function.
+    s_is_base : bool
+        ``s`` holds the round profile already (as returned by the previous call): then a
+        round gap (:func:`gap_is_round`) leaves it as it is.  The kernels skip the call
+        altogether in that case.
+
+    Returns
+    -------
+    bool
+        Whether ``s`` now holds the round profile ``base`` (pass it to the next call).
     """
     ns = xp.shape[0]
+    if gap_is_round(phi, prof.kind, prof.half_angle, prof.radius, prof.extra_kind.shape[0],
+                    rough.values.shape[0], xp[ns - 1]):
+        if not s_is_base:
+            for j in range(ns):
+                s[j] = base[j]
+        return True
     use_rough = rough.values.shape[0] > 0
     if use_rough:
         sample_roughness(rough.values, rough.x0, rough.dx, x, xp, rbuf)
@@ -283,9 +324,7 @@ def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s):
         else:
             for j in range(ns):
                 s[j] = z[j]
-    elif use_rough:
-        for j in range(ns):
-            s[j] = base[j] - rbuf[j]
-    else:
-        for j in range(ns):
-            s[j] = base[j]
+        return False
+    for j in range(ns):            # roughness, no flat in the window
+        s[j] = base[j] - rbuf[j]
+    return False

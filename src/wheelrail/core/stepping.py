@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from .contact import solve_contact
-from .profile import round_profile, window_gap
+from .profile import gap_is_round, round_profile, window_gap
 
 __all__ = ["run_fast", "record_contact", "STATUS_OK", "STATUS_UNSTABLE", "STATUS_EDGE",
            "STATUS_NO_CONVERGENCE"]
@@ -44,18 +44,18 @@ STATUS_NO_CONVERGENCE = 3
 
 
 @njit(cache=True)
-def record_contact(n, delta, s, kdx, n_c, xp, out, store_springs):
-    """Store the contact length [m] (and the spring forces [N]) of step ``n`` in ``out``.
+def record_contact(n, delta, s, kdx, n_c, xp, contact_length, springs, store_springs):
+    """Store the contact length [m] (and the spring forces [N]) of step ``n``.
 
     Returns True when a spring at either edge of the window is in contact: the window is
     too short to hold the contact zone.
     """
     ns = s.shape[0]
-    out.contact_length[n] = n_c * (xp[1] - xp[0])
+    contact_length[n] = n_c * (xp[1] - xp[0])
     if store_springs:
         for j in range(ns):
             d = delta - s[j]
-            out.springs[n, j] = kdx * d if d > 0.0 else 0.0
+            springs[n, j] = kdx * d if d > 0.0 else 0.0
     return n_c > 0 and (delta - s[0] > 0.0 or delta - s[ns - 1] > 0.0)
 
 
@@ -173,6 +173,13 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
     Cw = wheel.C
     xp = contact.xp
     kdx = contact.kdx
+    force_limit = run.force_limit
+    x_impact = run.x_impact
+    true_radius = prof.true_radius
+    element_length = track.element_length
+    F_out = out.force
+    xiw_out = out.xi_wheel
+    xir_out = out.xi_rail
     n_pos = W.shape[0] - 1
     n_g = W.shape[1]
     n_fine = W_near.shape[0] - 1
@@ -220,6 +227,10 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
         cW += Cw[q] * G1[q]
     u_prev = 0.0
     xi_w0 = 0.0
+    s_is_base = False
+    n_extra = prof.extra_kind.shape[0]
+    n_rough = rough.values.shape[0]
+    half_window = xp[ns - 1]
     for n in range(n_steps):
         kk = n_g + n
         x = x_start + n * v * dt
@@ -230,7 +241,7 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
         i0 = row_n[kk]
         a0 = alpha_n[kk]
         w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
-        e = (x / track.element_length) % 1.0 * n_int
+        e = (x / element_length) % 1.0 * n_int
         ie = int(math.floor(e))
         if ie >= n_int:
             ie = n_int - 1
@@ -253,12 +264,15 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
             out.xi_wheel0[0] = xi_w0
             delta_hist = xi_w0 + cW * P - acc
         # --- gap function; the approach cannot exceed delta_hist
-        phi = (x - run.x_impact) / prof.true_radius
-        window_gap(phi, x, xp, prof, rough, base, delta_hist, rbuf, z, zx, s)
+        phi = (x - x_impact) / true_radius
+        if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius, n_extra,
+                                           n_rough, half_window)):
+            s_is_base = window_gap(phi, x, xp, prof, rough, base, delta_hist, rbuf, z, zx, s,
+                                   s_is_base)
         F, delta, n_c = solve_contact(delta_hist, c, s, kdx, work)
         if n_c < 0:
             return STATUS_NO_CONVERGENCE, n
-        if not (F <= run.force_limit) or not math.isfinite(delta):
+        if not (F <= force_limit) or not math.isfinite(delta):
             return STATUS_UNSTABLE, n
         # --- store, advance the wheel state
         u = F - P
@@ -269,9 +283,10 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
         Fb[kk] = alpha[kk] * F
         Fa_n[kk] = (1.0 - alpha_n[kk]) * F
         Fb_n[kk] = alpha_n[kk] * F
-        out.force[n] = F
-        out.xi_wheel[n] = xi_w0 - y_hist - cW * u
-        out.xi_rail[n] = acc + (w_now + c_int) * F
-        if record_contact(n, delta, s, kdx, n_c, xp, out, store_springs):
+        F_out[n] = F
+        xiw_out[n] = xi_w0 - y_hist - cW * u
+        xir_out[n] = acc + (w_now + c_int) * F
+        if record_contact(n, delta, s, kdx, n_c, xp, out.contact_length, out.springs,
+                          store_springs):
             return STATUS_EDGE, n
     return STATUS_OK, n_steps
