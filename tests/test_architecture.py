@@ -190,3 +190,45 @@ def test_every_module_declares_all():
                  for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
                  if isinstance(t, ast.Name)}
         assert "__all__" in names, f"{name} has no __all__"
+
+
+def test_the_command_line_starts_without_heavy_imports():
+    """``wheelrail --version`` and ``--help`` load neither numba, xarray, scipy, matplotlib
+    nor Dask (the package's API is imported on first use), and start in well under 0.3 s."""
+    import subprocess
+    import sys
+    import time
+
+    code = ("import sys, wheelrail.cli\n"
+            "wheelrail.cli.build_parser()\n"
+            "heavy = [m for m in ('numba', 'xarray', 'scipy', 'matplotlib', 'dask', 'distributed')"
+            " if m in sys.modules]\n"
+            "print(heavy)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]"
+    best = min(_timed([sys.executable, "-m", "wheelrail", "--version"]) for _ in range(3))
+    assert best < 0.3
+
+
+def _timed(cmd) -> float:
+    import subprocess
+    import time
+
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def test_the_lazy_public_api_resolves_every_name():
+    """Every public name resolves to the object of the module the table names."""
+    import importlib
+
+    import wheelrail
+
+    for name in wheelrail.__all__:
+        module = wheelrail._LAZY.get(name)
+        if module is not None:
+            assert getattr(wheelrail, name) is getattr(
+                importlib.import_module(f"wheelrail.{module}"), name)
+    assert set(wheelrail._LAZY) <= set(wheelrail.__all__)

@@ -203,12 +203,15 @@ def test_axle_load_range_in_tonnes(capsys):
 
 def test_cross_field_error_in_the_options_units(capsys):
     """A rounded flat 0.9 mm deep must be longer than the new flat of that depth on the
-    R = 0.45 m wheel, l0 = 2 sqrt(R^2 - (R - d)^2) = 56.89 mm."""
-    l0_mm = 2 * math.sqrt(0.45 ** 2 - (0.45 - 0.9e-3) ** 2) * 1e3
+    R = 0.45 m wheel, l0 = 2 sqrt(R^2 - (R - d)^2) = 56.89 mm, and fit on the reduced wheel
+    R/2: l < R l0 / l0*, l0* = 2 sqrt((R/2)^2 - (R/2 - d)^2) (636.7 mm)."""
+    R, d = 0.45, 0.9e-3
+    l0 = 2 * math.sqrt(R ** 2 - (R - d) ** 2)
+    l_max = R * l0 / (2 * math.sqrt((R / 2) ** 2 - (R / 2 - d) ** 2))
     assert main(["run", "--flat", "rounded", "--length", "40"]) == 2
     line = _one_error_line(_err(capsys))
     assert line.startswith("wheelrail: error: --length 40: ")
-    assert f"valid range ({l0_mm:g}, 900) mm" in line
+    assert f"valid range ({l0 * 1e3:g}, {l_max * 1e3:g}) mm" in line
 
 
 def test_errors_of_config_fields_keep_the_library_words(capsys, tmp_path):

@@ -112,3 +112,15 @@ def test_fewest_bays_accepted_by_the_model_can_run():
     assert abs(F.mean() / m.wheel.preload - 1) < 0.01
     with pytest.raises(ParameterError, match=r"valid range \[13, 1000\]"):
         m.replace(n_bays=12)
+
+
+def test_rounded_flat_range_is_the_range_that_runs():
+    """On the reduced wheel R* = R/2 the flat's length becomes l* = l l0*/l0, which must stay
+    below 2 R*: l < R l0 / l0* = R sqrt(2 R d - d^2) / sqrt(R d - d^2) (0.6367 m for the
+    paper's wheel and 0.9 mm).  Model used to accept up to 0.9 m, and the solver failed."""
+    R, d = 0.45, 0.9e-3
+    l_max = R * math.sqrt(2 * R * d - d * d) / math.sqrt(R * d - d * d)
+    ok = Model().replace(length=0.99 * l_max, run_in=1.0, run_out=0.2)
+    assert simulate(ok)["contact_force"].max() > 0
+    with pytest.raises(ParameterError, match=rf"valid range \(0.0568925, {l_max:.6g}\) m"):
+        Model().replace(length=1.01 * l_max)

@@ -22,16 +22,27 @@ a layer after its own (``tests/test_architecture.py`` holds the layers and check
 quantities are SI.
 """
 
+import importlib
+
 from ._version import __version__
-from .assembly import Limits
 from .errors import ConfigError, NumericalInstabilityError, ParameterError, StudyError, WheelrailError
-from .greens import MovingGreens, moving_greens
-from .parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
-from .results import summary
-from .direct import simulate_direct
-from .solver import simulate
-from .studies import envelopes, sweep
-from .verify import verify
+
+#: public name -> the module that defines it.  The modules are imported on first use
+#: (PEP 562), so that ``import wheelrail.cli`` -- ``wheelrail --version``, ``--help`` -- loads
+#: neither numba nor xarray; ``import wheelrail.results`` (or any call of the API that makes
+#: a result) registers the ``ds.wheelrail`` accessor of xarray Datasets.
+_LAZY = {
+    "Limits": "assembly",
+    "MovingGreens": "greens", "moving_greens": "greens",
+    "Contact": "parameters", "Flat": "parameters", "FlatKind": "parameters",
+    "Model": "parameters", "Run": "parameters", "Track": "parameters", "Wheel": "parameters",
+    "new_flat_length": "parameters",
+    "summary": "results",
+    "simulate_direct": "direct",
+    "simulate": "solver",
+    "envelopes": "studies", "sweep": "studies",
+    "verify": "verify",
+}
 
 __all__ = [
     "Model", "Wheel", "Track", "Contact", "Flat", "FlatKind", "Run", "new_flat_length",
@@ -39,3 +50,16 @@ __all__ = [
     "WheelrailError", "ParameterError", "ConfigError", "NumericalInstabilityError", "StudyError",
     "Limits", "__version__",
 ]
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'wheelrail' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

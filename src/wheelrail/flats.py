@@ -19,7 +19,7 @@ from .core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
 from .errors import ParameterError
 from .validation import coerce_enum, param, validate
 
-__all__ = ["FlatKind", "Flat", "new_flat_length", "FlatGeometry", "flat_geometry", "contour",
+__all__ = ["FlatKind", "Flat", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
            "profile"]
 
 
@@ -38,6 +38,24 @@ def new_flat_length(depth: float, radius: float) -> float:
     """
     half_angle = math.acos(1.0 - depth / radius)
     return 2.0 * radius * math.sin(half_angle)
+
+
+def rounded_flat_max_length(depth: float, wheel_radius: float) -> float:
+    """Longest true length [m] of a rounded flat of ``depth`` [m] on a wheel of radius R [m].
+
+    The flat is built on the reduced wheel R* = R/2 with the length l* = (l / l0) l0*
+    (module docstring), which must stay below the reduced wheel's diameter 2 R*; so
+    l < 2 R* l0 / l0*, and l < 2 R on the true wheel.  With R = 0.45 m and d = 0.9 mm this
+    is 0.636 m.
+
+    Parameters
+    ----------
+    depth : float, m
+    wheel_radius : float, m
+    """
+    l0 = new_flat_length(depth, wheel_radius)
+    l0_red = new_flat_length(depth, wheel_radius / 2)
+    return min(2 * wheel_radius, wheel_radius * l0 / l0_red)
 
 
 @dataclass(frozen=True)

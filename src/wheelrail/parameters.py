@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ConfigError, ParameterError
-from .flats import Flat, FlatKind, new_flat_length
+from .flats import Flat, FlatKind, new_flat_length, rounded_flat_max_length
 from .irregularities import Irregularities
 from .validation import param, range_text, validate
 
@@ -475,27 +475,29 @@ class Model:
         # Flat.depth is in (0, 10 mm] and R >= 50 mm, so every flat fits on the reduced wheel
         if fl.kind is FlatKind.ROUNDED:
             l0 = new_flat_length(fl.depth, R)
+            l_max = rounded_flat_max_length(fl.depth, R)
             if not fl.length > l0:
                 raise ParameterError(
                     f"Flat.length = {fl.length!r} m: a rounded flat must be longer than the new "
-                    f"flat of the same depth, l0 = {l0:.6g} m; valid range ({l0:.6g}, {2 * R:g}) m",
+                    f"flat of the same depth, l0 = {l0:.6g} m; valid range ({l0:.6g}, {l_max:.6g}) m",
                     field="Flat.length", reason="a rounded flat must be longer than the new flat "
-                                                "of the same depth", valid=(l0, 2 * R, True, True, "m"))
-            if fl.length >= 2 * R:
+                                                "of the same depth", valid=(l0, l_max, True, True, "m"))
+            if fl.length >= l_max:
                 raise ParameterError(
-                    f"Flat.length = {fl.length!r} m must be shorter than the wheel diameter "
-                    f"{2 * R:g} m; valid range ({l0:.6g}, {2 * R:g}) m", field="Flat.length",
-                    reason="a rounded flat must be shorter than the wheel diameter",
-                    valid=(l0, 2 * R, True, True, "m"))
+                    f"Flat.length = {fl.length!r} m is too long to fit on the reduced wheel "
+                    f"R* = R/2 that the contact model uses; valid range ({l0:.6g}, {l_max:.6g}) m",
+                    field="Flat.length", reason="a rounded flat must fit on the reduced wheel",
+                    valid=(l0, l_max, True, True, "m"))
         for i, ef in enumerate(self.irregularities.extra_flats):
             where = f"Irregularities.extra_flats[{i}]"
             if ef.kind is FlatKind.ROUNDED:
                 l0 = new_flat_length(ef.depth, R)
-                if not l0 < ef.length < 2 * R:
+                l_max = rounded_flat_max_length(ef.depth, R)
+                if not l0 < ef.length < l_max:
                     raise ParameterError(
                         f"{where}.length = {ef.length!r} m: a rounded flat must be longer than "
-                        f"the new flat of the same depth and shorter than the wheel diameter; "
-                        f"valid range ({l0:.6g}, {2 * R:g}) m")
+                        f"the new flat of the same depth and fit on the reduced wheel; "
+                        f"valid range ({l0:.6g}, {l_max:.6g}) m")
         limit = run_in_limit(fl, R, self.irregularities)
         if fl.kind is not FlatKind.NONE and not self.irregularities.extra_flats:
             circumference = 2 * math.pi * R
