@@ -1,7 +1,15 @@
 # Two commands do everything on a fresh machine with Python >= 3.11 and pip:
 #   make demo   set up .venv with pinned dependencies, run the paper's default case, write its figure
 #   make test   the same set-up, then the test suite
-PYTHON ?= $(shell command -v python3.13 || command -v python3.12 || command -v python3.11 || command -v python3)
+# the first interpreter that runs and is >= 3.11 (a pyenv shim of a version that is not
+# installed is found by `command -v` but does not run); 3.11 first, the version the lock is
+# tested with
+ifeq ($(origin PYTHON),undefined)
+PYTHON := $(shell for p in python3.11 python3.12 python3.13 python3; do \
+            command -v $$p >/dev/null 2>&1 && \
+            $$p -c "import sys; sys.exit(sys.version_info < (3, 11))" >/dev/null 2>&1 && \
+            { command -v $$p; break; }; done)
+endif
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
@@ -20,6 +28,8 @@ endif
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml requirements/lock.txt
+	@test -n "$(PYTHON)" || { echo "make: no Python >= 3.11 found (tried python3.11," \
+	    "python3.12, python3.13, python3); run e.g. make $(MAKECMDGOALS) PYTHON=/path/to/python3.11"; exit 1; }
 	@$(PYTHON) $(IS_311) 2>/dev/null || { echo "make: '$(PYTHON)' is not Python >= 3.11;" \
 	    "run e.g. make $(MAKECMDGOALS) PYTHON=python3.11"; exit 1; }
 	@$(PY) $(IS_311) 2>/dev/null || { echo "make: $(VENV) has no working Python >= 3.11: rebuilding it"; \

@@ -125,3 +125,26 @@ def test_an_old_base_python_is_refused_before_anything_is_removed(tree):
     assert r.returncode != 0
     assert "is not Python >= 3.11" in r.stdout + r.stderr
     assert (tree / ".venv" / "marker").exists()
+
+
+def test_the_default_python_skips_interpreters_that_do_not_run(tree):
+    """On this kind of machine pyenv puts a `python3.13` shim on PATH that only prints an
+    error: `command -v` finds it, so a search by name alone picked it and `make demo`
+    failed on a fresh clone.  The search must take the first interpreter that runs and is
+    >= 3.11, and say so when there is none."""
+    shims = tree / "shims"
+    _script(shims / "python3.11", "#!/bin/sh\necho 'pyenv: python3.11: command not found' >&2\nexit 127\n")
+    _script(shims / "python3.12", OLD_PYTHON)
+    _script(shims / "python3.13", BASE_PYTHON)
+    env_path = f"{shims}:/usr/bin:/bin"
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    env["PATH"] = env_path
+    r = subprocess.run(["make", "--no-print-directory", "-n", "setup"], cwd=tree, env=env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert f"{shims / 'python3.13'} -m venv .venv" in r.stdout, r.stdout
+    for name in ("python3.11", "python3.12", "python3.13", "python3"):   # shadow every name
+        _script(shims / name, OLD_PYTHON)
+    r = subprocess.run(["make", "--no-print-directory", "setup"], cwd=tree, env=env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode != 0 and "no Python >= 3.11 found" in r.stdout + r.stderr
