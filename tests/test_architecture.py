@@ -26,9 +26,10 @@ LAYERS = [
     ("subsystems", ["wheelrail.wheel", "wheelrail.track", "wheelrail.contact"]),
     ("greens", ["wheelrail.greens"]),
     ("assembly", ["wheelrail.assembly"]),
+    ("steady", ["wheelrail.steady"]),
     ("results", ["wheelrail.results", "wheelrail.spectra"]),
     ("solvers", ["wheelrail.solver", "wheelrail.direct"]),
-    ("verification", ["wheelrail.verify"]),
+    ("verification", ["wheelrail.verification"]),
     ("studies", ["wheelrail.studies"]),
     ("plotting", ["wheelrail.plotting"]),
     ("figures", ["wheelrail.figures"]),
@@ -232,3 +233,13 @@ def test_the_lazy_public_api_resolves_every_name():
             assert getattr(wheelrail, name) is getattr(
                 importlib.import_module(f"wheelrail.{module}"), name)
     assert set(wheelrail._LAZY) <= set(wheelrail.__all__)
+
+
+def test_no_public_name_is_shadowed_by_a_submodule():
+    """Importing a submodule sets it as an attribute of its package: a submodule named like
+    a lazily imported public name (``wheelrail/verify.py`` and ``wheelrail.verify()``)
+    would replace the function by the module once anything imported the module."""
+    import wheelrail
+
+    modules = {p.stem for p in PACKAGE.glob("*.py")} | {p.name for p in PACKAGE.iterdir() if p.is_dir()}
+    assert not (set(wheelrail._LAZY) & modules)

@@ -176,3 +176,102 @@ def test_config_command_writes_a_model_that_reads_back(tmp_path):
     p.write_text(r.stdout)
     assert Model.from_toml(p) == Model()
     assert "# [m/s] train speed v; valid range (0, 150] m/s" in r.stdout
+
+
+# ------------------------------------------------------------------ the size of a run first
+@pytest.mark.parametrize("args", [
+    ["run", "--dt", "1e-9"],
+    ["run", "--dt", "1e-7"],
+    ["run", "--speed", "0.01"],
+    ["run", "--flat", "none", "--speed", "15", "--distance", "100", "--springs", "--out", "X.nc"],
+])
+def test_too_large_runs_are_refused_at_once(args, capsys, tmp_path, monkeypatch):
+    """Each would need gigabytes or hours; it is refused before any work (well under 2 s),
+    in one line that gives the estimate, the limit and the option that raises it."""
+    import time
+
+    monkeypatch.chdir(tmp_path)
+    t0 = time.perf_counter()
+    assert main(args) == 2
+    assert time.perf_counter() - t0 < 2.0
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "more than the limit of" in err
+    assert ("GiB of memory" in err and "--max-memory" in err) or (" s on one core" in err and "--max-time" in err)
+    assert not (tmp_path / "X.nc").exists()
+
+
+def test_limits_options_raise_and_lower_the_limits(capsys, monkeypatch):
+    """A run 20 m long needs about 11 MB: on a machine of 16 MiB (so a default limit of
+    8 MiB) it is refused, and --max-memory 0.014 [GiB] lets it through; --max-time refuses
+    it below its estimate (the Green's functions and 72,000 steps: about 3.4 s) and lets it
+    through above."""
+    import wheelrail.assembly as assembly
+
+    run = ["run", "--flat", "none", "--distance", "20", "--json"]
+    monkeypatch.setattr(assembly, "_physical_memory", lambda: 0.016 * 2 ** 30)
+    assert main(run) == 2
+    err = capsys.readouterr().err
+    assert "more than the limit of 0.008 GiB" in err and "--max-memory" in err
+    assert main([*run, "--max-memory", "0.014"]) == 0
+    assert json.loads(capsys.readouterr().out)["max_force_kN"] > 100
+    assert main([*run, "--max-memory", "0.02"]) == 2            # more than the machine has
+    assert "this machine's memory" in capsys.readouterr().err
+    monkeypatch.undo()
+    assert main([*run, "--max-time", "1"]) == 2
+    assert "more than the limit of 1 s" in capsys.readouterr().err
+    assert main([*run, "--max-time", "10"]) == 0
+    capsys.readouterr()
+
+
+# ------------------------------------------------------------------ messages in the units typed
+@pytest.mark.parametrize("option, value, unit", [
+    ("--speed", "541", "km/h"), ("--depth", "11", "mm"), ("--length", "2000", "mm"),
+    ("--impact-position", "1", ")"), ("--dt", "-1e-5", "s"), ("--half-window", "500", "mm"),
+    ("--radius", "10", "mm"), ("--axle-load", "0.1", "t"), ("--preload", "0.5", "kN"),
+    ("--pad-stiffness", "-120", "MN/m"), ("--run-in", "200", "m"), ("--distance", "1e3", "m"),
+])
+def test_every_field_option_is_answered_in_its_units(option, value, unit, capsys):
+    """The message quotes the option as typed and the valid range in the option's unit
+    (not the SI value: --speed 541 is not '150.28 m/s'); negative values parse as values."""
+    assert main(["config", option, value]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"wheelrail: error: {option} {value}: ") and len(err.splitlines()) == 1
+    rng = err.split("valid range ")[1]
+    assert rng.split(" (")[0].endswith(unit), err
+
+
+def test_study_values_are_answered_in_their_units(capsys):
+    """A depth of a study was refused as 'depth 0.5 m ... (0, 0.45) m': now in mm, with the
+    real limit of Flat.depth."""
+    assert main(["sweep", "--speeds", "100", "--flat", "new", "--depths", "0.5,500"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("wheelrail: error: --depths '0.5,500': 500 is outside the valid range "
+                   "[0.001, 10] mm (Flat.depth)")
+    assert main(["sweep", "--speeds", "50,600"]) == 2
+    assert "600 is outside the valid range (0, 540] km/h" in capsys.readouterr().err
+
+
+def test_no_run_in_fits_on_a_small_wheel(capsys):
+    """It said '(0, -0.123] m' for the run-in; now: the wheel is too small, and the radius
+    that is needed, in mm."""
+    assert main(["config", "--radius", "60", "--length", "50"]) == 2
+    err = capsys.readouterr().err
+    assert "--radius 60: the wheel is too small for a flat" in err
+    assert "valid range (79.5775, 2000] mm" in err and "-0." not in err
+
+
+def test_contact_mass_above_the_wheel_mass_warns_in_one_line(capsys):
+    assert main(["config", "--set", "wheel.contact_mass=1000"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("wheelrail: warning: Wheel.contact_mass = 1000 kg")
+
+
+def test_outputs_are_checked_before_the_study(tmp_path, capsys):
+    """sweep --out DIR.nc failed after the whole study; now at once, with the reason."""
+    folder = tmp_path / "study.nc"
+    folder.mkdir()
+    assert main(["sweep", "--speeds", "50,100", "--out", str(folder)]) == 2
+    assert "is a folder" in capsys.readouterr().err
+    assert main(["run", "--out", str(tmp_path / "missing" / "r.nc")]) == 2
+    assert f"folder '{tmp_path / 'missing'}' does not exist" in capsys.readouterr().err

@@ -25,7 +25,7 @@ from wheelrail.core.direct import banded_cholesky_solve, csr_matvec
 from wheelrail.direct import simulate_direct
 from wheelrail.errors import NumericalInstabilityError, ParameterError
 from wheelrail.track import TrackModel
-from wheelrail.verify import IMPACT_WINDOW_BEFORE, compare, verify
+from wheelrail.verification import IMPACT_WINDOW_BEFORE, compare, verify
 
 # fast vs direct, in % of the fast solver's peak force; measured worst case of the 12 cases:
 PEAK_TOL_PCT = 0.12      # peak force: 0.066 % (new flat, 50 km/h, position 0.7)
@@ -129,7 +129,7 @@ def test_round_wheel_oscillates_around_preload_at_sleeper_passing_frequency():
 
 
 def test_start_from_static_equilibrium():
-    m = _model(FlatKind.ROUNDED, 100, 0.2)
+    m = _model(FlatKind.ROUNDED, 100, 0.2, start="static")
     ds = simulate_direct(m)
     tm = TrackModel(m.track)
     P = m.wheel.preload
@@ -152,7 +152,7 @@ def test_static_start_is_forgotten_after_run_in():
     # the slowest build-up is near 150 km/h (NOTES.md); a 0.3 m longer run-in, i.e. another
     # start state, changes the peak by 0.033 % and the force over the impact by 0.10 % (RMS)
     # of the peak: as much as the fast solver differs from the direct one at 150 km/h
-    m = _model(FlatKind.ROUNDED, 150, 0.2)
+    m = _model(FlatKind.ROUNDED, 150, 0.2, start="static")
     a = simulate_direct(m)
     b = simulate_direct(m.replace(run_in=2.3))
     xa = a["x"].values

@@ -183,22 +183,22 @@ def test_config_paths_stay_relative_to_the_file_and_options_to_the_cwd(tmp_path,
     (["--speed", "541"], "--speed 541: outside the valid range (0, 540] km/h"),
     (["--radius", "30"], "--radius 30: outside the valid range (50, 2000] mm"),
     (["--pad-stiffness", "0"], "--pad-stiffness 0: outside the valid range (0, 1e+06] MN/m"),
-    (["--preload", "-1"], "--preload -1: outside the valid range (0, 10000] kN"),
+    (["--preload", "-1"], "--preload -1: outside the valid range [1, 10000] kN"),
     (["--set", "run.speed=200"], "--set run.speed=200: outside the valid range (0, 150] m/s"),
 ])
 def test_errors_quote_the_option_in_its_units(argv, expected, capsys):
     """The valid ranges are the fields' (Run.speed (0, 150] m/s, Wheel.radius (0.05, 2] m,
-    Track.pad_stiffness (0, 1e12] N/m, Wheel.preload (0, 1e7] N) in the option's units."""
+    Track.pad_stiffness (0, 1e12] N/m, Wheel.preload [1e3, 1e7] N) in the option's units."""
     assert main(["run", *argv]) == 2
     assert expected in _one_error_line(_err(capsys))
 
 
 def test_axle_load_range_in_tonnes(capsys):
     md = Wheel.__dataclass_fields__["preload"].metadata
-    hi_t = md["hi"] / (1e3 * G / 2)                     # wheel load 1e7 N = axle load / 2 * g
+    lo_t, hi_t = (md[k] / (1e3 * G / 2) for k in ("lo", "hi"))   # wheel load = axle load / 2 * g
     assert main(["run", "--axle-load", "5000"]) == 2
     line = _one_error_line(_err(capsys))
-    assert f"--axle-load 5000: outside the valid range (0, {hi_t:g}] t" in line
+    assert f"--axle-load 5000: outside the valid range [{lo_t:g}, {hi_t:g}] t" in line
 
 
 def test_cross_field_error_in_the_options_units(capsys):

@@ -68,9 +68,14 @@ _FIRST_AND_LATER = textwrap.dedent("""
     from conftest import coarse_model
     m = coarse_model().replace(kind="new", run_out=0.4)
     out = {}
-    for name, solve in (("fast", wheelrail.simulate), ("direct", wheelrail.simulate_direct)):
-        runs = [solve(m).attrs for _ in range(3)]
-        out[name] = [(a["wall_time_s"], a.get("compile_time_s")) for a in runs]
+    # the direct solver from static equilibrium: its steady start rolls 0.4 s of round wheel
+    # first, longer than numba's compilation, which would hide the split this test checks
+    for name, solve, mm in (("fast", wheelrail.simulate, m),
+                            ("direct", wheelrail.simulate_direct, m.replace(start="static"))):
+        runs = [solve(mm).attrs for _ in range(3)]
+        # with the steady start the kernel first compiles while the steady state is computed
+        out[name] = [(a["wall_time_s"], a.get("compile_time_s") or a.get("steady_time_s"))
+                     for a in runs]
     print(json.dumps(out))
 """)
 
@@ -78,7 +83,9 @@ _FIRST_AND_LATER = textwrap.dedent("""
 def test_first_run_wall_time_excludes_numba_compilation(tmp_path):
     """In a fresh process with an empty numba cache the kernels compile on the first run
     (seconds); ``wall_time_s`` of that run is still the time stepping alone, within a factor
-    of the later runs', and the compilation is reported as ``compile_time_s``."""
+    of the later runs', and the compilation is reported as ``compile_time_s`` (or, with the
+    steady start, inside ``steady_time_s``, the steady state's computation, which runs the
+    kernel first)."""
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     r = subprocess.run([sys.executable, "-c", _FIRST_AND_LATER,
                         os.path.dirname(os.path.abspath(__file__))],
@@ -90,5 +97,5 @@ def test_first_run_wall_time_excludes_numba_compilation(tmp_path):
         best_later = min(w for w, _ in later)
         # numba compiles for longer than a whole coarse run takes: the split is visible
         assert compile_time is not None and compile_time > 5 * best_later, (name, runs)
-        assert all(c is None for _, c in later), (name, runs)
+        assert all(not c for _, c in later), (name, runs)          # none again
         assert first < 3 * best_later + 0.01, (name, runs)

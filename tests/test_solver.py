@@ -17,7 +17,7 @@ from wheelrail.solver import prepare_greens
 # ---------------------------------------------------------------- the paper's numbers
 @pytest.mark.parametrize("speed, peak_kN", [(50, 207.0), (150, 192.0)])
 def test_figure7_peak_force(fig7_results, speed, peak_kN):
-    """The paper's peaks (section 5, Fig. 7); ours are 204.9 kN (1.0 % low) and 191.7 kN."""
+    """The paper's peaks (section 5, Fig. 7); ours are 204.9 kN (1.0 % low) and 191.6 kN."""
     s = summary(fig7_results[speed])
     assert s["max_force_kN"] == pytest.approx(peak_kN, rel=0.02)
 
@@ -64,7 +64,7 @@ def test_contact_zone_migrates_under_the_flat(fig7_results):
 def test_round_wheel_oscillates_around_P_at_sleeper_passing_frequency():
     v = 100 / 3.6
     L = 0.65
-    m = Model(flat=Flat(kind="none"), run=Run(speed=v, run_in=2.6, run_out=2.6))
+    m = Model(flat=Flat(kind="none"), run=Run(speed=v, run_in=2.6, run_out=2.6, start="static"))
     ds = simulate(m)
     F = ds.contact_force.values
     x = ds.x.values
@@ -80,7 +80,7 @@ def test_round_wheel_oscillates_around_P_at_sleeper_passing_frequency():
 
 
 def test_static_contact_length_is_hertzian():
-    m = Model(flat=Flat(kind="none"), run=Run(run_in=0.2, run_out=0.01))
+    m = Model(flat=Flat(kind="none"), run=Run(run_in=0.2, run_out=0.01, start="static"))
     ds = simulate(m)
     delta = static_approach(m.contact, m.wheel.radius, m.wheel.preload)
     a = np.sqrt(m.wheel.radius * delta)         # half-length on R* = R/2: a^2 = 2 R* delta
@@ -143,7 +143,7 @@ def test_divergence_is_reported_not_returned_as_nan():
 def test_contact_window_too_short_for_the_flat():
     # the rounded flat's contact zone migrates behind and ahead of the wheel centre (Fig. 8)
     m = Model().replace(kind="rounded", half_window=0.010)
-    with pytest.raises(ParameterError, match="half_window .* too short: the contact reached the edge"):
+    with pytest.raises(ParameterError, match="half_window .* too short: the contact patch spread to the edge"):
         simulate(m)
 
 

@@ -5,7 +5,7 @@ All studies here use a coarse model and a few runs; the reference values come fr
 cases, from closed-form flat geometry, from hand-made data, or from numpy reductions of the
 study's own per-run arrays.
 
-The runs are simulated in :mod:`wheelrail.studies.backends` (``backends.simulate`` is what
+The runs are simulated in :mod:`wheelrail.studies.backends` (``backends.run_one`` is what
 the tests wrap) and the Green's functions are integrated in :mod:`wheelrail.studies.sweep`
 (``sweep_mod.moving_greens``).  ``wheelrail.studies.sweep`` is the function (re-exported by
 the package), so the module is taken from ``importlib.import_module``.
@@ -30,8 +30,10 @@ import xarray as xr
 import wheelrail
 from wheelrail import Model, cli
 from wheelrail import studies
-from wheelrail.errors import ParameterError, StudyError, WheelrailError
+from wheelrail.errors import ParameterError, StudyError, WheelrailError, WheelrailWarning
 from wheelrail.studies import backends
+
+_RUN_ONE = backends.run_one      # the real one, whatever a test patches in
 from conftest import coarse_model
 
 sweep_mod = importlib.import_module("wheelrail.studies.sweep")
@@ -66,13 +68,13 @@ class Crash(RuntimeError):
 
 
 class Counter:
-    """Wraps backends.simulate: counts calls, optionally raises Crash after ``stop_after``."""
+    """Wraps backends.run_one: counts calls, optionally raises Crash after ``stop_after``."""
 
     def __init__(self, stop_after=None, delay=0.0):
         self.calls = []
         self.stop_after = stop_after
         self.delay = delay
-        self._simulate = wheelrail.solver.simulate
+        self._simulate = _RUN_ONE
 
     def __call__(self, model, **kw):
         if self.stop_after is not None and len(self.calls) >= self.stop_after:
@@ -283,7 +285,7 @@ def test_interrupted_study_resumes_without_recomputing(reference, tmp_path, monk
     n = reference.attrs["n_runs"]
     k = 5
     first = Counter(stop_after=k)
-    monkeypatch.setattr(backends, "simulate", first)
+    monkeypatch.setattr(backends, "run_one", first)
     with pytest.raises(Crash):
         studies.sweep(m, **kw)
     assert not out.exists()
@@ -291,7 +293,7 @@ def test_interrupted_study_resumes_without_recomputing(reference, tmp_path, monk
     assert len(recorded) == k and len(set(recorded)) == k
 
     second = Counter()
-    monkeypatch.setattr(backends, "simulate", second)
+    monkeypatch.setattr(backends, "run_one", second)
     ds = studies.sweep(m, **kw)
     assert len(second.calls) == n - k
     assert not set(first.calls) & set(second.calls)          # no finished run twice
@@ -303,7 +305,7 @@ def test_interrupted_study_resumes_without_recomputing(reference, tmp_path, monk
     def boom(*a, **k):
         raise AssertionError("a finished study must not compute anything")
 
-    monkeypatch.setattr(backends, "simulate", boom)
+    monkeypatch.setattr(backends, "run_one", boom)
     monkeypatch.setattr(sweep_mod, "moving_greens", boom)
     again = studies.sweep(m, **kw)
     assert_same_numbers(reference, again)
@@ -314,18 +316,18 @@ def test_sidecar_of_other_arguments_is_not_mixed_in(reference, tmp_path, monkeyp
     m = coarse_model()
     kw = dict(speeds=SPEEDS, flats=FLATS, workers=1, out=out, progress=False)
     # study A (other positions) interrupted, leaving its sidecar
-    monkeypatch.setattr(backends, "simulate", Counter(stop_after=4))
+    monkeypatch.setattr(backends, "run_one", Counter(stop_after=4))
     with pytest.raises(Crash):
         studies.sweep(m, positions=[0.1, 0.6], **kw)
     # study B with another model parameter, interrupted too
     m_b = m.replace(preload=100e3)
-    monkeypatch.setattr(backends, "simulate", Counter(stop_after=3))
+    monkeypatch.setattr(backends, "run_one", Counter(stop_after=3))
     with pytest.raises(Crash):
         studies.sweep(m_b, positions=N_POS, **kw)
     assert len(list(tmp_path.glob("study.nc.sweep-*.jsonl"))) == 2
     # the reference study shares neither sidecar: every run is computed
     count = Counter()
-    monkeypatch.setattr(backends, "simulate", count)
+    monkeypatch.setattr(backends, "run_one", count)
     ds = studies.sweep(m, positions=N_POS, **kw)
     assert len(count.calls) == reference.attrs["n_runs"]
     assert_same_numbers(reference, ds)
@@ -336,7 +338,7 @@ def test_sidecar_with_wrong_header_or_cut_line(reference, tmp_path, monkeypatch)
     m = coarse_model()
     kw = dict(speeds=SPEEDS, positions=N_POS, flats=FLATS, workers=1, out=out, progress=False)
     n = reference.attrs["n_runs"]
-    monkeypatch.setattr(backends, "simulate", Counter(stop_after=4))
+    monkeypatch.setattr(backends, "run_one", Counter(stop_after=4))
     with pytest.raises(Crash):
         studies.sweep(m, **kw)
     path, head, recorded = sidecar_records(out)
@@ -345,19 +347,21 @@ def test_sidecar_with_wrong_header_or_cut_line(reference, tmp_path, monkeypatch)
     last = text.rstrip(b"\n").rsplit(b"\n", 1)[1]
     path.write_bytes(text[:-1 - len(last) // 2])
     count = Counter(stop_after=1)          # compute one more, then stop again
-    monkeypatch.setattr(backends, "simulate", count)
+    monkeypatch.setattr(backends, "run_one", count)
     with pytest.raises(Crash):
         studies.sweep(m, **kw)
     _, _, recorded2 = sidecar_records(out)
     assert len(set(recorded2)) == 4        # 3 intact + 1 new; the cut one is gone
-    # a header of another study: nothing in the file is used
+    # a damaged header (another key: its checksum fails): every record carries a checksum of
+    # this study's key, so the 4 are still resumed, with a warning
     lines = path.read_bytes().split(b"\n")
     lines[0] = json.dumps(dict(head, key="0" * 64)).encode()
     path.write_bytes(b"\n".join(lines))
     count = Counter()
-    monkeypatch.setattr(backends, "simulate", count)
-    ds = studies.sweep(m, **kw)
-    assert len(count.calls) == n
+    monkeypatch.setattr(backends, "run_one", count)
+    with pytest.warns(WheelrailWarning, match="header is damaged; resuming the 4 records"):
+        ds = studies.sweep(m, **kw)
+    assert len(count.calls) == n - 4
     assert_same_numbers(reference, ds)
 
 
@@ -379,7 +383,7 @@ def test_parallel_study_interrupted_resumes(reference, tmp_path, monkeypatch):
     _, _, recorded = sidecar_records(out)
     assert 1 <= len(recorded) < n and len(set(recorded)) == len(recorded)
     count = Counter()
-    monkeypatch.setattr(backends, "simulate", count)
+    monkeypatch.setattr(backends, "run_one", count)
     ds = studies.sweep(m, workers=1, progress=False, **kw)
     assert len(count.calls) == n - len(recorded)
     assert_same_numbers(reference, ds)
@@ -393,11 +397,11 @@ def test_killed_process_resumes(reference, tmp_path, monkeypatch):
         import time, wheelrail
         from wheelrail import Model, Run, studies
         from wheelrail.studies import backends
-        real = backends.simulate
+        real = backends.run_one
         def slow(model, **kw):
             time.sleep(0.15)
             return real(model, **kw)
-        backends.simulate = slow
+        backends.run_one = slow
         if __name__ == "__main__":
             m = Model(run=Run(time_step={run['run_time_step']!r}, greens_duration=0.02,
                               n_positions=16, run_in=1.0, run_out=0.2))
@@ -424,7 +428,7 @@ def test_killed_process_resumes(reference, tmp_path, monkeypatch):
     _, _, recorded = sidecar_records(out)
     assert 4 <= len(recorded) < n and len(set(recorded)) == len(recorded)
     count = Counter()
-    monkeypatch.setattr(backends, "simulate", count)
+    monkeypatch.setattr(backends, "run_one", count)
     ds = studies.sweep(coarse_model(), speeds=SPEEDS, positions=N_POS, flats=FLATS,
                        workers=1, out=out, progress=False)
     assert len(count.calls) == n - len(recorded)
@@ -478,7 +482,7 @@ def test_killed_parallel_study_leaves_no_workers_and_resumes(tmp_path, monkeypat
     n = 2 * 16
     assert 6 <= len(recorded) < n and len(set(recorded)) == len(recorded)
     count = Counter()
-    monkeypatch.setattr(backends, "simulate", count)
+    monkeypatch.setattr(backends, "run_one", count)
     resumed = studies.sweep(coarse_model(), **grid, workers=1, out=out, progress=False)
     assert len(count.calls) == n - len(recorded)
     monkeypatch.undo()

@@ -5,7 +5,7 @@ the varied value (with Green's functions the test computes itself), from physics
 rail pad raises the impact force of a rounded flat; the preload sets the mean contact force
 of a round wheel), from closed-form flat geometry and from numpy reductions of the study's
 own per-run arrays.  The Green's-function integrations are counted by wrapping
-``wheelrail.studies.sweep.moving_greens``, the runs by wrapping ``backends.simulate``.
+``wheelrail.studies.sweep.moving_greens``, the runs by wrapping ``backends.run_one``.
 """
 
 import dataclasses
@@ -19,9 +19,11 @@ import xarray as xr
 
 import wheelrail
 from wheelrail import cli, studies
-from wheelrail.errors import ParameterError
+from wheelrail.errors import ParameterError, WheelrailWarning
 from wheelrail.solver import prepare_greens
 from wheelrail.studies import backends
+
+_RUN_ONE = backends.run_one      # the real one, whatever a test patches in
 from wheelrail.units import KMH
 from conftest import coarse_model
 
@@ -67,12 +69,12 @@ class Crash(RuntimeError):
 
 
 class RunCounter:
-    """Wraps backends.simulate: records each run's model, raises Crash after ``stop_after``."""
+    """Wraps backends.run_one: records each run's model, raises Crash after ``stop_after``."""
 
     def __init__(self, stop_after=None):
         self.models = []
         self.stop_after = stop_after
-        self._simulate = wheelrail.solver.simulate
+        self._simulate = _RUN_ONE
 
     def __call__(self, model, **kw):
         if self.stop_after is not None and len(self.models) >= self.stop_after:
@@ -132,7 +134,7 @@ def test_pad_study_layout_and_netcdf(pad_study):
     assert ds[PAD].attrs == dict(units="N/m", long_name="rail pad stiffness")
     assert "track_pad_stiffness" not in ds.attrs          # the coordinate holds it
     assert ds.attrs["track_ballast_stiffness"] == 140e6   # the fields not varied stay
-    assert ds.attrs["study_schema"] == 2
+    assert ds.attrs["study_schema"] == 3
     assert_same_numbers(ds, back)
     assert back[PAD].attrs["units"] == "N/m"
 
@@ -308,32 +310,43 @@ def test_resume_with_vary(pad_study, tmp_path, monkeypatch):
     kw = dict(**PAD_STUDY, workers=1, out=out, progress=False)
     n, k = ref.attrs["n_runs"], 5
     first = RunCounter(stop_after=k)
-    monkeypatch.setattr(backends, "simulate", first)
+    monkeypatch.setattr(backends, "run_one", first)
     with pytest.raises(Crash):
         studies.sweep(m, **kw)
     (side,) = tmp_path.glob("pads.nc.sweep-*.jsonl")
     lines = side.read_bytes().split(b"\n")
     head = json.loads(lines[0])
-    assert head["wheelrail_sweep"] == 2
+    assert head["wheelrail_sweep"] == 3
     assert head["shape"] == [2, 1, 1, 2, 3]
     assert head["dims"] == ["flat", "depth", "speed", "position", PAD]
     recorded = [tuple(json.loads(x)["i"]) for x in lines[1:] if x]
     assert len(set(recorded)) == k and all(len(i) == 5 for i in recorded)
 
-    # another study (other pad values) shares nothing with it: all its runs are computed
+    # another study (other pad values) shares nothing with it: all its runs are computed;
+    # once it is in pads.nc the first one's sidecar is removed (it could only be resumed by
+    # overwriting pads.nc), with a warning, and the first study no longer writes there
     other = RunCounter()
-    monkeypatch.setattr(backends, "simulate", other)
-    b = studies.sweep(m, speeds=[V100], positions=N_POS, flats=FLATS, vary={PAD: PADS[:2]},
-                      workers=1, out=tmp_path / "pads.nc", progress=False)
+    monkeypatch.setattr(backends, "run_one", other)
+    with pytest.warns(WheelrailWarning, match=f"removed {side.name}.*{k} finished run"):
+        b = studies.sweep(m, speeds=[V100], positions=N_POS, flats=FLATS, vary={PAD: PADS[:2]},
+                          workers=1, out=tmp_path / "pads.nc", progress=False)
     assert len(other.models) == b.attrs["n_runs"] == 8
     for v in VARS:
         np.testing.assert_array_equal(b[v].values, ref[v].isel({PAD: [0, 1]}).values)
-    assert side.exists()
+    assert not side.exists()
+    with pytest.raises(ParameterError, match="another study"):
+        studies.sweep(m, **kw)
 
     # the base model's own pad stiffness does not matter (the grid sets it): same study,
     # it resumes and computes only the missing runs
+    kw["out"] = out = tmp_path / "pads2.nc"
+    first = RunCounter(stop_after=k)
+    monkeypatch.setattr(backends, "run_one", first)
+    with pytest.raises(Crash):
+        studies.sweep(m, **kw)
+    (side,) = tmp_path.glob("pads2.nc.sweep-*.jsonl")
     second = RunCounter()
-    monkeypatch.setattr(backends, "simulate", second)
+    monkeypatch.setattr(backends, "run_one", second)
     ds = studies.sweep(with_track(m, pad_stiffness=200e6), **kw)
     assert len(second.models) == n - k
     done = {(x.flat.kind.value, x.run.impact_position, x.track.pad_stiffness)
@@ -357,7 +370,7 @@ def test_old_schema_sidecar_is_ignored(pad_study, tmp_path, monkeypatch):
         dict(i=[0, 0, 0, 0], r=[1.0, 0.5, 0, 0.0]),
         dict(i=[0, 0, 0, 0, 0], r=[1.0, 0.5, 0, 0.0])]) + "\n")
     count = RunCounter()
-    monkeypatch.setattr(backends, "simulate", count)
+    monkeypatch.setattr(backends, "run_one", count)
     ds = studies.sweep(m, **PAD_STUDY, workers=1, out=out, progress=False)
     assert len(count.models) == ref.attrs["n_runs"]
     assert_same_numbers(ref, ds)
@@ -384,7 +397,7 @@ def test_old_schema_sidecar_is_ignored(pad_study, tmp_path, monkeypatch):
 ])
 def test_bad_vary_fails_before_any_work(monkeypatch, vary, words):
     monkeypatch.setattr(sweep_mod, "moving_greens", boom)
-    monkeypatch.setattr(backends, "simulate", boom)
+    monkeypatch.setattr(backends, "run_one", boom)
     with pytest.raises(ParameterError) as info:
         studies.sweep(coarse_model(), speeds=[V100], positions=2, vary=vary, progress=False)
     msg = str(info.value)

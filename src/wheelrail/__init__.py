@@ -41,7 +41,7 @@ _LAZY = {
     "simulate_direct": "direct",
     "simulate": "solver",
     "envelopes": "studies", "sweep": "studies",
-    "verify": "verify",
+    "verify": "verification",
 }
 
 __all__ = [

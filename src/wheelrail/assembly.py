@@ -9,6 +9,11 @@ share (the run, the contact, the wheel profile, the roughness, the outputs) is b
 same code; only the track and the wheel differ: tabulated moving Green's functions and the
 wheel's exact discretisation for the fast kernel, finite-element matrices along the contact
 path and the wheel's Newmark matrices for the direct one.
+
+Where a run starts is decided here too (:func:`uses_steady_start`, :func:`run_time_step`,
+:func:`run_positions`): from static equilibrium ``run_in`` before the impact, or from the
+periodic steady state of the round wheel (:mod:`wheelrail.steady`) on a time grid that makes
+a sleeper bay a whole number of steps.
 """
 
 from __future__ import annotations
@@ -16,17 +21,19 @@ from __future__ import annotations
 import math
 import os
 import warnings
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 
 from . import wheel as wheel_mod
-from .contact import (WINDOW_CLEARANCE, WINDOW_MARGIN, linear_contact_stiffness, round_gap,
-                      static_approach, suggested_half_window, window_needed)
+from .contact import (WINDOW_CLEARANCE, WINDOW_MARGIN, hertz_approach, linear_contact_stiffness,
+                      round_gap, static_approach, suggested_half_window, window_needed)
 from .core.contact import approach_for_force
-from .core.records import (ContactRecord, DirectState, FETrack, GreensTrack, NewmarkWheel,
-                           OutputRecord, ProfileRecord, RoughnessRecord, RunRecord,
+from .core.profile import KIND_ROUNDED, rounded_flat_contour
+from .core.records import (ContactRecord, DirectState, FETrack, GreensTrack, HistoryRecord,
+                           NewmarkWheel, OutputRecord, ProfileRecord, RoughnessRecord, RunRecord,
                            StateSpaceWheel)
 from .core.roughness import sample_roughness
 from .core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
@@ -36,15 +43,19 @@ from .greens import MovingGreens, check_reach
 from .track import TrackModel
 from .irregularities import roughness_table
 from .irregularities.profile_files import MAX_PROFILE_VALUE
-from .parameters import Model
+from .parameters import Model, Start
 
 __all__ = ["Assembly", "assemble_fast", "assemble_direct", "check_model", "check_time_step",
            "Limits", "Estimate", "estimate", "check_resources", "check_track_length",
            "check_window", "max_time_step", "run_positions", "raise_for_status",
+           "roughness_half_window",
            "convolution_weights", "excitation_arrays", "extra_flat_arrays", "start_approach",
            "FORCE_LIMIT_FACTOR", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS",
            "MAX_EXTENDED_RUN_OUT", "TrackIrregularity", "discrete_irregularities", "run_stretch",
-           "irregularities_outside", "cover_irregularities", "warn_irregularities_outside"]
+           "irregularities_outside", "cover_irregularities", "warn_irregularities_outside",
+           "uses_steady_start", "steps_per_bay", "run_time_step", "static_history",
+           "CONTOUR_INTERVALS", "fast_track_wheel", "check_greens", "continue_direct",
+           "direct_start_range"]
 
 #: a contact force above this many times the preload is taken as numerical divergence: no
 #: wheel/rail impact comes near it (the paper's largest is 2.7 P), and a run-away must be
@@ -57,6 +68,97 @@ STEPS_PER_CONTACT_PERIOD = 4
 #: bays of track that must stay between the contact window and either end of the
 #: finite-element model in the direct solver
 END_MARGIN_BAYS = 5
+
+#: intervals of the contour table of a rounded flat (:func:`wheelrail.core.profile.
+#: rounded_profile_table`) for the steady start; interpolation error below 4e-13 m at 0.9 mm
+CONTOUR_INTERVALS = 256
+
+#: a bay of L / (v dt) steps counts as a whole number of steps within this fraction
+_WHOLE_STEPS_RTOL = 1e-9
+
+
+# ----------------------------------------------------------------------------- the start
+def uses_steady_start(model: Model) -> tuple[bool, str]:
+    """Whether a run of ``model`` starts from the periodic steady state, and why not.
+
+    ``Run.start = "steady"`` asks for it; a model with any combined roughness (rail or wheel
+    roughness, joints, defects, out-of-roundness) has no steady state periodic over a bay
+    and starts from static equilibrium instead.  Further flats are no obstacle: the run
+    starts before the first of them enters the contact window.
+
+    Parameters
+    ----------
+    model : Model
+
+    Returns
+    -------
+    steady : bool
+    note : str
+        Why the static start is used although the steady one was asked for ("" otherwise).
+    """
+    if model.run.start is not Start.STEADY:
+        return False, ""
+    if model.irregularities.has_roughness:
+        return False, ("the model's combined roughness (roughness, joints, defects or "
+                       "out-of-roundness) is not periodic over a sleeper bay, so it has no "
+                       "periodic steady state: the run starts from static equilibrium "
+                       "run_in before the impact position")
+    return True, ""
+
+
+def steps_per_bay(model: Model) -> int:
+    """Time steps N of one sleeper bay on the steady start's grid: ceil(L_S / (v dt)).
+
+    A bay within 1e-9 of a whole number of steps ``Run.time_step`` counts as whole (the
+    default 50 km/h at 2e-5 s: 2340 steps).
+
+    Parameters
+    ----------
+    model : Model
+    """
+    q = model.track.sleeper_spacing / (model.run.speed * model.run.time_step)
+    n = round(q)
+    if n >= 1 and abs(q - n) <= _WHOLE_STEPS_RTOL * q:
+        return int(n)
+    return int(math.ceil(q))
+
+
+def run_time_step(model: Model) -> float:
+    """The time step [s] a run of ``model`` takes.
+
+    ``Run.time_step`` for the static start; for the steady start the largest step not
+    above it that makes a sleeper bay a whole number N of steps, dt_v = L_S / (v N) with
+    N = :func:`steps_per_bay` (``Run.time_step`` itself when the bay is whole already), so
+    that the periodic steady state repeats exactly every N steps.
+
+    Parameters
+    ----------
+    model : Model
+    """
+    dt = model.run.time_step
+    if not uses_steady_start(model)[0]:
+        return float(dt)
+    n = steps_per_bay(model)
+    q = model.track.sleeper_spacing / (model.run.speed * dt)
+    if abs(q - n) <= _WHOLE_STEPS_RTOL * q:
+        return float(dt)
+    return float(model.track.sleeper_spacing / (model.run.speed * n))
+
+
+def static_history(n_pre: int, preload: float) -> HistoryRecord:
+    """The fast kernel's history of the static start: n_pre steps of the force P [N].
+
+    Parameters
+    ----------
+    n_pre : int
+        Steps of prehistory (the length of the Green's functions).
+    preload : float, N
+    """
+    z1 = np.zeros(1)
+    return HistoryRecord(pre_force=np.full(int(n_pre), float(preload)), wheel_state=np.zeros(4),
+                         wheel_input=0.0, ref_force=z1, ref_input=z1, ref_rail=z1,
+                         ref_wheel=z1, phase0=0, xi_wheel0=math.nan, settle_force=-1.0,
+                         settle_disp=-1.0, settle_steps=0, settle_after=0)
 
 
 # ----------------------------------------------------------------------------- checks
@@ -138,10 +240,28 @@ class Limits:
         Estimated time of one run's time stepping plus its Green's functions on one core.
         Default 120 s (the paper's default case takes 0.04 s plus 3 s for its Green's
         functions).
+    study_memory : float, bytes
+        Memory of a whole parameter study (:func:`wheelrail.studies.sweep`): its grid and
+        results, the Green's-function tables of all its speeds and track variants and its
+        local worker processes together.  Default half of this machine's physical memory.
+    study_seconds : float, s
+        Estimated wall-clock time of a whole parameter study with its workers.  Default 24 h.
     """
 
     memory: float = field(default_factory=lambda: min(4.0 * 2 ** 30, 0.5 * _physical_memory()))
     seconds: float = 120.0
+    study_memory: float = field(default_factory=lambda: 0.5 * _physical_memory())
+    study_seconds: float = 86400.0
+
+    def __post_init__(self):
+        import numbers
+
+        for f in self.__dataclass_fields__:
+            v = getattr(self, f)
+            if (isinstance(v, bool) or not isinstance(v, numbers.Real)
+                    or not (math.isfinite(v) and v > 0)):
+                raise ParameterError(f"Limits.{f} = {v!r} is outside the valid range (0, inf)",
+                                     field=f"Limits.{f}")
 
 
 @dataclass(frozen=True)
@@ -158,12 +278,20 @@ class Estimate:
         Largest memory of one stage (Green's functions or time stepping).
     seconds : float, s
         Time of the Green's functions (when not cached) plus the time stepping, on one core.
+    greens_memory : float, bytes
+        Memory of the Green's-function integration for this speed (0 for the direct solver);
+        an integration of several speeds at once takes this much per speed.
+    greens_seconds : float, s
+        The part of ``seconds`` that the Green's-function integration takes (0 for the direct
+        solver); one integration serves every speed of a track.
     """
 
     n_steps: int
     n_lags: int
     memory: float
     seconds: float
+    greens_memory: float = 0.0
+    greens_seconds: float = 0.0
 
 
 #: measured on the development machine (benchmarks/bench_single.py): time per step and
@@ -186,8 +314,9 @@ def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False)
         Whether the force of every spring at every step is stored.
     """
     r, tr = model.run, model.track
-    n_steps = int(math.ceil((r.run_in + r.run_out) / (r.speed * r.time_step))) + 1
-    n_lags = int(round(r.greens_duration / r.time_step)) + 1
+    # bounded, so that a speed or time step of 1e-320 gives an estimate, not an OverflowError
+    n_steps = int(math.ceil(min((r.run_in + r.run_out) / r.speed / r.time_step, 1e18))) + 1
+    n_lags = int(round(min(r.greens_duration / r.time_step, 1e18))) + 1
     n_springs = model.contact.n_springs
     outputs = 8.0 * n_steps * (8 + (n_springs if spring_forces else 0))
     n_elements = tr.n_bays * tr.elements_per_bay
@@ -200,9 +329,10 @@ def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False)
     # the integration reads out every position at every lag: element DOFs, shape values
     greens = 8.0 * 11 * r.n_positions * n_lags
     scale = n_elements / (70 * 8)
-    seconds = (_SECONDS_PER_STEP_LAG * n_steps * n_lags
-               + _SECONDS_PER_GREENS_STEP_COLUMN * scale * n_lags * r.n_positions)
-    return Estimate(n_steps, n_lags, max(outputs + kernel, greens), seconds)
+    greens_seconds = _SECONDS_PER_GREENS_STEP_COLUMN * scale * n_lags * r.n_positions
+    seconds = _SECONDS_PER_STEP_LAG * n_steps * n_lags + greens_seconds
+    return Estimate(n_steps, n_lags, max(outputs + kernel, greens), seconds,
+                    greens_memory=greens, greens_seconds=greens_seconds)
 
 
 def _gb(x: float) -> str:
@@ -280,6 +410,33 @@ def check_track_length(model: Model, solver: str = "fast") -> None:
             f"{origin:g} m, length {length:g} m, {END_MARGIN_BAYS} bays kept free at "
             f"either end); shorten Run.run_in / Run.run_out or use more bays (Track.n_bays = "
             f"{tr.n_bays})")
+
+
+def direct_start_range(model: Model, x_first: float, want: float) -> float:
+    """Where the direct solver's steady start begins: above a sleeper, at most ``want``
+    [m] before ``x_first`` [m] and far enough from the model's end (END_MARGIN_BAYS bays and
+    the contact window), in whole bays.
+
+    Parameters
+    ----------
+    model : Model
+    x_first : float, m
+        Wheel-centre position at which the model's own wheel takes over.
+    want : float, m
+        Distance of round-wheel rolling wanted before it.
+
+    Returns
+    -------
+    float, m
+        The start position (x_first minus a whole number of bays, at least one).
+    """
+    tr = model.track
+    L = tr.sleeper_spacing
+    origin = (tr.n_bays // 2) * L
+    x_min = -origin + END_MARGIN_BAYS * L + model.contact.half_window
+    bay = math.floor(x_first / L + 1e-9)
+    first_bay = max(bay - math.ceil(want / L), math.ceil(x_min / L - 1e-9))
+    return float(min(first_bay, bay - 1) * L)
 
 
 def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fast",
@@ -480,7 +637,51 @@ def warn_irregularities_outside(model: Model) -> None:
                       WheelrailWarning, stacklevel=4)
 
 
-def raise_for_status(status, step, x, dt, force_limit, contact, geom, what) -> None:
+def roughness_half_window(values, dx: float, reduced_radius: float, approach: float,
+                          start: float = 0.0):
+    """Shortest half-window [m] whose edges the round reduced wheel clears over a roughness.
+
+    The springs at the window's edges x' = +-a' stay out of contact when the wheel's rise
+    there, a'^2 / (2 R*), exceeds the largest rise of the combined roughness within any
+    stretch 2 a' long plus the approach: a'^2 / (2 R*) > max over x of (max - min of r over
+    [x - a', x + a']) + approach.  Searched in whole mm from ``start``; WINDOW_CLEARANCE is
+    added.
+
+    Parameters
+    ----------
+    values : ndarray, m
+        Combined roughness sampled every ``dx``.
+    dx : float, m
+    reduced_radius : float, m
+        R* = R/2.
+    approach : float, m
+        Approach of the wheel onto the rail to allow for (e.g. at the force limit).
+    start : float, m
+        Shortest half-window to try.
+
+    Returns
+    -------
+    float or None
+        The half-window [m], None if none shorter than R* clears the roughness.
+    """
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d
+
+    r = np.asarray(values, dtype=float)
+    if r.size < 2 or not np.isfinite(r).all():
+        return None
+    for mm in range(max(1, int(math.ceil(start * 1e3))), int(reduced_radius * 1e3)):
+        a = mm * 1e-3
+        n = 2 * int(math.ceil(a / dx)) + 1
+        rise = float((maximum_filter1d(r, n, mode="nearest")
+                      - minimum_filter1d(r, n, mode="nearest")).max())
+        if a * a / (2 * reduced_radius) > rise + approach:
+            need = a + WINDOW_CLEARANCE
+            return need if need < reduced_radius else None
+    return None
+
+
+def raise_for_status(status, step, x, dt, force_limit, contact, geom, what,
+                     roughness=None) -> None:
     """Turn a kernel's status code into the error that tells the user what to change.
 
     Parameters
@@ -500,24 +701,54 @@ def raise_for_status(status, step, x, dt, force_limit, contact, geom, what) -> N
         The main flat on the reduced wheel.
     what : str
         Name of the integration for the message ("time stepping", ...).
+    roughness : RoughnessRecord, optional
+        The run's combined roughness table; with it, a window that reaches the edge gets a
+        suggestion that the wheel clears over the roughness (:func:`roughness_half_window`).
     """
     if status == STATUS_UNSTABLE:
         raise NumericalInstabilityError(
             f"the {what} went numerically unstable at t = {step * dt:.4g} s "
             f"(x = {x[step]:.4g} m): the contact force left the range [0, {force_limit:.3g}] N. "
-            f"Reduce the time step (Run.time_step = {dt:g} s, --dt), e.g. to {dt / 2:.2g} s")
+            f"Reduce the time step (Run.time_step = {dt:g} s, --dt), e.g. to {dt / 2:.2g} s; "
+            f"if a shorter step fails alike, check the model's masses and stiffnesses (a very "
+            f"light or soft wheel or track) and the length of the Green's functions "
+            f"(Run.greens_duration)")
     if status == STATUS_NO_CONVERGENCE:
         raise NumericalInstabilityError(
             f"the contact equation of the {what} did not converge at t = {step * dt:.4g} s "
             f"(x = {x[step]:.4g} m): the gap function holds non-finite or absurd values; "
             f"check the roughness and irregularities of the model")
     if status == STATUS_EDGE:
-        need = max(contact.half_window + WINDOW_MARGIN, suggested_half_window(geom.length / 2))
+        a, R_red = contact.half_window, geom.radius
+        rough = None
+        if roughness is not None and len(roughness.values) >= 2:
+            approach = hertz_approach(contact, 2 * R_red, force_limit)
+            rough = roughness_half_window(roughness.values, roughness.dx, R_red, approach,
+                                          start=a + 1e-3)
+        where = (f"Contact.half_window = {a!r} m is too short: the contact patch spread to the "
+                 f"edge of the contact window at x = {x[step]:.4g} m")
+        if geom.kind is FlatKind.NONE:
+            why = ("the roughness or irregularities rise more steeply or deeply within the "
+                   "window than the round wheel clears at its edges (or the window is too "
+                   "short)")
+            if rough is not None:
+                fix = (f"use a window the wheel clears over this roughness, half_window = "
+                       f"{rough:g} m (--half-window {rough * 1e3:g}), or a smoother or shallower "
+                       f"roughness")
+            elif roughness is not None and len(roughness.values) >= 2:
+                fix = (f"no window shorter than R* = R/2 = {R_red:g} m clears this roughness: "
+                       f"make it smoother or shallower")
+            else:
+                fix = (f"use a window whose edges the reduced wheel (R* = {R_red:g} m) clears "
+                       f"over the roughness, a'^2 / (2 R*) above the roughness' largest rise "
+                       f"within 2 a' plus the approach, or a smoother or shallower roughness")
+            raise ParameterError(f"{where}: {why}; {fix}", field="Contact.half_window")
+        need = max(a + WINDOW_MARGIN, suggested_half_window(geom.length / 2), rough or 0.0)
         raise ParameterError(
-            f"Contact.half_window = {contact.half_window!r} m is too short: the contact reached "
-            f"the edge of the window at x = {x[step]:.4g} m; the window must hold the whole "
-            f"flat (reduced length {geom.length * 1e3:.3g} mm) and the contact patch; use a "
-            f"larger half_window, e.g. {need:g} m (--half-window {need * 1e3:g})")
+            f"{where}; the window must hold the whole flat (reduced length "
+            f"{geom.length * 1e3:.3g} mm), the contact patch and the roughness under it; use a "
+            f"larger half_window, e.g. {need:g} m (--half-window {need * 1e3:g})",
+            field="Contact.half_window")
 
 
 # ----------------------------------------------------------------------------- the run
@@ -525,7 +756,11 @@ def run_positions(model: Model):
     """Where the run goes: x_impact [m] (phi = 0) and the wheel-centre positions x [m].
 
     The run starts ``run_in`` before ``x_impact = impact_position * L_S`` and ends at least
-    ``run_out`` after it, one position per time step.
+    ``run_out`` after it, one position per time step.  With the steady start
+    (:func:`uses_steady_start`) the positions lie on the grid k L_S / N of the steady state
+    (N = :func:`steps_per_bay`, x = 0 at a sleeper), from the last point at or before
+    ``x_impact - run_in`` to the first at or after ``x_impact + run_out``; the static start's
+    begin at ``x_impact - run_in`` itself.
 
     Parameters
     ----------
@@ -538,6 +773,12 @@ def run_positions(model: Model):
     """
     r = model.run
     x_impact = r.impact_position * model.track.sleeper_spacing
+    if uses_steady_start(model)[0]:
+        n = steps_per_bay(model)
+        h = model.track.sleeper_spacing / n
+        k0 = math.floor((x_impact - r.run_in) / h + 1e-9)
+        k1 = math.ceil((x_impact + r.run_out) / h - 1e-9)
+        return x_impact, np.arange(k0, k1 + 1) * h
     n_steps = int(math.ceil((r.run_in + r.run_out) / (r.speed * r.time_step))) + 1
     return x_impact, x_impact - r.run_in + r.speed * r.time_step * np.arange(n_steps)
 
@@ -664,12 +905,14 @@ class Assembly:
     profile : ProfileRecord
     roughness : RoughnessRecord
     out : OutputRecord
-    state : DirectState or None
-        The direct kernel's state (None for the fast kernel).
+    state : DirectState or HistoryRecord
+        The direct kernel's state, or the fast kernel's history.
     x : ndarray (n_steps,), m
         Wheel-centre position of each step.
     geometry : FlatGeometry
         The main flat on the reduced wheel (for messages).
+    first : int
+        Index in ``x`` of the kernel's step 0 (the steady start steps only part of the run).
     """
 
     run: RunRecord
@@ -679,14 +922,24 @@ class Assembly:
     profile: ProfileRecord
     roughness: RoughnessRecord
     out: OutputRecord
-    state: DirectState | None
+    state: tuple
     x: np.ndarray
     geometry: FlatGeometry
+    first: int = 0
 
     def kernel_args(self) -> tuple:
         """The records in the order the kernels take them after their own arguments."""
         head = (self.run, self.track, self.wheel, self.contact, self.profile, self.roughness)
-        return head + ((self.state,) if self.state is not None else ()) + (self.out,)
+        return head + (self.state, self.kernel_out())
+
+    def kernel_out(self) -> OutputRecord:
+        """The output record of the kernel's steps: ``out`` from step ``first`` on."""
+        if not self.first:
+            return self.out
+        o, f = self.out, self.first
+        return o._replace(force=o.force[f:], xi_wheel=o.xi_wheel[f:], xi_rail=o.xi_rail[f:],
+                          contact_length=o.contact_length[f:],
+                          springs=o.springs[f:] if o.springs.shape[0] else o.springs)
 
 
 def _foh_weights(g: np.ndarray, dt: float, n_lags: int) -> np.ndarray:
@@ -723,36 +976,100 @@ def convolution_weights(mg: MovingGreens):
     return _foh_weights(mg.g, mg.dt, mg.g.shape[1]), _foh_weights(mg.g_near, mg.dt, n_near)
 
 
-def _shared(model: Model, roughness, spring_forces: bool):
-    """The records both kernels take: run, contact, profile, roughness and outputs."""
+def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool = False):
+    """The records both kernels take: run, contact, profile, roughness and outputs.
+
+    ``x`` [m]: the wheel-centre positions of the steps (default :func:`run_positions`);
+    ``contour``: give a rounded main flat its contour table (the steady start's profile).
+    """
     run, w, ct = model.run, model.wheel, model.contact
-    x_impact, x = run_positions(model)
+    x_impact, x_run = run_positions(model)
+    x = x_run if x is None else np.asarray(x, dtype=float)
     n_steps = len(x)
     rough, r_x0, r_dx, extra = excitation_arrays(model, float(x[0]), float(x[-1]), roughness)
     geom = flat_geometry(model.flat, w.radius)
     xp = np.ascontiguousarray(ct.positions, dtype=float)
     run_rec = RunRecord(
-        n_steps=int(n_steps), dt=float(run.time_step), speed=float(run.speed),
+        n_steps=int(n_steps), dt=float(run_time_step(model)), speed=float(run.speed),
         x_start=float(x[0]), x_impact=float(x_impact), preload=float(w.preload),
         static_approach=float(start_approach(model, float(x[0]), rough, r_x0, r_dx)),
         force_limit=float(FORCE_LIMIT_FACTOR * w.preload))
     contact = ContactRecord(xp=xp, kdx=float(ct.bedding_stiffness * ct.spring_spacing))
+    table = np.zeros((0, 4))
+    if contour and geom.code == KIND_ROUNDED:
+        table = np.empty((CONTOUR_INTERVALS + 1, 4))
+        rounded_flat_contour(float(geom.radius), float(geom.depth), float(geom.half_angle),
+                             CONTOUR_INTERVALS, table)
     profile = ProfileRecord(
         radius=float(geom.radius), kind=int(geom.code), depth=float(geom.depth),
         half_angle=float(geom.half_angle), true_radius=float(w.radius), extra_kind=extra[0],
-        extra_depth=extra[1], extra_half_angle=extra[2], extra_angle=extra[3])
+        extra_depth=extra[1], extra_half_angle=extra[2], extra_angle=extra[3],
+        contour=table)
     rough_rec = RoughnessRecord(values=rough, x0=r_x0, dx=r_dx,
                                 max=float(rough.max()) if rough.shape[0] else 0.0)
     out = OutputRecord(force=np.zeros(n_steps), xi_wheel=np.zeros(n_steps),
                        xi_rail=np.zeros(n_steps), contact_length=np.zeros(n_steps),
                        springs=np.zeros((n_steps if spring_forces else 0, len(xp))),
-                       xi_wheel0=np.zeros(1))
+                       xi_wheel0=np.zeros(1), state=np.zeros(5))
     return dict(run=run_rec, contact=contact, profile=profile, roughness=rough_rec, out=out,
                 x=x, geometry=geom)
 
 
+_TRACK_WHEEL_MEMO: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def fast_track_wheel(model: Model, greens: MovingGreens):
+    """The fast kernel's track and wheel records of ``model`` with the table ``greens``.
+
+    Remembered for as long as ``greens`` lives (the convolution weights are the same for
+    every run with that table), per wheel.
+
+    Parameters
+    ----------
+    model : Model
+    greens : MovingGreens
+        Checked for the model by the caller.
+
+    Returns
+    -------
+    GreensTrack, StateSpaceWheel
+    """
+    per_table = _TRACK_WHEEL_MEMO.setdefault(greens, {})
+    key = (model.wheel, float(greens.dt))
+    if key in per_table:
+        return per_table[key]
+    W, W_near = convolution_weights(greens)
+    track = GreensTrack(W=W, W_near=W_near,
+                        interior=np.ascontiguousarray(np.append(greens.interior, greens.interior[0])),
+                        element_length=float(greens.element_length),
+                        sleeper_spacing=float(greens.sleeper_spacing))
+    Phi, G0, G1, C = wheel_mod.discretise(model.wheel, greens.dt)
+    wheel = StateSpaceWheel(Phi=np.ascontiguousarray(Phi), G0=np.ascontiguousarray(G0),
+                            G1=np.ascontiguousarray(G1), C=np.ascontiguousarray(C, dtype=float))
+    if len(per_table) >= 8:
+        per_table.pop(next(iter(per_table)))
+    per_table[key] = (track, wheel)
+    return track, wheel
+
+
+def check_greens(model: Model, greens: MovingGreens) -> None:
+    """Raise ParameterError unless ``greens`` is the table a run of ``model`` needs.
+
+    Sampled at :func:`run_time_step`, integrated at ``Run.time_step``.
+
+    Parameters
+    ----------
+    model : Model
+    greens : MovingGreens
+    """
+    r = model.run
+    greens.check_for(model.track, r.speed, run_time_step(model), r.greens_duration,
+                     r.n_positions, r.time_step)
+
+
 def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
-                  spring_forces: bool = False) -> Assembly:
+                  spring_forces: bool = False, x=None, history: HistoryRecord | None = None,
+                  contour: bool = False, first: int = 0) -> Assembly:
     """The fast kernel's inputs (:func:`wheelrail.core.stepping.run_fast`).
 
     Parameters
@@ -765,18 +1082,25 @@ def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
         Extra combined roughness [m] over track position [m] (see :func:`excitation_arrays`).
     spring_forces : bool
         Allocate the output of the force in each spring.
+    x : ndarray, m, optional
+        Wheel-centre positions of the output (default :func:`run_positions`).
+    history : HistoryRecord, optional
+        Where the kernel starts from (default the static start, :func:`static_history`).
+    contour : bool
+        Read a rounded main flat's profile from its contour table.
+    first : int
+        The kernel steps the positions ``x[first:]`` only (the output arrays cover all).
     """
-    r = model.run
-    greens.check_for(model.track, r.speed, r.time_step, r.greens_duration, r.n_positions)
-    W, W_near = convolution_weights(greens)
-    track = GreensTrack(W=W, W_near=W_near,
-                        interior=np.ascontiguousarray(np.append(greens.interior, greens.interior[0])),
-                        element_length=float(greens.element_length),
-                        sleeper_spacing=float(greens.sleeper_spacing))
-    Phi, G0, G1, C = wheel_mod.discretise(model.wheel, r.time_step)
-    wheel = StateSpaceWheel(Phi=np.ascontiguousarray(Phi), G0=np.ascontiguousarray(G0),
-                            G1=np.ascontiguousarray(G1), C=np.ascontiguousarray(C, dtype=float))
-    return Assembly(track=track, wheel=wheel, state=None, **_shared(model, roughness, spring_forces))
+    check_greens(model, greens)
+    track, wheel = fast_track_wheel(model, greens)
+    shared = _shared(model, roughness, spring_forces, x=x, contour=contour)
+    if history is None:
+        history = static_history(track.W.shape[1], model.wheel.preload)
+    xs = shared["x"]
+    if first:
+        shared["run"] = shared["run"]._replace(
+            n_steps=int(len(xs) - first), x_start=float(xs[first]) if first < len(xs) else 0.0)
+    return Assembly(track=track, wheel=wheel, state=history, first=int(first), **shared)
 
 
 def _csr(A):
@@ -787,7 +1111,8 @@ def _csr(A):
             np.ascontiguousarray(A.data, dtype=float))
 
 
-def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False) -> Assembly:
+def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False,
+                    x=None) -> Assembly:
     """The direct kernel's inputs (:func:`wheelrail.core.direct.run_direct`).
 
     Assembles the finite-element track, factorises its Newmark matrix
@@ -803,9 +1128,11 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
         Extra combined roughness [m] over track position [m] (see :func:`excitation_arrays`).
     spring_forces : bool
         Allocate the output of the force in each spring.
+    x : ndarray, m, optional
+        Wheel-centre positions of the steps (default :func:`run_positions`).
 
     """
-    shared = _shared(model, roughness, spring_forces)
+    shared = _shared(model, roughness, spring_forces, x=x)
     x = shared["x"]
     tr, dt = model.track, model.run.time_step
     tm = TrackModel(tr)
@@ -827,3 +1154,31 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     state = DirectState(u=u, ud=np.zeros_like(u), udd=np.zeros_like(u), z=np.zeros(2),
                         zd=np.zeros(2), zdd=np.zeros(2), work=np.zeros((4, len(u))))
     return Assembly(track=track, wheel=wheel, state=state, **shared)
+
+
+def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = False) -> Assembly:
+    """The direct kernel's inputs to go on from the state of ``before`` with ``model``.
+
+    The same finite-element matrices and state (updated in place by the kernel); the
+    contact path, profile and outputs of the positions ``x`` [m], whose first is the last
+    position of ``before``: the kernel steps from 1 (step 0 holds ``before``'s last output).
+
+    Parameters
+    ----------
+    model : Model
+        The model to go on with (its wheel profile may differ from ``before``'s).
+    before : Assembly
+        From :func:`assemble_direct`, after the kernel ran to its end.
+    x : ndarray (n,), m
+    spring_forces : bool
+    """
+    shared = _shared(model, None, spring_forces, x=x)
+    tm = TrackModel(model.track)
+    dofs, Nw, cint = tm.contact_path(tm.origin + shared["x"])
+    track = before.track._replace(dofs=dofs, Nw=Nw, cint=cint,
+                                  x=np.ascontiguousarray(shared["x"], dtype=float))
+    out, o = shared["out"], before.out
+    out.xi_wheel0[0] = o.xi_wheel0[0]
+    out.force[0], out.xi_wheel[0], out.xi_rail[0] = o.force[-1], o.xi_wheel[-1], o.xi_rail[-1]
+    out.contact_length[0] = o.contact_length[-1]
+    return Assembly(track=track, wheel=before.wheel, state=before.state, **shared)

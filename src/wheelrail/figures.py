@@ -58,6 +58,7 @@ __all__ = [
     "fig9",
     "fig9_findings",
     "make_figure",
+    "figure_options",
 ]
 
 
@@ -82,17 +83,47 @@ def _model(model):
     return Model() if model is None else model
 
 
-def _load_study(study):
+#: the dimensions of a study (:func:`wheelrail.studies.sweep`)
+_STUDY_DIMS = ("flat", "depth", "speed", "position")
+
+
+def _load_study(study, name: str):
+    """A finished study for the figure ``name`` (fig6: over speed; fig9: over depth at one
+    speed): the Dataset itself, or read from a NetCDF file; ParameterError naming the file
+    and what it holds when it is not such a study."""
+    where = "the study"
     if isinstance(study, (str, Path)):
         import xarray as xr
 
-        return xr.load_dataset(study)
+        where = str(study)
+        try:
+            study = xr.load_dataset(study)
+        except (ValueError, OSError) as exc:
+            if isinstance(exc, (FileNotFoundError, PermissionError, IsADirectoryError)):
+                raise                        # missing or unreadable: the file system's error
+            raise ParameterError(f"{where} is not a NetCDF file that wheelrail can read "
+                                 f"({type(exc).__name__}); give the study of 'wheelrail sweep "
+                                 f"--out' or 'wheelrail figure {name} --save'") from None
+    missing = [d for d in _STUDY_DIMS if d not in study.dims]
+    if missing or "max_force" not in study.data_vars:
+        if "contact_force" in study.data_vars:
+            held = "a single run (wheelrail run --out)"
+        else:
+            held = (f"variables {sorted(map(str, study.data_vars))[:6]} over "
+                    f"{sorted(map(str, study.dims))[:6]}")
+        raise ParameterError(f"{where} holds {held}, not a study; figure {name} draws the "
+                             f"study of 'wheelrail sweep --out' (or 'wheelrail figure {name} "
+                             f"--save')")
+    if name == "fig9" and study.sizes["speed"] != 1:
+        raise ParameterError(f"{where} holds a study at {study.sizes['speed']} speeds; figure "
+                             f"fig9 draws a depth study at one speed (wheelrail sweep --speeds "
+                             f"100 --depths ...)")
     return study
 
 
 # ---------------------------------------------------------------------------------- Fig. 4
 def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * KMH), x0=None,
-                  cache=True):
+                  cache=True, limits=None):
     """Wheel and moving track Green's functions (paper Fig. 4).
 
     Parameters
@@ -107,10 +138,14 @@ def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * K
         Excitation position from a sleeper; default midspan L_S / 2.
     cache : bool or path
         Green's function cache.
+    limits : wheelrail.assembly.Limits, optional
+        Memory [bytes] and time [s] the integration may take (the Green's-function part of
+        :func:`wheelrail.assembly.estimate`); refused before any work beyond them.
     """
     from .wheel import greens_function
 
     m = _model(model)
+    _check_greens_size(m, len(speeds), limits)
     r = m.run
     t_w, g_w = greens_function(m.wheel, r.time_step, r.greens_duration)
     mgs = moving_greens(m.track, list(speeds), r.time_step, r.greens_duration, r.n_positions,
@@ -118,6 +153,29 @@ def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * K
     x0 = m.track.sleeper_spacing / 2 if x0 is None else float(x0)
     curves = [(f"v = {mg.speed * 3.6:.0f} km/h", mg.t, mg.at(x0)) for mg in mgs]
     return plotting.plot_greens(t_w, g_w, curves, path=path, x0=x0)
+
+
+def _check_greens_size(m, n_speeds, limits) -> None:
+    """Raise ParameterError if the Green's-function integration of ``n_speeds`` speeds of
+    the model ``m`` needs more memory or time than ``limits`` allow."""
+    from .assembly import Limits, estimate
+
+    limits = Limits() if limits is None else limits
+    est = estimate(m)
+    memory, seconds = est.greens_memory * max(n_speeds, 1), est.greens_seconds
+    what = (f"Green's functions of {est.n_lags} samples (greens_duration / dt = "
+            f"{m.run.greens_duration:g} s / {m.run.time_step:g} s) at {m.run.n_positions} "
+            f"positions and {n_speeds} speed(s)")
+    fixes = "raise the time step (--dt), shorten the Green's functions (run.greens_duration)"
+    if memory > limits.memory:
+        raise ParameterError(f"the Green's functions need about {memory / 2 ** 30:.3g} GiB of "
+                             f"memory, more than the limit of {limits.memory / 2 ** 30:.3g} GiB: "
+                             f"{what}; {fixes}, or raise the limit (Limits(memory=...), "
+                             f"--max-memory)")
+    if seconds > limits.seconds:
+        raise ParameterError(f"the Green's functions would take about {seconds:.3g} s, more than "
+                             f"the limit of {limits.seconds:g} s: {what}; {fixes}, or raise the "
+                             f"limit (Limits(seconds=...), --max-time)")
 
 
 def receptance_figure(path=None, *, model=None, frequencies=None):
@@ -136,8 +194,9 @@ def receptance_figure(path=None, *, model=None, frequencies=None):
     m = _model(model)
     if frequencies is None or np.isscalar(frequencies):
         n = 400 if frequencies is None else int(frequencies)
-        if n < 2:
-            raise ParameterError(f"frequencies = {frequencies!r}: give at least 2 frequencies")
+        if not 2 <= n <= 100_000:
+            raise ParameterError(f"frequencies = {frequencies!r}: the number of frequencies is "
+                                 f"outside the valid range [2, 100000]")
         f = np.geomspace(20.0, 3000.0, n)
     else:
         f = np.asarray(frequencies, dtype=float)
@@ -152,7 +211,8 @@ def receptance_figure(path=None, *, model=None, frequencies=None):
 
 # ---------------------------------------------------------------------------------- Fig. 6
 def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, client=None,
-               scheduler=None, save=None, progress=True, cache=True):
+               scheduler=None, save=None, progress=True, cache=True, limits=None,
+               overwrite=False):
     """The Figure 6 study: rounded and new flats of the model's depth over speed.
 
     Parameters
@@ -161,7 +221,7 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
         Base model; its flat depth and (rounded) length are used (default 0.9 mm, 100 mm).
     speeds : sequence of float, m/s
     positions : int or sequence of float, -
-    workers, client, scheduler, progress, cache
+    workers, client, scheduler, progress, cache, limits, overwrite
         See :func:`wheelrail.studies.sweep`.
     save : str or Path, optional
         NetCDF file of the study (``out`` of :func:`~wheelrail.studies.sweep`: resumable).
@@ -169,19 +229,21 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
     m = _model(model)
     return sweep(m, speeds=speeds, positions=positions, flats=("rounded", "new"),
                  depths=[m.flat.depth], length=m.flat.length, workers=workers, client=client,
-                 scheduler=scheduler, out=save, progress=progress, cache=cache)
+                 scheduler=scheduler, out=save, progress=progress, cache=cache, limits=limits,
+                 overwrite=overwrite)
 
 
-def _study_or_run(study, runner, grid_given):
+def _study_or_run(study, runner, grid_given, name):
     if study is not None:
         if grid_given:
             raise ParameterError("give either a finished study or grid options, not both")
-        return _load_study(study)
+        return _load_study(study, name)
     return runner()
 
 
 def fig6(path=None, *, model=None, study=None, speeds=None, positions=None, workers=None,
-         client=None, scheduler=None, save=None, progress=True, cache=True):
+         client=None, scheduler=None, save=None, progress=True, cache=True, limits=None,
+         overwrite=False):
     """Maximum and minimum contact force over speed (paper Fig. 6).
 
     Parameters
@@ -194,14 +256,15 @@ def fig6(path=None, *, model=None, study=None, speeds=None, positions=None, work
         Default :data:`FIG6_SPEEDS`.
     positions : int or sequence of float, -, optional
         Default 40.
-    workers, client, scheduler, save, progress, cache
+    workers, client, scheduler, save, progress, cache, limits, overwrite
         See :func:`fig6_study`.
     """
     grid = speeds is not None or positions is not None
     ds = _study_or_run(study, lambda: fig6_study(
         model, speeds=FIG6_SPEEDS if speeds is None else speeds,
         positions=40 if positions is None else positions, workers=workers, client=client,
-        scheduler=scheduler, save=save, progress=progress, cache=cache), grid)
+        scheduler=scheduler, save=save, progress=progress, cache=cache, limits=limits,
+        overwrite=overwrite), grid, "fig6")
     fig = plotting.plot_study_speed(ds, path=path)
     fig.findings = fig6_findings(ds)
     return fig
@@ -266,7 +329,7 @@ def fig6_findings(ds) -> dict:
 
 # ---------------------------------------------------------------------------------- Fig. 7
 def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.2,
-                 spring_forces=False, cache=True):
+                 spring_forces=False, cache=True, limits=None):
     """Simulations of Figures 7 and 8: rounded flat at ``speeds``, one Green's integration.
 
     Parameters
@@ -279,17 +342,28 @@ def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.
     spring_forces : bool
         Also return the force in each contact spring.
     cache : bool or path
+    limits : wheelrail.assembly.Limits, optional
+        How much each run may take (:func:`wheelrail.assembly.check_resources`); every run
+        is checked before the Green's functions are integrated.
 
     Returns
     -------
     list of xarray.Dataset
     """
+    import warnings
+
+    from .assembly import check_model
+
     m = _model(model).replace(kind="rounded", impact_position=float(impact_position))
+    with warnings.catch_warnings():              # the runs themselves warn, once each
+        warnings.simplefilter("ignore")
+        for v in speeds:
+            check_model(m.replace(speed=v), limits, spring_forces=spring_forces)
     r = m.run
     mgs = moving_greens(m.track, list(speeds), r.time_step, r.greens_duration, r.n_positions,
                         cache=cache)
     return [simulate(m.replace(speed=mg.speed), greens=mg, spring_forces=spring_forces,
-                     cache=False) for mg in mgs]
+                     cache=False, limits=limits) for mg in mgs]
 
 
 def _titles(results):
@@ -298,7 +372,7 @@ def _titles(results):
 
 
 def fig7(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position=0.2,
-         cache=True):
+         cache=True, limits=None):
     """Displacements and contact force over x, rounded flat (paper Fig. 7).
 
     Parameters
@@ -308,8 +382,11 @@ def fig7(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position
     speeds : sequence of float, m/s
     impact_position : float, -
     cache : bool or path
+    limits : wheelrail.assembly.Limits, optional
+        See :func:`fig7_results`.
     """
-    results = fig7_results(model, speeds=speeds, impact_position=impact_position, cache=cache)
+    results = fig7_results(model, speeds=speeds, impact_position=impact_position, cache=cache,
+                           limits=limits)
     x_imp = results[0].attrs["x_impact"]
     end = max(float(ds["x"].values[-1]) for ds in results)
     fig = plotting.plot_results_side_by_side(results, path=path, titles=_titles(results),
@@ -336,7 +413,7 @@ def fig7_findings(results) -> dict:
 
 # ---------------------------------------------------------------------------------- Fig. 8
 def fig8(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position=0.2,
-         x_range=(-0.1, 0.1), cache=True):
+         x_range=(-0.1, 0.1), cache=True, limits=None):
     """Force in each contact spring over x and x' (paper Fig. 8), one shared grey scale.
 
     Parameters
@@ -348,9 +425,11 @@ def fig8(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position
     x_range : (float, float), m
         Range of x shown, relative to the position where phi = 0.
     cache : bool or path
+    limits : wheelrail.assembly.Limits, optional
+        See :func:`fig7_results`.
     """
     results = fig7_results(model, speeds=speeds, impact_position=impact_position,
-                           spring_forces=True, cache=cache)
+                           spring_forces=True, cache=cache, limits=limits)
     panels = []
     for ds, title in zip(results, _titles(results)):
         xp = ds["x_prime"].values
@@ -386,7 +465,7 @@ def fig9_model(model=None, depths=FIG9_DEPTHS) -> Model:
 
 def fig9_study(model=None, *, depths=FIG9_DEPTHS, speeds=(100 * KMH,), positions=40,
                length_ratio=FIG9_LENGTH_RATIO, workers=None, client=None, scheduler=None,
-               save=None, progress=True, cache=True):
+               save=None, progress=True, cache=True, limits=None, overwrite=False):
     """The Figure 9 study: new and rounded flats (l = 1.76 l0) over depth at 100 km/h.
 
     Parameters
@@ -397,7 +476,7 @@ def fig9_study(model=None, *, depths=FIG9_DEPTHS, speeds=(100 * KMH,), positions
     speeds : sequence of one float, m/s
     positions : int or sequence of float, -
     length_ratio : float, -
-    workers, client, scheduler, save, progress, cache
+    workers, client, scheduler, save, progress, cache, limits, overwrite
         See :func:`fig6_study`.
     """
     speeds = list(np.atleast_1d(speeds))
@@ -406,11 +485,12 @@ def fig9_study(model=None, *, depths=FIG9_DEPTHS, speeds=(100 * KMH,), positions
     return sweep(fig9_model(model, depths), speeds=speeds, positions=positions,
                  flats=("rounded", "new"), depths=depths, length_ratio=length_ratio,
                  workers=workers, client=client, scheduler=scheduler, out=save,
-                 progress=progress, cache=cache)
+                 progress=progress, cache=cache, limits=limits, overwrite=overwrite)
 
 
 def fig9(path=None, *, model=None, study=None, depths=None, speeds=None, positions=None,
-         workers=None, client=None, scheduler=None, save=None, progress=True, cache=True):
+         workers=None, client=None, scheduler=None, save=None, progress=True, cache=True,
+         limits=None, overwrite=False):
     """Maximum and minimum contact force over flat depth at 100 km/h (paper Fig. 9).
 
     Parameters
@@ -425,7 +505,7 @@ def fig9(path=None, *, model=None, study=None, depths=None, speeds=None, positio
         Default 100 km/h.
     positions : int or sequence of float, -, optional
         Default 40.
-    workers, client, scheduler, save, progress, cache
+    workers, client, scheduler, save, progress, cache, limits, overwrite
         See :func:`fig6_study`.
     """
     grid = depths is not None or speeds is not None or positions is not None
@@ -433,7 +513,8 @@ def fig9(path=None, *, model=None, study=None, depths=None, speeds=None, positio
         model, depths=FIG9_DEPTHS if depths is None else depths,
         speeds=(100 * KMH,) if speeds is None else speeds,
         positions=40 if positions is None else positions, workers=workers, client=client,
-        scheduler=scheduler, save=save, progress=progress, cache=cache), grid)
+        scheduler=scheduler, save=save, progress=progress, cache=cache, limits=limits,
+        overwrite=overwrite), grid, "fig9")
     fig = plotting.plot_study_depth(ds, path=path)
     fig.findings = fig9_findings(ds)
     return fig
@@ -485,6 +566,23 @@ _FUNCTIONS = {
 _OPTIONAL = {"progress", "cache"}
 
 
+def _figure_name(name) -> FigureName:
+    try:
+        return FigureName(name)
+    except ValueError:
+        raise ParameterError(f"unknown figure {name!r}; choose from {[f.value for f in FigureName]}") from None
+
+
+def figure_options(name) -> set:
+    """The keyword options that the figure ``name`` (see :class:`FigureName`) takes.
+
+    Parameters
+    ----------
+    name : str or FigureName
+    """
+    return set(inspect.signature(_FUNCTIONS[_figure_name(name)]).parameters) - {"path"}
+
+
 def make_figure(name, path=None, **options):
     """Draw the figure ``name`` (see :class:`FigureName`) and save it to ``path``.
 
@@ -497,12 +595,9 @@ def make_figure(name, path=None, **options):
     matplotlib.figure.Figure
         With the attribute ``findings`` (dict) where the figure has any.
     """
-    try:
-        key = FigureName(name)
-    except ValueError:
-        raise ParameterError(f"unknown figure {name!r}; choose from {[f.value for f in FigureName]}") from None
+    key = _figure_name(name)
     fn = _FUNCTIONS[key]
-    accepted = set(inspect.signature(fn).parameters) - {"path"}
+    accepted = figure_options(key)
     given = {k: v for k, v in options.items() if v is not None}
     bad = sorted(k for k in given if k not in accepted and k not in _OPTIONAL)
     if bad:

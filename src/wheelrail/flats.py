@@ -19,7 +19,7 @@ from .core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
 from .errors import ParameterError
 from .validation import coerce_enum, param, validate
 
-__all__ = ["FlatKind", "Flat", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
+__all__ = ["FlatKind", "Flat", "MIN_FLAT_DEPTH", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
            "profile"]
 
 
@@ -58,6 +58,11 @@ def rounded_flat_max_length(depth: float, wheel_radius: float) -> float:
     return min(2 * wheel_radius, wheel_radius * l0 / l0_red)
 
 
+#: the shallowest flat depth [m] accepted: 1 um, below the roughness of a new wheel (a flat
+#: shallower than that has no effect, and at 1e-300 m its length underflows to zero)
+MIN_FLAT_DEPTH = 1e-6
+
+
 @dataclass(frozen=True)
 class Flat:
     """A wheel flat (paper section 2).
@@ -67,7 +72,8 @@ class Flat:
     kind : FlatKind
         ``none``, ``new`` or ``rounded``.
     depth : float, m
-        Flat depth d (kept true on the reduced wheel).
+        Flat depth d (kept true on the reduced wheel), at least MIN_FLAT_DEPTH = 1 um (a
+        shallower flat is below the roughness of a new wheel and its geometry underflows).
     length : float, m
         True length l of a rounded flat on the real wheel; it must exceed the length l0 of
         the new flat of the same depth.  Ignored for new flats (their length follows from
@@ -75,7 +81,7 @@ class Flat:
     """
 
     kind: FlatKind = FlatKind.ROUNDED
-    depth: float = param(0.9e-3, "m", 0.0, 0.01, "flat depth", symbol="d")
+    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", symbol="d", lo_open=False)
     length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l")
 
     def __post_init__(self):

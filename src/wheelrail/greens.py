@@ -9,8 +9,16 @@ bay of the model and interpolated linearly (periodically) in between.
 Computation: the impulse is the initial velocity M^-1 N(x0) of the finite-element track
 (:mod:`wheelrail.track`), integrated in time with the Newmark average-acceleration scheme
 (unconditionally stable, no numerical damping), all x0 at once as columns of one banded
-solve.  The nodal field does not depend on the speed, so any number of speeds are read out of
+solve (:func:`wheelrail.core.newmark.newmark_step`).  The nodal field does not depend on the speed, so any number of speeds are read out of
 one integration, at x0 + v t with the element shape functions.
+
+Each speed may be sampled at its own interval ``dt_s <= dt`` (``sample_dts``; the steady
+start of :mod:`wheelrail.steady` needs a whole number of steps per sleeper bay, which makes
+the step differ from speed to speed): a sample at t = j dt_s inside the Newmark step
+[t_k, t_k + dt] is read from the displacement that the average-acceleration scheme implies
+within the step, u(t_k + tau) = u_k + u'_k tau + (u''_k + u''_{k+1}) tau^2 / 4 (constant
+acceleration (u''_k + u''_{k+1}) / 2 over the step; u(t_k + dt) = u_{k+1} exactly).  A speed
+sampled at the integration step itself (``dt_s == dt``) is read exactly as before.
 
 Near field: within about a millisecond of the impulse the response is local to the beam
 element that carries the load and varies strongly with the load's position inside it; a
@@ -31,19 +39,21 @@ import hashlib
 import json
 import os
 import tempfile
+import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import scipy.linalg
 
-from .errors import NumericalInstabilityError, ParameterError
+from .core.newmark import newmark_step
+from .errors import NumericalInstabilityError, ParameterError, WheelrailWarning
 from .parameters import Track
 from .track import TrackModel, shape_functions
 
 __all__ = ["MovingGreens", "compute_moving_greens", "moving_greens", "cache_dir", "SCHEMA",
            "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz", "greens_key",
-           "check_reach"]
+           "check_reach", "table_memory"]
 
 #: bump when the computation changes, so that old cache files are not used
 SCHEMA = 2
@@ -80,7 +90,8 @@ class MovingGreens:
         them is a position of ``x0``).
     key : dict
         What the table was computed for: the schema, the track's parameters, speed [m/s],
-        dt [s], duration [s], n_positions and the near-field settings (:func:`greens_key`).
+        dt [s], duration [s], n_positions and the near-field settings (:func:`greens_key`),
+        and the Newmark step ``integration_dt`` [s] where it differs from ``dt``.
     """
 
     speed: float
@@ -94,7 +105,7 @@ class MovingGreens:
     key: dict
 
     def check_for(self, track: Track, speed: float, dt: float, duration: float,
-                  n_positions: int) -> None:
+                  n_positions: int, integration_dt: float | None = None) -> None:
         """Raise ParameterError unless the table was computed for this track and settings.
 
         Parameters
@@ -102,10 +113,13 @@ class MovingGreens:
         track : Track
         speed : float, m/s
         dt : float, s
+            Sampling interval of the table.
         duration : float, s
         n_positions : int
+        integration_dt : float, s, optional
+            Step of the Newmark integration (default ``dt``).
         """
-        want = greens_key(track, speed, dt, duration, n_positions)
+        want = greens_key(track, speed, dt, duration, n_positions, integration_dt)
         if self.key == want:
             return
         got_track = self.key.get("track") or {}
@@ -113,6 +127,8 @@ class MovingGreens:
                 for f, v in want["track"].items() if got_track.get(f) != v]
         diff += [f"{name} {self.key.get(name)!r} (the model's: {v!r})"
                  for name, v in want.items() if name != "track" and self.key.get(name) != v]
+        diff += [f"{name} {v!r} (the model's: none)" for name, v in self.key.items()
+                 if name not in want]
         raise ParameterError(
             f"the Green's functions passed in (greens=) were computed for another model: "
             f"{'; '.join(diff)}; compute them for this model "
@@ -170,21 +186,30 @@ def check_reach(track: Track, speed: float, duration: float) -> None:
             f"(Track.n_bays) or shorter Green's functions (Run.greens_duration)")
 
 
-def greens_key(track: Track, speed: float, dt: float, duration: float, n_positions: int) -> dict:
+def greens_key(track: Track, speed: float, dt: float, duration: float, n_positions: int,
+               integration_dt: float | None = None) -> dict:
     """What a table depends on (the cache key): schema, track, speed [m/s], dt [s],
-    duration [s], n_positions and the near-field settings.
+    duration [s], n_positions and the near-field settings, and the Newmark step
+    ``integration_dt`` [s] when it is not ``dt`` (a table sampled at its integration step
+    has the key it had before sampling intervals of their own existed).
 
     Parameters
     ----------
     track : Track
     speed : float, m/s
     dt : float, s
+        Sampling interval.
     duration : float, s
     n_positions : int
+    integration_dt : float, s, optional
+        Step of the Newmark integration (default ``dt``).
     """
-    return dict(schema=SCHEMA, track=asdict(track), speed=float(speed), dt=float(dt),
-                duration=float(duration), n_positions=int(n_positions),
-                near_duration=NEAR_DURATION, near_refinement=NEAR_REFINEMENT)
+    key = dict(schema=SCHEMA, track=asdict(track), speed=float(speed), dt=float(dt),
+               duration=float(duration), n_positions=int(n_positions),
+               near_duration=NEAR_DURATION, near_refinement=NEAR_REFINEMENT)
+    if integration_dt is not None and float(integration_dt) != float(dt):
+        key["integration_dt"] = float(integration_dt)
+    return key
 
 
 def _key_hash(key: dict) -> str:
@@ -207,8 +232,35 @@ def _n_near(duration: float, dt: float) -> int:
     return max(1, min(int(round(NEAR_DURATION / dt)), _n_samples(duration, dt) - 1))
 
 
+def table_memory(dt: float, duration: float, n_positions: int) -> float:
+    """Memory [bytes] of one table (:class:`MovingGreens`) of one speed: ``g`` and ``g_near``.
+
+    Parameters
+    ----------
+    dt : float, s
+    duration : float, s
+    n_positions : int
+    """
+    ns, n_near = _n_samples(duration, dt), _n_near(duration, dt)
+    return 8.0 * (n_positions * ns + n_positions * NEAR_REFINEMENT * (n_near + 1) + 64
+                  + n_positions)
+
+
+def _sample_plan(dt: float, sdt: float, n: int):
+    """Newmark interval k and offset tau [s] of the samples j = 0 .. n-1 at t = j sdt.
+
+    Sample j lies in [k dt, (k + 1) dt) with tau = j sdt - k dt; a sample that lands within
+    1e-9 dt of a step is read at that step (tau = 0), all of them once step k + 1 is known.
+    """
+    t = np.arange(n) * sdt
+    k = np.floor(t / dt + 1e-9).astype(np.int64)
+    tau = t - k * dt
+    tau[np.abs(tau) < 1e-9 * dt] = 0.0
+    return k, np.maximum(tau, 0.0)
+
+
 def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_positions: int,
-                          progress=None) -> list[MovingGreens]:
+                          progress=None, sample_dts=None) -> list[MovingGreens]:
     """Compute moving Green's function tables for several speeds in one time integration.
 
     Parameters
@@ -217,19 +269,27 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     speeds : sequence of float, m/s
         Speeds to read out (0 gives the stationary impulse response).
     dt : float, s
-        Time step of the Newmark integration and sampling interval.
+        Time step of the Newmark integration (and the sampling interval of every speed
+        without one of its own).
     duration : float, s
         Length of the Green's functions.
     n_positions : int
         Excitation positions per bay.
     progress : callable, optional
         Called as ``progress(done, total)`` during the integration.
+    sample_dts : sequence of float, s, optional
+        Sampling interval of each speed, ``0 < dt_s <= dt`` (default ``dt``); a table with
+        ``dt_s < dt`` is read within the Newmark steps (see the module docstring).
 
     Returns
     -------
     list of MovingGreens, one per speed
     """
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    sdts = [float(dt)] * len(speeds) if sample_dts is None else [float(d) for d in sample_dts]
+    if len(sdts) != len(speeds) or not all(0.0 < d <= dt for d in sdts):
+        raise ParameterError(f"sample_dts = {sample_dts!r}: one sampling interval per speed, "
+                             f"each in (0, dt = {dt!r}] s")
     check_reach(track, float(np.max(speeds, initial=0.0)), duration)
     tm = TrackModel(track)
     L = track.sleeper_spacing
@@ -245,46 +305,132 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     cM = scipy.linalg.cholesky_banded(Mb)
     a0, a1 = 4.0 / dt ** 2, 2.0 / dt
     Keff = tm.banded(tm.K, u) + a0 * Mb + a1 * tm.banded(tm.C, u)
-    cK = scipy.linalg.cholesky_banded(Keff)
+    cK = np.ascontiguousarray(scipy.linalg.cholesky_banded(Keff))
     M, C = tm.M, tm.C
+    csr = []
+    for A in (M, C):
+        A = A.tocsr()
+        A.sort_indices()
+        csr += [np.ascontiguousarray(A.indptr, dtype=np.int64),
+                np.ascontiguousarray(A.indices, dtype=np.int64),
+                np.ascontiguousarray(A.data, dtype=float)]
 
-    vel = scipy.linalg.cho_solve_banded((cM, False), F)          # impulse -> initial velocity
-    acc = scipy.linalg.cho_solve_banded((cM, False), -(C @ vel))
+    vel = np.ascontiguousarray(scipy.linalg.cho_solve_banded((cM, False), F))   # impulse -> velocity
+    acc = np.ascontiguousarray(scipy.linalg.cho_solve_banded((cM, False), -(C @ vel)))
     disp = np.zeros_like(vel)
 
-    def readout(positions, n_t):
+    def buffers(shape):
+        return np.empty(shape), np.empty(shape), np.empty(shape), np.empty((2,) + shape)
+
+    nxt = buffers(vel.shape)
+
+    def readout(positions, t, v):
         """Element DOFs and shape values at x0 + v t for these columns: (speed, pos, t, 4)."""
-        t = np.arange(n_t) * dt
-        xr = X0[positions][None, :, None] + speeds[:, None, None] * t[None, None, :]
+        xr = X0[positions][None, :, None] + v[:, None, None] * t[None, None, :]
         e, xi = tm.locate(xr)
         Nw = shape_functions(xi, tm.le, tm.phi)[0]
         dofs = tm.element_dofs(e)
         cols = np.broadcast_to(np.arange(len(positions))[None, :, None, None], dofs.shape)
         return dofs, cols, Nw
 
-    fine = readout(np.arange(n_fine), n_near + 1)
-    rest = readout(coarse, ns)
-    g_near = np.zeros((len(speeds), n_fine, n_near + 1))
-    g = np.zeros((len(speeds), n_positions, ns))
-    for m in range(1, ns):
-        if m == n_near + 1:                                      # near field done: coarse only
-            disp, vel, acc = disp[:, coarse], vel[:, coarse], acc[:, coarse]
-        rhs = M @ (a0 * disp + (4.0 / dt) * vel + acc) + C @ (a1 * disp + vel)
-        new = scipy.linalg.cho_solve_banded((cK, False), rhs)
-        vel_new = (2.0 / dt) * (new - disp) - vel
-        acc = a0 * (new - disp) - (4.0 / dt) * vel - acc
-        vel = vel_new
-        disp = new
-        if m <= n_near:
-            dofs, cols, Nw = fine
-            g_near[:, :, m] = np.einsum("spk,spk->sp", disp[dofs[:, :, m], cols[:, :, m]], Nw[:, :, m])
-            g[:, :, m] = g_near[:, coarse, m]
-        else:
-            dofs, cols, Nw = rest
-            g[:, :, m] = np.einsum("spk,spk->sp", disp[dofs[:, :, m], cols[:, :, m]], Nw[:, :, m])
-        if progress is not None and (m % 500 == 0 or m == ns - 1):
-            progress(m, ns - 1)
-    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(g_near))):
+    exact = [i for i, d in enumerate(sdts) if d == dt]
+    other = [i for i, d in enumerate(sdts) if d != dt]
+    t_int = np.arange(ns) * dt
+    ex_speeds = speeds[exact]
+    fine = readout(np.arange(n_fine), t_int[:n_near + 1], ex_speeds)
+    rest = readout(coarse, t_int, ex_speeds)
+    g_near_ex = np.zeros((len(exact), n_fine, n_near + 1))
+    g_ex = np.zeros((len(exact), n_positions, ns))
+    m_end = ns - 1 if exact else 0
+    fine_end = n_near if exact else 0
+    # speeds sampled at their own interval: the samples of each Newmark step, as one list
+    # of (speed, sample) pairs per step for the coarse and for the fine positions
+    g_other, g_near_other, plans = [], [], []
+    for i in other:
+        ns_i, nn_i = _n_samples(duration, sdts[i]), _n_near(duration, sdts[i])
+        k, tau = _sample_plan(dt, sdts[i], ns_i)
+        g_other.append(np.zeros((n_positions, ns_i)))
+        g_near_other.append(np.zeros((n_fine, nn_i + 1)))
+        plans.append((k, tau, nn_i, np.arange(ns_i) * sdts[i]))
+        m_end = max(m_end, int(k[-1]) + 1)                       # step k is read in step k + 1
+        fine_end = max(fine_end, int(k[nn_i]) + 1)
+
+    def pair_lists(which):
+        """Per Newmark step m >= 1: the (speed, sample) pairs read there, with their readout."""
+        rows = []
+        for q, i in enumerate(other):
+            k, tau, nn_i, t_i = plans[q]
+            js = np.arange(1, (nn_i + 1) if which == "fine" else len(k))
+            if which == "coarse":
+                js = js[js > nn_i]
+            m_of = k[js] + 1                     # interval k is known once step k + 1 is
+            pos = np.arange(n_fine) if which == "fine" else coarse
+            dofs, _, Nw = readout(pos, t_i[js], speeds[i:i + 1])
+            for n, j in enumerate(js):
+                rows.append((int(m_of[n]), q, int(j), float(tau[j]), dofs[0, :, n], Nw[0, :, n]))
+        by_m = {}
+        for r in rows:
+            by_m.setdefault(r[0], []).append(r[1:])
+        out = {}
+        for m, lst in by_m.items():
+            out[m] = (np.array([r[0] for r in lst]), np.array([r[1] for r in lst]),
+                      np.array([r[2] for r in lst])[:, None, None],
+                      np.stack([r[3] for r in lst]), np.stack([r[4] for r in lst]))
+        return out
+
+    fine_pairs = pair_lists("fine") if other else {}
+    coarse_pairs = pair_lists("coarse") if other else {}
+
+    def read_within(lists, m, old, new_acc):
+        """Samples inside step m - 1 .. m: u_k + u'_k tau + (u''_k + u''_{k+1}) tau^2 / 4."""
+        q, j, tau, dofs, Nw = lists[m]
+        d_old, v_old, a_old = old
+        cols = np.arange(dofs.shape[1])[None, :, None]
+        val = (d_old[dofs, cols] + v_old[dofs, cols] * tau
+               + (a_old[dofs, cols] + new_acc[dofs, cols]) * (tau * tau / 4.0))
+        return q, j, np.einsum("spk,spk->sp", val, Nw)
+
+    for m in range(1, m_end + 1):
+        if m == fine_end + 1:                                    # near field done: coarse only
+            disp, vel, acc = (np.ascontiguousarray(a[:, coarse]) for a in (disp, vel, acc))
+            nxt = buffers(vel.shape)
+        old = (disp, vel, acc)
+        newmark_step(*csr, cK, dt, disp, vel, acc, *nxt)
+        disp, vel, acc, nxt = nxt[0], nxt[1], nxt[2], (disp, vel, acc, nxt[3])
+        if m < ns and exact:
+            if m <= n_near:
+                dofs, cols, Nw = fine
+                g_near_ex[:, :, m] = np.einsum("spk,spk->sp", disp[dofs[:, :, m], cols[:, :, m]],
+                                               Nw[:, :, m])
+                g_ex[:, :, m] = g_near_ex[:, coarse, m]
+            else:
+                dofs, cols, Nw = rest
+                d = disp if m > fine_end else disp[:, coarse]
+                g_ex[:, :, m] = np.einsum("spk,spk->sp", d[dofs[:, :, m], cols[:, :, m]],
+                                          Nw[:, :, m])
+        if m in fine_pairs:
+            q, j, val = read_within(fine_pairs, m, old, acc)
+            for n in range(len(q)):
+                g_near_other[q[n]][:, j[n]] = val[n]
+                g_other[q[n]][:, j[n]] = val[n, coarse]
+        if m in coarse_pairs:
+            lists = coarse_pairs
+            if m <= fine_end:                                    # still all fine columns
+                old = tuple(a[:, coarse] for a in old)
+                d_new = acc[:, coarse]
+            else:
+                d_new = acc
+            q, j, val = read_within(lists, m, old, d_new)
+            for n in range(len(q)):
+                g_other[q[n]][:, j[n]] = val[n]
+        if progress is not None and (m % 500 == 0 or m == m_end):
+            progress(m, m_end)
+    tables = {}
+    for n, i in enumerate(exact):
+        tables[i] = (g_ex[n], g_near_ex[n])
+    for n, i in enumerate(other):
+        tables[i] = (g_other[n], g_near_other[n])
+    if not all(np.all(np.isfinite(a)) and np.all(np.isfinite(b)) for a, b in tables.values()):
         raise NumericalInstabilityError(
             "non-finite values in the track Green's functions: the Newmark integration of the "
             "finite-element track diverged; check the track parameters (Track) and reduce the "
@@ -292,8 +438,8 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     xi_int = np.linspace(0.0, 1.0, 65)[:-1]
     interior = tm.interior_compliance(tm.origin + xi_int * tm.le)
     x0 = x0_fine[coarse]
-    return [MovingGreens(float(v), float(dt), x0, g[i], L, interior, tm.le, g_near[i],
-                         greens_key(track, v, dt, duration, n_positions))
+    return [MovingGreens(float(v), sdts[i], x0, tables[i][0], L, interior, tm.le, tables[i][1],
+                         greens_key(track, v, sdts[i], duration, n_positions, dt))
             for i, v in enumerate(speeds)]
 
 
@@ -327,9 +473,10 @@ def write_npz(mg: MovingGreens, path) -> None:
 def read_npz(path, key: dict | None = None) -> MovingGreens | None:
     """Read a table written by :func:`write_npz`; None if it is damaged or not for ``key``.
 
-    Never unpickles.  With ``key`` given, the stored key must equal it; the stored speed and
-    time step must always equal those of the stored key, and the array shapes must be those
-    the key implies.
+    Never unpickles.  With ``key`` given, the stored key must equal it; the table's own
+    scalars (speed, time step, sleeper spacing, element length), its excitation positions and
+    the shapes of its arrays must always be those the stored key implies, and the key's
+    schema and near-field settings those of this version.
 
     Parameters
     ----------
@@ -357,11 +504,19 @@ def read_npz(path, key: dict | None = None) -> MovingGreens | None:
         ns = _n_samples(stored_key["duration"], stored_key["dt"])
         nf = stored_key["n_positions"] * stored_key["near_refinement"]
         n_near = _n_near(stored_key["duration"], stored_key["dt"])
-        consistent = (mg.speed == stored_key["speed"] and mg.dt == stored_key["dt"]
-                      and mg.sleeper_spacing == stored_key["track"]["sleeper_spacing"]
+        L = stored_key["track"]["sleeper_spacing"]
+        x0_want = (np.arange(nf) * (L / nf))[::NEAR_REFINEMENT]   # as compute_moving_greens
+        consistent = (stored_key["schema"] == SCHEMA
+                      and stored_key["near_duration"] == NEAR_DURATION
+                      and stored_key["near_refinement"] == NEAR_REFINEMENT
+                      and mg.speed == stored_key["speed"] and mg.dt == stored_key["dt"]
+                      and mg.sleeper_spacing == L
+                      and mg.element_length == L / stored_key["track"]["elements_per_bay"]
                       and mg.g.shape == (stored_key["n_positions"], ns)
-                      and mg.g_near.shape == (nf, n_near + 1))
-    except (KeyError, TypeError):
+                      and mg.g_near.shape == (nf, n_near + 1)
+                      and mg.interior.shape == (64,)
+                      and mg.x0.shape == x0_want.shape and np.array_equal(mg.x0, x0_want))
+    except (KeyError, TypeError, ZeroDivisionError, ValueError):
         return None
     if not consistent:
         return None
@@ -371,33 +526,43 @@ def read_npz(path, key: dict | None = None) -> MovingGreens | None:
 
 
 def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions: int,
-                  cache: bool | str | Path = True, progress=None) -> list[MovingGreens]:
+                  cache: bool | str | Path = True, progress=None,
+                  sample_dts=None) -> list[MovingGreens]:
     """Moving Green's function tables for ``speeds``, from the disk cache where possible.
+
+    The missing ones are computed in one Newmark integration at ``dt``.
 
     Parameters
     ----------
     track : Track
     speeds : float or sequence of float, m/s
     dt : float, s
+        Step of the Newmark integration.
     duration : float, s
     n_positions : int
     cache : bool or path
         True: the default :func:`cache_dir`; a path: that folder; False: no cache.
     progress : callable, optional
         ``progress(done, total)`` while computing.
+    sample_dts : float or sequence of float, s, optional
+        Sampling interval of each speed's table (default ``dt``; see
+        :func:`compute_moving_greens`).
 
     Returns
     -------
     list of MovingGreens, one per speed, in the order given
     """
     speeds = [float(s) for s in np.atleast_1d(speeds)]
+    sdts = ([float(dt)] * len(speeds) if sample_dts is None
+            else [float(d) for d in np.broadcast_to(np.asarray(sample_dts, dtype=float),
+                                                    (len(speeds),))])
     folder = None
     if cache:
         folder = cache_dir() if cache is True else Path(cache)
     out: dict[int, MovingGreens] = {}
     missing = []
     for i, v in enumerate(speeds):
-        key = greens_key(track, v, dt, duration, n_positions)
+        key = greens_key(track, v, sdts[i], duration, n_positions, dt)
         if folder is not None:
             mg = read_npz(folder / f"greens-{_key_hash(key)}.npz", key)
             if mg is not None:
@@ -406,13 +571,21 @@ def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions:
         missing.append(i)
     if missing:
         computed = compute_moving_greens(track, [speeds[i] for i in missing], dt, duration,
-                                         n_positions, progress=progress)
+                                         n_positions, progress=progress,
+                                         sample_dts=[sdts[i] for i in missing])
         for i, mg in zip(missing, computed):
             out[i] = mg
             if folder is not None:
-                key = greens_key(track, speeds[i], dt, duration, n_positions)
+                key = greens_key(track, speeds[i], sdts[i], duration, n_positions, dt)
                 try:
                     write_npz(mg, folder / f"greens-{_key_hash(key)}.npz")
-                except OSError:
-                    pass
+                except OSError as exc:
+                    # once per call: the tables are not kept, every later call recomputes them
+                    warnings.warn(
+                        f"the Green's-function cache folder {folder} cannot be written "
+                        f"({exc.strerror or exc}): the tables are computed again every time; "
+                        f"make it writable, set WHEELRAIL_CACHE to a writable folder, or turn "
+                        f"the cache off (cache=False, --no-cache)", WheelrailWarning,
+                        stacklevel=2)
+                    folder = None
     return [out[i] for i in range(len(speeds))]

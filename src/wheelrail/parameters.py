@@ -29,14 +29,15 @@ import inspect
 import json
 import math
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import ConfigError, ParameterError
+from .errors import ConfigError, ParameterError, WheelrailWarning
 from .flats import Flat, FlatKind, new_flat_length, rounded_flat_max_length
 from .irregularities import Irregularities
-from .validation import param, range_text, validate
+from .validation import coerce_enum, param, range_text, validate
 
 __all__ = [
     "FlatKind",
@@ -45,6 +46,7 @@ __all__ = [
     "Contact",
     "Flat",
     "Run",
+    "Start",
     "Model",
     "Irregularities",
     "new_flat_length",
@@ -69,9 +71,10 @@ class Wheel:
     Attributes
     ----------
     mass : float, kg
-        Wheel mass M_W.
+        Wheel mass M_W (at least 1 kg).
     contact_mass : float, kg
-        Contact mass m_W below the wheel stiffness.
+        Contact mass m_W below the wheel stiffness (at least 1 g; a warning when it exceeds
+        the wheel mass).
     suspension_stiffness : float, N/m
         Primary suspension stiffness k_S.
     suspension_damping : float, N s/m
@@ -83,20 +86,27 @@ class Wheel:
     radius : float, m
         Wheel radius R (the contact model uses R* = R/2).
     preload : float, N
-        Static wheel load P (axle load 24 t: 117.7 kN).
+        Static wheel load P (axle load 24 t: 117.7 kN), at least 1 kN (far below any rail
+        vehicle's; a load of 1e-300 N underflows the contact's Hertz approach).
     """
 
-    mass: float = param(592.5, "kg", 0.0, 1e5, "wheel mass", symbol="M_W")
-    contact_mass: float = param(3.0, "kg", 0.0, 1e4, "contact mass", symbol="m_W")
+    mass: float = param(592.5, "kg", 1.0, 1e5, "wheel mass", symbol="M_W", lo_open=False)
+    contact_mass: float = param(3.0, "kg", 1e-3, 1e4, "contact mass", symbol="m_W", lo_open=False)
     suspension_stiffness: float = param(1.12e6, "N/m", 0.0, 1e10, "primary suspension stiffness", symbol="k_S")
     suspension_damping: float = param(13.2e3, "N s/m", 0.0, 1e8, "primary suspension damping", symbol="c_S", lo_open=False)
     stiffness: float = param(2.4e9, "N/m", 0.0, 1e12, "wheel stiffness", symbol="k_W")
     damping: float = param(155e3, "N s/m", 0.0, 1e9, "wheel damping", symbol="c_W", lo_open=False)
     radius: float = param(0.45, "m", 0.05, 2.0, "wheel radius", symbol="R")
-    preload: float = param(117.7e3, "N", 0.0, 1e7, "static wheel load", symbol="P")
+    preload: float = param(117.7e3, "N", 1e3, 1e7, "static wheel load", symbol="P", lo_open=False)
 
     def __post_init__(self):
         validate(self)
+        if self.contact_mass > self.mass:
+            warnings.warn(
+                f"Wheel.contact_mass = {self.contact_mass:g} kg is larger than the wheel mass "
+                f"Wheel.mass = {self.mass:g} kg: m_W is the small mass below the wheel "
+                f"stiffness (the paper's 3 kg against 592.5 kg); check the two values",
+                WheelrailWarning, stacklevel=3)
 
 
 @dataclass(frozen=True)
@@ -110,11 +120,13 @@ class Track:
     Attributes
     ----------
     bending_stiffness : float, N m2
-        Rail bending stiffness EI (UIC60: 6.4 MN m2).
+        Rail bending stiffness EI (UIC60: 6.4 MN m2; at least 0.1 MN m2, below the lightest
+        rails, where the time stepping of a softer beam is unstable).
     shear_stiffness : float, N
-        Rail shear stiffness kGA (250 MN).
+        Rail shear stiffness kGA (250 MN; at least 10 MN, for the same reason).
     mass_per_length : float, kg/m
-        Rail mass per unit length m' (60 kg/m).
+        Rail mass per unit length m' (60 kg/m; at least 1 kg/m: the mass matrix of a
+        massless rail is singular).
     rotary_inertia : float, kg m
         Rail rotary inertia per unit length rho*I (UIC60: 7850 kg/m3 * EI/E = 0.239 kg m).
     pad_stiffness : float, N/m
@@ -122,7 +134,8 @@ class Track:
     pad_damping : float, N s/m
         Rail pad damping c_P.
     sleeper_mass : float, kg
-        Half-sleeper mass m_SL.
+        Half-sleeper mass m_SL (at least 1 kg: a massless sleeper makes the matrices
+        singular).
     ballast_stiffness : float, N/m
         Ballast stiffness k_B (per half sleeper).
     ballast_damping : float, N s/m
@@ -135,13 +148,13 @@ class Track:
         Rail beam elements per sleeper bay (an even number puts a node at midspan).
     """
 
-    bending_stiffness: float = param(6.4e6, "N m2", 0.0, 1e10, "rail bending stiffness", symbol="EI")
-    shear_stiffness: float = param(250e6, "N", 0.0, 1e13, "rail shear stiffness", symbol="kGA")
-    mass_per_length: float = param(60.0, "kg/m", 0.0, 1e4, "rail mass per length", symbol="m'")
+    bending_stiffness: float = param(6.4e6, "N m2", 1e5, 1e10, "rail bending stiffness", symbol="EI", lo_open=False)
+    shear_stiffness: float = param(250e6, "N", 1e7, 1e13, "rail shear stiffness", symbol="kGA", lo_open=False)
+    mass_per_length: float = param(60.0, "kg/m", 1.0, 1e4, "rail mass per length", symbol="m'", lo_open=False)
     rotary_inertia: float = param(7850.0 * 6.4e6 / 210e9, "kg m", 0.0, 1e3, "rail rotary inertia per length", symbol="rho I", lo_open=False)
     pad_stiffness: float = param(120e6, "N/m", 0.0, 1e12, "rail pad stiffness", symbol="k_P")
     pad_damping: float = param(16e3, "N s/m", 0.0, 1e9, "rail pad damping", symbol="c_P", lo_open=False)
-    sleeper_mass: float = param(125.0, "kg", 0.0, 1e5, "half-sleeper mass", symbol="m_SL")
+    sleeper_mass: float = param(125.0, "kg", 1.0, 1e5, "half-sleeper mass", symbol="m_SL", lo_open=False)
     ballast_stiffness: float = param(140e6, "N/m", 0.0, 1e12, "ballast stiffness", symbol="k_B")
     ballast_damping: float = param(165e3, "N s/m", 0.0, 1e9, "ballast damping", symbol="c_B", lo_open=False)
     sleeper_spacing: float = param(0.65, "m", 0.05, 5.0, "sleeper spacing", symbol="L_S")
@@ -207,6 +220,20 @@ class Contact:
         return np.arange(-h, h + 1) * self.spring_spacing
 
 
+class Start(str, enum.Enum):
+    """How a run starts (:attr:`Run.start`)."""
+
+    #: from the periodic steady state of the round wheel (:mod:`wheelrail.steady`): the
+    #: time stepping begins shortly before the first flat enters the contact window and
+    #: ends when the response has decayed back to the steady state; the rest of the
+    #: stretch is the periodic solution.  A model whose combined roughness is not empty
+    #: (roughness, joints, defects, out-of-roundness: nothing periodic over a bay) has no
+    #: such state and starts as ``STATIC`` (noted in the result's attributes).
+    STEADY = "steady"
+    #: from static equilibrium under the preload at the start of the run-in
+    STATIC = "static"
+
+
 @dataclass(frozen=True)
 class Run:
     """Settings of one simulation run.
@@ -238,6 +265,12 @@ class Run:
         element, so refine it with the mesh: at least 2 per element are required, 4 (the
         default with 8 elements per bay) keep the peak force within 0.1 % of a converged
         table.
+    start : Start
+        ``"steady"`` (default): the run starts from the periodic steady state of the round
+        wheel, with a time step of at most ``time_step`` that makes a sleeper bay a whole
+        number of steps (:func:`wheelrail.assembly.run_time_step`); ``"static"``: from static
+        equilibrium under the preload, ``run_in`` before the impact position, at
+        ``time_step``.
     """
 
     speed: float = param(50.0 / 3.6, "m/s", 0.0, 150.0, "train speed", symbol="v")
@@ -247,9 +280,11 @@ class Run:
     run_out: float = param(0.3, "m", 0.0, 100.0, "run-out distance")
     greens_duration: float = param(0.04, "s", 0.01, 2.0, "Green's function length", lo_open=False)
     n_positions: int = param(32, "-", 2, 1024, "excitation positions per bay", lo_open=False, integer=True)
+    start: Start = Start.STEADY
 
     def __post_init__(self):
         validate(self)
+        coerce_enum(self, "start", Start)
 
 
 _SECTIONS = {"wheel": Wheel, "track": Track, "contact": Contact, "flat": Flat, "run": Run}
@@ -324,6 +359,9 @@ def read_config(path) -> dict:
         raise ConfigError(f"config file {str(path)!r} is a folder") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"config file {str(path)!r} is not a text file (not UTF-8 at byte "
+                          f"{exc.start}); give a TOML file") from None
     if "irregularities" in data:
         data["irregularities"] = Irregularities.resolve_paths(data["irregularities"], path.parent)
     return data
@@ -499,6 +537,22 @@ class Model:
                         f"the new flat of the same depth and fit on the reduced wheel; "
                         f"valid range ({l0:.6g}, {l_max:.6g}) m")
         limit = run_in_limit(fl, R, self.irregularities)
+        if limit <= 0:
+            # no run-in fits: every one would hold an impact of the flat(s)
+            gap = limit + _RUN_IN_MARGIN       # from the last impact before x_impact to it
+            r_min = R * _RUN_IN_MARGIN / gap
+            one = not self.irregularities.extra_flats
+            why = ("one turn of the wheel, 2 pi R" if one else "the last impact of the flats "
+                   "before x_impact")
+            reason = (f"the wheel is too small for {'a flat' if one else 'these flats'}: {why} "
+                      f"= {gap:.4g} m, is shorter than the {_RUN_IN_MARGIN:g} m that the "
+                      f"run-in must start after the previous impact, so no run-in fits")
+            r_run_in = R * (self.run.run_in + _RUN_IN_MARGIN) / gap
+            raise ParameterError(f"Wheel.radius = {R!r} m: {reason}; valid range "
+                                 f"({r_min:.4g}, 2] m (with the run-in Run.run_in = "
+                                 f"{self.run.run_in:g} m: at least {r_run_in:.4g} m)",
+                                 field="Wheel.radius", reason=reason,
+                                 valid=(r_min, 2.0, True, False, "m"))
         if fl.kind is not FlatKind.NONE and not self.irregularities.extra_flats:
             circumference = 2 * math.pi * R
             if self.run.run_in > limit:

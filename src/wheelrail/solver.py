@@ -1,24 +1,29 @@
 """The fast solver: time stepping of the Green's-function model (paper eqs 16-20).
 
 :func:`simulate` checks the model (:func:`wheelrail.assembly.check_model`), loads or computes
-the track's moving Green's functions (:mod:`wheelrail.greens`), builds the kernel records
-(:func:`wheelrail.assembly.assemble_fast`), calls the numba kernel
-:func:`wheelrail.core.stepping.run_fast` and labels the result as an xarray Dataset
-(:mod:`wheelrail.results`).
+the track's moving Green's functions (:mod:`wheelrail.greens`) and, for the steady start,
+the periodic steady state of the round wheel (:mod:`wheelrail.steady`), builds the kernel
+records (:func:`wheelrail.assembly.assemble_fast`,
+:func:`wheelrail.steady.assemble_steady`), calls the numba kernel
+:func:`wheelrail.core.stepping.run_fast`, fills the stretch it did not step from the steady
+state and labels the result as an xarray Dataset (:mod:`wheelrail.results`).
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
-from .assembly import Limits, assemble_fast, check_model, raise_for_status
+from .assembly import (Limits, assemble_fast, check_model, raise_for_status, run_time_step,
+                       uses_steady_start)
 from .core.jit import ensure_compiled
 from .core.stepping import run_fast
 from .greens import MovingGreens, moving_greens
 from .parameters import Model
 from .results import make_dataset
+from .steady import SteadyState, assemble_steady, fill_steady, round_model, steady_state
 
-__all__ = ["simulate", "prepare_greens"]
+__all__ = ["simulate", "prepare_greens", "prepare_steady", "start_attrs", "contact_forces"]
 
 
 def prepare_greens(model: Model, cache=True, progress=None) -> MovingGreens:
@@ -34,12 +39,56 @@ def prepare_greens(model: Model, cache=True, progress=None) -> MovingGreens:
     """
     r = model.run
     return moving_greens(model.track, [r.speed], r.time_step, r.greens_duration, r.n_positions,
-                         cache=cache, progress=progress)[0]
+                         cache=cache, progress=progress, sample_dts=[run_time_step(model)])[0]
+
+
+def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True) -> SteadyState:
+    """The periodic steady state of the model's round wheel (cached, :mod:`wheelrail.steady`).
+
+    Parameters
+    ----------
+    model : Model
+        Its round wheel (flats and irregularities left out) with the steady start (the
+        steady state's time step, :func:`wheelrail.assembly.run_time_step`).
+    greens : MovingGreens, optional
+        The Green's functions at that step (default :func:`prepare_greens`).
+    cache : bool or path
+        See :func:`wheelrail.greens.moving_greens`.
+    """
+    model = round_model(model)
+    if greens is None:
+        greens = prepare_greens(model, cache=cache)
+    return steady_state(model, greens, cache=cache)
+
+
+def start_attrs(model: Model, steady: SteadyState | None, note: str = "") -> dict:
+    """The attributes that say how a run of ``model`` started (``start``, ``time_step``, ...).
+
+    Parameters
+    ----------
+    model : Model
+    steady : SteadyState or None
+        The steady state it started from (None: static equilibrium).
+    note : str
+        Why the static start was used although the steady one was asked for.
+    """
+    attrs = dict(start="steady" if steady is not None else "static",
+                 time_step=float(run_time_step(model)) if steady is not None
+                 else float(model.run.time_step))
+    if steady is not None:
+        attrs.update(steady.attrs())
+        attrs["time_step_note"] = (
+            f"the steady start steps at dt = L_S / (v N) = {steady.dt:.10g} s "
+            f"(N = {steady.steps_per_bay} steps per sleeper bay), the largest step not above "
+            f"Run.time_step = {model.run.time_step:g} s that makes a bay a whole number of steps")
+    if note:
+        attrs["start_note"] = note
+    return attrs
 
 
 def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=True,
              greens: MovingGreens | None = None, roughness=None, progress=None,
-             limits: Limits | None = None):
+             limits: Limits | None = None, steady: SteadyState | None = None):
     """Run one simulation of the fast model.
 
     Parameters
@@ -52,8 +101,9 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         Green's function cache (see :func:`wheelrail.greens.moving_greens`).
     greens : MovingGreens, optional
         Precomputed track Green's functions (:func:`prepare_greens`); they must have been
-        computed for this model's track, speed, time step, duration and positions
-        (ParameterError otherwise).
+        computed for this model's track, speed, time step (the run's,
+        :func:`wheelrail.assembly.run_time_step`), duration and positions (ParameterError
+        otherwise).
     roughness : tuple (x0, dx, values), optional
         Combined roughness r [m] sampled at track positions x0 + i dx [m] (positive for an
         asperity on the rail), linear in between; added to the roughness the model's
@@ -64,6 +114,9 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         Memory [bytes] and time [s] one run may take; a model that needs more is refused
         before any work (:func:`wheelrail.assembly.check_resources`).  Default
         :class:`~wheelrail.assembly.Limits`.
+    steady : SteadyState, optional
+        The steady state to start from (:func:`prepare_steady`; default: remembered with
+        ``greens``, cached or computed).  Only with the steady start.
 
     Returns
     -------
@@ -74,6 +127,11 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         ``attrs`` (:func:`wheelrail.results.make_dataset`): ``wall_time_s`` is the time
         stepping alone; the first run in a process also has ``compile_time_s``, numba
         compiling the kernel (or loading it from its disk cache) before the clock starts.
+        How it started: ``start`` ("steady" or "static"), ``time_step`` [s] (the step the
+        run took), with the steady start ``steady_*`` (:meth:`SteadyState.attrs`: steps
+        per bay, tolerance, residual, mean force, computing time ``steady_time_s``) and
+        ``stepped_steps`` (the steps the kernel computed; the rest is the periodic
+        solution), and ``start_note`` where the static start replaced the steady one.
 
     Raises
     ------
@@ -90,18 +148,99 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     check_model(model, limits, solver="fast", spring_forces=spring_forces)
     t0 = time.perf_counter()
     if greens is None:
-        greens = prepare_greens(model, cache=cache, progress=progress)
+        greens = prepare_greens(_start_model(model, roughness)[0], cache=cache,
+                                progress=progress)
     greens_time = time.perf_counter() - t0
-    asm = assemble_fast(model, greens, roughness=roughness, spring_forces=spring_forces)
+    r = _run(model, greens, steady, cache, roughness, spring_forces, True)
+    asm, out = r.asm, r.asm.out
+    ds = make_dataset(r.model, asm.x, asm.run.dt, out.force, out.xi_wheel, out.xi_rail,
+                      out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
+                      greens_time=greens_time, wall_time=r.wall, x_impact=asm.run.x_impact,
+                      static_wheel=float(out.xi_wheel0[0]), compile_time=r.compile_time)
+    ds.attrs.update(start_attrs(r.model, r.steady, r.note))
+    if r.steady is not None:
+        ds.attrs["stepped_steps"] = int(r.step)
+    return ds
+
+
+def _start_model(model: Model, roughness):
+    """``model`` with the start it gets (an explicit roughness table has no steady state),
+    whether that is the steady one, and the note why not."""
+    use_steady, note = uses_steady_start(model)
+    if roughness is not None and use_steady:
+        use_steady, note = False, ("an explicit roughness table (roughness=) is not periodic "
+                                   "over a sleeper bay: the run starts from static equilibrium "
+                                   "run_in before the impact position")
+        model = model.replace(start="static")
+    return model, use_steady, note
+
+
+@dataclass
+class _Run:
+    model: Model
+    asm: object
+    steady: SteadyState | None
+    note: str
+    step: int
+    wall: float
+    compile_time: float
+
+
+def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_forces,
+         compile_first: bool) -> _Run:
+    """Assemble, step and fill one run of a checked model: what :func:`simulate` and
+    :func:`contact_forces` share."""
+    model, use_steady, note = _start_model(model, roughness)
+    if use_steady:
+        if steady is None:
+            steady = steady_state(model, greens, cache=cache)
+        asm = assemble_steady(model, greens, steady, spring_forces=spring_forces)
+    else:
+        steady = None
+        asm = assemble_fast(model, greens, roughness=roughness, spring_forces=spring_forces)
     args = asm.kernel_args()
-    compile_time = ensure_compiled(run_fast, args)   # numba: compiled before the clock starts
+    compile_time = 0.0
+    if compile_first or not getattr(run_fast, "overloads", True):
+        compile_time = ensure_compiled(run_fast, args)   # numba: compiled before the clock
     t1 = time.perf_counter()
-    status, step = run_fast(*args)
+    status, step = run_fast(*args) if asm.run.n_steps > 0 else (0, 0)
     wall = time.perf_counter() - t1
-    raise_for_status(status, step, asm.x, asm.run.dt, asm.run.force_limit, model.contact,
-                     asm.geometry, "time stepping")
-    out = asm.out
-    return make_dataset(model, asm.x, asm.run.dt, out.force, out.xi_wheel, out.xi_rail,
-                        out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
-                        greens_time=greens_time, wall_time=wall, x_impact=asm.run.x_impact,
-                        static_wheel=float(out.xi_wheel0[0]), compile_time=compile_time)
+    raise_for_status(status, step, asm.x[asm.first:], asm.run.dt, asm.run.force_limit,
+                     model.contact, asm.geometry, "time stepping", roughness=asm.roughness)
+    if steady is not None:
+        fill_steady(asm, steady, step)
+    return _Run(model, asm, steady, note, int(step), wall, compile_time)
+
+
+def contact_forces(models, greens: MovingGreens, *, cache=False):
+    """The contact force histories of several runs that share one table of Green's functions.
+
+    What a parameter study needs of each run (:mod:`wheelrail.studies`), without a labelled
+    Dataset per run: every model is checked (:func:`wheelrail.assembly.check_model`), the
+    steady state is looked up once per wheel and contact (and computed once per table,
+    :func:`wheelrail.steady.steady_state`), the kernel is compiled once.
+
+    Parameters
+    ----------
+    models : iterable of Model
+        Runs whose Green's functions are ``greens``.
+    greens : MovingGreens
+    cache : bool or path
+        Where steady states are cached on disk (default: only in memory).
+
+    Yields
+    ------
+    force : ndarray (n_steps,), N
+        Contact force of a run, in the order of ``models``.
+    x : ndarray (n_steps,), m
+        Its wheel-centre positions.
+    """
+    states = {}
+    for model in models:
+        check_model(model, solver="fast")
+        key = (model.wheel, model.contact)
+        steady = states.get(key)
+        r = _run(model, greens, steady, cache, None, False, False)
+        if r.steady is not None:
+            states[key] = r.steady
+        yield r.asm.out.force, r.asm.x

@@ -14,7 +14,7 @@
 
 By default the window of the analysis leaves out the run-in: it starts 0.05 m before
 ``x_impact`` (the end of the run-in, where the flat's centre first reaches the bottom; the
-impact window of :mod:`wheelrail.verify`) and runs to the end.  Only bands that lie below
+impact window of :mod:`wheelrail.verification`) and runs to the end.  Only bands that lie below
 the Nyquist frequency and hold at least two frequency lines are reported.
 """
 

@@ -1,8 +1,11 @@
 """Command line: ``wheelrail run``, ``verify``, ``sweep``, ``figure`` and ``config``.
 
 Only parses arguments, converts the field's units (km/h, mm; :mod:`wheelrail.units`) to SI
-and calls the public API.  Errors of the user's making exit with status 2 and a one-line
-message on stderr, no traceback; warnings of the library are one line on stderr too
+and calls the public API.  Errors of the user's making (a
+:class:`~wheelrail.errors.WheelrailError`, an :class:`OSError` of a file with its path, a
+usage error of argparse) exit with status 2 and a one-line message on stderr, no traceback;
+any other exception is a bug and keeps its traceback.  Output paths and the size of each run
+are checked before any work.  Warnings of the library are one line on stderr too
 (``wheelrail: warning: ...``), and what the command line adjusted by itself (a wider contact
 window, a longer run) is a ``wheelrail: note: ...``.
 
@@ -18,6 +21,7 @@ a command runs, so that ``--help`` is fast.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from .._version import __version__
@@ -26,9 +30,27 @@ from . import config, figure, run, sweep, verify
 __all__ = ["main", "build_parser"]
 
 
+#: an argument that starts like a negative number (``-1e-5``, ``-.5``, ``-inf``, ``-10:10:5``)
+#: is an option's value, never an option: argparse alone takes ``--dt -1e-5`` for ``--dt``
+#: without its value (no option of wheelrail starts with ``-`` and a digit)
+_NUMBER = re.compile(r"^-(?:\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line (status 2), and that takes a negative
+    number (``-1e-5``, ``-inf``) as an option's value."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBER
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``wheelrail`` command with all subcommands."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="wheelrail",
         description="Fast time-domain simulation of vertical wheel/rail interaction "
                     "(Pieringer, Kropp & Nielsen): wheel flats, roughness, sleeper passing.")
@@ -36,11 +58,16 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for command in (run, verify, sweep, figure, config):
         command.add_parser(sub)
+    parser.commands = dict(sub.choices)      # the subcommands' parsers, for their errors
     return parser
 
 
 def main(argv=None) -> int:
     """Entry point of the ``wheelrail`` command.
+
+    Errors of the user's making are :class:`~wheelrail.errors.WheelrailError` (and
+    :class:`OSError` for files, reported with the path): one line on stderr, status 2.  Any
+    other exception is a bug and keeps its traceback.
 
     Parameters
     ----------
@@ -50,27 +77,56 @@ def main(argv=None) -> int:
     Returns
     -------
     int
-        Exit status: 0 done, 2 bad input, 130 interrupted.
+        Exit status: 0 done, 2 bad input (a usage error of argparse included), 130
+        interrupted; ``--help`` and ``--version`` exit (SystemExit, status 0) as argparse does.
     """
     from ..errors import WheelrailError
 
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args, extra = parser.parse_known_args(argv)
+        if extra:                          # said by the subcommand's parser, with its usage
+            command = parser.commands.get(getattr(args, "command", None), parser)
+            command.error(f"unrecognized arguments: {' '.join(extra)}")
+    except SystemExit as exc:
+        if not exc.code:
+            raise                          # --help, --version: argparse's exit, status 0
+        return exc.code if isinstance(exc.code, int) else 2     # a usage error (one line)
     if getattr(args, "func", None) is None:
         parser.print_help()
+        print("wheelrail: error: give a command: run, verify, sweep, figure or config",
+              file=sys.stderr)
         return 2
     import warnings
 
     def show(message, category, filename, lineno, file=None, line=None):
-        print(f"wheelrail: warning: {message}", file=sys.stderr)
+        print(f"wheelrail: warning: {_one_line(message)}", file=sys.stderr)
 
     try:
         with warnings.catch_warnings():
             warnings.showwarning = show
             return args.func(args)
-    except (WheelrailError, ValueError, OSError) as exc:
-        print(f"wheelrail: error: {exc}", file=sys.stderr)
+    except WheelrailError as exc:
+        print(f"wheelrail: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"wheelrail: error: {_os_error(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("wheelrail: interrupted", file=sys.stderr)
         return 130
+
+
+def _one_line(message) -> str:
+    """``message`` as one line (a message that spans lines is joined with ``; ``)."""
+    return "; ".join(line.strip() for line in str(message).splitlines() if line.strip())
+
+
+def _os_error(exc: OSError) -> str:
+    """An error of the file system, with the path(s) it is about."""
+    what = exc.strerror or str(exc)
+    if exc.filename is None:
+        return _one_line(what)
+    if exc.filename2 is not None:
+        return _one_line(f"{exc.filename} -> {exc.filename2}: {what}")
+    return _one_line(f"{exc.filename}: {what}")

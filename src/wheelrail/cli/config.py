@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
-from pathlib import Path
 
 from ..errors import ParameterError
-from .options import add_model_options, model_from_args
+from .options import TOML, HelpFormatter, add_model_options, check_output, model_from_args
 
 __all__ = ["add_parser", "cmd_config"]
 
@@ -22,7 +20,7 @@ def add_parser(sub):
             "(the same options as 'run', applied as 'run' applies them, so that 'wheelrail "
             "run --config FILE' runs exactly that model). Without FILE the text goes to "
             "stdout."),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        formatter_class=HelpFormatter)
     p.add_argument("file", nargs="?", metavar="FILE", help="TOML file to write (default: stdout)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     add_model_options(p)
@@ -32,14 +30,15 @@ def add_parser(sub):
 
 def cmd_config(args) -> int:
     """Write the model of ``args`` as TOML to ``args.file`` or stdout. Returns 0."""
+    if args.force and args.file is None:
+        raise ParameterError("--force overwrites FILE, and there is none: the model goes to "
+                             "stdout; give FILE or leave out --force")
+    path = None if args.file is None else check_output(args.file, "FILE", TOML, force=args.force)
     model = model_from_args(args)
     text = model.to_toml_text()
-    if args.file is None:
+    if path is None:
         sys.stdout.write(text)
         return 0
-    path = Path(args.file)
-    if path.exists() and not args.force:
-        raise ParameterError(f"{str(path)!r} exists; give --force to overwrite it")
     path.write_text(text, encoding="utf-8")
     print(f"wheelrail: model written to {path}", file=sys.stderr)
     return 0

@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+from ..errors import ParameterError
 from .format import format_findings
-from .options import add_impact_position_option, add_study_options, grid_from_args, model_from_args
+from .options import (FIGURE, NETCDF, add_impact_position_option, add_study_options, check_input,
+                      check_outputs, grid_from_args, limits_from_args, model_from_args)
 
 __all__ = ["FIGURE_NAMES", "add_parser", "cmd_figure"]
+
+#: the option of each keyword of :func:`wheelrail.figures.make_figure` that the command passes
+_OPTION = {"study": "--from", "save": "--save", "workers": "--workers",
+           "scheduler": "--scheduler", "impact_position": "--impact-position",
+           "frequencies": "--frequencies", "limits": "--max-memory/--max-time",
+           "overwrite": "--overwrite",
+           "speeds": "--speeds", "positions": "--positions", "depths": "--depths"}
 
 #: the figures of ``wheelrail figure`` (wheelrail.figures.FigureName; not imported for --help)
 FIGURE_NAMES = ["greens", "receptance", "fig6", "fig7", "fig8", "fig9"]
@@ -34,6 +43,9 @@ def add_parser(sub):
                    help="fig6, fig9: draw this finished study (wheelrail sweep --out, or --save)")
     p.add_argument("--save", metavar="FILE.nc",
                    help="fig6, fig9: write the study to NetCDF (an interrupted study resumes)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="fig6, fig9: let --save replace a file that holds another study or "
+                        "another file (without it that is an error)")
     add_impact_position_option(p, "fig7, fig8: fraction of a bay at which phi = 0 (default 0.2)")
     p.add_argument("--frequencies", type=int, metavar="N",
                    help="receptance: number of frequencies from 20 Hz to 3 kHz (default 400)")
@@ -43,12 +55,31 @@ def add_parser(sub):
 
 def cmd_figure(args) -> int:
     """Draw the figure of ``args``, write it and print its findings. Returns 0."""
-    from ..figures import make_figure
+    check_outputs((args.out, "--out", FIGURE), (args.save, "--save", NETCDF))
+    check_input(args.study, "--from")
+    if args.overwrite and not args.save:
+        raise ParameterError("--overwrite lets --save replace a file, and there is none: give "
+                             "--save FILE.nc as well")
+    grid = grid_from_args(args)
+    if args.study and grid:
+        given = ", ".join(f"--{k}" for k in grid)
+        raise ParameterError(f"--from {args.study} draws a finished study, whose grid is its own: "
+                             f"{given} would have no effect; give --from or the grid options")
+    limits = limits_from_args(args, study=True)
+    from ..figures import figure_options, make_figure
 
-    opts = dict(model=model_from_args(args), study=args.study, save=args.save,
-                workers=args.workers, scheduler=args.scheduler,
-                impact_position=args.impact_position, frequencies=args.frequencies)
-    opts.update(grid_from_args(args))
+    opts = dict(study=args.study, save=args.save, workers=args.workers,
+                scheduler=args.scheduler, impact_position=args.impact_position,
+                frequencies=args.frequencies, limits=limits, overwrite=args.overwrite or None)
+    opts.update(grid)
+    takes = figure_options(args.name)
+    unused = [_OPTION[k] for k, v in opts.items() if v is not None and k not in takes]
+    if unused:
+        usable = sorted(_OPTION[k] for k in takes if k in _OPTION)
+        raise ParameterError(f"figure {args.name} does not take {', '.join(unused)} (it would "
+                             f"have no effect); its options besides the model's: "
+                             f"{', '.join(usable) or 'none'}")
+    opts["model"] = model_from_args(args)
     if args.no_cache:
         opts["cache"] = False
     if args.quiet:

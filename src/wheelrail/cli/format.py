@@ -59,7 +59,7 @@ def format_verify(r) -> str:
     Parameters
     ----------
     r : dict
-        :func:`wheelrail.verify.verify` of the case.
+        :func:`wheelrail.verification.verify` of the case.
     """
     lines = [
         f"wheelrail verify: {'round wheel' if r['flat'] == 'none' else r['flat'] + ' flat'}, "

@@ -8,7 +8,11 @@ Every option that more than one subcommand takes is declared here, once:
 * both take the options of single model fields (:func:`add_field_options`: ``--set
   SECTION.FIELD=VALUE`` in SI, ``--radius``, ``--axle-load``/``--preload``,
   ``--pad-stiffness``; and ``--half-window``, ``--run-in``);
-* :func:`add_impact_position_option`, :func:`add_json_option`, :func:`add_no_cache_option`.
+* :func:`add_impact_position_option`, :func:`add_json_option`, :func:`add_no_cache_option`,
+  :func:`add_limit_options` (``--max-memory``, ``--max-time``: :func:`limits_from_args`).
+
+:func:`check_output` and :func:`check_input` check the paths of files before any work;
+:func:`parse_values` reads value lists (finite, different, at most :data:`MAX_VALUES`).
 
 :func:`model_from_args` turns the parsed options into a :class:`~wheelrail.parameters.Model`,
 the same way for every command (:func:`build_model`): the defaults, then the ``--config``
@@ -26,6 +30,7 @@ inside the functions, so that ``--help`` stays fast.
 
 from __future__ import annotations
 
+import argparse
 import sys
 from typing import NamedTuple
 
@@ -52,10 +57,39 @@ __all__ = [
     "number",
     "study_model_options",
     "check_study_options",
+    "add_limit_options",
+    "limits_from_args",
+    "check_output",
+    "check_input",
+    "restate",
+    "MAX_VALUES",
+    "NETCDF",
+    "FIGURE",
+    "TOML",
+    "HelpFormatter",
 ]
+
+#: the most values one list option (``--speeds``, ``--depths``, ``--positions``, ``--vary``)
+#: takes: a study of 1000 speeds is already hours of work; a range of more is a typo
+MAX_VALUES = 1000
+
+#: the extensions of the outputs each writer supports
+NETCDF = (".nc",)
+FIGURE = (".png", ".pdf", ".svg")
+TOML = (".toml",)
 
 
 # ------------------------------------------------------------------------ single options
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help with each option's default, but for the options without one (no
+    "(default: None)" after a help text that says what happens without the option)."""
+
+    def _get_help_string(self, action):
+        if action.default in (None, False, argparse.SUPPRESS):
+            return action.help
+        return super()._get_help_string(action)
+
+
 class _Number(float):
     """A float that remembers the text it was typed as (for messages in the user's terms)."""
 
@@ -152,6 +186,178 @@ def add_no_cache_option(p) -> None:
     p.add_argument("--no-cache", action="store_true", help="do not read or write the Green's function cache")
 
 
+def add_limit_options(p, study: bool = False) -> None:
+    """``--max-memory GB`` and ``--max-time S``: how much one run (and a study) may take
+    (:class:`wheelrail.assembly.Limits`; read by :func:`limits_from_args`).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    study : bool
+        The command runs a study (``sweep``, ``figure``): the limits are those of each run
+        and of the whole study.
+    """
+    g = p.add_argument_group(
+        "limits", "A run (or study) whose estimated memory or time exceeds a limit is refused "
+                  "before any work, with the estimate; these options raise (or lower) the "
+                  "limits.")
+    if study:
+        g.add_argument("--max-memory", type=number, metavar="GB",
+                       help="memory each run and the whole study may use [GiB] (default 4 per "
+                            "run, half of this machine's memory for a study; at most this "
+                            "machine's memory)")
+        g.add_argument("--max-time", type=number, metavar="S",
+                       help="estimated time each run (on one core) and the whole study (with "
+                            "its workers) may take [s] (default 120 per run, 24 h for a study)")
+    else:
+        g.add_argument("--max-memory", type=number, metavar="GB",
+                       help="memory one run may use [GiB] (default 4, or half of this "
+                            "machine's memory where that is less; at most this machine's "
+                            "memory)")
+        g.add_argument("--max-time", type=number, metavar="S",
+                       help="estimated time one run may take on one core [s] (default 120)")
+
+
+def limits_from_args(args, study: bool = False):
+    """The :class:`wheelrail.assembly.Limits` of ``--max-memory`` and ``--max-time``; None
+    when neither is given (the library's defaults).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    study : bool
+        The limits are those of each run and of the whole study (``study_memory``,
+        ``study_seconds``) alike.
+
+    Raises
+    ------
+    ParameterError
+        A limit that is not a positive finite number, or more memory than this machine has.
+    """
+    import math
+
+    from ..assembly import Limits, _physical_memory
+
+    memory, seconds = getattr(args, "max_memory", None), getattr(args, "max_time", None)
+    if memory is None and seconds is None:
+        return None
+    kwargs = {}
+    if memory is not None:
+        physical = _physical_memory() / 2 ** 30
+        if not (math.isfinite(memory) and 0 < memory <= physical):
+            raise ParameterError(f"--max-memory {_typed(memory)}: outside the valid range "
+                                 f"(0, {physical:.4g}] GiB (this machine's memory)")
+        kwargs["memory"] = float(memory) * 2 ** 30
+    if seconds is not None:
+        if not (math.isfinite(seconds) and seconds > 0):
+            raise ParameterError(f"--max-time {_typed(seconds)}: outside the valid range "
+                                 f"(0, inf) s")
+        kwargs["seconds"] = float(seconds)
+    if study:
+        kwargs.update({f"study_{k}": v for k, v in kwargs.items()})
+    return Limits(**kwargs)
+
+
+def check_output(path, option: str, suffixes, *, force=None):
+    """Check an output path before any work; returns it as a Path (None stays None).
+
+    The folder must exist and be writable, the path must not be a folder and its extension
+    must be one that the writer supports.
+
+    Parameters
+    ----------
+    path : str or None
+        The path as typed.
+    option : str
+        The option (or argument) that gave it, for the message.
+    suffixes : tuple of str
+        The extensions the writer supports (:data:`NETCDF`, :data:`FIGURE`, :data:`TOML`).
+    force : bool, optional
+        When not None: an existing file is an error unless ``force`` (``--force``).
+
+    Raises
+    ------
+    ParameterError
+        What is wrong with the path.
+    """
+    import os
+    from pathlib import Path
+
+    if path is None:
+        return None
+    text = str(path)
+    if not text.strip():
+        raise ParameterError(f"{option} {text!r}: give a file name")
+    p = Path(text)                     # as the writer takes it (no ~ expansion)
+    if p.is_dir():
+        raise ParameterError(f"{option} {text}: is a folder; give a file name in it, e.g. "
+                             f"{p / ('result' + suffixes[0])}")
+    if p.suffix.lower() not in suffixes:
+        raise ParameterError(f"{option} {text}: the extension {p.suffix or '(none)'!r} is not "
+                             f"supported; give a file ending in {' or '.join(suffixes)}")
+    folder = p.parent
+    if not folder.exists():
+        raise ParameterError(f"{option} {text}: folder {str(folder)!r} does not exist")
+    if not folder.is_dir():
+        raise ParameterError(f"{option} {text}: {str(folder)!r} is not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ParameterError(f"{option} {text}: folder {str(folder)!r} is not writable")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise ParameterError(f"{option} {text}: the file exists and is not writable")
+    if force is not None and p.exists() and not force:
+        raise ParameterError(f"{option} {text}: the file exists; give --force to overwrite it")
+    return p
+
+
+def check_outputs(*specs) -> None:
+    """:func:`check_output` of every ``(path, option, suffixes)``, and no file given twice.
+
+    Parameters
+    ----------
+    *specs : tuple (path or None, option, suffixes)
+    """
+    import os
+
+    seen = {}
+    for path, option, suffixes in specs:
+        p = check_output(path, option, suffixes)
+        if p is None:
+            continue
+        key = os.path.abspath(p)
+        if key in seen:
+            raise ParameterError(f"{seen[key]} and {option} name the same file {str(path)!r}; "
+                                 f"give each output its own file")
+        seen[key] = option
+
+
+def check_input(path, option: str):
+    """Check an input file before any work: it exists, is a file and can be read.
+
+    Parameters
+    ----------
+    path : str or None
+    option : str
+
+    Raises
+    ------
+    ParameterError
+        What is wrong with the path.
+    """
+    import os
+    from pathlib import Path
+
+    if path is None:
+        return None
+    p = Path(str(path))
+    if not p.exists():
+        raise ParameterError(f"{option} {path}: the file does not exist")
+    if p.is_dir():
+        raise ParameterError(f"{option} {path}: is a folder, not a file")
+    if not os.access(p, os.R_OK):
+        raise ParameterError(f"{option} {path}: the file cannot be read (permission denied)")
+    return p
+
+
 # ------------------------------------------------------------------------ one case
 def add_model_options(p) -> None:
     """Add the options that describe one case (read by :func:`model_from_args`), in field units.
@@ -236,8 +442,8 @@ def add_study_options(p, *, speeds_help: str, positions_help: str, depths_help: 
 
     Declares ``--config``, ``--dt``, ``--half-window``, ``--run-in``, the field options of
     :func:`add_field_options`, ``--speeds``, ``--positions``, ``--depths``, ``--workers``,
-    ``--scheduler``, ``--no-cache`` and ``--quiet``; the grid is read by
-    :func:`grid_from_args`.  Each subcommand supplies the
+    ``--scheduler``, ``--no-cache``, ``--quiet`` and the limits (:func:`add_limit_options`);
+    the grid is read by :func:`grid_from_args`.  Each subcommand supplies the
     words that say what the options mean to it.
 
     Parameters
@@ -263,6 +469,7 @@ def add_study_options(p, *, speeds_help: str, positions_help: str, depths_help: 
     p.add_argument("--scheduler", metavar="ADDRESS", help=scheduler_help)
     add_no_cache_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    add_limit_options(p, study=True)
 
 
 def parse_values(text, what) -> list:
@@ -276,27 +483,46 @@ def parse_values(text, what) -> list:
 
     Raises
     ------
-    ValueError
-        Not a range with STEP > 0 and STOP >= START, nor a list of numbers.
+    ParameterError
+        Not a range with STEP > 0 and STOP >= START, nor a list of numbers; a number that is
+        not finite; more than :data:`MAX_VALUES` values; a value given twice.
     """
+    import math
+
     text = str(text).strip()
+    form = (f"give START:STOP:STEP (STEP > 0, STOP included) or a comma list of at most "
+            f"{MAX_VALUES} different finite numbers")
     try:
         if ":" in text:
             parts = [float(x) for x in text.split(":")]
             if len(parts) != 3:
                 raise ValueError
-            start, stop, step = parts
-            if not (step > 0 and stop >= start):
-                raise ValueError
-            n = int((stop - start) / step + 1e-9) + 1
-            values = [round(start + i * step, 10) for i in range(n)]
         else:
-            values = [float(x) for x in text.split(",") if x.strip()]
-        if not values:
-            raise ValueError
+            parts = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise ParameterError(f"{what} {text!r}: give START:STOP:STEP (STEP > 0, STOP included) or a "
-                             f"comma list of numbers") from None
+        raise ParameterError(f"{what} {text!r}: {form}") from None
+    bad = [x for x in parts if not math.isfinite(x)]
+    if bad:
+        raise ParameterError(f"{what} {text!r}: {bad[0]:g} is not a finite number; {form}")
+    if ":" in text:
+        start, stop, step = parts
+        if not (step > 0 and stop >= start):
+            raise ParameterError(f"{what} {text!r}: {form}")
+        n = (stop - start) / step + 1e-9
+        if not n < MAX_VALUES:
+            raise ParameterError(f"{what} {text!r}: {math.floor(n) + 1:.4g} values, more than "
+                                 f"the {MAX_VALUES} one option takes; give a larger STEP")
+        values = [round(start + i * step, 10) for i in range(int(n) + 1)]
+    else:
+        values = parts
+    if not values:
+        raise ParameterError(f"{what} {text!r}: {form}")
+    if len(values) > MAX_VALUES:
+        raise ParameterError(f"{what} {text!r}: {len(values)} values, more than the "
+                             f"{MAX_VALUES} one option takes")
+    if len(set(values)) != len(values):
+        twice = next(v for v in values if values.count(v) > 1)
+        raise ParameterError(f"{what} {text!r}: {twice:g} is given twice; give each value once")
     return values
 
 
@@ -306,11 +532,16 @@ def parse_positions(text):
     Parameters
     ----------
     text : str
-        The option's value as typed: ``N`` or a value list (:func:`parse_values`).
+        The option's value as typed: ``N`` (1 .. :data:`MAX_VALUES`) or a value list
+        (:func:`parse_values`).
     """
     text = str(text).strip()
     if text.isdigit():
-        return int(text)
+        n = int(text)
+        if not 1 <= n <= MAX_VALUES:
+            raise ParameterError(f"--positions {text}: the number of impact positions is outside "
+                                 f"the valid range [1, {MAX_VALUES}]")
+        return n
     return parse_values(text, "--positions")
 
 
@@ -328,14 +559,48 @@ def grid_from_args(args) -> dict:
         ``speeds`` [m/s] (list), ``positions`` (int or list of fractions of a bay), ``depths``
         [m] (list); a key is missing where its option is None.
     """
+    from ..flats import Flat
+    from ..parameters import Run
+
     grid = {}
     if args.speeds is not None:
-        grid["speeds"] = [v * KMH for v in parse_values(args.speeds, "--speeds")]
+        speeds = parse_values(args.speeds, "--speeds")
+        _check_values(speeds, "--speeds", args.speeds, lambda v: Run(speed=v * KMH), KMH, "km/h")
+        grid["speeds"] = [v * KMH for v in speeds]
     if args.positions is not None:
-        grid["positions"] = parse_positions(args.positions)
+        positions = parse_positions(args.positions)
+        if not isinstance(positions, int):
+            _check_values(positions, "--positions", args.positions,
+                          lambda p: Run(impact_position=p), 1.0, "")
+        grid["positions"] = positions
     if args.depths is not None:
-        grid["depths"] = [d * MM for d in parse_values(args.depths, "--depths")]
+        depths = parse_values(args.depths, "--depths")
+        _check_values(depths, "--depths", args.depths, lambda d: Flat(kind="new", depth=d * MM),
+                      MM, "mm")
+        grid["depths"] = [d * MM for d in depths]
     return grid
+
+
+def _check_values(values, option, typed, build, factor, unit) -> None:
+    """Each value of a list option against its field's own range (``build(value)`` builds
+    the field's section), an error in the option's units."""
+    for v in values:
+        try:
+            build(v)
+        except ParameterError as exc:
+            if getattr(exc, "valid", None) is None:
+                raise
+            rng = _range(exc.valid, factor, 0.0, unit)
+            raise ParameterError(f"{option} {str(typed).strip()!r}: {v:g} is outside the valid "
+                                 f"range {rng} ({exc.field})", field=exc.field,
+                                 valid=exc.valid) from None
+
+
+def _range(valid, factor, offset, unit) -> str:
+    """A valid range ``(lo, hi, lo_open, hi_open, si_unit)`` in an option's units."""
+    lo, hi, lo_open, hi_open, _ = valid
+    return (f"{'(' if lo_open else '['}{lo / factor + offset:g}, {hi / factor + offset:g}"
+            f"{')' if hi_open else ']'}{'' if unit in ('', '-') else ' ' + unit}")
 
 
 # ------------------------------------------------------------------------ the Model
@@ -460,8 +725,22 @@ def overrides_from_args(args):
     return over, origins
 
 
-def _restate(exc, origins):
-    """``exc`` in the user's terms when the field it is about was set by an option."""
+def restate(exc, origins):
+    """``exc`` in the user's terms when the field it is about was set by an option.
+
+    Parameters
+    ----------
+    exc : WheelrailError
+        An error whose ``field`` names the parameter it is about.
+    origins : dict
+        ``{"section.field": Origin}`` of the fields that options set.
+
+    Returns
+    -------
+    WheelrailError
+        ``exc`` itself when no option set its field, else one of its type that quotes the
+        option as typed and gives the valid range in the option's units.
+    """
     from ..parameters import field_key
 
     field = getattr(exc, "field", None)
@@ -475,11 +754,9 @@ def _restate(exc, origins):
     if valid is None:
         body = reason or str(exc)
     else:
-        lo, hi, lo_open, hi_open, si_unit = valid
-        f, off, unit = ((1.0, 0.0, si_unit) if origin.unit is None
+        f, off, unit = ((1.0, 0.0, valid[4]) if origin.unit is None
                         else (origin.factor, origin.offset, origin.unit))
-        rng = (f"{'(' if lo_open else '['}{lo / f + off:g}, {hi / f + off:g}"
-               f"{')' if hi_open else ']'}{'' if unit in ('', '-') else ' ' + unit}")
+        rng = _range(valid, f, off, unit)
         body = f"{reason}; valid range {rng}" if reason else f"outside the valid range {rng}"
     if origin.option != "--set" and "." in field and field != key:
         body += f" ({field})"
@@ -507,6 +784,8 @@ def _irregularity_overrides(args, merged):
         return list(found) if isinstance(found, list) else found
 
     seed = getattr(args, "seed", None) or 0
+    if not 0 <= seed < 2 ** 63:
+        raise ParameterError(f"--seed {seed}: outside the valid range [0, {2 ** 63 - 1}]")
     k = 0
     for name in ("rail_roughness", "wheel_roughness"):
         texts = getattr(args, name, None) or []
@@ -665,6 +944,8 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     ParameterError, ConfigError
         Bad options or config (exit status 2 on the command line).
     """
+    import math
+
     from ..parameters import Model, Run, merge_layers, read_config
 
     config = read_config(args.config) if getattr(args, "config", None) else {}
@@ -676,7 +957,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
         if not isinstance(run_in, (int, float)) or isinstance(run_in, bool):
             distance = None           # the run-in itself is invalid: the validation says so
         if distance is not None:
-            if not distance - run_in > 0:
+            if math.isfinite(distance) and not distance - run_in > 0:
                 raise ParameterError(f"--distance {_typed(distance)} m must exceed the run-in "
                                      f"Run.run_in = {run_in!r} m; valid range "
                                      f"({run_in:g}, {run_in + 100:g}] m")
@@ -689,7 +970,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
         over.update(irr_over)
         model = Model.from_layers(config, over)
     except (ParameterError, ConfigError) as exc:
-        raise _restate(exc, origins) from None
+        raise restate(exc, origins) from None
     _check_no_ops(args, model, took)
     notes = []
     if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 
 from .format import format_summary, progress_printer
-from .options import add_json_option, add_model_options, add_no_cache_option, model_from_args
+from .options import (FIGURE, NETCDF, HelpFormatter, add_json_option, add_limit_options,
+                      add_model_options, add_no_cache_option, check_outputs, limits_from_args,
+                      model_from_args)
 
 __all__ = ["add_parser", "cmd_run"]
 
@@ -20,7 +21,7 @@ def add_parser(sub):
             "0.9 mm deep and 100 mm long, 50 km/h, impact position 0.2 (the paper's Figure 7a). "
             "Units on the command line: speed in km/h, depth and length in mm, time step in s; "
             "the config file and all outputs are SI (N, m, s)."),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        formatter_class=HelpFormatter)
     add_model_options(p)
     p.add_argument("--out", metavar="FILE.nc", help="write the result Dataset to NetCDF")
     p.add_argument("--plot", metavar="FILE.png",
@@ -35,6 +36,7 @@ def add_parser(sub):
                         "without --out)")
     add_json_option(p, "the summary")
     add_no_cache_option(p)
+    add_limit_options(p)
     p.add_argument("--solver", choices=["fast", "direct"], default="fast",
                    help="fast: the Green's-function model; direct: the verification solver "
                         "(direct time integration of the finite-element track)")
@@ -48,17 +50,20 @@ def cmd_run(args) -> int:
     from ..results import summary
     from ..solver import simulate
 
+    check_outputs((args.out, "--out", NETCDF), (args.plot, "--plot", FIGURE),
+                  (args.spectrum, "--spectrum", FIGURE))
     if args.springs and not args.out:
         raise ParameterError("--springs stores the force of every contact spring in the result "
                              "file, and there is none: give --out FILE.nc as well")
+    limits = limits_from_args(args)
     model = model_from_args(args)
     if args.solver == "direct":
         from ..direct import simulate_direct
 
-        ds = simulate_direct(model, spring_forces=args.springs,
+        ds = simulate_direct(model, spring_forces=args.springs, limits=limits,
                              progress=progress_printer("time stepping"))
     else:
-        ds = simulate(model, spring_forces=args.springs, cache=not args.no_cache,
+        ds = simulate(model, spring_forces=args.springs, cache=not args.no_cache, limits=limits,
                       progress=progress_printer("Green's functions"))
     s = summary(ds)
     if args.out:

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 from ..units import MM
 from ..errors import ParameterError
-from .options import (add_study_options, check_study_options, grid_from_args, model_from_args,
-                      parse_values, study_model_options)
+from .options import (NETCDF, Origin, add_study_options, check_output, check_study_options,
+                      grid_from_args, limits_from_args, model_from_args, number, parse_values,
+                      restate, study_model_options)
 
-__all__ = ["add_parser", "cmd_sweep", "vary_from_args"]
+__all__ = ["add_parser", "cmd_sweep", "vary_from_args", "flats_from_text"]
 
 
 def add_parser(sub):
@@ -39,14 +40,18 @@ def add_parser(sub):
     p.add_argument("--flat", dest="flats", default="rounded", metavar="TYPES",
                    help="flat types, a comma list of none, new, rounded (default rounded)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--length", dest="length_mm", type=float, metavar="MM",
+    g.add_argument("--length", dest="length_mm", type=number, metavar="MM",
                    help="true length of the rounded flats [mm] (default: the model's, 100)")
-    g.add_argument("--length-ratio", type=float, metavar="R",
+    g.add_argument("--length-ratio", type=number, metavar="R",
                    help="rounded length = R times the length of the new flat of the same depth "
                         "(the paper's Figure 9: 1.76)")
     p.add_argument("--out", metavar="FILE.nc",
                    help="write the study to NetCDF; finished runs are kept next to it while it "
                         "runs, so that an interrupted study resumes")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the --out file when it holds another study or another file "
+                        "(without it that is an error; a file holding this same study is read, "
+                        "not recomputed)")
     p.add_argument("--vary", action="append", metavar="SECTION.FIELD=VALUES",
                    help="also vary a model field, in SI units (unlike --speeds and --depths): "
                         "VALUES a comma list or START:STOP:STEP (STOP included), e.g. "
@@ -86,21 +91,60 @@ def vary_from_args(texts) -> dict:
     return vary
 
 
+def flats_from_text(text) -> list:
+    """The flat types of ``--flat TYPES`` (a comma list of none, new, rounded).
+
+    Parameters
+    ----------
+    text : str
+        The option's value as typed.
+
+    Raises
+    ------
+    ParameterError
+        An empty list, an unknown type or one given twice.
+    """
+    flats = [f.strip() for f in str(text).split(",") if f.strip()]
+    valid = ("none", "new", "rounded")
+    bad = [f for f in flats if f not in valid]
+    if not flats or bad:
+        what = f"{bad[0]!r} is not a flat type" if bad else "no flat type"
+        raise ParameterError(f"--flat {text!r}: {what}; give a comma list of {', '.join(valid)}")
+    if len(set(flats)) != len(flats):
+        raise ParameterError(f"--flat {text!r}: a flat type is given twice; give each once")
+    return flats
+
+
+def _typed(value) -> str:
+    return getattr(value, "text", None) or f"{value:g}"
+
+
 def cmd_sweep(args) -> int:
     """Run the study of ``args`` and print its envelopes. Returns 0."""
     from ..studies import envelope_table, envelopes, sweep
 
+    check_output(args.out, "--out", NETCDF)
+    if args.overwrite and not args.out:
+        raise ParameterError("--overwrite lets --out replace a file, and there is none: give "
+                             "--out FILE.nc as well")
     grid = grid_from_args(args)
-    flats = [f.strip() for f in args.flats.split(",") if f.strip()]
+    flats = flats_from_text(args.flats)
     check_study_options(args, flats)
+    limits = limits_from_args(args, study=True)
     model = model_from_args(args, **study_model_options(grid, flats))
     vary = vary_from_args(args.vary)
-    ds = sweep(model, speeds=grid["speeds"], positions=grid["positions"], flats=flats,
-               depths=grid.get("depths"),
-               length=None if args.length_mm is None else args.length_mm * MM,
-               length_ratio=args.length_ratio, vary=vary or None, workers=args.workers,
-               scheduler=args.scheduler, out=args.out, progress=not args.quiet,
-               cache=not args.no_cache)
+    origins = {}
+    if args.length_mm is not None:
+        origins["flat.length"] = Origin("--length", _typed(args.length_mm), MM, "mm")
+    try:
+        ds = sweep(model, speeds=grid["speeds"], positions=grid["positions"], flats=flats,
+                   depths=grid.get("depths"),
+                   length=None if args.length_mm is None else args.length_mm * MM,
+                   length_ratio=args.length_ratio, vary=vary or None, workers=args.workers,
+                   scheduler=args.scheduler, out=args.out, overwrite=args.overwrite,
+                   limits=limits, progress=not args.quiet, cache=not args.no_cache)
+    except ParameterError as exc:
+        raise restate(exc, origins) from None
     n = ds.sizes
     varied = "".join(f" x {n[k]} {k} value(s)" for k in ds["max_force"].dims[4:])
     print(f"wheelrail sweep: {n['flat']} flat type(s) x {n['depth']} depth(s) x {n['speed']} "

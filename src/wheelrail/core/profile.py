@@ -10,6 +10,15 @@ the round wheel.  phi = 0 puts the flat's centre at the bottom; as the wheel rol
 Flat kinds: 0 round wheel, 1 new flat (a chord at distance R cos(Phi0/2) from the centre,
 eq. 2), 2 rounded flat (r = R - d/2 (1 + cos(2 pi psi / Phi)), eq. 6).
 
+A rounded flat's profile can also be read from a table of its contour
+(:func:`rounded_flat_contour`, :func:`rounded_profile_table`): the contour points at fixed
+material angles psi_k are rotated rigidly by the wheel angle (one sine and one cosine per
+step instead of a Newton solve with trigonometric functions per spring) and the profile is
+interpolated between them by cubic Hermite polynomials with the exact slopes.  With the
+table's nodes at the flat's ends (where the contour's curvature jumps) and 256 intervals
+over the flat the interpolation error is below (2 pi / 256)^4 d / 768 (4e-13 m for
+d = 0.9 mm).
+
 Several flats on one wheel (:func:`extra_flats_below`): flat k with its centre at the angle
 theta_k from the reference point (the point at the bottom at phi = 0) is at the bottom when
 phi = theta_k, so it is the single flat at the wheel angle phi - theta_k.  The wheel with
@@ -24,7 +33,8 @@ from numba import njit
 
 from .roughness import sample_roughness
 
-__all__ = ["round_profile", "wheel_profile", "wheel_profile_below", "flat_in_window",
+__all__ = ["round_profile", "wheel_profile", "wheel_profile_below", "rounded_flat_contour",
+           "rounded_profile_table", "flat_in_window", "window_half_angle",
            "any_flat_in_window", "extra_flats_below", "gap_is_round", "window_gap",
            "KIND_NONE", "KIND_NEW", "KIND_ROUNDED"]
 
@@ -50,9 +60,16 @@ def round_profile(xp, R, out):
 
 
 @njit(cache=True)
+def window_half_angle(half_angle, half_window, R):
+    """Largest |phi| [rad] (wrapped) at which any part of a flat can lie in the window
+    |x'| <= a': the flat's half angle, the window's and a margin of 1e-3 rad."""
+    return half_angle + math.asin(min(half_window / R, 1.0)) + 1e-3
+
+
+@njit(cache=True)
 def flat_in_window(phi, half_angle, half_window, R):
     """True when any part of the flat can lie in the window |x'| <= a' at wheel angle phi."""
-    return abs(_wrap(phi)) < half_angle + math.asin(min(half_window / R, 1.0)) + 1e-3
+    return abs(_wrap(phi)) < window_half_angle(half_angle, half_window, R)
 
 
 @njit(cache=True)
@@ -147,6 +164,117 @@ def wheel_profile_below(phi, xp, R, kind, depth, half_angle, base, limit, out):
         rc = r * cb
         xprev = xp[j]
         have_prev = True
+
+
+@njit(cache=True)
+def rounded_flat_contour(R, depth, half_angle, n_intervals, out):
+    """Contour of a rounded flat in the wheel frame at n_intervals + 1 angles (eq. 6).
+
+    Row k, at psi_k = -half_angle + 2 half_angle k / n_intervals (the first and the last
+    at the flat's ends): r sin psi, r cos psi and their derivatives in psi [m], with
+    r(psi) = R - (d/2)(1 + cos(2 pi psi / Phi)), Phi = 2 half_angle.
+
+    Parameters
+    ----------
+    R : float, m
+        Radius of the (reduced) wheel.
+    depth : float, m
+    half_angle : float, rad
+        Half centre angle Phi/2 of the flat on this wheel.
+    n_intervals : int
+    out : ndarray (n_intervals + 1, 4), m
+        Written with the table.
+    """
+    w = math.pi / half_angle
+    for k in range(n_intervals + 1):
+        psi = -half_angle + 2.0 * half_angle * k / n_intervals
+        r = R - 0.5 * depth * (1.0 + math.cos(w * psi))
+        dr = 0.5 * depth * w * math.sin(w * psi)
+        sp, cp = math.sin(psi), math.cos(psi)
+        out[k, 0] = r * sp
+        out[k, 1] = r * cp
+        out[k, 2] = dr * sp + r * cp
+        out[k, 3] = dr * cp - r * sp
+
+
+@njit(cache=True)
+def _rotated(contour, k, cphi, sphi, R):
+    """x', z and dz/dx' of contour row k at the wheel angle with cos, sin = cphi, sphi."""
+    X, Z, dX, dZ = contour[k, 0], contour[k, 1], contour[k, 2], contour[k, 3]
+    xk = X * cphi - Z * sphi
+    zk = R - (Z * cphi + X * sphi)
+    slope = -(dZ * cphi + dX * sphi) / (dX * cphi - dZ * sphi)
+    return xk, zk, slope
+
+
+@njit(cache=True)
+def rounded_profile_table(phi, xp, R, contour, base, limit, out):
+    """A rounded flat's profile from its contour table; elsewhere the round profile.
+
+    The material point at psi is at the spatial angle beta = psi - phi:
+    x' = r sin(psi - phi), z_W = R - r cos(psi - phi), so the table's rows rotate by phi.
+    Springs between two rotated nodes get the cubic Hermite interpolant of z_W over x'
+    with the nodes' exact slopes; springs outside the flat's range, or whose round
+    profile ``base[j]`` is at or above ``limit``, keep ``base[j]`` (as in
+    :func:`wheel_profile_below`, whose arguments these are, ``out`` may alias ``base``).
+
+    Parameters
+    ----------
+    phi : float, rad
+        Wheel angle.
+    xp : ndarray (n,), m
+        Window positions x' (increasing).
+    R : float, m
+        Radius of the (reduced) wheel.
+    contour : ndarray (n_c, 4), m
+        :func:`rounded_flat_contour`.
+    base : ndarray (n,), m
+        Round profile.
+    limit : float, m
+    out : ndarray (n,), m
+        Written with z_W.
+    """
+    n = xp.shape[0]
+    for j in range(n):
+        out[j] = base[j]
+    ph = _wrap(phi)
+    cphi, sphi = math.cos(ph), math.sin(ph)
+    nc = contour.shape[0]
+    x_first = _rotated(contour, 0, cphi, sphi, R)[0]
+    x_last = _rotated(contour, nc - 1, cphi, sphi, R)[0]
+    j0 = 0
+    while j0 < n and (xp[j0] <= x_first or base[j0] >= limit):
+        j0 += 1
+    if j0 == n or xp[j0] >= x_last:
+        return
+    # the interval of the first spring: bisection over the rows (x' increases with psi)
+    lo, hi = 0, nc - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if _rotated(contour, mid, cphi, sphi, R)[0] <= xp[j0]:
+            lo = mid
+        else:
+            hi = mid
+    x0, z0, s0 = _rotated(contour, lo, cphi, sphi, R)
+    x1, z1, s1 = _rotated(contour, hi, cphi, sphi, R)
+    for j in range(j0, n):
+        xj = xp[j]
+        if xj >= x_last:
+            break
+        if base[j] >= limit:
+            if xj > 0.0:
+                break
+            continue
+        while xj >= x1:
+            lo = hi
+            hi += 1
+            x0, z0, s0 = x1, z1, s1
+            x1, z1, s1 = _rotated(contour, hi, cphi, sphi, R)
+        d = x1 - x0
+        t = (xj - x0) / d
+        t1 = 1.0 - t
+        out[j] = (z0 * (1.0 + 2.0 * t) * t1 * t1 + s0 * d * t * t1 * t1
+                  + z1 * t * t * (3.0 - 2.0 * t) - s1 * d * t * t * t1)
 
 
 @njit(cache=True)
@@ -310,7 +438,9 @@ def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base):
     if main_here or extra_here:
         # bound per spring: base - r < bound  <=>  base < bound + r  (r <= rough.max)
         limit = bound + rough.max if use_rough else bound
-        if main_here:
+        if main_here and prof.kind == KIND_ROUNDED and prof.contour.shape[0] > 1:
+            rounded_profile_table(phi, xp, R, prof.contour, base, limit, z)
+        elif main_here:
             wheel_profile_below(phi, xp, R, prof.kind, prof.depth, prof.half_angle, base, limit, z)
         else:
             for j in range(ns):

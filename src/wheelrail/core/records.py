@@ -3,7 +3,9 @@
 Both time-stepping kernels (:func:`wheelrail.core.stepping.run_fast` and
 :func:`wheelrail.core.direct.run_direct`) take the same records for what they share (the run,
 the contact, the wheel profile, the roughness and the outputs) and one record each for the
-track and the wheel, which they integrate by different methods.  The records are
+track and the wheel, which they integrate by different methods, and for where they start
+from: the fast kernel's history (:class:`HistoryRecord`: static equilibrium, the periodic
+steady state or any earlier run), the direct kernel's state (:class:`DirectState`).  The records are
 namedtuples: numba compiles functions that take them, caches them on disk, and reading a
 field costs nothing in the loop.  :mod:`wheelrail.assembly` builds them from a Model; the
 same name means the same quantity in both kernels.
@@ -12,7 +14,8 @@ same name means the same quantity in both kernels.
 from collections import namedtuple
 
 __all__ = ["RunRecord", "ContactRecord", "ProfileRecord", "RoughnessRecord", "OutputRecord",
-           "GreensTrack", "StateSpaceWheel", "FETrack", "NewmarkWheel", "DirectState"]
+           "GreensTrack", "StateSpaceWheel", "HistoryRecord", "FETrack", "NewmarkWheel",
+           "DirectState"]
 
 RunRecord = namedtuple("RunRecord", [
     "n_steps",        # int: steps of the run
@@ -42,6 +45,9 @@ ProfileRecord = namedtuple("ProfileRecord", [
     "extra_depth",    # ndarray (n_f,), m
     "extra_half_angle",  # ndarray (n_f,), rad
     "extra_angle",    # ndarray (n_f,), rad: angle theta_k of each further flat's centre
+    "contour",        # ndarray (n_c, 4), m: the main rounded flat's contour in the wheel frame
+                      # at n_c angles psi, columns r sin psi, r cos psi and their derivatives
+                      # in psi, for its profile by interpolation (n_c = 0: solved exactly)
 ])
 ProfileRecord.__doc__ = "The wheel profile: main flat and further flats on the reduced wheel."
 
@@ -60,6 +66,8 @@ OutputRecord = namedtuple("OutputRecord", [
     "contact_length",  # ndarray (n_steps,), m
     "springs",        # ndarray (n_steps or 0, n_springs), N: force in each spring if stored
     "xi_wheel0",      # ndarray (1,), m: written with the static wheel position xi_W0
+    "state",          # ndarray (5,): written by the fast kernel with the wheel's state
+                      # deviation (4, m and m/s) and input deviation [N] after its last step
 ])
 OutputRecord.__doc__ = "Output arrays, written by the kernel."
 
@@ -79,6 +87,27 @@ StateSpaceWheel = namedtuple("StateSpaceWheel", [
     "C",              # ndarray (4,): output row, u_m = C x
 ])
 StateSpaceWheel.__doc__ = "The wheel as its exact first-order-hold discretisation (fast kernel)."
+
+HistoryRecord = namedtuple("HistoryRecord", [
+    "pre_force",      # ndarray (n_pre,), N: force of the n_pre steps before step 0 (convolved)
+    "wheel_state",    # ndarray (4,), m and m/s: wheel state deviation at step -1
+    "wheel_input",    # float, N: wheel input deviation at step -1
+    "ref_force",      # ndarray (n_ref,), N: periodic reference force, subtracted from the
+                      # force of steps >= 0 before they are convolved with the track
+    "ref_input",      # ndarray (n_ref,), N: the wheel's periodic reference input F_ref - P
+    "ref_rail",       # ndarray (n_ref,), m: rail displacement of the reference from its
+                      # past steps (lags >= 1)
+    "ref_wheel",      # ndarray (n_ref,), m: wheel displacement of the reference from its
+                      # past steps
+    "phase0",         # int: reference phase of step 0 (phase of step n: (phase0 + n) % n_ref)
+    "xi_wheel0",      # float, m: static wheel position xi_W0 (NaN: set so that F_0 = P)
+    "settle_force",   # float, N: stop once |F - F_ref| stays below this (<= 0: never stop)
+    "settle_disp",    # float, m: ... and the wheel's and rail's displacement deviations too
+    "settle_steps",   # int: ... for this many steps in a row
+    "settle_after",   # int: ... counted from this step on
+])
+HistoryRecord.__doc__ = ("What the fast kernel starts from: the past force, the wheel state, "
+                         "a periodic reference and when to stop.")
 
 FETrack = namedtuple("FETrack", [
     "U",              # ndarray (bw + 1, n_dof), sqrt(N/m): banded Cholesky factor of K_eff

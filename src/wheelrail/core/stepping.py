@@ -17,8 +17,27 @@ current force enters both with a small weight (W[:, 0], the wheel's C G1 and the
 interior compliance), so every step solves a scalar monotone equation for F_n exactly
 (:func:`wheelrail.core.contact.solve_contact`): no lag between force and displacement.
 
-Before t = 0 the wheel has rolled with the constant force P (the history of the
-convolution), which with xi_W0 chosen so that F_0 = P is the static equilibrium of eq. (16).
+Where the run starts from is the history record (:class:`~wheelrail.core.records.HistoryRecord`).
+Because track and wheel are linear, the force is split into a periodic reference and its
+deviation, F = F_ref + dF; the displacements are the reference's (tabulated per phase:
+``ref_rail``, ``ref_wheel``) plus the convolutions of dF::
+
+    xi_R(t_n) = ref_rail[p_n] + sum_{m >= 1} W[., m] dF_{n-m} + (W[., 0] + c_int) F_n
+    y_W(t_n)  = ref_wheel[p_n] + C (Phi dx_{n-1} + G0 du_{n-1}) + C G1 (F_n - P)
+
+with dx, du the wheel's state and input deviations.  The force before step 0 that enters
+the convolution is ``pre_force`` (its last n_pre steps).
+
+* Static start: no reference (one phase, all zero) and n_g steps of ``pre_force`` = P: the
+  wheel has rolled with the constant force P before t = 0, which with xi_W0 chosen so that
+  F_0 = P is the static equilibrium of eq. (16).
+* Steady start: the reference is the periodic steady state of the round wheel
+  (:mod:`wheelrail.steady`) and dF = 0 before step 0 (no ``pre_force``): the convolution runs
+  only over the steps since the start.  The run stops once |dF| and the displacement
+  deviations have stayed below ``settle_force`` and ``settle_disp`` for ``settle_steps``
+  steps after ``settle_after``.
+* Any earlier run of this kernel: its last forces as ``pre_force`` and its final wheel state
+  (``out.state``) continue it exactly.
 
 z_W is the profile of the wheel with all its flats: the flat of ``kind`` at the angle 0 and
 the further flats of the ``extra_*`` arrays at their angles (maximum of the single-flat
@@ -34,8 +53,8 @@ from numba import njit
 from .contact import solve_contact
 from .profile import gap_is_round, round_profile, window_gap
 
-__all__ = ["run_fast", "record_contact", "STATUS_OK", "STATUS_UNSTABLE", "STATUS_EDGE",
-           "STATUS_NO_CONVERGENCE"]
+__all__ = ["run_fast", "record_contact", "reference_rail", "periodic_wheel", "STATUS_OK",
+           "STATUS_UNSTABLE", "STATUS_EDGE", "STATUS_NO_CONVERGENCE"]
 
 STATUS_OK = 0
 STATUS_UNSTABLE = 1
@@ -110,7 +129,7 @@ def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
     ``Wrev`` holds the weights time-reversed, W[i, m] = Wrev[i, L - 1 - m]; each run of
     past steps in one table interval is one contiguous dot product.
     """
-    k_lo = kk - m_hi + 1
+    k_lo = max(kk - m_hi + 1, 0)
     k_hi = kk - m_lo
     acc = 0.0
     if k_hi < k_lo:
@@ -125,16 +144,144 @@ def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
 
 
 @njit(cache=True)
-def run_fast(run, track, wheel, contact, prof, rough, out):
+def _below(base, bound):
+    """One past the last index j >= centre with base[j] < bound (base symmetric, increasing
+    away from the centre)."""
+    c = base.shape[0] // 2
+    if not base[c] < bound:
+        return c
+    lo, hi = c, base.shape[0]          # base[lo] < bound; base[hi] >= bound (or the end)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if base[mid] < bound:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+@njit(cache=True)
+def _history_arrays(run, track, pre_force, n_steps):
+    """Table rows and the split force history of the main and the near-field table."""
+    W = track.W
+    n_pre = pre_force.shape[0]
+    tot = n_pre + n_steps
+    row = np.zeros(tot, dtype=np.int64)
+    alpha = np.zeros(tot)
+    row_n = np.zeros(tot, dtype=np.int64)
+    alpha_n = np.zeros(tot)
+    step = run.speed * run.dt
+    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, W.shape[0] - 1, row, alpha)
+    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, track.W_near.shape[0] - 1,
+                row_n, alpha_n)
+    Fa = np.zeros(tot)
+    Fb = np.zeros(tot)
+    Fa_n = np.zeros(tot)
+    Fb_n = np.zeros(tot)
+    for k in range(n_pre):
+        Fa[k] = (1.0 - alpha[k]) * pre_force[k]
+        Fb[k] = alpha[k] * pre_force[k]
+        Fa_n[k] = (1.0 - alpha_n[k]) * pre_force[k]
+        Fb_n[k] = alpha_n[k] * pre_force[k]
+    seg_id = np.zeros(tot, dtype=np.int64)
+    seg_lo = np.zeros(tot + 1, dtype=np.int64)
+    seg_id_n = np.zeros(tot, dtype=np.int64)
+    seg_lo_n = np.zeros(tot + 1, dtype=np.int64)
+    _segments(row, seg_id, seg_lo)
+    _segments(row_n, seg_id_n, seg_lo_n)
+    return row, alpha, row_n, alpha_n, Fa, Fb, Fa_n, Fb_n, seg_id, seg_lo, seg_id_n, seg_lo_n
+
+
+@njit(cache=True)
+def reference_rail(run, track, force, out_hist, out_now):
+    """Rail displacement of a periodic force from its past steps, per phase (eq. 18).
+
+    The force ``force[p]`` [N] acts at the wheel-centre position x_start + p v dt of phase p
+    and repeats every n_ref = len(force) steps (a whole sleeper bay).  ``out_hist[p]`` [m]
+    is the kernel's sum over the lags 1 .. n_g - 1 at phase p, with the same tables, rows
+    and splitting as :func:`run_fast`, over the periodic history; ``out_now[p]`` [m/N] the
+    weight of the current force there (W[., 0] plus the element-interior compliance).
+    ``run.n_steps`` is not used.
+    """
+    n_ref = force.shape[0]
+    n_g = track.W.shape[1]
+    n_near = track.W_near.shape[1]
+    n_int = track.interior.shape[0] - 1
+    n_pre = ((n_g + n_ref - 1) // n_ref) * n_ref
+    pre = np.empty(n_pre)
+    for k in range(n_pre):
+        pre[k] = force[k % n_ref]
+    # the n_pre steps of history (a whole number of periods) end at phase n_ref - 1
+    (row, alpha, row_n, alpha_n, Fa, Fb, Fa_n, Fb_n, seg_id, seg_lo, seg_id_n,
+     seg_lo_n) = _history_arrays(run, track, pre, n_ref)
+    for p in range(n_ref):
+        kk = n_pre + p
+        Fa[kk] = (1.0 - alpha[kk]) * force[p]
+        Fb[kk] = alpha[kk] * force[p]
+        Fa_n[kk] = (1.0 - alpha_n[kk]) * force[p]
+        Fb_n[kk] = alpha_n[kk] * force[p]
+    Wrev = np.ascontiguousarray(track.W[:, ::-1])
+    Wrev_n = np.ascontiguousarray(track.W_near[:, ::-1])
+    for p in range(n_ref):
+        kk = n_pre + p
+        out_hist[p] = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+                       + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
+        i0 = row_n[kk]
+        a0 = alpha_n[kk]
+        x = run.x_start + p * run.speed * run.dt
+        e = (x / track.element_length) % 1.0 * n_int
+        ie = int(math.floor(e))
+        if ie >= n_int:
+            ie = n_int - 1
+        ae = e - ie
+        out_now[p] = ((1.0 - a0) * track.W_near[i0, 0] + a0 * track.W_near[i0 + 1, 0]
+                      + (1.0 - ae) * track.interior[ie] + ae * track.interior[ie + 1])
+
+
+@njit(cache=True)
+def periodic_wheel(wheel, u, x_start, out_hist):
+    """The wheel's periodic response to the periodic input ``u`` [N] (u[p] = F[p] - P).
+
+    With x_n = Phi x_{n-1} + G0 u_{n-1} + G1 u_n (the kernel's discretisation), one period
+    from the state ``x_start`` (4,) at phase n_ref - 1 ends at Phi^n_ref x_start + x_0,
+    x_0 the end state of a period from rest: the periodic state is
+    (I - Phi^n_ref)^-1 x_0 (:mod:`wheelrail.steady`).  ``out_hist[p]`` [m] is written with
+    C (Phi x_{p-1} + G0 u_{p-1}), the wheel displacement at phase p from the past steps.
+
+    Returns
+    -------
+    ndarray (4,)
+        The state at phase n_ref - 1 at the end of the period.
+    """
+    Phi, G0, G1, C = wheel.Phi, wheel.G0, wheel.G1, wheel.C
+    n = Phi.shape[0]
+    x = x_start.copy()
+    tmp = np.empty(n)
+    n_ref = u.shape[0]
+    for p in range(n_ref):
+        up = u[p - 1] if p > 0 else u[n_ref - 1]
+        y = 0.0
+        for q in range(n):
+            t = G0[q] * up
+            for r in range(n):
+                t += Phi[q, r] * x[r]
+            tmp[q] = t
+            y += C[q] * t
+        out_hist[p] = y
+        for q in range(n):
+            x[q] = tmp[q] + G1[q] * u[p]
+    return x
+
+
+@njit(cache=True)
+def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     """Integrate the contact force over ``run.n_steps`` steps.
 
     Parameters
     ----------
     run : RunRecord
         Steps, time step [s], speed [m/s], start and impact positions [m], preload P [N],
-        static approach of the bedding under P [m] and the force limit [N].  The static
-        wheel position xi_W0 (the suspension top held at xi_S(P)) is set at step 0 so that
-        F_0 = P.
+        static approach of the bedding under P [m] and the force limit [N].
     track : GreensTrack
         Convolution weights [m/N] of the moving Green's functions (lags >= n_near from
         ``W``, lags < n_near from the near-field table ``W_near``), element-interior
@@ -147,9 +294,15 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
         Wheel profile with all flats on the reduced wheel.
     rough : RoughnessRecord
         Combined roughness table [m] (empty: none).
+    hist : HistoryRecord
+        Where the run starts from (module docstring): the force before step 0 [N], the
+        wheel's state, the periodic reference [N, m], the static wheel position xi_W0 [m]
+        (NaN: set at step 0 so that F_0 = P, the suspension top held at xi_S(P)) and when
+        to stop early.
     out : OutputRecord
         Written with force [N], wheel and rail displacement [m], contact length [m], the
-        spring forces [N] (if ``out.springs`` has n_steps rows) and xi_W0 [m].
+        spring forces [N] (if ``out.springs`` has n_steps rows), xi_W0 [m] and the final
+        wheel state deviation.
 
     Returns
     -------
@@ -157,7 +310,8 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
         0 ok, 1 unstable (force not finite or above ``run.force_limit``), 2 contact reached
         the edge of the window, 3 the contact equation did not converge.
     step : int
-        Step at which the run stopped (n_steps when ok).
+        Step at which the run stopped: n_steps when ok, fewer when it settled back to the
+        reference (steps ``step`` .. n_steps - 1 are not written).
     """
     n_steps = run.n_steps
     dt = run.dt
@@ -180,39 +334,23 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
     F_out = out.force
     xiw_out = out.xi_wheel
     xir_out = out.xi_rail
-    n_pos = W.shape[0] - 1
     n_g = W.shape[1]
-    n_fine = W_near.shape[0] - 1
     n_near = W_near.shape[1]
     n_int = interior.shape[0] - 1
     ns = xp.shape[0]
     store_springs = out.springs.shape[0] == n_steps
-    # force history with n_g steps of prehistory at F = P, split for the linear
-    # interpolation between the rows of each table: Fa = (1 - alpha) F, Fb = alpha F
-    tot = n_g + n_steps
-    row = np.zeros(tot, dtype=np.int64)
-    alpha = np.zeros(tot)
-    row_n = np.zeros(tot, dtype=np.int64)
-    alpha_n = np.zeros(tot)
-    _table_rows(x_start, v * dt, n_g, track.sleeper_spacing, n_pos, row, alpha)
-    _table_rows(x_start, v * dt, n_g, track.sleeper_spacing, n_fine, row_n, alpha_n)
-    Fa = np.zeros(tot)
-    Fb = np.zeros(tot)
-    Fa_n = np.zeros(tot)
-    Fb_n = np.zeros(tot)
-    for k in range(n_g):
-        Fa[k] = (1.0 - alpha[k]) * P
-        Fb[k] = alpha[k] * P
-        Fa_n[k] = (1.0 - alpha_n[k]) * P
-        Fb_n[k] = alpha_n[k] * P
+    n_pre = hist.pre_force.shape[0]
+    ref_force = hist.ref_force
+    ref_input = hist.ref_input
+    ref_rail = hist.ref_rail
+    ref_wheel = hist.ref_wheel
+    n_ref = ref_force.shape[0]
+    # force history (n_pre steps before step 0, then the steps' F - F_ref), split for the
+    # linear interpolation between the rows of each table: Fa = (1 - alpha) F, Fb = alpha F
+    (row, alpha, row_n, alpha_n, Fa, Fb, Fa_n, Fb_n, seg_id, seg_lo, seg_id_n,
+     seg_lo_n) = _history_arrays(run, track, hist.pre_force, n_steps)
     Wrev = np.ascontiguousarray(W[:, ::-1])
     Wrev_n = np.ascontiguousarray(W_near[:, ::-1])
-    seg_id = np.zeros(tot, dtype=np.int64)
-    seg_lo = np.zeros(tot + 1, dtype=np.int64)
-    seg_id_n = np.zeros(tot, dtype=np.int64)
-    seg_lo_n = np.zeros(tot + 1, dtype=np.int64)
-    _segments(row, seg_id, seg_lo)
-    _segments(row_n, seg_id_n, seg_lo_n)
     base = np.empty(ns)
     round_profile(xp, prof.radius, base)
     z = np.empty(ns)
@@ -220,24 +358,33 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
     s = np.empty(ns)
     work = np.empty(ns)
     rbuf = np.zeros(ns)
-    state = np.zeros(Phi.shape[0])
+    state = hist.wheel_state.copy()
     tmp = np.zeros(Phi.shape[0])
     cW = 0.0
     for q in range(Cw.shape[0]):
         cW += Cw[q] * G1[q]
-    u_prev = 0.0
-    xi_w0 = 0.0
+    u_prev = hist.wheel_input
+    xi_w0 = hist.xi_wheel0
+    static_w0 = not math.isfinite(xi_w0)
+    if not static_w0:
+        out.xi_wheel0[0] = xi_w0
+    settle = hist.settle_force > 0.0
+    quiet = 0
     s_is_base = False
     n_extra = prof.extra_kind.shape[0]
     n_rough = rough.values.shape[0]
     half_window = xp[ns - 1]
+    status = STATUS_OK
+    n_done = n_steps
     for n in range(n_steps):
-        kk = n_g + n
+        kk = n_pre + n
+        ph = (hist.phase0 + n) % n_ref
         x = x_start + n * v * dt
         # --- rail: convolution of the past forces with the moving Green's functions, the
         # near field (lags 1 .. n_near-1) from the fine table, the rest from the main one
-        acc = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
-               + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
+        conv = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+                + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
+        acc = ref_rail[ph] + conv
         i0 = row_n[kk]
         a0 = alpha_n[kk]
         w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
@@ -247,46 +394,73 @@ def run_fast(run, track, wheel, contact, prof, rough, out):
             ie = n_int - 1
         ae = e - ie
         c_int = (1.0 - ae) * interior[ie] + ae * interior[ie + 1]
-        # --- wheel: state propagated with the previous force; current force enters via cW
+        # --- wheel: state propagated with the previous input; current force enters via cW
+        y_dev = 0.0
         for q in range(state.shape[0]):
             t = G0[q] * u_prev
             for r in range(state.shape[0]):
                 t += Phi[q, r] * state[r]
             tmp[q] = t
-        y_hist = 0.0
-        for q in range(Cw.shape[0]):
-            y_hist += Cw[q] * tmp[q]
+            y_dev += Cw[q] * t
+        y_hist = ref_wheel[ph] + y_dev
         # xi_W = xi_w0 - (y_hist + cW (F - P));  xi_R = acc + (w_now + c_int) F
-        delta_hist = xi_w0 - y_hist + cW * P - acc
-        c = cW + w_now + c_int
-        if n == 0:
+        if n == 0 and static_w0:
             xi_w0 = run.static_approach + acc + (w_now + c_int) * P
             out.xi_wheel0[0] = xi_w0
-            delta_hist = xi_w0 + cW * P - acc
+        delta_hist = xi_w0 - y_hist + cW * P - acc
+        c = cW + w_now + c_int
         # --- gap function; the approach cannot exceed delta_hist
         phi = (x - x_impact) / true_radius
         if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius, n_extra,
                                            n_rough, half_window)):
             s_is_base = window_gap(phi, x, xp, prof, rough, base, delta_hist, rbuf, z, zx, s,
                                    s_is_base)
-        F, delta, n_c = solve_contact(delta_hist, c, s, kdx, work)
+        # only springs whose round profile lies below delta_hist can touch (a flat only
+        # removes material), a central range of the window; with roughness, all of them
+        j0, j1 = 0, ns
+        if n_rough == 0:
+            j1 = _below(base, delta_hist)
+            j0 = ns - j1
+        F, delta, n_c = solve_contact(delta_hist, c, s[j0:j1], kdx, work)
         if n_c < 0:
-            return STATUS_NO_CONVERGENCE, n
+            # with a compliance c <= 0 of the current force (a track or wheel that feeds the
+            # force back on itself) the contact equation has no unique root: a divergence
+            status = STATUS_UNSTABLE if not c > 0.0 else STATUS_NO_CONVERGENCE
+            n_done = n
+            break
         if not (F <= force_limit) or not math.isfinite(delta):
-            return STATUS_UNSTABLE, n
+            status, n_done = STATUS_UNSTABLE, n
+            break
         # --- store, advance the wheel state
-        u = F - P
+        dF = F - ref_force[ph]
+        du = F - P - ref_input[ph]
         for q in range(state.shape[0]):
-            state[q] = tmp[q] + G1[q] * u
-        u_prev = u
-        Fa[kk] = (1.0 - alpha[kk]) * F
-        Fb[kk] = alpha[kk] * F
-        Fa_n[kk] = (1.0 - alpha_n[kk]) * F
-        Fb_n[kk] = alpha_n[kk] * F
+            state[q] = tmp[q] + G1[q] * du
+        u_prev = du
+        Fa[kk] = (1.0 - alpha[kk]) * dF
+        Fb[kk] = alpha[kk] * dF
+        Fa_n[kk] = (1.0 - alpha_n[kk]) * dF
+        Fb_n[kk] = alpha_n[kk] * dF
         F_out[n] = F
-        xiw_out[n] = xi_w0 - y_hist - cW * u
+        xiw_out[n] = xi_w0 - y_hist - cW * (F - P)
         xir_out[n] = acc + (w_now + c_int) * F
         if record_contact(n, delta, s, kdx, n_c, xp, out.contact_length, out.springs,
                           store_springs):
-            return STATUS_EDGE, n
-    return STATUS_OK, n_steps
+            status, n_done = STATUS_EDGE, n
+            break
+        # --- back at the reference: the rest of the run is the reference itself
+        if settle and n >= hist.settle_after:
+            dev_w = abs(y_dev + cW * du)
+            dev_r = abs(conv + (w_now + c_int) * dF)
+            if (abs(dF) <= hist.settle_force and dev_w <= hist.settle_disp
+                    and dev_r <= hist.settle_disp):
+                quiet += 1
+            else:
+                quiet = 0
+            if quiet >= hist.settle_steps:
+                n_done = n + 1
+                break
+    for q in range(state.shape[0]):
+        out.state[q] = state[q]
+    out.state[state.shape[0]] = u_prev
+    return status, n_done

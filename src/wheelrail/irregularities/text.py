@@ -48,8 +48,11 @@ def source_from_text(text: str, seed: int = 0):
     return FileRoughness(path=text)
 
 
-def _keyvals(text: str, valid: dict, what: str) -> dict:
+def _keyvals(text: str, valid: dict, what: str, required=()) -> dict:
+    """The ``KEY=VALUE`` items of ``text`` as keyword arguments (``valid``: key -> argument);
+    every key of ``required`` must be given (a tuple in it: one of those keys)."""
     out = {}
+    given = set()
     for item in text.split(","):
         if not item.strip():
             continue
@@ -58,24 +61,31 @@ def _keyvals(text: str, valid: dict, what: str) -> dict:
         k, v = (s.strip() for s in item.split("=", 1))
         if k not in valid:
             raise ParameterError(f"{what} {text!r}: unknown key {k!r}; valid keys: {sorted(valid)}")
+        if k in given:
+            raise ParameterError(f"{what} {text!r}: {k} is given twice")
+        given.add(k)
         try:
             out[valid[k]] = v if k in ("kind", "shape") else float(v)
         except ValueError:
             raise ParameterError(f"{what} {text!r}: {k} = {v!r} is not a number") from None
+    for need in required:
+        keys = need if isinstance(need, tuple) else (need,)
+        if not given & set(keys):
+            raise ParameterError(f"{what} {text!r}: give {' or '.join(k + '=...' for k in keys)}")
     return out
 
 
 def joint_from_text(text: str) -> RailJoint:
     """RailJoint from ``text``: ``x=POS,length=L,depth=D`` or ``x=POS,length=L,angle=A`` (m, rad)."""
     kw = _keyvals(text, {"x": "position", "length": "length", "depth": "depth", "angle": "dip_angle"},
-                  "rail joint")
+                  "rail joint", required=("x", "length", ("depth", "angle")))
     return RailJoint(**kw)
 
 
 def defect_from_text(text: str) -> RailDefect:
     """RailDefect from ``text``: ``x=POS,length=L,height=H[,shape=cosine|triangle]`` (m)."""
     kw = _keyvals(text, {"x": "position", "length": "length", "height": "height", "shape": "shape"},
-                  "rail defect")
+                  "rail defect", required=("x", "length", "height"))
     return RailDefect(**kw)
 
 
@@ -90,7 +100,7 @@ def extra_flat_from_text(text: str, default=None) -> ExtraFlat:
         ExtraFlat defaults.
     """
     kw = _keyvals(text, {"angle": "angle", "kind": "kind", "depth": "depth", "length": "length"},
-                  "extra flat")
+                  "extra flat", required=("angle",))
     if default is not None and getattr(getattr(default, "kind", None), "value", "none") != "none":
         kw.setdefault("kind", default.kind.value)
         kw.setdefault("depth", default.depth)

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..flats import Flat, FlatKind
+from ..flats import MIN_FLAT_DEPTH, Flat, FlatKind
 from ..validation import coerce_enum, fields_dict, param, validate
 from .profile_files import read_profile_csv
 from .sources import _periodic_interp
@@ -47,14 +47,14 @@ class ExtraFlat:
         ``new`` or ``rounded`` (a :class:`~wheelrail.flats.FlatKind`; strings are accepted
         and converted).
     depth : float, m
-        Flat depth d.
+        Flat depth d, at least :data:`~wheelrail.flats.MIN_FLAT_DEPTH` (1 um).
     length : float, m
         True length l of a rounded flat (ignored for a new flat).
     """
 
     angle: float = param(math.pi, "rad", -_TWO_PI, _TWO_PI, "flat angle", lo_open=False)
     kind: FlatKind = FlatKind.ROUNDED
-    depth: float = param(0.9e-3, "m", 0.0, 0.01, "flat depth")
+    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", lo_open=False)
     length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length")
 
     def __post_init__(self):

@@ -28,6 +28,21 @@ Execution
 All three give bit-identical numbers: each run is the same deterministic computation on the
 same arrays.
 
+Before any work
+---------------
+Every argument, varied value and model of the grid is checked (:func:`wheelrail.assembly.
+check_model`, with ``limits``), and the whole study is estimated and refused beyond
+``limits`` (:class:`wheelrail.assembly.Limits`) with the estimate, the limit and what to
+change: a grid of more than :data:`MAX_RUNS` runs (before any of its values is converted),
+the memory of this process (about 0.6 kB of bookkeeping a run), of the Green's-function
+tables of all speeds and track variants and of the worker processes
+(``Limits.study_memory``), and the wall-clock time with the workers
+(``Limits.study_seconds``).  More workers than cores are capped at the cores (a
+``WheelrailWarning``).  A scheduler address is checked for its form, and one that does not
+answer within 5 s is an error.  An ``out`` that holds another study or another file is an
+error unless ``overwrite=True``.  A round wheel (flat ``none``) does not depend on the flat
+depth: it is run at the first depth only and its numbers are those of every depth.
+
 Resuming
 --------
 With ``out``, every finished batch is appended (and flushed) to a sidecar file next to
@@ -35,18 +50,35 @@ With ``out``, every finished batch is appended (and flushed) to a sidecar file n
 interrupted study (Ctrl-C, a killed process, a lost worker) run again with the same arguments
 computes only the runs missing from the sidecar; a study with different arguments has a
 different hash and never reads another's results.  When the study is complete it is written
-to ``out`` (with the hash in its attributes) and the sidecar is removed; running it again
-then only reads ``out``.
+to ``out`` (with the hash and a checksum of its numbers in its attributes) and its sidecar
+is removed, and so are the sidecars of other unfinished studies of the same ``out`` (with a
+warning: they could only be resumed by overwriting it); running it again then only reads
+``out``.  The temporary folder of the process pool's tables is removed when the study ends,
+and the folders of killed studies (``wheelrail-sweep-HOST-PID-*`` of a process that no
+longer runs) by the next study.
+
+Nothing stored is trusted.  A sidecar record is used only if its checksum (of the study's
+key and its numbers) matches, its types are right and its numbers plausible
+(:func:`check_results`: finite, 0 <= min_force <= max_force <= the model's force limit,
+loss of contact exactly where min_force = 0); the records of a sidecar whose header is
+damaged are still recovered one by one.  A sidecar that is not intact gives a
+``WheelrailWarning``, is rewritten with its verified records and, when some of its lines
+were not used, first moved aside (``NAME.damaged``): no finished run is dropped silently.
+A finished study in ``out`` is used only if its key, its checksum (:func:`study_checksum`),
+its coordinates and its numbers check; else it is computed again, with a warning.
 
 The study's hash covers the varied keys and values too (the base model's values of the
 varied fields do not count: the grid sets them).
 
-Sidecar format (``STUDY_SCHEMA`` 2): JSON lines.  The first line is the header
-``{"wheelrail_sweep": STUDY_SCHEMA, "key": KEY, "shape": [...], "dims": [...]}``; every
-further line is one run, ``{"i": [flat, depth, speed, position, *vary], "r": [max_force,
-min_force, loss_of_contact, x_max_force]}`` (indices into the grid, one per dimension; N, N,
-0/1, m).  A line without its newline (a write cut short) is ignored, and so is a sidecar of
-another schema (schema 1 had no varied indices).
+Sidecar format (``STUDY_SCHEMA`` 3): JSON lines.  The first line is the header
+``{"wheelrail_sweep": STUDY_SCHEMA, "key": KEY, "shape": [...], "dims": [...], "c": C}``;
+every further line is one run, ``{"i": [flat, depth, speed, position, *vary], "r":
+[max_force, min_force, loss_of_contact, x_max_force], "c": C}`` (indices into the grid, one
+per dimension; N, N, 0/1, m).  ``C`` is a checksum, the first 16 hex digits of SHA-256: of
+the header's other fields as compact sorted JSON, of a record's ``KEY`` followed by
+``[i, r]`` as compact JSON.  A line without its newline (a write cut short) is ignored (and
+cut off before the sidecar is appended to); the records of another schema (1: no varied
+indices; 2: no checksums) are not used.
 
 Modules (each imports only from those above it)
 -----------------------------------------------
@@ -59,8 +91,8 @@ Modules (each imports only from those above it)
 * :mod:`~wheelrail.studies.envelopes`: :func:`envelopes`, :func:`envelope_table`.
 """
 
-from .grid import STUDY_SCHEMA, StudyGrid, make_grid, vary_keys
-from .store import RESULT_VARIABLES, read_sidecar, sidecar_path
+from .grid import MAX_RUNS, STUDY_SCHEMA, StudyGrid, make_grid, vary_keys
+from .store import RESULT_VARIABLES, check_results, read_sidecar, sidecar_path, study_checksum
 from .progress import ProgressBar
 from .backends import Backend
 from .sweep import sweep
@@ -77,6 +109,9 @@ __all__ = [
     "vary_keys",
     "sidecar_path",
     "read_sidecar",
+    "check_results",
+    "study_checksum",
     "STUDY_SCHEMA",
+    "MAX_RUNS",
     "RESULT_VARIABLES",
 ]

@@ -17,9 +17,13 @@ speed index)).
   background by ``_PoolStarter`` while the Green's functions are computed; each table is
   written once to a temporary file that a worker reads at most once (``_run_batch_file``, a
   per-worker cache of a few files keyed by the file's path); a worker ignores Ctrl-C and
-  exits when the study's process has died (``_worker_init``);
+  exits when the study's process has died (``_worker_init``).  The files lie in a temporary
+  folder ``wheelrail-sweep-HOST-PID-*`` (``_greens_folder``), removed when the study ends
+  (also by an exception, Ctrl-C or ``sys.exit``: try/finally and atexit); the folders of
+  studies that were killed (their process no longer runs) are removed by the next study;
 * ``_run_dask``: a Dask distributed cluster; each table is scattered once to the workers,
-  lost ones are sent again.
+  lost ones are sent again.  :func:`check_scheduler_address` checks a scheduler's address
+  before any work and :func:`connect` gives up after :data:`SCHEDULER_TIMEOUT` seconds.
 
 Each backend hands every finished batch to a recorder (``record(records)``, see
 :mod:`wheelrail.studies.store`).
@@ -27,24 +31,32 @@ Each backend hands every finished batch to a recorder (``record(records)``, see
 
 from __future__ import annotations
 
+import atexit
 import enum
 import multiprocessing as mp
 import os
+import re
 import shutil
 import signal
+import socket
 import tempfile
 import threading
 import time
 from pathlib import Path
 
-from ..errors import StudyError, WheelrailError
+from ..errors import ParameterError, StudyError, WheelrailError
+from ..assembly import uses_steady_start
 from ..greens import MovingGreens, read_npz, write_npz
 from ..parameters import Model
 from ..results import force_extrema
-from ..solver import simulate
+from ..solver import contact_forces
+from ..steady import read_steady, remember, steady_state, write_steady
 from .grid import apply_overrides
 
-__all__ = ["Backend"]
+__all__ = ["run_one", "Backend", "check_scheduler_address", "connect", "SCHEDULER_TIMEOUT"]
+
+#: seconds [s] to wait for a Dask scheduler (``sweep(scheduler=...)``) before giving up
+SCHEDULER_TIMEOUT = 5.0
 
 
 class Backend(str, enum.Enum):
@@ -72,11 +84,24 @@ def _run_batch(greens: MovingGreens, model: Model, batch) -> list:
     -------
     list of (index, max_force [N], min_force [N], loss_of_contact, x_max_force [m])
     """
-    out = []
-    for idx, over in batch:
-        ds = simulate(apply_overrides(model, over), greens=greens, cache=False)
-        out.append((tuple(idx), *force_extrema(ds["contact_force"].values, ds["x"].values)))
-    return out
+    return [(tuple(idx), *force_extrema(*run_one(apply_overrides(model, over), greens=greens)))
+            for idx, over in batch]
+
+
+def run_one(model: Model, *, greens: MovingGreens):
+    """One run of a study: its contact force [N] and wheel-centre positions [m].
+
+    The one place where a study runs the solver (:func:`wheelrail.solver.contact_forces`);
+    tests wrap it to count or interrupt runs.
+
+    Parameters
+    ----------
+    model : Model
+        The run's model.
+    greens : MovingGreens
+        Its Green's functions.
+    """
+    return next(iter(contact_forces([model], greens)))
 
 
 def _load_greens(path: str) -> MovingGreens:
@@ -90,14 +115,31 @@ _WORKER_GREENS: dict[str, MovingGreens] = {}
 _WORKER_GREENS_MAX = 4
 
 
-def _run_batch_file(path: str, model: Model, batch) -> list:
-    """:func:`_run_batch` with the Green's functions read from ``path`` (once per worker)."""
+def _worker_table(path: str) -> MovingGreens:
+    """The Green's functions in ``path`` (read once per worker, with the steady state
+    written beside them, :func:`_steady_file`, if there is one)."""
     mg = _WORKER_GREENS.get(path)
     if mg is None:
         if len(_WORKER_GREENS) >= _WORKER_GREENS_MAX:
             _WORKER_GREENS.pop(next(iter(_WORKER_GREENS)))
         mg = _WORKER_GREENS[path] = _load_greens(path)
-    return _run_batch(mg, model, batch)
+        st = read_steady(path + ".steady.npz")
+        if st is not None:
+            remember(mg, st)
+    return mg
+
+
+def _run_batch_file(path: str, model: Model, batch) -> list:
+    """:func:`_run_batch` with the Green's functions read from ``path`` (once per worker)."""
+    return _run_batch(_worker_table(path), model, batch)
+
+
+def _steady_file(path: str, model: Model) -> list:
+    """Compute the steady state of ``model`` with the table in ``path`` and write it beside
+    it, so that each table's steady state is computed once for all workers (the ones that
+    read the table later); no runs (an empty list of records)."""
+    write_steady(steady_state(model, _worker_table(path), cache=False), path + ".steady.npz")
+    return []
 
 
 # ---------------------------------------------------------------------------------- workers
@@ -152,6 +194,137 @@ def _cpu_count() -> int:
 
 def _worker_ready() -> int:
     return os.getpid()
+
+
+# ---------------------------------------------------------------------------------- temporary files
+_FOLDER_PREFIX = "wheelrail-sweep-"
+_OWN_FOLDERS: set = set()
+
+
+def _host_tag() -> str:
+    """This machine's name as it appears in the temporary folders (letters, digits, -)."""
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:32] or "host"
+
+
+def _remove_own_folders() -> None:
+    for path in list(_OWN_FOLDERS):
+        _remove_folder(path)
+
+
+atexit.register(_remove_own_folders)
+
+
+def _remove_folder(path: Path) -> None:
+    shutil.rmtree(path, ignore_errors=True)
+    _OWN_FOLDERS.discard(path)
+
+
+def _remove_stale_folders(root=None) -> list:
+    """Remove the temporary folders of studies on this machine whose process no longer runs
+    (killed); returns them.  A folder of another user or machine is left alone."""
+    root = Path(tempfile.gettempdir() if root is None else root)
+    pattern = re.compile(re.escape(_FOLDER_PREFIX + _host_tag()) + r"-(\d+)-[A-Za-z0-9_]+")
+    removed = []
+    try:
+        entries = list(root.iterdir())
+    except OSError:
+        return removed
+    for p in entries:
+        m = pattern.fullmatch(p.name)
+        if m is None or int(m.group(1)) == os.getpid():
+            continue
+        try:
+            if not p.is_dir() or p.stat().st_uid != os.getuid():
+                continue
+        except OSError:
+            continue
+        if not _process_alive(int(m.group(1))):
+            shutil.rmtree(p, ignore_errors=True)
+            removed.append(p)
+    return removed
+
+
+def _greens_folder() -> Path:
+    """A new temporary folder for the study's table files, ``wheelrail-sweep-HOST-PID-*``,
+    removed at exit if the study does not remove it itself; stale ones go first."""
+    _remove_stale_folders()
+    path = Path(tempfile.mkdtemp(prefix=f"{_FOLDER_PREFIX}{_host_tag()}-{os.getpid()}-"))
+    _OWN_FOLDERS.add(path)
+    return path
+
+
+# ---------------------------------------------------------------------------------- Dask
+_HOST = re.compile(r"[A-Za-z0-9_.:-]+")
+
+
+def check_scheduler_address(address) -> str:
+    """Raise ParameterError unless ``address`` is the address of a Dask scheduler.
+
+    ``SCHEME://HOST:PORT`` with a scheme of ``distributed`` (tcp, tls, ws, wss, ucx;
+    ``HOST:PORT`` means tcp) and a port in 1 .. 65535, or ``inproc://...``.  Nothing is
+    connected to.
+
+    Parameters
+    ----------
+    address : str
+
+    Returns
+    -------
+    str
+        The address.
+    """
+    from distributed.comm import parse_address
+    from distributed.comm.addressing import parse_host_port
+    from distributed.comm.registry import backends
+
+    hint = ("give the scheduler's address as tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786 "
+            "(or tls://, ws://, wss://, ucx://)")
+    if not isinstance(address, str):
+        raise ParameterError(f"scheduler = {address!r} is not an address; {hint}")
+    why = None
+    try:
+        scheme, loc = parse_address(address.strip(), strict=False)
+        if scheme not in backends:
+            why = f"the scheme {scheme!r} is not one of {', '.join(sorted(backends))}"
+        elif scheme != "inproc":
+            host, port = parse_host_port(loc)
+            if not (host and _HOST.fullmatch(host)):
+                why = f"the host {host!r} is not a host name or IP address"
+            elif not 1 <= int(port) <= 65535:
+                why = f"the port {port} is outside 1 .. 65535"
+        elif not loc:
+            why = "it names no process"
+    except (ValueError, TypeError) as exc:
+        why = str(exc)
+    if why is not None or any(c.isspace() for c in address.strip()):
+        why = why or "it holds spaces"
+        raise ParameterError(f"scheduler = {address!r} is not a Dask scheduler address "
+                             f"({why}); {hint}")
+    return address.strip()
+
+
+def connect(address: str, timeout: float | None = None):
+    """A ``distributed.Client`` of the scheduler at ``address``; StudyError when none
+    answers within ``timeout`` [s].
+
+    Parameters
+    ----------
+    address : str
+        Checked by :func:`check_scheduler_address`.
+    timeout : float, s, optional
+        Default :data:`SCHEDULER_TIMEOUT`.
+    """
+    from distributed import Client
+
+    timeout = SCHEDULER_TIMEOUT if timeout is None else timeout
+
+    try:
+        return Client(address, set_as_default=False, timeout=timeout)
+    except Exception as exc:     # OSError (time-out, refused), or a comm backend's own error
+        text = (str(exc).splitlines() or [type(exc).__name__])[0]
+        raise StudyError(f"cannot connect to the Dask scheduler at {address} ({text}; "
+                         f"waited at most {timeout:g} s): start it (dask scheduler) or check "
+                         f"the address") from None
 
 
 class _PoolStarter(threading.Thread):
@@ -211,7 +384,7 @@ def _run_processes(greens, model, batches, ex, rec):
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    tmp = Path(tempfile.mkdtemp(prefix="wheelrail-sweep-"))
+    tmp = _greens_folder()
     try:
         paths = {}
         for n, (gk, mg) in enumerate(greens.items()):
@@ -219,7 +392,14 @@ def _run_processes(greens, model, batches, ex, rec):
             write_npz(mg, Path(paths[gk]))
         futures = []
         try:
-            futures = [ex.submit(_run_batch_file, paths[gk], model, batch) for gk, batch in batches]
+            # the steady state of each table first, once (then the runs, which read it)
+            first = {}
+            for gk, batch in batches:
+                first.setdefault(gk, batch[0][1])
+            futures = [ex.submit(_steady_file, paths[gk], apply_overrides(model, over))
+                       for gk, over in first.items()
+                       if uses_steady_start(apply_overrides(model, over))[0]]
+            futures += [ex.submit(_run_batch_file, paths[gk], model, batch) for gk, batch in batches]
             pending = set(futures)
             while pending:
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -240,7 +420,7 @@ def _run_processes(greens, model, batches, ex, rec):
             _harvest(futures, rec)
             raise
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        _remove_folder(tmp)
 
 
 def _run_dask(greens, model, batches, client, rec):

@@ -5,7 +5,11 @@ A study's runs are indexed (flat, depth, speed, position, *vary): flat types, fl
 in [0, 1)) and, for every varied model field (``vary={"track.pad_stiffness": [...]}``), its
 values [SI].  :func:`make_grid` resolves the arguments of :func:`wheelrail.studies.sweep`
 into a :class:`StudyGrid`, including the true flat length l [m] of every (flat, depth) (and
-of every varied wheel radius), and checks every varied key and value.
+of every varied wheel radius), and checks every varied key and value; a grid of more than
+:data:`MAX_RUNS` runs is refused before any of its values is converted.  A round wheel's
+runs do not depend on the flat depth: :meth:`StudyGrid.computed_indices` lists only the runs
+that are simulated (a round wheel at the first depth), :meth:`StudyGrid.source` the run whose
+numbers every grid point takes.
 :meth:`StudyGrid.key` hashes the grid, the model parameters the grid does not set and the
 wheelrail version and schemas: the name of a study's sidecar and the ``study_key`` of its
 result.  :func:`apply_overrides` builds the model of one run from the base model and
@@ -29,11 +33,17 @@ from ..greens import SCHEMA as GREENS_SCHEMA
 from ..parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
 
 __all__ = ["StudyGrid", "make_grid", "vary_keys", "vary_metadata", "apply_overrides",
-           "STUDY_SCHEMA", "GRID_DIMS"]
+           "STUDY_SCHEMA", "GRID_DIMS", "MAX_RUNS"]
 
 #: bump when the meaning of a study's numbers or of its sidecar records changes, so that old
-#: sidecars are not used (2: records index (flat, depth, speed, position, *vary))
-STUDY_SCHEMA = 2
+#: sidecars are not used (2: records index (flat, depth, speed, position, *vary); 3: header
+#: and records carry checksums, a round wheel is run at the first depth only)
+STUDY_SCHEMA = 3
+
+#: most runs [-] of one study: its bookkeeping alone takes about 0.6 kB a run in this process
+#: (indices, the runs' values, the result arrays), and even the coarsest run takes
+#: milliseconds; split a larger study into several
+MAX_RUNS = 10_000_000
 
 #: model fields that the grid sets for every run (left out of the study's key and attrs)
 _SWEPT = {("run", "speed"), ("run", "impact_position"), ("flat", "kind"), ("flat", "depth"),
@@ -171,12 +181,33 @@ class StudyGrid:
 
     @property
     def n_runs(self) -> int:
-        """Number of runs [-]."""
+        """Number of runs [-] (grid points, the round wheel's at every depth)."""
         return int(np.prod(self.shape))
+
+    @property
+    def n_computed(self) -> int:
+        """Number of runs simulated [-]: :attr:`n_runs` less the round wheel's at the
+        depths after the first (the depth does not enter a round wheel's run)."""
+        n_round = sum(1 for f in self.flats if f is FlatKind.NONE)
+        per_depth = self.n_runs // (len(self.flats) * len(self.depths))
+        return self.n_runs - n_round * (len(self.depths) - 1) * per_depth
 
     def indices(self):
         """All run indices (flat, depth, speed, position, *vary) in C order."""
         return [tuple(int(i) for i in idx) for idx in np.ndindex(*self.shape)]
+
+    def computed_indices(self):
+        """The indices of the runs that are simulated, in C order: all but a round wheel's
+        at the depths after the first (:meth:`source`)."""
+        return [idx for idx in self.indices()
+                if idx[1] == 0 or self.flats[idx[0]] is not FlatKind.NONE]
+
+    def source(self, idx) -> tuple:
+        """The simulated run whose numbers the grid point ``idx`` takes: ``idx`` itself, or
+        for a round wheel the same point at the first depth (its depth does not enter)."""
+        if idx[1] and self.flats[idx[0]] is FlatKind.NONE:
+            return (idx[0], 0, *idx[2:])
+        return tuple(idx)
 
     def variant_indices(self):
         """All indices of the varied values, (i_key1, i_key2, ...) in C order; [()] if none."""
@@ -254,6 +285,31 @@ def apply_overrides(model: Model, over: dict) -> Model:
         return model
     return model.replace(**{s: dataclasses.replace(getattr(model, s), **fs)
                             for s, fs in by_section.items()})
+
+
+def _count(values) -> int:
+    """Number of values [-] of an argument of :func:`make_grid`, without converting them (a
+    string counts as one; an int ``positions`` is handled by the caller)."""
+    if isinstance(values, (str, bytes, FlatKind)):
+        return 1
+    if isinstance(values, np.ndarray):
+        return int(values.size)
+    try:
+        return len(values)
+    except TypeError:
+        return 1
+
+
+def _check_size(counts: dict) -> None:
+    """Raise ParameterError if the grid of these dimension lengths has more than
+    :data:`MAX_RUNS` runs (before any value is converted)."""
+    n = math.prod(counts.values())
+    if n > MAX_RUNS:
+        sizes = " x ".join(f"{c:,} {k}" for k, c in counts.items())
+        raise ParameterError(
+            f"the study has {n:,} runs ({sizes}), more than the limit of {MAX_RUNS:,} runs of "
+            f"one study; use fewer speeds, impact positions, depths, flat types or varied "
+            f"values, or split it into several studies")
 
 
 def _floats(values, name) -> tuple:
@@ -367,6 +423,13 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
     """
     if length is not None and length_ratio is not None:
         raise ParameterError("give either length or length_ratio, not both")
+    counts = dict(speeds=_count(speeds), positions=_count(positions), depths=_count(depths),
+                  flats=_count(flats))
+    if isinstance(positions, (int, np.integer)) and not isinstance(positions, bool):
+        counts["positions"] = max(int(positions), 1)
+    if isinstance(vary, Mapping):
+        counts.update({f"{k} values": _count(v) for k, v in vary.items()})
+    _check_size(counts)
     if isinstance(positions, (int, np.integer)) and not isinstance(positions, bool):
         if positions < 1:
             raise ParameterError(f"positions = {positions!r}: the number of impact positions must be >= 1")

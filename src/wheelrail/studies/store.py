@@ -4,36 +4,221 @@ Every run gives four numbers (:data:`RESULT_VARIABLES`): the maximum and minimum
 force [N], whether contact was lost (bool; 0/1 in a sidecar) and the wheel-centre position
 of the maximum [m] (x = 0 at a sleeper).
 
-* the sidecar (:func:`sidecar_path`, :func:`read_sidecar`, ``_Sidecar``): JSON lines next
-  to the study's output file, one finished run a line (format in :mod:`wheelrail.studies`);
+* the sidecar (:func:`sidecar_path`, :func:`read_sidecar`, ``_scan_sidecar``,
+  ``_Sidecar``): JSON lines next to the study's output file, one finished run a line, each
+  with a checksum of its content and of the study's key (format in :mod:`wheelrail.studies`);
+* :func:`check_results`: what a stored run's numbers must satisfy (types, finite, 0 <= min
+  <= max <= the model's force limit, loss of contact exactly where the minimum is 0);
 * ``_Recorder``: collects finished runs into the result arrays of shape (flat, depth, speed,
   position, *vary), the sidecar and the progress bar;
-* ``_dataset``: the study's xarray Dataset from the result arrays; ``_write_netcdf`` and
-  ``_load_finished`` write a finished study to NetCDF and read it back.
+* ``_dataset``: the study's xarray Dataset from the result arrays, with a checksum of its
+  variables and coordinates (``study_checksum``, :func:`study_checksum`); ``_write_netcdf``
+  and ``_load_finished`` write a finished study to NetCDF and read it back, verified.
+
+Nothing stored is trusted: a sidecar record or a finished study that fails its checksum or
+the checks of :func:`check_results`, or that was stored for another grid, is not used (the
+study warns and computes those runs again).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
+import re
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from .._version import __version__
+from ..assembly import FORCE_LIMIT_FACTOR
+from ..flats import FlatKind
 from ..parameters import Model
 from ..results import netcdf_encoding
 from .grid import _SWEPT, STUDY_SCHEMA, StudyGrid, vary_metadata
 
-__all__ = ["sidecar_path", "read_sidecar", "RESULT_VARIABLES"]
+__all__ = ["sidecar_path", "read_sidecar", "check_results", "study_checksum",
+           "RESULT_VARIABLES"]
 
 #: the per-run results, in the order of a sidecar line's ``r`` field
 RESULT_VARIABLES = ("max_force", "min_force", "loss_of_contact", "x_max_force")
 
 _FSYNC_INTERVAL = 2.0   # s between fsyncs of the sidecar (it is flushed after every batch)
+_CHECKSUM_CHARS = 16    # hex digits of a sidecar checksum (64 bits: for damage, not forgery)
+
+
+# ---------------------------------------------------------------------------------- checks
+def force_limits(grid: StudyGrid, model: Model):
+    """The force limit [N] of every run: FORCE_LIMIT_FACTOR times its preload (a float, or
+    an array that broadcasts to ``grid.shape`` when the preload is varied).
+
+    A run whose force leaves [0, limit] stops as numerically unstable, so no stored maximum
+    exceeds it.
+    """
+    if "wheel.preload" not in grid.vary_keys:
+        return FORCE_LIMIT_FACTOR * float(model.wheel.preload)
+    k = grid.vary_keys.index("wheel.preload")
+    shape = [1] * len(grid.shape)
+    shape[4 + k] = -1
+    values = np.array(grid.vary[k][1], dtype=float)
+    return FORCE_LIMIT_FACTOR * values.reshape(shape)
+
+
+def check_results(max_force, min_force, loss_of_contact, x_max_force,
+                  force_limit=math.inf) -> str | None:
+    """What is wrong with stored run results, or None when they are plausible.
+
+    The contact force is a sum of spring forces k dx max(0, ...) >= 0 and the kernels stop a
+    run whose force leaves [0, force_limit], so a run's results satisfy: all finite,
+    0 <= min_force <= max_force <= force_limit, and loss of contact (the force reached 0)
+    exactly where min_force == 0.
+
+    Parameters
+    ----------
+    max_force, min_force : float or ndarray, N
+    loss_of_contact : bool or ndarray of bool
+    x_max_force : float or ndarray, m
+    force_limit : float or ndarray, N
+        The model's force limit (:data:`wheelrail.assembly.FORCE_LIMIT_FACTOR` times the
+        preload), broadcast against the others.
+
+    Returns
+    -------
+    str or None
+        The first problem found, e.g. ``"min_force -5 N < 0"``; None if there is none.
+    """
+    args = (max_force, min_force, loss_of_contact, x_max_force, force_limit)
+    if not any(isinstance(a, np.ndarray) for a in args):
+        return _check_run(*args)
+    mx, mn, xm = (np.asarray(a, dtype=float) for a in (max_force, min_force, x_max_force))
+    loss = np.asarray(loss_of_contact)
+    if loss.dtype != bool:
+        return f"loss_of_contact has dtype {loss.dtype}, not bool"
+    lim = np.broadcast_to(np.asarray(force_limit, dtype=float), mx.shape)
+
+    def first(bad, text):
+        i = np.unravel_index(int(np.argmax(bad)), bad.shape) if bad.ndim else ()
+        at = f" at {tuple(int(j) for j in i)}" if bad.ndim else ""
+        return text(i) + at
+
+    for name, a in (("max_force", mx), ("min_force", mn), ("x_max_force", xm)):
+        bad = ~np.isfinite(a)
+        if bad.any():
+            return first(bad, lambda i, a=a, name=name: f"{name} {float(a[i])!r} is not finite")
+    checks = (
+        (mn < 0, lambda i: f"min_force {float(mn[i]):g} N < 0"),
+        (mn > mx, lambda i: f"min_force {float(mn[i]):g} N > max_force {float(mx[i]):g} N"),
+        (mx > lim, lambda i: f"max_force {float(mx[i]):g} N above the force limit "
+                             f"{float(lim[i]):g} N of the model"),
+        (loss != (mn == 0), lambda i: f"loss_of_contact {bool(loss[i])} with min_force "
+                                      f"{float(mn[i]):g} N"),
+    )
+    for bad, text in checks:
+        bad = np.asarray(bad)
+        if bad.any():
+            return first(bad, text)
+    return None
+
+
+def _check_run(mx, mn, loss, xm, limit) -> str | None:
+    """:func:`check_results` of one run's plain numbers (the same rules, without numpy: a
+    sidecar of 10^7 runs is checked run by run)."""
+    if not isinstance(loss, (bool, np.bool_)):
+        return f"loss_of_contact has type {type(loss).__name__}, not bool"
+    for name, v in (("max_force", mx), ("min_force", mn), ("x_max_force", xm)):
+        if not math.isfinite(v):
+            return f"{name} {float(v)!r} is not finite"
+    if mn < 0:
+        return f"min_force {mn:g} N < 0"
+    if mn > mx:
+        return f"min_force {mn:g} N > max_force {mx:g} N"
+    if mx > limit:
+        return f"max_force {mx:g} N above the force limit {float(limit):g} N of the model"
+    if bool(loss) != (mn == 0):
+        return f"loss_of_contact {bool(loss)} with min_force {mn:g} N"
+    return None
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()[:_CHECKSUM_CHARS]
+
+
+def _canonical(obj) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def _record_checksum(key: str, idx, r) -> str:
+    """Checksum of a sidecar record: the study's key, the indices and the results as written."""
+    return _digest(key + _canonical([list(idx), list(r)]))
+
+
+def _header(key: str, shape, dims) -> dict:
+    head = dict(wheelrail_sweep=STUDY_SCHEMA, key=key, shape=list(shape))
+    if dims is not None:
+        head["dims"] = list(dims)
+    head["c"] = _digest(_canonical(head))
+    return head
+
+
+def _header_ok(head) -> bool:
+    """Whether a parsed header line is intact (its checksum matches its content)."""
+    if not isinstance(head, dict) or not isinstance(head.get("c"), str):
+        return False
+    body = {k: v for k, v in head.items() if k != "c"}
+    try:
+        return head["c"] == _digest(_canonical(body))
+    except (TypeError, ValueError):
+        return False
+
+
+def _record_line(key: str, idx, mx, mn, loss, xm) -> bytes:
+    r = [float(mx), float(mn), int(bool(loss)), float(xm)]
+    idx = [int(i) for i in idx]
+    return json.dumps({"i": idx, "r": r, "c": _record_checksum(key, idx, r)}).encode() + b"\n"
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _parse_record(line: bytes, key: str, shape, force_limit):
+    """``(index, (max, min, loss, x))`` of a sidecar line, or a text saying why it fails."""
+    try:
+        rec = json.loads(line)
+    except ValueError:
+        return "not JSON"
+    if not isinstance(rec, dict) or set(rec) != {"i", "r", "c"}:
+        return "not a record {i, r, c}"
+    idx, r, c = rec["i"], rec["r"], rec["c"]
+    if not (isinstance(idx, list) and all(isinstance(i, int) and not isinstance(i, bool)
+                                          for i in idx)):
+        return f"index {idx!r} is not a list of integers"
+    if len(idx) != len(shape) or any(not 0 <= i < n for i, n in zip(idx, shape)):
+        return f"index {idx} is outside the grid {list(shape)}"
+    if not (isinstance(r, list) and len(r) == 4):
+        return "results are not 4 numbers"
+    mx, mn, loss, xm = r
+    if not all(_is_number(v) for v in (mx, mn, xm)):
+        return f"results {r!r} are not numbers"
+    if not (isinstance(loss, bool) or (isinstance(loss, int) and loss in (0, 1))):
+        return f"loss of contact {loss!r} is not 0, 1, true or false"
+    try:
+        ok = c == _record_checksum(key, idx, r)
+    except (TypeError, ValueError):       # NaN or infinity in the numbers
+        ok = False
+    if not ok:
+        return "checksum does not match (damaged, or written for another study)"
+    idx = tuple(idx)
+    limit = force_limit if np.ndim(force_limit) == 0 else \
+        float(np.broadcast_to(force_limit, shape)[idx])
+    why = check_results(mx, mn, bool(loss), xm, limit)
+    if why is not None:
+        return why
+    return idx, (float(mx), float(mn), bool(loss), float(xm))
 
 
 # ---------------------------------------------------------------------------------- sidecar
@@ -43,11 +228,80 @@ def sidecar_path(out, key: str) -> Path:
     return out.with_name(f"{out.name}.sweep-{key[:16]}.jsonl")
 
 
-def read_sidecar(path, key: str, shape) -> dict | None:
-    """Finished runs in a sidecar: {index tuple: (max, min, loss, x)}.
+@dataclass
+class _Scan:
+    """What a sidecar holds.
 
-    Returns None when the file does not exist or belongs to another study (its header does
-    not carry ``key`` and ``shape``); complete lines only, first record of a run wins.
+    ``runs``: the verified records {index: (max, min, loss, x)}; ``header``: ``"ok"``,
+    ``"damaged"`` (no intact header line), ``"schema"`` (a header of another sidecar schema:
+    another wheelrail version), ``"other"`` (an intact header of another study or grid);
+    ``n_lines``: complete lines after the header; ``rejected``: (line
+    number, why) of the lines not used; ``cut``: the last line was cut short (a write that a
+    kill interrupted; not used, not an error).
+    """
+
+    runs: dict = field(default_factory=dict)
+    header: str = "ok"
+    n_lines: int = 0
+    rejected: list = field(default_factory=list)
+    cut: bool = False
+
+    @property
+    def clean(self) -> bool:
+        """Whether the file can be appended to as it is."""
+        return self.header == "ok" and not self.rejected
+
+
+def _scan_sidecar(path, key: str, shape, force_limit=math.inf) -> _Scan | None:
+    """Read and verify a sidecar; None if it does not exist or holds no complete line.
+
+    Every record is verified on its own (its checksum covers the study's key), so the
+    records of a sidecar with a damaged header are still recovered.
+    """
+    try:
+        fh = open(path, "rb")
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
+        return None
+    scan = _Scan()
+    with fh:                                 # line by line: a sidecar can hold 10^7 runs
+        first = fh.readline()
+        if not first.endswith(b"\n"):
+            return None                      # not even the header is complete
+        try:
+            head = json.loads(first)
+        except ValueError:
+            head = None
+        schema = head.get("wheelrail_sweep") if isinstance(head, dict) else None
+        if isinstance(schema, int) and not isinstance(schema, bool) and schema != STUDY_SCHEMA:
+            scan.header = "schema"
+        elif not _header_ok(head):
+            scan.header = "damaged"
+        elif not (schema == STUDY_SCHEMA and head.get("key") == key
+                  and head.get("shape") == list(shape)):
+            scan.header = "other"
+        for n, line in enumerate(fh, start=2):
+            if not line.endswith(b"\n"):
+                scan.cut = True              # the piece after the last newline is incomplete
+                break
+            if not line.strip():
+                continue
+            scan.n_lines += 1
+            got = _parse_record(line, key, shape, force_limit)
+            if isinstance(got, str):
+                scan.rejected.append((n, got))
+                continue
+            scan.runs.setdefault(*got)
+    return scan
+
+
+def read_sidecar(path, key: str, shape, force_limit=math.inf) -> dict | None:
+    """The verified finished runs of a sidecar: {index tuple: (max, min, loss, x)}.
+
+    Returns None when the file does not exist.  Each record is checked on its own: its
+    checksum (of the study's key and the record's numbers), its types (integer indices
+    inside ``shape``; forces and position numbers; loss of contact 0, 1, true or false) and
+    its values (:func:`check_results`); a record that fails, a line cut short and the
+    records of another study are left out.  The first record of a run wins.
 
     Parameters
     ----------
@@ -57,44 +311,31 @@ def read_sidecar(path, key: str, shape) -> dict | None:
         Hash of the study's grid and model.
     shape : tuple of int
         Shape of the study grid (flat, depth, speed, position, *vary).
+    force_limit : float or ndarray, N
+        The runs' force limit (broadcast to ``shape``; default no limit).
     """
-    path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read()
-    except FileNotFoundError:
-        return None
-    lines = data.split(b"\n")
-    # the piece after the last newline is incomplete (or empty)
-    lines = lines[:-1]
-    if not lines:
-        return None
-    try:
-        head = json.loads(lines[0])
-    except ValueError:
-        return None
-    if not (isinstance(head, dict) and head.get("wheelrail_sweep") == STUDY_SCHEMA
-            and head.get("key") == key and head.get("shape") == list(shape)):
-        return None
-    done = {}
-    for line in lines[1:]:
-        try:
-            rec = json.loads(line)
-            idx = tuple(int(i) for i in rec["i"])
-            mx, mn, loss, xm = rec["r"]
-            values = (float(mx), float(mn), bool(loss), float(xm))
-        except (ValueError, KeyError, TypeError):
-            continue
-        if len(idx) != len(shape) or any(not 0 <= i < n for i, n in zip(idx, shape)):
-            continue
-        if not all(math.isfinite(v) for v in (values[0], values[1], values[3])):
-            continue
-        done.setdefault(idx, values)
-    return done
+    scan = _scan_sidecar(path, key, shape, force_limit)
+    if scan is None:
+        return None if not Path(path).exists() else {}
+    return scan.runs
+
+
+def _aside_path(path: Path) -> Path:
+    """A free name next to ``path`` for a damaged file moved aside: ``NAME.damaged[-N]``."""
+    cand = path.with_name(path.name + ".damaged")
+    n = 1
+    while cand.exists():
+        n += 1
+        cand = path.with_name(f"{path.name}.damaged-{n}")
+    return cand
 
 
 class _Sidecar:
-    """Append-only record of finished runs (flushed per batch, fsynced every few seconds)."""
+    """Append-only record of finished runs (flushed per batch, fsynced every few seconds).
+
+    ``valid``: the file at ``path`` is this study's and intact; it is appended to (a line
+    cut short at its end is cut off first).  Otherwise the first write starts a new file.
+    """
 
     def __init__(self, path: Path, key: str, shape, valid: bool, dims=None):
         self.path = path
@@ -105,29 +346,50 @@ class _Sidecar:
         self._valid = valid
         self._last_sync = 0.0
 
+    def _head(self) -> bytes:
+        return json.dumps(_header(self.key, self.shape, self.dims)).encode() + b"\n"
+
     def _open(self):
         self.path.parent.mkdir(parents=True, exist_ok=True)
         if self._valid and self.path.exists():
-            fh = open(self.path, "ab")
-            if fh.tell() > 0:
-                with open(self.path, "rb") as rd:
-                    rd.seek(-1, os.SEEK_END)
-                    if rd.read(1) != b"\n":
-                        fh.write(b"\n")   # end a line cut short; it is skipped when read
+            fh = open(self.path, "r+b")
+            data_end = fh.seek(0, os.SEEK_END)
+            if data_end > 0:
+                fh.seek(max(0, data_end - 65536))
+                tail = fh.read()
+                if not tail.endswith(b"\n"):       # a record cut short by a kill: drop it
+                    cut = tail.rfind(b"\n")
+                    fh.truncate(data_end - len(tail) + cut + 1 if cut >= 0 else 0)
+            fh.seek(0, os.SEEK_END)
+            if fh.tell() == 0:
+                fh.write(self._head())
         else:
             fh = open(self.path, "wb")
-            head = dict(wheelrail_sweep=STUDY_SCHEMA, key=self.key, shape=list(self.shape))
-            if self.dims is not None:
-                head["dims"] = list(self.dims)
-            fh.write(json.dumps(head).encode() + b"\n")
+            fh.write(self._head())
         self._fh = fh
+
+    def rewrite(self, runs: dict) -> None:
+        """Replace the file (atomically) by a new header and the records ``runs``."""
+        self.close()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
+        try:
+            with open(tmp, "wb") as fh:
+                fh.write(self._head())
+                fh.write(b"".join(_record_line(self.key, idx, *v) for idx, v in runs.items()))
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, self.path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        self._valid = True
 
     def write(self, records) -> None:
         if self._fh is None:
             self._open()
-        buf = b"".join(
-            json.dumps({"i": list(idx), "r": [mx, mn, int(loss), xm]}).encode() + b"\n"
-            for idx, mx, mn, loss, xm in records)
+        buf = b"".join(_record_line(self.key, idx, mx, mn, loss, xm)
+                       for idx, mx, mn, loss, xm in records)
         self._fh.write(buf)
         self._fh.flush()
         now = time.monotonic()
@@ -143,6 +405,25 @@ class _Sidecar:
             finally:
                 self._fh.close()
                 self._fh = None
+
+
+def _other_sidecars(out: Path, key: str) -> list:
+    """The sidecars next to ``out`` of studies with another key."""
+    own = sidecar_path(out, key).name
+    pattern = re.compile(re.escape(out.name) + r"\.sweep-[0-9a-f]{16}\.jsonl")
+    try:
+        return sorted(p for p in out.parent.iterdir()
+                      if pattern.fullmatch(p.name) and p.name != own and p.is_file())
+    except OSError:
+        return []
+
+
+def _count_lines(path: Path) -> int:
+    """Complete record lines of a sidecar [-] (its finished runs, unverified)."""
+    try:
+        return max(0, path.read_bytes().count(b"\n") - 1)
+    except OSError:
+        return 0
 
 
 # ---------------------------------------------------------------------------------- arrays
@@ -174,6 +455,14 @@ class _Recorder:
         self.computed += len(records)
         self.bar.update(len(records))
 
+    def broadcast_round(self, grid: StudyGrid) -> None:
+        """Give a round wheel's runs at every depth the numbers of its run at the first
+        (:meth:`StudyGrid.source`)."""
+        for a, kind in enumerate(grid.flats):
+            if kind is FlatKind.NONE and len(grid.depths) > 1:
+                for arr in (*self.arrays.values(), self.have):
+                    arr[a, 1:] = arr[a, :1]
+
 
 # ---------------------------------------------------------------------------------- dataset
 def _vary_coord(key: str, values) -> tuple:
@@ -182,6 +471,40 @@ def _vary_coord(key: str, values) -> tuple:
     unit = "1" if md["unit"] in ("", "-") else md["unit"]
     dtype = np.int64 if md["integer"] else float
     return (key, np.array(values, dtype=dtype), dict(units=unit, long_name=md["doc"]))
+
+
+def _canonical_bytes(values: np.ndarray) -> bytes:
+    """The bytes of an array as :func:`study_checksum` hashes them (NetCDF round trips
+    keep them): little-endian float64 (NaN canonical), int64, uint8 for bool, JSON text."""
+    a = np.asarray(values)
+    if a.dtype == bool:
+        return a.astype(np.uint8).tobytes()
+    if a.dtype.kind in "iu":
+        return a.astype("<i8").tobytes()
+    if a.dtype.kind == "f":
+        a = a.astype("<f8")
+        return np.where(np.isnan(a), np.nan, a).astype("<f8").tobytes()
+    return _canonical([str(x) for x in a.ravel().tolist()]).encode()
+
+
+def study_checksum(ds: xr.Dataset) -> str:
+    """Checksum [hex] of a study's numbers: its result variables and its coordinates (names,
+    dimensions, values) and its ``study_key`` (the ``study_checksum`` attribute of a study).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.studies.sweep`.
+    """
+    h = hashlib.sha256(str(ds.attrs.get("study_key", "")).encode())
+    for name in [*RESULT_VARIABLES, *sorted(str(c) for c in ds.coords)]:
+        if name not in ds.variables:
+            h.update(f"|{name}:missing".encode())
+            continue
+        var = ds.variables[name]
+        h.update(f"|{name}:{','.join(map(str, var.dims))}:{var.shape}:".encode())
+        h.update(_canonical_bytes(var.values))
+    return h.hexdigest()
 
 
 def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict) -> xr.Dataset:
@@ -225,7 +548,29 @@ def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict) -> xr
         attrs["length_ratio"] = float(grid.length_ratio)
     attrs.update(extra)
     ds.attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
+    ds.attrs["study_checksum"] = study_checksum(ds)
     return ds
+
+
+def _remove_stale_tmp(out: Path, alive) -> None:
+    """Remove the temporary files ``.NAME.PID.tmp`` of ``out`` and of its sidecars that
+    processes which no longer run left behind (``alive(pid)`` says whether one runs)."""
+    pattern = re.compile(r"\." + re.escape(out.name) + r"(\.sweep-[0-9a-f]{16}\.jsonl)?"
+                         r"\.(\d+)\.tmp")
+    try:
+        entries = list(out.parent.iterdir())
+    except OSError:
+        return
+    for p in entries:
+        m = pattern.fullmatch(p.name)
+        if m is None:
+            continue
+        pid = int(m.group(2))
+        if pid != os.getpid() and not alive(pid):
+            try:
+                p.unlink()
+            except OSError:
+                pass
 
 
 def _write_netcdf(ds: xr.Dataset, out: Path) -> None:
@@ -239,13 +584,68 @@ def _write_netcdf(ds: xr.Dataset, out: Path) -> None:
             tmp.unlink()
 
 
-def _load_finished(out: Path, key: str) -> xr.Dataset | None:
-    if not out.exists():
-        return None
+@dataclass
+class _Finished:
+    """What ``out`` holds: ``status`` ``"missing"``, ``"ok"`` (``ds``: this study, verified),
+    ``"damaged"`` (this study's key, but its numbers fail their check: ``why``) or
+    ``"foreign"`` (another study, another file or unreadable: ``why``)."""
+
+    status: str
+    ds: xr.Dataset | None = None
+    why: str = ""
+
+
+def _same_grid(ds: xr.Dataset, grid: StudyGrid) -> str | None:
+    """What of ``ds``'s layout differs from the grid's, or None."""
+    if tuple(ds["max_force"].dims) != grid.dims or ds["max_force"].shape != grid.shape:
+        return (f"its dimensions {ds['max_force'].dims} {ds['max_force'].shape} are not the "
+                f"study's {grid.dims} {grid.shape}")
+    want = dict(flat=[f.value for f in grid.flats], depth=list(grid.depths),
+                speed=list(grid.speeds), position=list(grid.positions),
+                **{k: list(v) for k, v in grid.vary})
+    for name, values in want.items():
+        got = ds[name].values.tolist() if name in ds.coords else None
+        if got != values:
+            return f"its coordinate {name} {got!r} is not the study's {values!r}"
+    return None
+
+
+def _load_finished(out: Path, key: str, grid: StudyGrid | None = None,
+                   force_limit=math.inf) -> _Finished:
+    """Read the finished study in ``out`` and verify it: its key, its checksum, its layout
+    against ``grid`` and its numbers (:func:`check_results`)."""
+    if not os.path.lexists(out):
+        return _Finished("missing")
+    if out.is_dir():
+        return _Finished("foreign", why="it is a folder")
+    def first_line(exc):
+        return (str(exc).splitlines() or [type(exc).__name__])[0]
+
     try:
-        ds = xr.load_dataset(out)
-    except Exception:
-        return None
-    if ds.attrs.get("study_key") != key:
-        return None
-    return ds
+        lazy = xr.open_dataset(out)           # the attributes first, then the data
+    except Exception as exc:                # not NetCDF, or damaged beyond reading
+        return _Finished("foreign", why=f"it cannot be read as NetCDF ({first_line(exc)})")
+    with lazy:
+        got = lazy.attrs.get("study_key")
+        if got is None or "max_force" not in lazy:
+            return _Finished("foreign", why="it is not a wheelrail study")
+        if got != key:
+            return _Finished("foreign",
+                             why=f"it holds another study (study_key {str(got)[:16]}...)")
+        try:
+            ds = lazy.load()
+        except Exception as exc:            # a damaged chunk of this study's data
+            return _Finished("damaged", why=f"its data cannot be read ({first_line(exc)})")
+    stored = ds.attrs.get("study_checksum")
+    if stored is None:
+        return _Finished("damaged", why="it carries no checksum (study_checksum)")
+    if stored != study_checksum(ds):
+        return _Finished("damaged", why="its numbers do not match their checksum")
+    if grid is not None:
+        why = _same_grid(ds, grid)
+        if why is not None:
+            return _Finished("damaged", why=why)
+    why = check_results(*(ds[v].values for v in RESULT_VARIABLES), force_limit)
+    if why is not None:
+        return _Finished("damaged", why=why)
+    return _Finished("ok", ds)

@@ -1,16 +1,20 @@
 """The parameter study itself: :func:`sweep`.
 
-:func:`sweep` validates the grid (every varied key and value, every model of it, before any
-heavy work), reads a finished study or the sidecar of an interrupted one (``out``), groups
-the variants of ``vary`` by what the track's Green's functions depend on
-(``_check_grid``: the Track section, the time step, duration and positions of the
-tables), integrates the Green's functions of all missing speeds [m/s] of each group once
+:func:`sweep` validates the arguments and the grid (every varied key and value, every model
+of it, against the :class:`~wheelrail.assembly.Limits` of a run), estimates the whole study
+(``_StudyCost``: memory of its bookkeeping, of the Green's-function tables of all its speeds
+and track variants and of its worker processes; its time with its workers) and refuses one
+beyond the limits, all before any heavy work; reads a finished study or the sidecar of an
+interrupted one (``out``, verified: :mod:`wheelrail.studies.store`), groups the variants of
+``vary`` by what the track's Green's functions depend on (``_check_grid``: the Track
+section, the time step, duration and positions of the tables), integrates the Green's
+functions of all missing speeds [m/s] of each group once
 (:func:`wheelrail.greens.moving_greens`), splits the missing runs into batches that share
 one table (``_make_batches``, the slowest speeds first), runs them serially, on a local
-process pool or on a Dask cluster
-(:mod:`wheelrail.studies.backends`), records every finished batch (result arrays, sidecar,
-progress) and returns, and with ``out`` writes, the Dataset (:mod:`wheelrail.studies.store`):
-forces in N, positions in m, speeds in m/s, impact positions as fractions of a bay.
+process pool or on a Dask cluster (:mod:`wheelrail.studies.backends`), records every
+finished batch (result arrays, sidecar, progress) and returns, and with ``out`` writes, the
+Dataset (:mod:`wheelrail.studies.store`): forces in N, positions in m, speeds in m/s, impact
+positions as fractions of a bay.
 """
 
 from __future__ import annotations
@@ -19,23 +23,38 @@ import json
 import math
 import sys
 import time
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import xarray as xr
 
-from ..assembly import check_model
-from ..errors import ParameterError, StudyError
-from ..greens import greens_key, moving_greens
+from ..assembly import Limits, check_model, estimate, run_time_step
+from ..errors import ParameterError, StudyError, WheelrailWarning
+from ..greens import greens_key, moving_greens, table_memory
 from ..parameters import Model
-from .backends import Backend, _cpu_count, _PoolStarter, _run_dask, _run_processes, _run_serial
+from .backends import (_WORKER_GREENS_MAX, Backend, _cpu_count, _PoolStarter, _process_alive,
+                       _remove_stale_folders, _run_dask, _run_processes, _run_serial,
+                       check_scheduler_address, connect)
 from .grid import StudyGrid, apply_overrides, make_grid
 from .progress import ProgressBar, _CallbackProgress, _greens_progress, _Quiet
-from .store import (_dataset, _load_finished, _Recorder, _Sidecar, _write_netcdf, read_sidecar,
-                    sidecar_path)
+from .store import (_aside_path, _count_lines, _dataset, _load_finished, _other_sidecars,
+                    _Recorder, _remove_stale_tmp, _scan_sidecar, _Sidecar, _write_netcdf,
+                    force_limits, sidecar_path)
 
 __all__ = ["sweep"]
 
 _MAX_BATCH = 8          # runs per task at most
+
+#: this process's bookkeeping of one run [bytes]: its indices, its values in a batch, the
+#: result arrays and the Dataset (measured: 360 bytes for indices and batches)
+_BYTES_PER_RUN = 600.0
+#: one process with wheelrail loaded [bytes] (measured: 32 pool workers took 3.8 GB)
+_PROCESS_MEMORY = 120.0 * 2 ** 20
+#: the time of one run beyond its kernel [s]: building the model, the assembly, the result
+#: (measured: a run of the coarse test model takes 1 ms in all, its kernel estimate 3.8 ms)
+_SECONDS_PER_RUN = 1e-3
 
 
 def _greens_signature(m: Model) -> str:
@@ -46,46 +65,171 @@ def _greens_signature(m: Model) -> str:
                       sort_keys=True)
 
 
-def _fails_alike(model: Model, over: dict, exc: Exception) -> bool:
+def _fails_alike(model: Model, over: dict, exc: Exception, limits: Limits) -> bool:
     """Whether the run ``over`` without its varied values fails as it does with them (then
     the error is not the variant's and its message is not prefixed with it)."""
     try:
-        check_model(apply_overrides(model, {k: v for k, v in over.items() if "." not in k}))
+        check_model(apply_overrides(model, {k: v for k, v in over.items() if "." not in k}),
+                    limits)
     except ParameterError as base:
         return str(base) == str(exc)
     return False
 
 
-def _check_grid(grid: StudyGrid, model: Model):
-    """Check the model of every (flat, depth, speed, variant) of the grid, before any work.
+@dataclass
+class _StudyCost:
+    """The estimate of a whole study (``_check_grid``), before any work.
 
-    Returns ``(group_of, group_model)``: the Green's-function group of every variant index
-    (variants whose track, time step, table length and positions agree share a group) and a
-    model of each group (its track and run settings are the group's).
+    Attributes
+    ----------
+    n_runs, n_computed : int
+        Grid points and runs simulated (a round wheel's once for all depths).
+    n_groups, n_tables : int
+        Green's-function integrations (track variants) and tables (speeds x variants).
+    run_memory : float, bytes
+        Largest memory of one run (:func:`wheelrail.assembly.estimate`).
+    tables_memory : float, bytes
+        All tables together (the study's process holds them all).
+    table_max : float, bytes
+        The largest table.
+    integration_memory : float, bytes
+        Largest integration (all speeds of one variant at once).
+    run_seconds : float, s
+        All runs' time stepping on one core.
+    greens_seconds : float, s
+        All integrations (when none is cached).
+    """
+
+    n_runs: int = 0
+    n_computed: int = 0
+    n_groups: int = 0
+    n_tables: int = 0
+    run_memory: float = 0.0
+    tables_memory: float = 0.0
+    table_max: float = 0.0
+    integration_memory: float = 0.0
+    run_seconds: float = 0.0
+    greens_seconds: float = 0.0
+
+    def memory(self, n_workers: int, remote: bool = False) -> dict:
+        """Parts of the study's memory [bytes] with ``n_workers`` local processes (1: serial
+        in this process; ``remote``: on a Dask cluster, whose workers are not counted)."""
+        parts = dict(
+            runs=_PROCESS_MEMORY + self.n_runs * _BYTES_PER_RUN,
+            tables=self.tables_memory + self.integration_memory,
+            workers=0.0)
+        per_worker = (_PROCESS_MEMORY + self.run_memory
+                      + min(_WORKER_GREENS_MAX, self.n_tables) * self.table_max)
+        if remote:
+            pass
+        elif n_workers <= 1:
+            parts["runs"] += self.run_memory
+        else:
+            parts["workers"] = n_workers * per_worker
+        parts["per_worker"] = per_worker
+        return parts
+
+    def seconds(self, n_workers: int) -> float:
+        """Wall-clock time [s] with ``n_workers`` running at once."""
+        return self.greens_seconds + self.run_seconds / max(1, n_workers)
+
+
+def _check_grid(grid: StudyGrid, model: Model, limits: Limits):
+    """Check the model of every (flat, depth, speed, variant) of the grid, before any work,
+    and estimate the study.
+
+    A round wheel is checked (and run) at the first depth only.  Returns ``(group_of,
+    group_model, cost)``: the Green's-function group of every variant index (variants whose
+    track, time step, table length and positions agree share a group), a model of each
+    group (its track and run settings are the group's) and the :class:`_StudyCost`.
     """
     group_of: dict[tuple, int] = {}
     group_model: dict[int, Model] = {}
     signatures: dict[str, int] = {}
+    cost = _StudyCost(n_runs=grid.n_runs, n_computed=grid.n_computed)
+    n_pos = len(grid.positions)
     for vidx in grid.variant_indices():
         where = ", ".join(f"{k} = {v!r}" for k, v in grid.variant(vidx).items())
-        first = None
+        first = est = None
         for a in range(len(grid.flats)):
             for b in range(len(grid.depths)):
+                if grid.source((a, b, 0, 0)) != (a, b, 0, 0):
+                    continue                  # a round wheel: its run at the first depth
                 for c in range(len(grid.speeds)):
                     over = grid.overrides((a, b, c, 0, *vidx))
                     try:
                         m = apply_overrides(model, over)
-                        check_model(m)
+                        check_model(m, limits)
                     except ParameterError as exc:
-                        if not where or _fails_alike(model, over, exc):
+                        if not where or _fails_alike(model, over, exc, limits):
                             raise
                         raise ParameterError(f"vary {where}: {exc}") from None
+                    est = estimate(m)
+                    cost.run_memory = max(cost.run_memory, est.memory)
+                    cost.run_seconds += n_pos * (est.seconds - est.greens_seconds
+                                                 + _SECONDS_PER_RUN)
                     first = m if first is None else first
         sig = _greens_signature(first)
         gid = signatures.setdefault(sig, len(signatures))
         group_of[vidx] = gid
-        group_model.setdefault(gid, first)
-    return group_of, group_model
+        if gid not in group_model:
+            group_model[gid] = first
+            r, n_speeds = first.run, len(grid.speeds)
+            table = table_memory(r.time_step, r.greens_duration, r.n_positions)
+            cost.n_groups += 1
+            cost.n_tables += n_speeds
+            cost.tables_memory += n_speeds * table
+            cost.table_max = max(cost.table_max, table)
+            cost.integration_memory = max(cost.integration_memory,
+                                          n_speeds * est.greens_memory)
+            cost.greens_seconds += est.greens_seconds
+    return group_of, group_model, cost
+
+
+def _gib(x: float) -> str:
+    return f"{x / 2 ** 30:.3g} GiB"
+
+
+def _check_memory(cost: _StudyCost, limits: Limits, n_workers: int, remote: bool) -> None:
+    """Raise ParameterError if the study needs more memory than ``limits.study_memory``."""
+    parts = cost.memory(n_workers, remote)
+    total = parts["runs"] + parts["tables"] + parts["workers"]
+    if total <= limits.study_memory:
+        return
+    what = [f"{cost.n_runs:,} runs ({_gib(parts['runs'])} for this process, their values "
+            f"and results)"]
+    if cost.n_tables:
+        what.append(f"{cost.n_tables:,} tables of Green's functions ({cost.n_groups} track "
+                    f"variant(s) x {cost.n_tables // cost.n_groups} speed(s), with their "
+                    f"integration {_gib(parts['tables'])})")
+    if parts["workers"]:
+        what.append(f"{n_workers} worker processes of about {_gib(parts['per_worker'])} each")
+    raise ParameterError(
+        f"the study needs about {_gib(total)} of memory, more than the limit of "
+        f"{_gib(limits.study_memory)}: {', '.join(what)}; use fewer speeds, impact positions, "
+        f"depths or varied values, fewer workers (workers=, --workers), or raise the limit "
+        f"(Limits(study_memory=...), --max-memory)")
+
+
+def _hms(seconds: float) -> str:
+    h, r = divmod(int(round(seconds)), 3600)
+    return f"{h} h {r // 60:02d} min" if h else f"{r // 60} min {r % 60:02d} s"
+
+
+def _check_time(cost: _StudyCost, limits: Limits, n_workers: int) -> None:
+    """Raise ParameterError if the study would take longer than ``limits.study_seconds``."""
+    total = cost.seconds(n_workers)
+    if total <= limits.study_seconds:
+        return
+    per_run = cost.run_seconds / max(cost.n_computed, 1)
+    raise ParameterError(
+        f"the study would take about {_hms(total)} ({total:.3g} s) with {n_workers} "
+        f"worker(s), more than the limit of {limits.study_seconds:g} s: {cost.n_computed:,} "
+        f"runs of about {per_run:.2g} s each on one core and {cost.n_groups} Green's-function "
+        f"integration(s) of {cost.greens_seconds:.3g} s in all; use fewer speeds, impact "
+        f"positions, depths or varied values, a shorter run (Run.run_in, Run.run_out) or "
+        f"shorter Green's functions (Run.greens_duration), more workers, or raise the limit "
+        f"(Limits(study_seconds=...), --max-time)")
 
 
 def _make_batches(grid: StudyGrid, todo, n_workers: int, group_of):
@@ -103,9 +247,82 @@ def _make_batches(grid: StudyGrid, todo, n_workers: int, group_of):
     return batches
 
 
+def _n_workers(workers) -> int:
+    """The local workers [-]: ``workers`` (default one per core), at most one per core (a
+    warning says so)."""
+    cores = _cpu_count()
+    if workers is None:
+        return cores
+    if workers > cores:
+        warnings.warn(f"workers = {workers} is more than the {cores} CPU core(s) this process "
+                      f"may run on; using {cores} worker(s)", WheelrailWarning, stacklevel=3)
+        return cores
+    return int(workers)
+
+
+def _check_out(out: Path, finished, overwrite: bool) -> None:
+    """Raise ParameterError if ``out`` holds something the study must not overwrite."""
+    if finished.status == "foreign" and (not overwrite or out.is_dir()):
+        fix = ("give another file" if out.is_dir() else
+               "give another file or overwrite=True (--overwrite) to replace it")
+        raise ParameterError(f"out = {str(out)!r}: {finished.why}; {fix}")
+
+
+def _open_sidecar(side: Path, key: str, grid: StudyGrid, limit):
+    """The verified finished runs of the study's sidecar and the sidecar to append to.
+
+    A sidecar that is not intact (its header damaged or of another study, or records that
+    fail their check) gives a warning; the records verified as this study's are kept, the
+    file is rewritten with them and, when some of its lines were not used, first moved
+    aside (``NAME.damaged``), so that no finished run is lost silently.
+    """
+    scan = _scan_sidecar(side, key, grid.shape, limit)
+    if scan is None:
+        return {}, _Sidecar(side, key, grid.shape, valid=False, dims=grid.dims)
+    done = {i: v for i, v in scan.runs.items() if grid.source(i) == i}
+    sidecar = _Sidecar(side, key, grid.shape, valid=scan.clean, dims=grid.dims)
+    if scan.clean:
+        return done, sidecar
+    what = []
+    if scan.header == "damaged":
+        what.append("its header is damaged")
+    elif scan.header == "schema":
+        what.append("it was written by another version of wheelrail (another sidecar schema)")
+    elif scan.header == "other":
+        what.append("its header names another study")
+    if scan.rejected:
+        n, why = scan.rejected[0]
+        what.append(f"{len(scan.rejected)} of its {scan.n_lines} records failed their check "
+                    f"(line {n}: {why})")
+    aside = None
+    if scan.rejected:
+        aside = _aside_path(side)
+        side.replace(aside)
+    sidecar.rewrite(done)
+    kept = f"; the file as it was is kept as {aside}" if aside is not None else ""
+    warnings.warn(f"the sidecar {side}: {' and '.join(what)}; resuming the {len(done)} "
+                  f"records verified as this study's, the other runs are computed again{kept}",
+                  WheelrailWarning, stacklevel=3)
+    return done, sidecar
+
+
+def _remove_other_sidecars(out: Path, key: str) -> None:
+    """Remove the sidecars of other (unfinished) studies of ``out`` once this one is in it:
+    they could only be resumed by overwriting it.  A warning names each and its runs."""
+    for p in _other_sidecars(out, key):
+        n = _count_lines(p)
+        try:
+            p.unlink()
+        except OSError:
+            continue
+        warnings.warn(f"removed {p.name}, the sidecar of an unfinished study with other "
+                      f"arguments ({n} finished run(s)) that also wrote to {out}: it now holds "
+                      f"this study", WheelrailWarning, stacklevel=3)
+
+
 def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), depths=None,
           length=None, length_ratio=None, vary=None, workers=None, client=None, scheduler=None,
-          out=None, progress=True, cache=True) -> xr.Dataset:
+          out=None, overwrite=False, limits=None, progress=True, cache=True) -> xr.Dataset:
     """Run a parameter study over flat type, depth, speed, impact position and any model field.
 
     Parameters
@@ -118,7 +335,9 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         Impact positions, fractions of a sleeper bay from a sleeper in [0, 1), or their
         number n (evenly spread: i / n).
     flats : str, FlatKind or sequence of them
-        Flat types (``"new"``, ``"rounded"``, ``"none"``).
+        Flat types (``"new"``, ``"rounded"``, ``"none"``).  The depth does not enter a round
+        wheel's (``"none"``) run: it is run at the first depth and its numbers are those of
+        every depth.
     depths : float or sequence of float, m, optional
         Flat depths d; default the model's.
     length : float, m, optional
@@ -137,18 +356,33 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         variant (Track fields, run.time_step, run.greens_duration, run.n_positions), for all
         speeds at once, and shared by the variants of the other sections.
     workers : int, optional
-        Local worker processes; default one per core; 1 runs serially in this process.
+        Local worker processes; default one per core; 1 runs serially in this process; more
+        than the cores this process may run on are capped at them (with a warning).
         Ignored with a Dask cluster.  The workers are started with ``forkserver`` (or
         ``spawn``), so a script that calls :func:`sweep` must guard its top level with
         ``if __name__ == "__main__":``.
     client : dask.distributed.Client, optional
         Run on this Dask cluster.
     scheduler : str, optional
-        Address of a Dask scheduler (``"tcp://HOST:PORT"``) to connect to.
+        Address of a Dask scheduler (``"tcp://HOST:PORT"``) to connect to; checked before
+        any work (:func:`wheelrail.studies.backends.check_scheduler_address`), and a
+        scheduler that does not answer within
+        :data:`~wheelrail.studies.backends.SCHEDULER_TIMEOUT` (5 s) is an error.
     out : str or Path, optional
         NetCDF file for the result.  Enables resuming: finished runs go to a sidecar file
-        next to it (see :mod:`wheelrail.studies`); a complete study already in ``out`` is read,
-        not recomputed.
+        next to it (see :mod:`wheelrail.studies`); a complete study already in ``out`` is
+        read (after its checksum and numbers are verified), not recomputed.  Once the study
+        is in ``out``, the sidecars of other unfinished studies of ``out`` are removed (with
+        a warning).
+    overwrite : bool
+        Whether ``out`` may be replaced when it holds another study or another file (else
+        that is an error, before any work).  A damaged copy of this same study is always
+        recomputed and replaced (with a warning).
+    limits : Limits, optional
+        How much one run (:func:`wheelrail.assembly.check_model`) and the whole study may
+        take (``study_memory``: this process, the tables of all speeds and track variants,
+        the local workers; ``study_seconds``: the estimated wall-clock time); default
+        :class:`~wheelrail.assembly.Limits`.
     progress : bool or callable
         True: a progress bar on stderr; a callable is called as ``progress(done, total)``
         after every finished batch.
@@ -164,37 +398,67 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         [m], ``speed`` [m/s], ``position`` [-], ``length`` (flat, depth) [m] (and
         ``wheel.radius`` when it is varied), one per varied key (SI, with the field's
         ``units`` and ``long_name``); the model's parameters (but those the grid sets or
-        varies) and the study's hash (``study_key``) in ``attrs``.
+        varies), the study's hash (``study_key``) and the checksum of its numbers
+        (``study_checksum``, :func:`wheelrail.studies.study_checksum`) in ``attrs``.
 
     Raises
     ------
     ParameterError
-        An argument, a varied key or value or a model of the grid is invalid (before any
-        heavy work).
+        An argument, a varied key or value or a model of the grid is invalid, a run or the
+        whole study needs more than ``limits`` allow, or ``out`` holds another study or
+        file (all before any heavy work).
     NumericalInstabilityError
         A run diverged (the finished runs are kept in the sidecar).
     StudyError
-        A worker process died, a task was cancelled or runs are missing (the finished runs
-        are kept in the sidecar).
+        The scheduler does not answer, a worker process died, a task was cancelled or runs
+        are missing (the finished runs are kept in the sidecar).
+
+    Warns
+    -----
+    WheelrailWarning
+        ``workers`` above the cores (capped); a damaged sidecar (its verified records are
+        resumed) or a damaged finished study in ``out`` (recomputed); the sidecar of another
+        unfinished study of ``out`` removed.
     """
     model = Model() if model is None else model
     if not isinstance(model, Model):
         raise ParameterError(f"model must be a wheelrail.Model, got {type(model).__name__}")
     if client is not None and scheduler is not None:
         raise ParameterError("give either client or scheduler, not both")
-    if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
+    if workers is not None and (isinstance(workers, bool) or not isinstance(
+            workers, (int, np.integer)) or workers < 1):
         raise ParameterError(f"workers = {workers!r} must be an integer >= 1")
+    limits = Limits() if limits is None else limits
+    if not isinstance(limits, Limits):
+        raise ParameterError(f"limits must be a wheelrail.assembly.Limits, got "
+                             f"{type(limits).__name__}")
+    if not isinstance(overwrite, bool):
+        raise ParameterError(f"overwrite = {overwrite!r} must be True or False")
+    if scheduler is not None:
+        scheduler = check_scheduler_address(scheduler)
+    remote = client is not None or scheduler is not None
+    n_local = 1 if remote else _n_workers(workers)
     grid = make_grid(model, speeds=speeds, positions=positions, flats=flats, depths=depths,
                      length=length, length_ratio=length_ratio, vary=vary)
-    group_of, group_model = _check_grid(grid, model)   # every model is valid, before work
+    # every model is valid and the study fits, before any work (the grid's bookkeeping
+    # first: it alone can be too much, and checking every model of a huge grid takes long)
+    _check_memory(_StudyCost(n_runs=grid.n_runs), limits, 1, True)
+    group_of, group_model, cost = _check_grid(grid, model, limits)
+    n_busy = min(n_local, grid.n_computed)         # no more workers than runs are started
+    _check_memory(cost, limits, n_busy, remote)
+    if not remote:
+        _check_time(cost, limits, n_busy)
     key = grid.key(model)
+    limit = force_limits(grid, model)
+    _remove_stale_folders()             # the temporary folders of killed studies
 
+    total = grid.n_computed
     if progress is True:
         stream = sys.stderr
-        make_bar = lambda done: ProgressBar(grid.n_runs, done, stream=stream)  # noqa: E731
+        make_bar = lambda done: ProgressBar(total, done, stream=stream)  # noqa: E731
         greens_progress = lambda: _greens_progress(stream)  # noqa: E731  (one per integration)
     elif callable(progress):
-        make_bar = lambda done: _CallbackProgress(progress, grid.n_runs, done)  # noqa: E731
+        make_bar = lambda done: _CallbackProgress(progress, total, done)  # noqa: E731
         greens_progress = lambda: None  # noqa: E731
     else:
         make_bar = lambda done: _Quiet()  # noqa: E731
@@ -204,40 +468,40 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     done = {}
     if out is not None:
         out = Path(out)
-        finished = _load_finished(out, key)
-        if finished is not None:
+        finished = _load_finished(out, key, grid, limit)
+        _check_out(out, finished, overwrite)
+        if finished.status == "ok":
             if progress is True:
                 sys.stderr.write(f"sweep: {out} holds this study already ({grid.n_runs} runs)\n")
-            return finished
-        side = sidecar_path(out, key)
-        found = read_sidecar(side, key, grid.shape)
-        done = found or {}
-        sidecar = _Sidecar(side, key, grid.shape, valid=found is not None, dims=grid.dims)
+            return finished.ds
+        if finished.status == "damaged":
+            warnings.warn(f"{out} holds this study, but {finished.why}: it is computed again "
+                          f"and replaced", WheelrailWarning, stacklevel=2)
+        _remove_stale_tmp(out, _process_alive)
+        done, sidecar = _open_sidecar(sidecar_path(out, key), key, grid, limit)
 
     bar = make_bar(len(done))
     rec = _Recorder(grid.shape, sidecar, bar)
     for idx, values in done.items():
         rec.put(idx, values)
-    todo = [idx for idx in grid.indices() if not rec.have[idx]]
+    todo = [idx for idx in grid.computed_indices() if not rec.have[idx]]
     extra = dict(runs_resumed=len(done), greens_time_s=0.0, runs_time_s=0.0)
     own_client = None
     pool = None
     try:
         if todo:
             if progress is True and done:
-                bar.message(f"sweep: resuming, {len(done)} of {grid.n_runs} runs already done")
+                bar.message(f"sweep: resuming, {len(done)} of {total} runs already done")
             if client is None and scheduler is not None:
-                from distributed import Client
-
-                client = own_client = Client(scheduler, set_as_default=False)
+                client = own_client = connect(scheduler)
             if client is not None:
                 backend = Backend.DASK
-                batches = _make_batches(grid, todo, max(1, sum(client.nthreads().values())),
-                                        group_of)
+                n_threads = max(1, sum(client.nthreads().values()))
+                _check_time(cost, limits, n_threads)
+                batches = _make_batches(grid, todo, n_threads, group_of)
             else:
-                n = _cpu_count() if workers is None else int(workers)
-                batches = _make_batches(grid, todo, n, group_of)
-                n = min(n, len(batches))
+                batches = _make_batches(grid, todo, n_local, group_of)
+                n = min(n_local, len(batches))
                 backend = Backend.SERIAL if n <= 1 else Backend.PROCESSES
                 if backend is Backend.PROCESSES:
                     pool = _PoolStarter(n)
@@ -253,7 +517,9 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                 r = gm.run
                 mgs = moving_greens(gm.track, [grid.speeds[i] for i in speed_ids], r.time_step,
                                     r.greens_duration, r.n_positions, cache=cache,
-                                    progress=greens_progress())
+                                    progress=greens_progress(),
+                                    sample_dts=[run_time_step(gm.replace(speed=grid.speeds[i]))
+                                                for i in speed_ids])   # steady start: N per bay
                 greens.update({(gid, si): mg for si, mg in zip(speed_ids, mgs)})
             extra["greens_time_s"] = time.perf_counter() - t0
             t1 = time.perf_counter()
@@ -275,6 +541,7 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         if own_client is not None:
             own_client.close()
     extra["runs_computed"] = rec.computed
+    rec.broadcast_round(grid)
     if not rec.have.all():
         raise StudyError(f"{int((~rec.have).sum())} runs of the study are missing")
     ds = _dataset(grid, model, rec.arrays, key, extra)
@@ -284,4 +551,5 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
             sidecar_path(out, key).unlink()
         except FileNotFoundError:
             pass
+        _remove_other_sidecars(out, key)
     return ds

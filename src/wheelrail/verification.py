@@ -73,7 +73,7 @@ def compare(fast, direct) -> dict:
     )
 
 
-def verify(model: Model | None = None, *, cache=True, progress=None) -> dict:
+def verify(model: Model | None = None, *, cache=True, progress=None, limits=None) -> dict:
     """Run the fast and the direct solver on one case and compare the contact forces.
 
     The impact window, over which the RMS difference is taken, runs from
@@ -89,6 +89,9 @@ def verify(model: Model | None = None, *, cache=True, progress=None) -> dict:
         Green's function cache of the fast solver.
     progress : callable, optional
         ``progress(done, total)`` while Green's functions are computed.
+    limits : wheelrail.assembly.Limits, optional
+        Memory [bytes] and time [s] one run of each solver may take; a model that needs more
+        is refused before any work (:func:`wheelrail.assembly.check_resources`).
 
     Returns
     -------
@@ -101,10 +104,15 @@ def verify(model: Model | None = None, *, cache=True, progress=None) -> dict:
         the case (``speed_kmh``, ``flat``, ``impact_position``) and the solvers' wall times
         [s].
     """
+    from .assembly import check_resources, check_track_length
     from .direct import simulate_direct
     from .solver import simulate
 
     model = Model() if model is None else model
-    fast = simulate(model, cache=cache, progress=progress)
-    direct = simulate_direct(model)
+    if not isinstance(model, Model):
+        raise TypeError(f"verify() takes a wheelrail.Model, got {type(model).__name__}")
+    check_track_length(model, "direct")            # the direct solver's own checks, before
+    check_resources(model, limits, solver="direct")  # the fast run (which checks the rest)
+    fast = simulate(model, cache=cache, progress=progress, limits=limits)
+    direct = simulate_direct(model, limits=limits)
     return compare(fast, direct)
