@@ -275,3 +275,25 @@ def test_outputs_are_checked_before_the_study(tmp_path, capsys):
     assert "is a folder" in capsys.readouterr().err
     assert main(["run", "--out", str(tmp_path / "missing" / "r.nc")]) == 2
     assert f"folder '{tmp_path / 'missing'}' does not exist" in capsys.readouterr().err
+
+
+def test_start_option_sets_how_the_run_starts(capsys, tmp_path):
+    """``--start static`` and ``--start steady`` give the same peak for the default case
+    (within 0.1 %), and the result's attribute ``start`` says which start was taken."""
+    import xarray as xr
+
+    peaks = {}
+    for start in ("static", "steady"):
+        out = tmp_path / f"{start}.nc"
+        assert main(["run", "--start", start, "--json", "--out", str(out)]) == 0
+        peaks[start] = json.loads(capsys.readouterr().out)["max_force_kN"]
+        assert xr.load_dataset(out).attrs["start"] == start
+    assert peaks["static"] == pytest.approx(peaks["steady"], rel=1e-3)
+    # the study commands take it too, as the field run.start
+    from wheelrail.cli import build_parser
+    from wheelrail.cli.options import build_model
+
+    for command in (["sweep", "--speeds", "100"], ["figure", "fig6", "--out", "x.png"],
+                    ["verify"], ["run"]):
+        args = build_parser().parse_args([*command, "--start", "static"])
+        assert str(build_model(args)[0].run.start.value) == "static", command

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from wheelrail import Model, figures
+from wheelrail import Model, figures, plotting
 from wheelrail.assembly import check_window
 from wheelrail.cli import main
 from wheelrail.cli.figure import FIGURE_NAMES
@@ -166,3 +166,88 @@ def test_figures_are_written_headless_and_the_backend_is_left_alone(backend, tmp
     assert png.read_bytes().startswith(MAGIC[".png"])
     if backend is not None:
         assert r.stdout.strip().splitlines()[-1].lower() == backend
+
+
+def _map_study(ratio=1.76):
+    """A hand-made speed-by-depth study: 3 speeds x 2 depths x 2 positions x 2 flat types."""
+    rng = np.random.default_rng(1)
+    dims = ("flat", "depth", "speed", "position")
+    mx = 150e3 + 200e3 * rng.random((2, 2, 3, 2))
+    ds = xr.Dataset(
+        dict(max_force=(dims, mx), min_force=(dims, mx / 4), loss_of_contact=(dims, mx < 0)),
+        coords=dict(flat=["new", "rounded"], depth=[0.5e-3, 1.5e-3],
+                    speed=[50 / 3.6, 100 / 3.6, 150 / 3.6], position=[0.0, 0.5],
+                    length=(("flat", "depth"), [[0.04, 0.07], [0.05, 0.09]])))
+    return ds.assign_attrs(length_ratio=ratio) if ratio else ds
+
+
+def test_map_figure_draws_the_envelope_maxima_over_speed_and_depth(tmp_path):
+    import matplotlib.pyplot as plt
+    from wheelrail import envelopes
+
+    ds = _map_study()
+    ds.to_netcdf(tmp_path / "map.nc")
+    fig = figures.make_figure("map", tmp_path / "map.png", study=tmp_path / "map.nc",
+                              limit=250e3)
+    assert (tmp_path / "map.png").read_bytes().startswith(MAGIC[".png"])
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert len(panels) == ds.sizes["flat"] == 2
+    assert len(fig.axes) == 3                                # one shared colour bar
+    assert "[kN]" in fig.axes[-1].get_ylabel()
+    data = fig.map_data
+    assert data["speed_kmh"] == pytest.approx([50, 100, 150])
+    assert data["depth_mm"] == pytest.approx([0.5, 1.5])
+    env = envelopes(ds)["max_force"]
+    for flat in ("new", "rounded"):
+        want = env.sel(flat=flat).transpose("depth", "speed").values / 1e3
+        assert data["max_force_kN"][flat] == pytest.approx(want)
+        # the filled contours span the forces, on levels shared by both panels
+        levels = data["filled"][flat].levels
+        assert levels[0] <= want.min() and levels[-1] >= want.max()
+        assert list(levels) == list(data["filled"]["new"].levels)
+        if want.min() < 250 < want.max():
+            line = data["limit_lines"][flat]
+            assert list(line.levels) == [250.0]
+            ax = panels[["new", "rounded"].index(flat)]
+            assert ax.get_legend_handles_labels()[1] == ["limit 250 kN"]
+            assert {t.get_text() for t in line.labelTexts} <= {"limit 250 kN"}
+    assert data["limit_lines"]                               # the limit lies inside the data
+    titles = [ax.get_title() for ax in panels]
+    assert titles == ["new flat, l = l0 of its depth", "rounded flat, l = 1.76 l0"]
+    assert "2 impact positions" in fig.get_suptitle()
+    plt.close(fig)
+    # without a length ratio the rounded flats' lengths are stated
+    fig = plotting.plot_study_map(_map_study(ratio=None))
+    assert fig.axes[1].get_title() == "rounded flat, l = 50-90 mm"
+    plt.close(fig)
+
+
+def test_map_figure_errors(tmp_path, capsys):
+    ds = _map_study()
+    few = tmp_path / "few.nc"
+    ds.isel(depth=[0]).to_netcdf(few)
+    with pytest.raises(ParameterError, match="1 depth; figure map draws a study over at least 2"):
+        figures.map_figure(study=few)
+    with pytest.raises(ParameterError, match="1 speed"):
+        plotting.plot_study_map(ds.isel(speed=[1]))
+    with pytest.raises(ParameterError, match="limit"):
+        plotting.plot_study_map(ds, limit=-1.0)
+    out = str(tmp_path / "m.png")
+    cases = [(["figure", "map", "--out", out], "give --from FILE.nc"),
+             (["figure", "map", "--out", out, "--from", str(few)], "1 depth"),
+             (["figure", "map", "--out", out, "--from", str(few), "--limit", "0"],
+              "--limit 0: outside the valid range"),
+             (["figure", "map", "--out", out, "--from", str(few), "--dt", "1e-4"],
+              "model options"),
+             (["figure", "map", "--out", out, "--from", str(few), "--workers", "2"],
+              "does not take --workers"),
+             (["figure", "fig6", "--out", out, "--from", str(few), "--limit", "250"],
+              "does not take --limit")]
+    for argv, words in cases:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip()
+        assert words in err and len(err.splitlines()) == 1, (argv, err)
+    good = tmp_path / "good.nc"
+    ds.to_netcdf(good)
+    assert main(["figure", "map", "--out", out, "--from", str(good), "--limit", "250"]) == 0
+    assert "figure map written" in capsys.readouterr().out

@@ -13,6 +13,8 @@ name           content
 ``fig8``       force distribution in the contact zone over x and x' at 50 and 150 km/h (Fig. 8)
 ``fig9``       maximum and minimum force over depth at 100 km/h, new and rounded flats with
                l = 1.76 l0 (paper Fig. 9)
+``map``        highest force over the impact positions as contours over speed and depth, one
+               panel per flat type, with the contour line of a force limit (a finished study)
 =============  =================================================================================
 
 Every function returns the matplotlib Figure (and saves it when ``path`` is given); the
@@ -57,6 +59,7 @@ __all__ = [
     "fig9_study",
     "fig9",
     "fig9_findings",
+    "map_figure",
     "make_figure",
     "figure_options",
 ]
@@ -77,6 +80,7 @@ class FigureName(str, enum.Enum):
     FIG7 = "fig7"
     FIG8 = "fig8"
     FIG9 = "fig9"
+    MAP = "map"
 
 
 def _model(model):
@@ -92,6 +96,7 @@ def _load_study(study, name: str):
     speed): the Dataset itself, or read from a NetCDF file; ParameterError naming the file
     and what it holds when it is not such a study."""
     where = "the study"
+    alt = "" if name == "map" else f" or 'wheelrail figure {name} --save'"
     if isinstance(study, (str, Path)):
         import xarray as xr
 
@@ -103,7 +108,7 @@ def _load_study(study, name: str):
                 raise                        # missing or unreadable: the file system's error
             raise ParameterError(f"{where} is not a NetCDF file that wheelrail can read "
                                  f"({type(exc).__name__}); give the study of 'wheelrail sweep "
-                                 f"--out' or 'wheelrail figure {name} --save'") from None
+                                 f"--out'{alt}") from None
     missing = [d for d in _STUDY_DIMS if d not in study.dims]
     if missing or "max_force" not in study.data_vars:
         if "contact_force" in study.data_vars:
@@ -112,12 +117,18 @@ def _load_study(study, name: str):
             held = (f"variables {sorted(map(str, study.data_vars))[:6]} over "
                     f"{sorted(map(str, study.dims))[:6]}")
         raise ParameterError(f"{where} holds {held}, not a study; figure {name} draws the "
-                             f"study of 'wheelrail sweep --out' (or 'wheelrail figure {name} "
-                             f"--save')")
+                             f"study of 'wheelrail sweep --out'{alt}")
     if name == "fig9" and study.sizes["speed"] != 1:
         raise ParameterError(f"{where} holds a study at {study.sizes['speed']} speeds; figure "
                              f"fig9 draws a depth study at one speed (wheelrail sweep --speeds "
                              f"100 --depths ...)")
+    if name == "map":
+        few = [f"{study.sizes[d]} {d}{'s' if study.sizes[d] != 1 else ''}"
+               for d in ("speed", "depth") if study.sizes[d] < 2]
+        if few:
+            raise ParameterError(f"{where} holds a study of {' and '.join(few)}; figure map "
+                                 f"draws a study over at least 2 speeds and 2 depths "
+                                 f"(wheelrail sweep --speeds ... --depths ...)")
     return study
 
 
@@ -552,6 +563,26 @@ def fig9_findings(ds) -> dict:
     return out
 
 
+# ---------------------------------------------------------------------------------- map
+def map_figure(path=None, *, study, limit=None):
+    """Highest contact force over the impact positions over speed and depth, per flat type.
+
+    Filled contours of ``envelopes(study)["max_force"]`` over speed [km/h] (x) and depth [mm]
+    (y), one panel per flat type, a shared colour bar [kN], and with ``limit`` the contour
+    line of that force: how deep a flat may be at a line speed.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+    study : xarray.Dataset or path
+        A finished study over at least 2 speeds and 2 depths (``wheelrail sweep --out``).
+    limit : float, N, optional
+        Force whose contour line is drawn and labelled (e.g. 250e3).
+    """
+    ds = _load_study(study, "map")
+    return plotting.plot_study_map(ds, path=path, limit=limit)
+
+
 # ---------------------------------------------------------------------------------- dispatch
 _FUNCTIONS = {
     FigureName.GREENS: greens_figure,
@@ -560,6 +591,7 @@ _FUNCTIONS = {
     FigureName.FIG7: fig7,
     FigureName.FIG8: fig8,
     FigureName.FIG9: fig9,
+    FigureName.MAP: map_figure,
 }
 
 #: options that a figure without them silently ignores (they change nothing it draws)

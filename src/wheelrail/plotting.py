@@ -16,6 +16,7 @@ __all__ = [
     "plot_spring_forces",
     "plot_study_speed",
     "plot_study_depth",
+    "plot_study_map",
     "plot_force_spectrum",
     "flat_description",
     "FLAT_STYLES",
@@ -427,6 +428,116 @@ def plot_study_depth(ds, path=None, title=None):
         title = (f"maximum and minimum contact force over flat depth at {v:g} km/h\n"
                  f"{ds.sizes['position']} impact positions per depth{extra}")
     return _plot_study(ds, "depth", 1e3, "flat depth d [mm]", series, title, path, title_size=10)
+
+
+def _map_lengths(ds, flat) -> str:
+    """The lengths of one flat type of a study in words: "l = l0", "l = 1.76 l0", "l = 100 mm"."""
+    if flat == "none":
+        return "no flat"
+    if flat == "new":
+        return "l = l0 of its depth"
+    ratio = ds.attrs.get("length_ratio")
+    if ratio is not None:
+        return f"l = {float(ratio):.3g} l0"
+    if "length" not in ds.coords:
+        return "length not recorded"
+    mm = ds["length"].sel(flat=flat).values * 1e3
+    lo, hi = float(mm.min()), float(mm.max())
+    return f"l = {lo:.3g} mm" if f"{lo:.3g}" == f"{hi:.3g}" else f"l = {lo:.3g}-{hi:.3g} mm"
+
+
+def plot_study_map(ds, path=None, limit=None, title=None):
+    """Highest contact force over the impact positions as filled contours over speed and depth.
+
+    One panel per flat type of the study, x: train speed [km/h], y: flat depth [mm], one
+    shared colour scale [kN]; with ``limit`` the contour line of that force, labelled.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.studies.sweep` over at least 2 speeds and 2 depths.
+    path : str or Path, optional
+    limit : float, N, optional
+        Force whose contour line is drawn (e.g. 250e3).
+    title : str, optional
+        Figure title; default says what is drawn and over how many impact positions.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        With ``map_data``: ``speed_kmh`` (n_speed,), ``depth_mm`` (n_depth,), ``max_force_kN``
+        ({flat: (n_depth, n_speed) array}, the highest maximum over the positions, i.e.
+        ``envelopes(ds)["max_force"]``), ``limit_kN`` and ``filled`` / ``limit_lines``
+        ({flat: QuadContourSet}, no entry where the limit lies outside a panel's forces).
+    """
+    import math
+
+    import numpy as np
+    from matplotlib.ticker import MaxNLocator
+
+    from .errors import ParameterError
+
+    varied = [d for d in ds["max_force"].dims if d not in ("flat", "depth", "speed", "position")]
+    if varied:
+        raise ParameterError(
+            f"the study varies {', '.join(varied)}: plot one variant at a time, e.g. "
+            f"ds.sel({{{varied[0]!r}: value}}) or ds.isel({{{varied[0]!r}: 0}})")
+    few = [f"{ds.sizes[d]} {d}{'s' if ds.sizes[d] != 1 else ''}" for d in ("speed", "depth")
+           if ds.sizes[d] < 2]
+    if few:
+        raise ParameterError(f"the study has {' and '.join(few)}: a speed-by-depth map needs at "
+                             f"least 2 speeds and 2 depths")
+    if limit is not None and not (math.isfinite(limit) and limit > 0):
+        raise ParameterError(f"limit = {limit!r} N: outside the valid range (0, inf) N")
+    order = np.argsort(ds["speed"].values)
+    speed = ds["speed"].values[order] * 3.6
+    dorder = np.argsort(ds["depth"].values)
+    depth = ds["depth"].values[dorder] * 1e3
+    top = ds["max_force"].max("position")
+    flats = [str(f) for f in ds["flat"].values]
+    forces = {f: top.sel(flat=f).transpose("depth", "speed").values[dorder][:, order] / 1e3
+              for f in flats}
+    every = np.concatenate([z.ravel() for z in forces.values()])
+    lo, hi = float(np.nanmin(every)), float(np.nanmax(every))
+    if hi <= lo:
+        hi = lo + 1.0
+    levels = MaxNLocator(nbins=14).tick_values(lo, hi)
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(flats), figsize=(4.6 * len(flats) + 1.2, 4.8),
+                             layout="constrained", sharey=True, squeeze=False)
+    axes = list(axes[0])
+    vv, dd = np.meshgrid(speed, depth)
+    filled, lines = {}, {}
+    limit_kn = None if limit is None else float(limit) / 1e3
+    for ax, flat in zip(axes, flats):
+        z = forces[flat]
+        filled[flat] = ax.contourf(speed, depth, z, levels=levels, cmap="viridis", extend="neither")
+        ax.plot(vv.ravel(), dd.ravel(), ls="none", marker=".", ms=1.5, color="k", alpha=0.35)
+        if limit_kn is not None:
+            if np.nanmin(z) < limit_kn < np.nanmax(z):
+                cs = ax.contour(speed, depth, z, levels=[limit_kn], colors="red", linewidths=2.0)
+                text = f"limit {limit_kn:g} kN"
+                ax.clabel(cs, fmt={limit_kn: text}, fontsize=9, colors="red", inline=True)
+                ax.plot([], [], color="red", lw=2.0, label=text)   # where clabel finds no room
+                ax.legend(loc="lower left", fontsize=8, framealpha=0.8)
+                lines[flat] = cs
+            else:
+                side = "below" if np.nanmax(z) <= limit_kn else "above"
+                ax.text(0.03, 0.97, f"{side} the limit {limit_kn:g} kN everywhere",
+                        transform=ax.transAxes, va="top", fontsize=9, color="red",
+                        bbox=dict(fc="white", ec="none", alpha=0.8))
+        label = FLAT_STYLES.get(flat, dict(label=flat))["label"]
+        ax.set_title(f"{label}, {_map_lengths(ds, flat)}", fontsize=10)
+        ax.set_xlabel("train speed v [km/h]")
+    axes[0].set_ylabel("flat depth d [mm]")
+    fig.colorbar(filled[flats[0]], ax=axes, label="highest contact force [kN]")
+    if title is None:
+        title = (f"highest contact force over {ds.sizes['position']} impact positions, "
+                 f"by speed and flat depth")
+    fig.suptitle(title, fontsize=11)
+    fig.map_data = dict(speed_kmh=speed, depth_mm=depth, max_force_kN=forces, limit_kN=limit_kn,
+                        filled=filled, limit_lines=lines)
+    return _finish(fig, path)
 
 
 def plot_force_spectrum(spec, path=None, title=None, f_range=None):

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import math
+
 from ..errors import ParameterError
+from ..units import KN
 from .format import format_findings
 from .options import (FIGURE, NETCDF, add_impact_position_option, add_study_options, check_input,
-                      check_outputs, grid_from_args, limits_from_args, model_from_args)
+                      check_outputs, grid_from_args, limits_from_args, model_from_args, number,
+                      overrides_from_args)
 
 __all__ = ["FIGURE_NAMES", "add_parser", "cmd_figure"]
 
@@ -13,22 +17,24 @@ __all__ = ["FIGURE_NAMES", "add_parser", "cmd_figure"]
 _OPTION = {"study": "--from", "save": "--save", "workers": "--workers",
            "scheduler": "--scheduler", "impact_position": "--impact-position",
            "frequencies": "--frequencies", "limits": "--max-memory/--max-time",
-           "overwrite": "--overwrite",
+           "overwrite": "--overwrite", "limit": "--limit",
            "speeds": "--speeds", "positions": "--positions", "depths": "--depths"}
 
 #: the figures of ``wheelrail figure`` (wheelrail.figures.FigureName; not imported for --help)
-FIGURE_NAMES = ["greens", "receptance", "fig6", "fig7", "fig8", "fig9"]
+FIGURE_NAMES = ["greens", "receptance", "fig6", "fig7", "fig8", "fig9", "map"]
 
 
 def add_parser(sub):
     """Add the ``figure`` subcommand to the subparsers ``sub``; returns its parser."""
     p = sub.add_parser(
-        "figure", help="draw a figure of the paper (greens, receptance, fig6 .. fig9)",
+        "figure", help="draw a figure of the paper (greens, receptance, fig6 .. fig9) or a "
+                       "speed-by-depth map of a study (map)",
         description=(
             "Draw a figure of the paper: greens (Fig. 4), receptance, fig6 (force over speed), "
             "fig7 (displacements and force over x), fig8 (force in the contact springs), fig9 "
-            "(force over depth). fig6 and fig9 run their study unless --from gives a finished "
-            "one; the grid options make smaller versions. Units: km/h, mm."))
+            "(force over depth), map (highest force over speed and depth of a finished study, "
+            "--from, with the contour of --limit). fig6 and fig9 run their study unless --from "
+            "gives a finished one; the grid options make smaller versions. Units: km/h, mm, kN."))
     p.add_argument("name", choices=FIGURE_NAMES, help="which figure")
     p.add_argument("--out", required=True, metavar="FILE", help="output file, PNG, PDF or SVG by extension")
     add_study_options(
@@ -40,7 +46,10 @@ def add_parser(sub):
         workers_help="fig6, fig9: local worker processes (default: one per core)",
         scheduler_help="fig6, fig9: Dask scheduler address")
     p.add_argument("--from", dest="study", metavar="FILE.nc",
-                   help="fig6, fig9: draw this finished study (wheelrail sweep --out, or --save)")
+                   help="fig6, fig9, map: draw this finished study (wheelrail sweep --out, or "
+                        "--save); map needs it")
+    p.add_argument("--limit", type=number, metavar="KN",
+                   help="map: draw and label the contour line of this contact force [kN], e.g. 250")
     p.add_argument("--save", metavar="FILE.nc",
                    help="fig6, fig9: write the study to NetCDF (an interrupted study resumes)")
     p.add_argument("--overwrite", action="store_true",
@@ -65,12 +74,22 @@ def cmd_figure(args) -> int:
         given = ", ".join(f"--{k}" for k in grid)
         raise ParameterError(f"--from {args.study} draws a finished study, whose grid is its own: "
                              f"{given} would have no effect; give --from or the grid options")
+    if args.name == "map" and not args.study:
+        raise ParameterError("figure map draws a finished study: give --from FILE.nc (wheelrail "
+                             "sweep --out over at least 2 speeds and 2 depths)")
+    limit = None
+    if args.limit is not None:
+        if not (math.isfinite(args.limit) and args.limit > 0):
+            raise ParameterError(f"--limit {getattr(args.limit, 'text', args.limit)}: outside "
+                                 f"the valid range (0, inf) kN")
+        limit = float(args.limit) * KN
     limits = limits_from_args(args, study=True)
     from ..figures import figure_options, make_figure
 
     opts = dict(study=args.study, save=args.save, workers=args.workers,
                 scheduler=args.scheduler, impact_position=args.impact_position,
-                frequencies=args.frequencies, limits=limits, overwrite=args.overwrite or None)
+                frequencies=args.frequencies, limits=limits, overwrite=args.overwrite or None,
+                limit=limit)
     opts.update(grid)
     takes = figure_options(args.name)
     unused = [_OPTION[k] for k, v in opts.items() if v is not None and k not in takes]
@@ -79,7 +98,12 @@ def cmd_figure(args) -> int:
         raise ParameterError(f"figure {args.name} does not take {', '.join(unused)} (it would "
                              f"have no effect); its options besides the model's: "
                              f"{', '.join(usable) or 'none'}")
-    opts["model"] = model_from_args(args)
+    if "model" in takes:
+        opts["model"] = model_from_args(args)
+    elif args.config or overrides_from_args(args)[0]:
+        raise ParameterError(f"figure {args.name} draws a finished study, whose model is its "
+                             f"own: the model options (--config, --set, --dt, ...) would have "
+                             f"no effect")
     if args.no_cache:
         opts["cache"] = False
     if args.quiet:

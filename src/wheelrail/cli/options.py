@@ -132,8 +132,8 @@ def _add_run_in_option(p) -> None:
 
 
 def add_field_options(p) -> None:
-    """Options that set single model fields: ``--set``, ``--radius``, ``--axle-load`` or
-    ``--preload``, ``--pad-stiffness`` (read by :func:`overrides_from_args`).
+    """Options that set single model fields: ``--set``, ``--start``, ``--radius``,
+    ``--axle-load`` or ``--preload``, ``--pad-stiffness`` (read by :func:`overrides_from_args`).
 
     Parameters
     ----------
@@ -148,6 +148,10 @@ def add_field_options(p) -> None:
                    help="set one model field, SI units, the value as in TOML (e.g. --set "
                         "track.ballast_stiffness=70e6 [N/m], --set run.n_positions=64, --set "
                         "flat.kind=new); repeat it for several fields")
+    g.add_argument("--start", choices=["steady", "static"],
+                   help="how the run starts: steady (default): from the periodic steady state of "
+                        "the round wheel, stepping only the impact; static: from static "
+                        "equilibrium at the start of the run-in (--run-in)")
     g.add_argument("--radius", type=number, metavar="MM", help="wheel radius R [mm] (default 450)")
     load = g.add_mutually_exclusive_group()
     load.add_argument("--axle-load", type=number, metavar="T",
@@ -685,7 +689,8 @@ def _typed(value) -> str:
 def overrides_from_args(args):
     """The options of ``args`` that set single fields, as SI overrides and their origins.
 
-    ``--set`` and the options of :data:`FIELD_OPTIONS` (converted to SI) and ``--flat``;
+    ``--set`` and the options of :data:`FIELD_OPTIONS` (converted to SI), ``--flat`` and
+    ``--start``;
     ``--distance`` and the irregularity options need the merged config and are read by
     :func:`build_model`.
 
@@ -718,6 +723,8 @@ def overrides_from_args(args):
         put(key, value, Origin("--set", str(text).strip()))
     if getattr(args, "flat", None) is not None:
         put("flat.kind", args.flat, Origin("--flat", args.flat))
+    if getattr(args, "start", None) is not None:
+        put("run.start", args.start, Origin("--start", args.start))
     for dest, option, key, factor, unit in FIELD_OPTIONS:
         value = getattr(args, dest, None)
         if value is not None:
