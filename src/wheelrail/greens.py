@@ -223,6 +223,64 @@ def _checksum(*arrays) -> str:
     return h.hexdigest()
 
 
+def save_checked(path, key: dict, arrays: dict) -> None:
+    """Write ``arrays`` to an ``.npz`` file atomically, with ``key`` (as JSON) and a checksum.
+
+    The one writer of the disk caches (Green's functions, steady states); read back with
+    :func:`load_checked`.
+
+    Parameters
+    ----------
+    path : str or Path
+    key : dict
+        What the arrays were computed for.
+    arrays : dict of str to ndarray
+        In the order :func:`load_checked` is given their names.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    checksum = _checksum(*arrays.values())
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
+    os.close(fd)
+    try:
+        np.savez(tmp, key=np.array(json.dumps(key, sort_keys=True)),
+                 checksum=np.array(checksum), **arrays)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def load_checked(path, names, key: dict | None = None):
+    """The stored key and arrays of a file of :func:`save_checked`, or None.
+
+    None when the file cannot be read, its checksum fails, or (with ``key``) its stored key
+    differs.  Never unpickles.
+
+    Parameters
+    ----------
+    path : str or Path
+    names : sequence of str
+        The arrays to read, in the order they were written.
+    key : dict, optional
+
+    Returns
+    -------
+    (dict, dict of str to ndarray) or None
+    """
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            stored = json.loads(str(z["key"]))
+            if key is not None and stored != key:
+                return None
+            arrays = {n: np.array(z[n]) for n in names}
+            if str(z["checksum"]) != _checksum(*(arrays[n] for n in names)):
+                return None
+    except Exception:
+        return None
+    return stored, arrays
+
+
 def _n_samples(duration: float, dt: float) -> int:
     return int(round(duration / dt)) + 1
 
@@ -454,20 +512,9 @@ def write_npz(mg: MovingGreens, path) -> None:
     mg : MovingGreens
     path : str or Path
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     arrays = dict(x0=mg.x0, g=mg.g, interior=mg.interior, g_near=mg.g_near,
                   scalars=np.array([mg.speed, mg.dt, mg.sleeper_spacing, mg.element_length]))
-    checksum = _checksum(*(arrays[n] for n in _ARRAYS))
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
-    os.close(fd)
-    try:
-        np.savez(tmp, key=np.array(json.dumps(mg.key, sort_keys=True)),
-                 checksum=np.array(checksum), **arrays)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    save_checked(path, mg.key, {n: arrays[n] for n in _ARRAYS})
 
 
 def read_npz(path, key: dict | None = None) -> MovingGreens | None:
@@ -483,16 +530,10 @@ def read_npz(path, key: dict | None = None) -> MovingGreens | None:
     path : str or Path
     key : dict, optional
     """
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            stored_key = json.loads(str(z["key"]))
-            if key is not None and stored_key != key:
-                return None
-            arrays = {n: np.array(z[n]) for n in _ARRAYS}
-            if str(z["checksum"]) != _checksum(*(arrays[n] for n in _ARRAYS)):
-                return None
-    except Exception:
+    loaded = load_checked(path, _ARRAYS, key)
+    if loaded is None:
         return None
+    stored_key, arrays = loaded
     if any(a.dtype != np.float64 for a in arrays.values()):
         return None
     sc = arrays["scalars"]

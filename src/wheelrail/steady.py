@@ -43,8 +43,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
-import tempfile
 import time
 import weakref
 from dataclasses import asdict, dataclass
@@ -61,7 +59,7 @@ from .core.records import HistoryRecord
 from .core.stepping import periodic_wheel, reference_rail, run_fast
 from .errors import NumericalInstabilityError
 from .flats import Flat, FlatKind, flat_geometry
-from .greens import MovingGreens, cache_dir
+from .greens import MovingGreens, cache_dir, load_checked, save_checked
 from .irregularities import Irregularities
 from .parameters import Model, Start
 
@@ -225,13 +223,6 @@ def _hash(key: dict) -> str:
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:32]
 
 
-def _checksum(arrays) -> str:
-    h = hashlib.sha256()
-    for a in arrays:
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()
-
-
 def write_steady(st: SteadyState, path) -> None:
     """Write ``st`` to an ``.npz`` file (atomically), with its key and a checksum.
 
@@ -240,21 +231,10 @@ def write_steady(st: SteadyState, path) -> None:
     st : SteadyState
     path : str or Path
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {n: getattr(st, n) for n in _ARRAYS[:-1]}
     arrays["scalars"] = np.array([st.speed, st.dt, st.steps_per_bay, st.sleeper_spacing,
                                   st.xi_wheel0, st.residual, st.consistency, st.distance])
-    checksum = _checksum(arrays[n] for n in _ARRAYS)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
-    os.close(fd)
-    try:
-        np.savez(tmp, key=np.array(json.dumps(st.key, sort_keys=True)),
-                 checksum=np.array(checksum), **arrays)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    save_checked(path, st.key, {n: arrays[n] for n in _ARRAYS})
 
 
 def read_steady(path, key: dict | None = None) -> SteadyState | None:
@@ -265,14 +245,11 @@ def read_steady(path, key: dict | None = None) -> SteadyState | None:
     path : str or Path
     key : dict, optional
     """
+    loaded = load_checked(path, _ARRAYS, key)
+    if loaded is None:
+        return None
+    stored, arrays = loaded
     try:
-        with np.load(path, allow_pickle=False) as z:
-            stored = json.loads(str(z["key"]))
-            if key is not None and stored != key:
-                return None
-            arrays = {n: np.array(z[n]) for n in _ARRAYS}
-            if str(z["checksum"]) != _checksum(arrays[n] for n in _ARRAYS):
-                return None
         sc = arrays["scalars"]
         n = int(stored["steps_per_bay"])
         if (sc.shape != (8,) or int(sc[2]) != n
