@@ -98,4 +98,8 @@ def test_first_run_wall_time_excludes_numba_compilation(tmp_path):
         # numba compiles for longer than a whole coarse run takes: the split is visible
         assert compile_time is not None and compile_time > 5 * best_later, (name, runs)
         assert all(not c for _, c in later), (name, runs)          # none again
-        assert first < 3 * best_later + 0.01, (name, runs)
+        # the first run's wall time holds no compilation (seconds): well below it,
+        # and near the later runs' (the steady start's runs take 2 ms, so the allowance is
+        # the scheduling noise of a 2-core machine running the rest of the suite beside it)
+        assert first < 0.5 * compile_time, (name, runs)
+        assert first < 3 * best_later + 0.05, (name, runs)
