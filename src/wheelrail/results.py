@@ -129,7 +129,7 @@ def summary(ds: xr.Dataset) -> dict:
         loss_of_contact=loss,
         static_force_kN=float(ds.attrs["static_force"] / 1e3),
         x_max_force_m=x_max,
-        speed_kmh=float(ds.attrs["run_speed"] * 3.6),
+        speed_kmh=round(float(ds.attrs["run_speed"]) * 3.6, 9),   # no 150.00000000000003
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),
     )
