@@ -31,7 +31,11 @@ inside the functions, so that ``--help`` stays fast.
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import tomllib
+from pathlib import Path
 from typing import NamedTuple
 
 from ..errors import ConfigError, ParameterError, WheelrailError
@@ -238,8 +242,6 @@ def limits_from_args(args, study: bool = False):
     ParameterError
         A limit that is not a positive finite number, or more memory than this machine has.
     """
-    import math
-
     from ..assembly import Limits, _physical_memory
 
     memory, seconds = getattr(args, "max_memory", None), getattr(args, "max_time", None)
@@ -284,9 +286,6 @@ def check_output(path, option: str, suffixes, *, force=None):
     ParameterError
         What is wrong with the path.
     """
-    import os
-    from pathlib import Path
-
     if path is None:
         return None
     text = str(path)
@@ -320,8 +319,6 @@ def check_outputs(*specs) -> None:
     ----------
     *specs : tuple (path or None, option, suffixes)
     """
-    import os
-
     seen = {}
     for path, option, suffixes in specs:
         p = check_output(path, option, suffixes)
@@ -347,9 +344,6 @@ def check_input(path, option: str):
     ParameterError
         What is wrong with the path.
     """
-    import os
-    from pathlib import Path
-
     if path is None:
         return None
     p = Path(str(path))
@@ -491,8 +485,6 @@ def parse_values(text, what) -> list:
         Not a range with STEP > 0 and STOP >= START, nor a list of numbers; a number that is
         not finite; more than :data:`MAX_VALUES` values; a value given twice.
     """
-    import math
-
     text = str(text).strip()
     form = (f"give START:STOP:STEP (STEP > 0, STOP included) or a comma list of at most "
             f"{MAX_VALUES} different finite numbers")
@@ -626,7 +618,6 @@ class Origin(NamedTuple):
         Added after the conversion: the option's value = SI value / factor + offset
         (``--distance``, which is the run-out plus the run-in).
     """
-
     option: str
     typed: str
     factor: float = 1.0
@@ -668,8 +659,6 @@ def parse_set(text: str):
     ParameterError
         No ``=`` or no key.
     """
-    import tomllib
-
     key, eq, raw = str(text).partition("=")
     key, raw = key.strip(), raw.strip()
     if not eq or not key:
@@ -951,8 +940,6 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     ParameterError, ConfigError
         Bad options or config (exit status 2 on the command line).
     """
-    import math
-
     from ..parameters import Model, Run, merge_layers, read_config
 
     config = read_config(args.config) if getattr(args, "config", None) else {}
