@@ -7,6 +7,7 @@ estimate, the limit and what to change.
 
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -68,18 +69,44 @@ def test_memory_estimate_matches_the_measured_peak():
     assert estimated == pytest.approx(measured, rel=0.25)
 
 
-@pytest.mark.parametrize("over, needle", [
-    (dict(time_step=1e-9), r"needs about 105 GiB of memory, more than the limit"),
-    (dict(time_step=1e-7), r"would take about 2\.3e\+03 s on one core"),
-])
-def test_oversized_runs_are_refused_at_once(over, needle):
-    m = Model().replace(**over)
+def _steps(m):
+    r = m.run
+    return (r.run_in + r.run_out) / (r.speed * r.time_step), r.greens_duration / r.time_step
+
+
+def test_oversized_memory_is_refused_at_once():
+    """dt = 1 ns: 1.66e8 steps.  The estimate stated must at least hold the five output
+    histories of 8-byte floats (force, wheel, rail, contact length, position), a bound from
+    the inputs alone, and exceed the limit it names."""
+    m = Model().replace(time_step=1e-9)
+    n_steps, _ = _steps(m)
     t0 = time.perf_counter()
-    with pytest.raises(ParameterError, match=needle) as exc:
+    with pytest.raises(ParameterError, match=r"needs about ([\d.e+]+) GiB of memory, more "
+                                             r"than the limit of ([\d.e+]+) GiB") as exc:
         simulate(m, cache=False)
     assert time.perf_counter() - t0 < 1.0
+    need, limit = (float(v) for v in re.search(r"about ([\d.e+]+) GiB.*limit of ([\d.e+]+) GiB",
+                                               str(exc.value)).groups())
+    assert need * 2 ** 30 >= 5 * 8 * n_steps and need > limit
     msg = str(exc.value)
-    assert "time steps" in msg and "Run.time_step" in msg and "raise the limit" in msg
+    assert f"{math.ceil(n_steps) + 1} time steps" in msg and "Run.time_step" in msg
+    assert "raise the limit" in msg and "--max-memory" in msg
+
+
+def test_oversized_time_is_refused_at_once():
+    """dt = 0.1 us: 1.66e6 steps, each convolving 4e5 lags of the Green's functions.  The
+    stated time must at least be that many multiply-adds at 1e10 per second (a bound no core
+    beats, 66 s), and exceed the 120 s limit."""
+    m = Model().replace(time_step=1e-7)
+    n_steps, n_lags = _steps(m)
+    t0 = time.perf_counter()
+    with pytest.raises(ParameterError, match=r"would take about ([\d.e+]+) s on one core, more "
+                                             r"than the limit of 120 s") as exc:
+        simulate(m, cache=False)
+    assert time.perf_counter() - t0 < 1.0
+    stated = float(re.search(r"about ([\d.e+]+) s", str(exc.value)).group(1))
+    assert stated >= n_steps * n_lags * 1e-10 and stated > 120
+    assert "--max-time" in str(exc.value)
 
 
 def test_spring_forces_count_and_the_advice_names_them():
