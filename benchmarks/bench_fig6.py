@@ -38,7 +38,7 @@ def breakdown(model, speeds, positions: int) -> dict:
     """Core-seconds of the study's stages, run one after the other in this process."""
     import numpy as np
 
-    from wheelrail.assembly import run_time_step
+    from wheelrail.timeline import run_time_step
     from wheelrail.greens import moving_greens
     from wheelrail.results import force_extrema
     from wheelrail import solver

@@ -26,7 +26,7 @@ import analytical as an
 from conftest import coarse_model
 from wheelrail import Contact, Model, Track, simulate, summary
 from wheelrail import contact as contact_mod
-from wheelrail.assembly import max_time_step
+from wheelrail.checks import max_time_step
 from wheelrail.greens import NEAR_DURATION, greens_key, moving_greens
 from wheelrail.track import TrackModel, pinned_pinned_frequency
 

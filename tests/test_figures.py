@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from wheelrail import Model, figures, plotting
-from wheelrail.assembly import check_window
+from wheelrail.checks import check_window
 from wheelrail.cli import main
 from wheelrail.cli.figure import FIGURE_NAMES
 from wheelrail.errors import ParameterError

@@ -422,7 +422,7 @@ def test_library_bounds_of_absurd_values():
     sleeper (LinAlgError, ValueError), a speed of 1e-320 m/s (ZeroDivisionError in the
     estimate), limits that are not positive."""
     from wheelrail import Flat, Model, ParameterError, Track, Wheel
-    from wheelrail.assembly import Limits, check_resources
+    from wheelrail.checks import Limits, check_resources
     from wheelrail.irregularities import ExtraFlat
 
     for make in (lambda: Flat(depth=5e-321), lambda: ExtraFlat(angle=1.0, depth=5e-321),
@@ -455,7 +455,9 @@ def test_round_wheel_at_the_window_edge_gets_a_window_that_holds():
     import re
 
     from wheelrail import Model, ParameterError, simulate
-    from wheelrail.assembly import STATUS_EDGE, _shared, raise_for_status
+    from wheelrail.assembly import _shared
+    from wheelrail.checks import raise_for_status
+    from wheelrail.core.stepping import STATUS_EDGE
     from wheelrail.irregularities import Irregularities, RailDefect
 
     _tried("python api")

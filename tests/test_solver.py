@@ -10,7 +10,7 @@ import xarray as xr
 from wheelrail import Flat, Model, Run, simulate, summary
 from wheelrail.contact import static_approach
 from wheelrail.errors import NumericalInstabilityError, ParameterError
-from wheelrail.assembly import max_time_step
+from wheelrail.checks import max_time_step
 from wheelrail.solver import prepare_greens
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from wheelrail import Flat, Model, simulate
-from wheelrail.assembly import run_positions, run_time_step, steps_per_bay
+from wheelrail.timeline import run_positions, run_time_step, steps_per_bay
 from wheelrail.core.profile import rounded_flat_contour, rounded_profile_table, wheel_profile_below
 from wheelrail.core.stepping import run_fast
 from wheelrail.flats import flat_geometry

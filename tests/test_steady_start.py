@@ -23,7 +23,8 @@ import numpy as np
 import pytest
 
 from wheelrail import Flat, FlatKind, Model, simulate
-from wheelrail.assembly import assemble_fast, run_positions
+from wheelrail.assembly import assemble_fast
+from wheelrail.timeline import run_positions
 from wheelrail.core.stepping import run_fast
 from wheelrail.irregularities import Irregularities
 from wheelrail.solver import prepare_greens, prepare_steady

@@ -6,6 +6,8 @@ Data flow, one way::
                      (parameters, flats, irregularities/, validation)
     subsystems       the 2-DOF wheel (wheel), the finite-element track (track), the Winkler
                      bedding (contact), the track's moving Green's functions (greens)
+    checks           where a run starts and what it covers (timeline, coverage), every
+                     check before heavy work and the kernels' status (checks)
     assembly         Model (+ Green's functions, roughness) -> kernel records (assembly)
     kernels          numba time stepping on plain arrays (core/): fast Green's-function
                      kernel and the direct finite-element kernel, one gap function, one
@@ -32,7 +34,7 @@ from .errors import ConfigError, NumericalInstabilityError, ParameterError, Stud
 #: neither numba nor xarray; ``import wheelrail.results`` (or any call of the API that makes
 #: a result) registers the ``ds.wheelrail`` accessor of xarray Datasets.
 _LAZY = {
-    "Limits": "assembly",
+    "Limits": "checks",
     "MovingGreens": "greens", "moving_greens": "greens",
     "Contact": "parameters", "Flat": "parameters", "FlatKind": "parameters",
     "Model": "parameters", "Run": "parameters", "Track": "parameters", "Wheel": "parameters",

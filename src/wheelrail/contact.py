@@ -85,7 +85,7 @@ def widen_window(contact: Contact, depths, wheel_radius: float, *,
         True wheel radius R.
     only_if_too_short : bool
         Widen only a window shorter than the flat requires (the ``required`` length of
-        :func:`window_needed`, which :func:`wheelrail.assembly.check_window` enforces), so
+        :func:`window_needed`, which :func:`wheelrail.checks.check_window` enforces), so
         that a window that holds the flat already, and the runs made with it, stay as they
         are (the command line's automatic window).  False: widen whenever the suggestion
         is longer (Figure 9's study).

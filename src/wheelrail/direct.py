@@ -12,7 +12,7 @@ moving contact force is applied to the track model directly, at the model positi
 evaluated with the exact formula at every step (the fast solver interpolates a sampled copy).
 
 Scheme: Newmark average acceleration for track and wheel together at the run's time step
-(:func:`wheelrail.assembly.run_time_step`), with the contact force converged within each
+(:func:`wheelrail.timeline.run_time_step`), with the contact force converged within each
 step (see :mod:`wheelrail.core.direct` for the equations).
 
 Start (``Run.start``, as in the fast solver):
@@ -38,9 +38,9 @@ import time
 
 import numpy as np
 
-from .assembly import (Limits, assemble_direct, check_model, continue_direct,
-                       direct_start_range, raise_for_status, run_positions, steps_per_bay,
-                       uses_steady_start)
+from .assembly import assemble_direct, continue_direct
+from .checks import Limits, check_model, direct_start_range, raise_for_status
+from .timeline import run_positions, steps_per_bay, uses_steady_start
 from .core.direct import run_direct
 from .core.jit import ensure_compiled
 from .errors import NumericalInstabilityError
@@ -105,7 +105,7 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     ------
     ParameterError
         A parameter, the time step or the contact window is outside its valid range
-        (checked before any heavy work, :func:`wheelrail.assembly.check_model`), the run
+        (checked before any heavy work, :func:`wheelrail.checks.check_model`), the run
         leaves the track model, or the contact reaches the edge of the contact window.
     NumericalInstabilityError
         The contact force diverged.

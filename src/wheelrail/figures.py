@@ -149,9 +149,9 @@ def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * K
         Excitation position from a sleeper; default midspan L_S / 2.
     cache : bool or path
         Green's function cache.
-    limits : wheelrail.assembly.Limits, optional
+    limits : wheelrail.checks.Limits, optional
         Memory [bytes] and time [s] the integration may take (the Green's-function part of
-        :func:`wheelrail.assembly.estimate`); refused before any work beyond them.
+        :func:`wheelrail.checks.estimate`); refused before any work beyond them.
     """
     from .wheel import greens_function
 
@@ -169,7 +169,7 @@ def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * K
 def _check_greens_size(m, n_speeds, limits) -> None:
     """Raise ParameterError if the Green's-function integration of ``n_speeds`` speeds of
     the model ``m`` needs more memory or time than ``limits`` allow."""
-    from .assembly import Limits, estimate
+    from .checks import Limits, estimate
 
     limits = Limits() if limits is None else limits
     est = estimate(m)
@@ -353,8 +353,8 @@ def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.
     spring_forces : bool
         Also return the force in each contact spring.
     cache : bool or path
-    limits : wheelrail.assembly.Limits, optional
-        How much each run may take (:func:`wheelrail.assembly.check_resources`); every run
+    limits : wheelrail.checks.Limits, optional
+        How much each run may take (:func:`wheelrail.checks.check_resources`); every run
         is checked before the Green's functions are integrated.
 
     Returns
@@ -363,7 +363,7 @@ def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.
     """
     import warnings
 
-    from .assembly import check_model
+    from .checks import check_model
 
     m = _model(model).replace(kind="rounded", impact_position=float(impact_position))
     with warnings.catch_warnings():              # the runs themselves warn, once each
@@ -393,7 +393,7 @@ def fig7(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position
     speeds : sequence of float, m/s
     impact_position : float, -
     cache : bool or path
-    limits : wheelrail.assembly.Limits, optional
+    limits : wheelrail.checks.Limits, optional
         See :func:`fig7_results`.
     """
     results = fig7_results(model, speeds=speeds, impact_position=impact_position, cache=cache,
@@ -436,7 +436,7 @@ def fig8(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position
     x_range : (float, float), m
         Range of x shown, relative to the position where phi = 0.
     cache : bool or path
-    limits : wheelrail.assembly.Limits, optional
+    limits : wheelrail.checks.Limits, optional
         See :func:`fig7_results`.
     """
     results = fig7_results(model, speeds=speeds, impact_position=impact_position,

@@ -268,7 +268,7 @@ class Run:
     start : Start
         ``"steady"`` (default): the run starts from the periodic steady state of the round
         wheel, with a time step of at most ``time_step`` that makes a sleeper bay a whole
-        number of steps (:func:`wheelrail.assembly.run_time_step`); ``"static"``: from static
+        number of steps (:func:`wheelrail.timeline.run_time_step`); ``"static"``: from static
         equilibrium under the preload, ``run_in`` before the impact position, at
         ``time_step``.
     """

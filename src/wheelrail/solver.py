@@ -1,6 +1,6 @@
 """The fast solver: time stepping of the Green's-function model (paper eqs 16-20).
 
-:func:`simulate` checks the model (:func:`wheelrail.assembly.check_model`), loads or computes
+:func:`simulate` checks the model (:func:`wheelrail.checks.check_model`), loads or computes
 the track's moving Green's functions (:mod:`wheelrail.greens`) and, for the steady start,
 the periodic steady state of the round wheel (:mod:`wheelrail.steady`), builds the kernel
 records (:func:`wheelrail.assembly.assemble_fast`,
@@ -14,8 +14,9 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from .assembly import (Limits, assemble_fast, check_model, raise_for_status, run_time_step,
-                       uses_steady_start)
+from .assembly import assemble_fast
+from .checks import Limits, check_model, raise_for_status
+from .timeline import run_time_step, uses_steady_start
 from .core.jit import ensure_compiled
 from .core.stepping import run_fast
 from .greens import MovingGreens, moving_greens
@@ -49,7 +50,7 @@ def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True)
     ----------
     model : Model
         Its round wheel (flats and irregularities left out) with the steady start (the
-        steady state's time step, :func:`wheelrail.assembly.run_time_step`).
+        steady state's time step, :func:`wheelrail.timeline.run_time_step`).
     greens : MovingGreens, optional
         The Green's functions at that step (default :func:`prepare_greens`).
     cache : bool or path
@@ -102,7 +103,7 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     greens : MovingGreens, optional
         Precomputed track Green's functions (:func:`prepare_greens`); they must have been
         computed for this model's track, speed, time step (the run's,
-        :func:`wheelrail.assembly.run_time_step`), duration and positions (ParameterError
+        :func:`wheelrail.timeline.run_time_step`), duration and positions (ParameterError
         otherwise).
     roughness : tuple (x0, dx, values), optional
         Combined roughness r [m] sampled at track positions x0 + i dx [m] (positive for an
@@ -112,8 +113,8 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         ``progress(done, total)`` while Green's functions are computed.
     limits : Limits, optional
         Memory [bytes] and time [s] one run may take; a model that needs more is refused
-        before any work (:func:`wheelrail.assembly.check_resources`).  Default
-        :class:`~wheelrail.assembly.Limits`.
+        before any work (:func:`wheelrail.checks.check_resources`).  Default
+        :class:`~wheelrail.checks.Limits`.
     steady : SteadyState, optional
         The steady state to start from (:func:`prepare_steady`; default: remembered with
         ``greens``, cached or computed).  Only with the steady start.
@@ -216,7 +217,7 @@ def contact_forces(models, greens: MovingGreens, *, cache=False):
     """The contact force histories of several runs that share one table of Green's functions.
 
     What a parameter study needs of each run (:mod:`wheelrail.studies`), without a labelled
-    Dataset per run: every model is checked (:func:`wheelrail.assembly.check_model`), the
+    Dataset per run: every model is checked (:func:`wheelrail.checks.check_model`), the
     steady state is looked up once per wheel and contact (and computed once per table,
     :func:`wheelrail.steady.steady_state`), the kernel is compiled once.
 

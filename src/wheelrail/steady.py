@@ -7,7 +7,7 @@ position, flat type and depth of a speed.  The steady start therefore
 
 1. computes the steady state once per model and speed (:func:`compute_steady_state`):
    on the time grid t_n = n dt_v with a whole number N of steps per bay
-   (:func:`wheelrail.assembly.run_time_step`, dt_v <= Run.time_step), positions x_n = n L/N,
+   (:func:`wheelrail.timeline.run_time_step`, dt_v <= Run.time_step), positions x_n = n L/N,
    the fast kernel marches the round wheel from static equilibrium above a sleeper, bay by
    bay, until the force of the last bay repeats the one before within
    :data:`STEADY_TOLERANCE` (max over the bay of |F_n - F_{n-N}|);  that last bay is the
@@ -35,7 +35,7 @@ wheel, the contact and the tolerance; in a process it is kept for as long as its
 Green's functions lives, so the runs of a study share it.
 
 A model whose combined roughness is not empty has no steady state periodic over a bay: it
-starts from static equilibrium (:func:`wheelrail.assembly.uses_steady_start`).
+starts from static equilibrium (:func:`wheelrail.timeline.uses_steady_start`).
 """
 
 from __future__ import annotations
@@ -50,9 +50,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .assembly import (Assembly, assemble_fast, check_greens, extra_flat_arrays,
-                       fast_track_wheel, raise_for_status, run_positions, run_time_step,
-                       static_history, steps_per_bay)
+from .assembly import Assembly, assemble_fast, check_greens, extra_flat_arrays, fast_track_wheel, static_history
+from .checks import raise_for_status
+from .timeline import run_positions, run_time_step, steps_per_bay
 from .core.jit import ensure_compiled
 from .core.profile import KIND_NONE, window_half_angle
 from .core.records import HistoryRecord
@@ -322,7 +322,7 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
         A checked model; its flat and irregularities do not enter.
     greens : MovingGreens
         The track's Green's functions at the steady grid's step
-        (:func:`wheelrail.assembly.run_time_step`).
+        (:func:`wheelrail.timeline.run_time_step`).
     tolerance : float, N
 
     Raises
@@ -491,14 +491,14 @@ def assemble_steady(model: Model, greens: MovingGreens, steady: SteadyState, *,
                     spring_forces: bool = False) -> Assembly:
     """The fast kernel's inputs for a run that starts from ``steady``.
 
-    The output covers :func:`wheelrail.assembly.run_positions`; the kernel steps from
+    The output covers :func:`wheelrail.timeline.run_positions`; the kernel steps from
     ENTRY_MARGIN steps before the first flat can touch (``Assembly.first``) and may stop once
     the run has settled after the last one.
 
     Parameters
     ----------
     model : Model
-        A checked model with the steady start (:func:`wheelrail.assembly.uses_steady_start`).
+        A checked model with the steady start (:func:`wheelrail.timeline.uses_steady_start`).
     greens : MovingGreens
     steady : SteadyState
         For this model and table (:func:`steady_state`).

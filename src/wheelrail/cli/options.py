@@ -196,7 +196,7 @@ def add_no_cache_option(p) -> None:
 
 def add_limit_options(p, study: bool = False) -> None:
     """``--max-memory GB`` and ``--max-time S``: how much one run (and a study) may take
-    (:class:`wheelrail.assembly.Limits`; read by :func:`limits_from_args`).
+    (:class:`wheelrail.checks.Limits`; read by :func:`limits_from_args`).
 
     Parameters
     ----------
@@ -227,7 +227,7 @@ def add_limit_options(p, study: bool = False) -> None:
 
 
 def limits_from_args(args, study: bool = False):
-    """The :class:`wheelrail.assembly.Limits` of ``--max-memory`` and ``--max-time``; None
+    """The :class:`wheelrail.checks.Limits` of ``--max-memory`` and ``--max-time``; None
     when neither is given (the library's defaults).
 
     Parameters
@@ -242,7 +242,7 @@ def limits_from_args(args, study: bool = False):
     ParameterError
         A limit that is not a positive finite number, or more memory than this machine has.
     """
-    from ..assembly import Limits, _physical_memory
+    from ..checks import Limits, _physical_memory
 
     memory, seconds = getattr(args, "max_memory", None), getattr(args, "max_time", None)
     if memory is None and seconds is None:
@@ -883,7 +883,7 @@ def _auto_window(model, new_flat_depths):
 def _cover_run(model, extend, positions):
     """``model`` with its run extended over the discrete irregularities after its end, at
     every impact position of ``positions`` (None: the model's), and the note that says so."""
-    from ..assembly import cover_irregularities, discrete_irregularities
+    from ..coverage import cover_irregularities, discrete_irregularities
 
     if not discrete_irregularities(model):
         return model, None
@@ -913,9 +913,9 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     * the contact window is widened for the deepest new flat where it is too short
       (:func:`wheelrail.contact.widen_window`), unless ``--half-window``, ``--set
       contact.half_window`` or the file set it (then a short window stays an error of
-      :func:`wheelrail.assembly.check_window`);
+      :func:`wheelrail.checks.check_window`);
     * the run is extended over the rail joints, rail defects and extra-flat impacts after
-      its end (:func:`wheelrail.assembly.cover_irregularities`, up to a run-out of 20 m),
+      its end (:func:`wheelrail.coverage.cover_irregularities`, up to a run-out of 20 m),
       unless ``--distance``, ``--set run.run_out`` or the file set the run-out (then one
       outside is an error); one before the run's start is always an error.
 

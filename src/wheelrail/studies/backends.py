@@ -45,7 +45,7 @@ import time
 from pathlib import Path
 
 from ..errors import ParameterError, StudyError, WheelrailError
-from ..assembly import uses_steady_start
+from ..timeline import uses_steady_start
 from ..greens import MovingGreens, read_npz, write_npz
 from ..parameters import Model
 from ..results import force_extrema

@@ -1,7 +1,7 @@
 """The parameter study itself: :func:`sweep`.
 
 :func:`sweep` validates the arguments and the grid (every varied key and value, every model
-of it, against the :class:`~wheelrail.assembly.Limits` of a run), estimates the whole study
+of it, against the :class:`~wheelrail.checks.Limits` of a run), estimates the whole study
 (``_StudyCost``: memory of its bookkeeping, of the Green's-function tables of all its speeds
 and track variants and of its worker processes; its time with its workers) and refuses one
 beyond the limits, all before any heavy work; reads a finished study or the sidecar of an
@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..assembly import Limits, check_model, estimate, run_time_step
+from ..checks import Limits, check_model, estimate
+from ..timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
 from ..greens import greens_key, moving_greens, table_memory
 from ..parameters import Model
@@ -87,7 +88,7 @@ class _StudyCost:
     n_groups, n_tables : int
         Green's-function integrations (track variants) and tables (speeds x variants).
     run_memory : float, bytes
-        Largest memory of one run (:func:`wheelrail.assembly.estimate`).
+        Largest memory of one run (:func:`wheelrail.checks.estimate`).
     tables_memory : float, bytes
         All tables together (the study's process holds them all).
     table_max : float, bytes
@@ -379,10 +380,10 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         that is an error, before any work).  A damaged copy of this same study is always
         recomputed and replaced (with a warning).
     limits : Limits, optional
-        How much one run (:func:`wheelrail.assembly.check_model`) and the whole study may
+        How much one run (:func:`wheelrail.checks.check_model`) and the whole study may
         take (``study_memory``: this process, the tables of all speeds and track variants,
         the local workers; ``study_seconds``: the estimated wall-clock time); default
-        :class:`~wheelrail.assembly.Limits`.
+        :class:`~wheelrail.checks.Limits`.
     progress : bool or callable
         True: a progress bar on stderr; a callable is called as ``progress(done, total)``
         after every finished batch.
@@ -430,7 +431,7 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         raise ParameterError(f"workers = {workers!r} must be an integer >= 1")
     limits = Limits() if limits is None else limits
     if not isinstance(limits, Limits):
-        raise ParameterError(f"limits must be a wheelrail.assembly.Limits, got "
+        raise ParameterError(f"limits must be a wheelrail.checks.Limits, got "
                              f"{type(limits).__name__}")
     if not isinstance(overwrite, bool):
         raise ParameterError(f"overwrite = {overwrite!r} must be True or False")
