@@ -30,6 +30,7 @@ LAYERS = [
     ("checks", ["wheelrail.checks"]),
     ("assembly", ["wheelrail.assembly"]),
     ("steady", ["wheelrail.steady"]),
+    ("track loads", ["wheelrail.track_loads"]),
     ("results", ["wheelrail.results", "wheelrail.spectra"]),
     ("solvers", ["wheelrail.solver", "wheelrail.direct"]),
     ("verification", ["wheelrail.verification"]),

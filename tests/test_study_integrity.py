@@ -473,10 +473,10 @@ def test_forged_cache_file_is_not_used(tmp_path):
     # in the cache folder, under the key's own name: recomputed, not used
     cache = tmp_path / "cache"
     cache.mkdir()
-    _forge(cache / f"greens-{greens._key_hash(key)}.npz", mg_el, key=key)
+    _forge(cache / f"greens-{greens.key_hash(key)}.npz", mg_el, key=key)
     (got,) = greens.moving_greens(track, [v], dt, T, npos, cache=cache)
     np.testing.assert_array_equal(got.g, mg.g)
-    assert greens.read_npz(cache / f"greens-{greens._key_hash(key)}.npz", key) is not None
+    assert greens.read_npz(cache / f"greens-{greens.key_hash(key)}.npz", key) is not None
 
 
 # ------------------------------------------------------------------------ 10. round wheel, cache

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 
 from . import wheel as wheel_mod
 from .contact import round_gap, static_approach
@@ -226,7 +227,9 @@ class Assembly:
         o, f = self.out, self.first
         return o._replace(force=o.force[f:], xi_wheel=o.xi_wheel[f:], xi_rail=o.xi_rail[f:],
                           contact_length=o.contact_length[f:],
-                          springs=o.springs[f:] if o.springs.shape[0] else o.springs)
+                          springs=o.springs[f:] if o.springs.shape[0] else o.springs,
+                          track_loads=(o.track_loads[f:] if o.track_loads.shape[0]
+                                       else o.track_loads))
 
 
 def _foh_weights(g: np.ndarray, dt: float, n_lags: int) -> np.ndarray:
@@ -263,11 +266,13 @@ def convolution_weights(mg: MovingGreens):
     return _foh_weights(mg.g, mg.dt, mg.g.shape[1]), _foh_weights(mg.g_near, mg.dt, n_near)
 
 
-def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool = False):
+def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool = False,
+            n_loads: int = 0):
     """The records both kernels take: run, contact, profile, roughness and outputs.
 
     ``x`` [m]: the wheel-centre positions of the steps (default :func:`run_positions`);
-    ``contour``: give a rounded main flat its contour table (the steady start's profile).
+    ``contour``: give a rounded main flat its contour table (the steady start's profile);
+    ``n_loads``: the track loads the output holds per step (:mod:`wheelrail.track_loads`).
     """
     run, w, ct = model.run, model.wheel, model.contact
     x_impact, x_run = run_positions(model)
@@ -297,7 +302,8 @@ def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool 
     out = OutputRecord(force=np.zeros(n_steps), xi_wheel=np.zeros(n_steps),
                        xi_rail=np.zeros(n_steps), contact_length=np.zeros(n_steps),
                        springs=np.zeros((n_steps if spring_forces else 0, len(xp))),
-                       xi_wheel0=np.zeros(1), state=np.zeros(5))
+                       xi_wheel0=np.zeros(1), state=np.zeros(5),
+                       track_loads=np.zeros((n_steps if n_loads else 0, int(n_loads))))
     return dict(run=run_rec, contact=contact, profile=profile, roughness=rough_rec, out=out,
                 x=x, geometry=geom)
 
@@ -390,6 +396,16 @@ def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
     return Assembly(track=track, wheel=wheel, state=history, first=int(first), **shared)
 
 
+def _readout_csr(readout) -> dict:
+    """The FETrack fields R_ptr, R_ind, R_dat of a readout (D, V); an empty one for None."""
+    if readout is None:
+        return dict(R_ptr=np.zeros(1, dtype=np.int64), R_ind=np.zeros(0, dtype=np.int64),
+                    R_dat=np.zeros(0))
+    R = scipy.sparse.hstack([scipy.sparse.csr_matrix(a) for a in readout]).tocsr()
+    p, i, d = _csr(R)
+    return dict(R_ptr=p, R_ind=i, R_dat=d)
+
+
 def _csr(A):
     A = A.tocsr()
     A.sort_indices()
@@ -399,7 +415,7 @@ def _csr(A):
 
 
 def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False,
-                    x=None) -> Assembly:
+                    x=None, readout=None) -> Assembly:
     """The direct kernel's inputs (:func:`wheelrail.core.direct.run_direct`).
 
     Assembles the finite-element track, factorises its Newmark matrix
@@ -417,9 +433,13 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
         Allocate the output of the force in each spring.
     x : ndarray, m, optional
         Wheel-centre positions of the steps (default :func:`run_positions`).
-
+    readout : (D, V), optional
+        Loads at fixed points of the track to record at every step: sparse matrices
+        (n_points, n_dof) over the model's displacements and velocities
+        (:meth:`wheelrail.track.TrackModel.readout`), into ``out.track_loads``.
     """
-    shared = _shared(model, roughness, spring_forces, x=x)
+    shared = _shared(model, roughness, spring_forces, x=x,
+                     n_loads=0 if readout is None else readout[0].shape[0])
     x = shared["x"]
     tr, dt = model.track, model.run.time_step
     tm = TrackModel(tr)
@@ -431,7 +451,7 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     dofs, Nw, cint = tm.contact_path(tm.origin + x)
     track = FETrack(U=np.ascontiguousarray(U), M_ptr=Mp, M_ind=Mi, M_dat=Md, C_ptr=Cp,
                     C_ind=Ci, C_dat=Cd, dofs=dofs, Nw=Nw, cint=cint,
-                    x=np.ascontiguousarray(x, dtype=float))
+                    x=np.ascontiguousarray(x, dtype=float), **_readout_csr(readout))
     Mw, Cw, Kw = wheel_mod.matrices(model.wheel)
     wheel = NewmarkWheel(M=Mw, C=Cw, K_eff_inv=np.ascontiguousarray(np.linalg.inv(Kw + a0 * Mw + a1 * Cw)))
     # static equilibrium under P at the start position
@@ -459,7 +479,7 @@ def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = 
     x : ndarray (n,), m
     spring_forces : bool
     """
-    shared = _shared(model, None, spring_forces, x=x)
+    shared = _shared(model, None, spring_forces, x=x, n_loads=before.out.track_loads.shape[1])
     tm = TrackModel(model.track)
     dofs, Nw, cint = tm.contact_path(tm.origin + shared["x"])
     track = before.track._replace(dofs=dofs, Nw=Nw, cint=cint,
@@ -468,4 +488,6 @@ def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = 
     out.xi_wheel0[0] = o.xi_wheel0[0]
     out.force[0], out.xi_wheel[0], out.xi_rail[0] = o.force[-1], o.xi_wheel[-1], o.xi_rail[-1]
     out.contact_length[0] = o.contact_length[-1]
+    if out.track_loads.shape[0]:
+        out.track_loads[0] = o.track_loads[-1]
     return Assembly(track=track, wheel=before.wheel, state=before.state, **shared)

@@ -45,7 +45,8 @@ from .core.direct import run_direct
 from .core.jit import ensure_compiled
 from .errors import NumericalInstabilityError
 from .parameters import Model
-from .results import make_dataset
+from .results import add_track_loads, make_dataset
+from .track_loads import direct_readout, split_direct, static_loads, track_load_spec
 from .steady import round_model, stepped_range
 
 __all__ = ["simulate_direct", "DIRECT_SETTLE_TIME"]
@@ -72,7 +73,7 @@ def _integrate(asm, n_first, n_total, done, progress):
 
 
 def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, roughness=None,
-                    progress=None, limits: Limits | None = None):
+                    progress=None, limits: Limits | None = None, track_loads=False):
     """Run one simulation by direct time integration (the verification solver).
 
     Parameters
@@ -90,6 +91,9 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
         Called as ``progress(done, total)`` (steps) during the time stepping.
     limits : Limits, optional
         Memory [bytes] and time [s] one run may take (as in :func:`wheelrail.solver.simulate`).
+    track_loads : bool or TrackLoads
+        Also return the loads on the track, read from the finite-element state at every
+        step (as in :func:`wheelrail.solver.simulate`).
 
     Returns
     -------
@@ -115,6 +119,8 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     elif not isinstance(model, Model):
         raise TypeError(f"simulate_direct() takes a wheelrail.Model, got {type(model).__name__}")
     check_model(model, limits, solver="direct", spring_forces=spring_forces)
+    spec = track_load_spec(track_loads)
+    readout = None if spec is None else direct_readout(model, spec)
     use_steady, note = uses_steady_start(model)
     if roughness is not None and use_steady:
         use_steady, note = False, ("an explicit roughness table (roughness=) is not periodic "
@@ -122,9 +128,11 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
                                    "run_in before the impact position")
         model = model.replace(start="static")
     if use_steady:
-        return _simulate_direct_steady(model, spring_forces, progress)
+        ds, loads = _simulate_direct_steady(model, spring_forces, progress, readout)
+        return _with_loads(ds, model, spec, readout, loads)
     t0 = time.perf_counter()
-    asm = assemble_direct(model, roughness=roughness, spring_forces=spring_forces)
+    asm = assemble_direct(model, roughness=roughness, spring_forces=spring_forces,
+                          readout=None if readout is None else readout[0])
     setup = time.perf_counter() - t0
     n_steps, dt = asm.run.n_steps, asm.run.dt
     compile_time = ensure_compiled(run_direct, (0, 0, *asm.kernel_args()))   # before the clock
@@ -147,10 +155,18 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     ds.attrs.update(start="static", time_step=float(dt))
     if note:
         ds.attrs["start_note"] = note
-    return ds
+    return _with_loads(ds, model, spec, readout, out.track_loads)
 
 
-def _simulate_direct_steady(model: Model, spring_forces: bool, progress):
+def _with_loads(ds, model: Model, spec, readout, values):
+    """``ds`` with the track loads of the kernel's readout (unchanged without)."""
+    if spec is None:
+        return ds
+    _, s, r = readout
+    return add_track_loads(ds, split_direct(values, s, r), static_loads(model, spec))
+
+
+def _simulate_direct_steady(model: Model, spring_forces: bool, progress, readout=None):
     """The steady start of the direct solver (module docstring)."""
     t0 = time.perf_counter()
     x_impact, x = run_positions(model)
@@ -164,7 +180,8 @@ def _simulate_direct_steady(model: Model, spring_forces: bool, progress):
     k_a = int(round(x_a / h))
     k_end = k0 + len(x) - 1
     # rolling with the round wheel from static equilibrium above a sleeper ...
-    roll = assemble_direct(round_model(model), x=np.arange(k_a, k_sw) * h)
+    roll = assemble_direct(round_model(model), x=np.arange(k_a, k_sw) * h,
+                           readout=None if readout is None else readout[0])
     setup = time.perf_counter() - t0
     dt = roll.run.dt
     n_total = (k_sw - k_a) + (k_end - k_sw + 1)
@@ -213,4 +230,5 @@ def _simulate_direct_steady(model: Model, spring_forces: bool, progress):
     ds.attrs.update(solver="direct", setup_time_s=float(setup), start="steady",
                     time_step=float(dt), steady_steps_per_bay=int(n),
                     steady_residual_N=residual, steady_distance_m=float((k_sw - k_a) * h))
-    return ds
+    loads = join(ra.track_loads, oa.track_loads) if ra.track_loads.shape[0] else None
+    return ds, loads

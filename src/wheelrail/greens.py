@@ -45,15 +45,16 @@ from pathlib import Path
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 
 from .core.newmark import newmark_step
 from .errors import NumericalInstabilityError, ParameterError, WheelrailWarning
 from .parameters import Track
 from .track import TrackModel, shape_functions
 
-__all__ = ["MovingGreens", "compute_moving_greens", "moving_greens", "cache_dir", "SCHEMA",
+__all__ = ["MovingGreens", "compute_moving_greens", "compute_tables", "moving_greens", "cache_dir", "SCHEMA",
            "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz", "greens_key",
-           "check_reach", "table_memory"]
+           "check_reach", "table_memory", "key_hash", "save_checked", "load_checked"]
 
 #: bump when the computation changes, so that old cache files are not used
 SCHEMA = 2
@@ -212,7 +213,8 @@ def greens_key(track: Track, speed: float, dt: float, duration: float, n_positio
     return key
 
 
-def _key_hash(key: dict) -> str:
+def key_hash(key: dict) -> str:
+    """A short hash of a cache key (the file name of its cache entry)."""
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:32]
 
 
@@ -321,6 +323,33 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
                           progress=None, sample_dts=None) -> list[MovingGreens]:
     """Compute moving Green's function tables for several speeds in one time integration.
 
+    The tables of :func:`compute_tables` without fixed-point readouts.
+
+    Parameters
+    ----------
+    track : Track
+    speeds : sequence of float, m/s
+    dt : float, s
+        Time step of the Newmark integration.
+    duration : float, s
+    n_positions : int
+    progress : callable, optional
+    sample_dts : sequence of float, s, optional
+        See :func:`compute_tables`.
+
+    Returns
+    -------
+    list of MovingGreens, one per speed
+    """
+    return compute_tables(track, speeds, dt, duration, n_positions, progress=progress,
+                          sample_dts=sample_dts)[0]
+
+
+def compute_tables(track: Track, speeds, dt: float, duration: float, n_positions: int,
+                   progress=None, sample_dts=None, readout=None):
+    """Moving Green's function tables for several speeds, and fixed-point responses, in one
+    time integration.
+
     Parameters
     ----------
     track : Track
@@ -338,10 +367,18 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     sample_dts : sequence of float, s, optional
         Sampling interval of each speed, ``0 < dt_s <= dt`` (default ``dt``); a table with
         ``dt_s < dt`` is read within the Newmark steps (see the module docstring).
+    readout : (D, V), optional
+        Fixed-point quantities to read at every Newmark step: sparse matrices of shape
+        (n_read, n_dof), the value ``D @ u + V @ u_dot`` of the track state (e.g.
+        :meth:`wheelrail.track.TrackModel.readout`), for the impulses at the ``n_positions``
+        excitation positions of the middle bay.  They do not depend on the speed.
 
     Returns
     -------
-    list of MovingGreens, one per speed
+    tables : list of MovingGreens, one per speed
+    points : ndarray (n_read, n_positions, n_samples) or None
+        The readouts [their unit per N s] at t = m dt, m = 0 .. n_samples - 1 (None
+        without ``readout``).
     """
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     sdts = [float(dt)] * len(speeds) if sample_dts is None else [float(d) for d in sample_dts]
@@ -381,8 +418,13 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
         return np.empty(shape), np.empty(shape), np.empty(shape), np.empty((2,) + shape)
 
     nxt = buffers(vel.shape)
+    points = None
+    if readout is not None:
+        RD, RV = (scipy.sparse.csr_matrix(a) for a in readout)
+        points = np.zeros((RD.shape[0], n_positions, ns))
+        points[:, :, 0] = RD @ disp[:, coarse] + RV @ vel[:, coarse]
 
-    def readout(positions, t, v):
+    def readout_at(positions, t, v):
         """Element DOFs and shape values at x0 + v t for these columns: (speed, pos, t, 4)."""
         xr = X0[positions][None, :, None] + v[:, None, None] * t[None, None, :]
         e, xi = tm.locate(xr)
@@ -395,11 +437,11 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     other = [i for i, d in enumerate(sdts) if d != dt]
     t_int = np.arange(ns) * dt
     ex_speeds = speeds[exact]
-    fine = readout(np.arange(n_fine), t_int[:n_near + 1], ex_speeds)
-    rest = readout(coarse, t_int, ex_speeds)
+    fine = readout_at(np.arange(n_fine), t_int[:n_near + 1], ex_speeds)
+    rest = readout_at(coarse, t_int, ex_speeds)
     g_near_ex = np.zeros((len(exact), n_fine, n_near + 1))
     g_ex = np.zeros((len(exact), n_positions, ns))
-    m_end = ns - 1 if exact else 0
+    m_end = ns - 1 if (exact or readout is not None) else 0
     fine_end = n_near if exact else 0
     # speeds sampled at their own interval: the samples of each Newmark step, as one list
     # of (speed, sample) pairs per step for the coarse and for the fine positions
@@ -423,7 +465,7 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
                 js = js[js > nn_i]
             m_of = k[js] + 1                     # interval k is known once step k + 1 is
             pos = np.arange(n_fine) if which == "fine" else coarse
-            dofs, _, Nw = readout(pos, t_i[js], speeds[i:i + 1])
+            dofs, _, Nw = readout_at(pos, t_i[js], speeds[i:i + 1])
             for n, j in enumerate(js):
                 rows.append((int(m_of[n]), q, int(j), float(tau[j]), dofs[0, :, n], Nw[0, :, n]))
         by_m = {}
@@ -455,6 +497,9 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
         old = (disp, vel, acc)
         newmark_step(*csr, cK, dt, disp, vel, acc, *nxt)
         disp, vel, acc, nxt = nxt[0], nxt[1], nxt[2], (disp, vel, acc, nxt[3])
+        if points is not None and m < ns:
+            d, v = (disp, vel) if m > fine_end else (disp[:, coarse], vel[:, coarse])
+            points[:, :, m] = RD @ d + RV @ v
         if m < ns and exact:
             if m <= n_near:
                 dofs, cols, Nw = fine
@@ -488,7 +533,8 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
         tables[i] = (g_ex[n], g_near_ex[n])
     for n, i in enumerate(other):
         tables[i] = (g_other[n], g_near_other[n])
-    if not all(np.all(np.isfinite(a)) and np.all(np.isfinite(b)) for a, b in tables.values()):
+    if not (all(np.all(np.isfinite(a)) and np.all(np.isfinite(b)) for a, b in tables.values())
+            and (points is None or np.all(np.isfinite(points)))):
         raise NumericalInstabilityError(
             "non-finite values in the track Green's functions: the Newmark integration of the "
             "finite-element track diverged; check the track parameters (Track) and reduce the "
@@ -498,7 +544,7 @@ def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_po
     x0 = x0_fine[coarse]
     return [MovingGreens(float(v), sdts[i], x0, tables[i][0], L, interior, tm.le, tables[i][1],
                          greens_key(track, v, sdts[i], duration, n_positions, dt))
-            for i, v in enumerate(speeds)]
+            for i, v in enumerate(speeds)], points
 
 
 _ARRAYS = ("x0", "g", "interior", "g_near", "scalars")
@@ -605,7 +651,7 @@ def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions:
     for i, v in enumerate(speeds):
         key = greens_key(track, v, sdts[i], duration, n_positions, dt)
         if folder is not None:
-            mg = read_npz(folder / f"greens-{_key_hash(key)}.npz", key)
+            mg = read_npz(folder / f"greens-{key_hash(key)}.npz", key)
             if mg is not None:
                 out[i] = mg
                 continue
@@ -619,7 +665,7 @@ def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions:
             if folder is not None:
                 key = greens_key(track, speeds[i], sdts[i], duration, n_positions, dt)
                 try:
-                    write_npz(mg, folder / f"greens-{_key_hash(key)}.npz")
+                    write_npz(mg, folder / f"greens-{key_hash(key)}.npz")
                 except OSError as exc:
                     # once per call: the tables are not kept, every later call recomputes them
                     warnings.warn(

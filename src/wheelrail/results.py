@@ -15,7 +15,8 @@ import xarray as xr
 
 from ._version import __version__
 
-__all__ = ["make_dataset", "force_extrema", "summary", "netcdf_encoding", "WheelrailAccessor"]
+__all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "force_extrema", "summary",
+           "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
@@ -83,6 +84,78 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
     return ds
 
 
+#: the track loads of a result: name -> (dimension, units, long name)
+TRACK_LOAD_VARIABLES = dict(
+    pad_force=("sleeper", "N", "rail-seat (pad) force, compression positive"),
+    ballast_force=("sleeper", "N", "ballast force under the sleeper, compression positive"),
+    sleeper_displacement=("sleeper", "m", "sleeper displacement, downward positive"),
+    bending_moment=("rail_point", "N m", "rail bending moment, sagging positive"),
+    shear_force=("rail_point", "N", "rail shear force (dM/dx)"),
+)
+
+
+def add_track_loads(ds: xr.Dataset, loads: dict, static: dict) -> xr.Dataset:
+    """Add the loads on the track to a result (:mod:`wheelrail.track_loads`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    loads : dict
+        ``sleeper_x`` and ``rail_point_x`` [m] and the arrays over (time, point) of
+        :data:`TRACK_LOAD_VARIABLES` [their units].
+    static : dict
+        The static value of each quantity at each point under the preload right above it
+        [its unit], stored as ``static_<name>`` over the point.
+
+    Returns
+    -------
+    xarray.Dataset
+        With the coordinates ``sleeper`` (index), ``sleeper_x`` [m], ``rail_point``
+        (index), ``rail_point_x`` [m] and the variables.
+    """
+    ds = ds.assign_coords(
+        sleeper=("sleeper", np.arange(len(loads["sleeper_x"])), dict(long_name="sleeper")),
+        sleeper_x=("sleeper", np.asarray(loads["sleeper_x"], dtype=float), dict(
+            units="m", long_name="sleeper position (0 at the sleeper before the impact bay)")),
+        rail_point=("rail_point", np.arange(len(loads["rail_point_x"])),
+                    dict(long_name="rail point")),
+        rail_point_x=("rail_point", np.asarray(loads["rail_point_x"], dtype=float), dict(
+            units="m", long_name="rail point position")))
+    for name, (dim, units, long) in TRACK_LOAD_VARIABLES.items():
+        ds[name] = (("time", dim), np.asarray(loads[name]), dict(units=units, long_name=long))
+        ds[f"static_{name}"] = ((dim,), np.asarray(static[name], dtype=float), dict(
+            units=units, long_name=f"static {long.split(',')[0]} under the preload above the "
+                                   f"point"))
+    return ds
+
+
+def track_load_extrema(ds: xr.Dataset) -> dict:
+    """The per-run reduction of the track loads (summaries and studies), SI units.
+
+    Returns
+    -------
+    dict
+        ``max_pad_force``, ``min_pad_force``, ``max_ballast_force`` [N] and
+        ``max_bending_moment`` [N m] over the points and the run; for each maximum the
+        static value of the point where it occurs (``static_pad_force``, ...) and the
+        dynamic factor (peak over that static value, ``pad_force_factor``, ...).  Empty
+        when the result has no track loads.
+    """
+    if "pad_force" not in ds:
+        return {}
+    out = {}
+    for name in ("pad_force", "ballast_force", "bending_moment"):
+        v = ds[name].values
+        i = np.unravel_index(int(np.argmax(v)), v.shape)
+        peak = float(v[i])
+        static = float(ds[f"static_{name}"].values[i[1]])
+        out[f"max_{name}"] = peak
+        out[f"static_{name}"] = static
+        out[f"{name}_factor"] = peak / static if static else float("nan")
+    out["min_pad_force"] = float(ds["pad_force"].values.min())
+    return out
+
+
 def force_extrema(force, x):
     """The per-run reduction of a contact-force history (summaries and studies).
 
@@ -120,7 +193,12 @@ def summary(ds: xr.Dataset) -> dict:
     dict with ``max_force_kN``, ``min_force_kN``, ``loss_of_contact`` (the force was zero at
     some step), ``static_force_kN``, ``x_max_force_m`` (where the peak occurred),
     ``speed_kmh``, ``greens_time_s`` (loading or computing the Green's functions) and
-    ``wall_time_s`` (the time stepping).
+    ``wall_time_s`` (the time stepping); with track loads also ``max_pad_force_kN``,
+    ``min_pad_force_kN``, ``max_ballast_force_kN``, ``max_bending_moment_kNm`` (over the
+    points and the run), the static values of the points where the maxima occur
+    (``static_pad_force_kN``, ``static_ballast_force_kN``, ``static_bending_moment_kNm``),
+    the dynamic factors (peak over static: ``pad_force_factor``, ``ballast_force_factor``,
+    ``bending_moment_factor``) and ``track_loads_time_s``.
     """
     f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
     return dict(
@@ -132,7 +210,28 @@ def summary(ds: xr.Dataset) -> dict:
         speed_kmh=round(float(ds.attrs["run_speed"]) * 3.6, 9),   # no 150.00000000000003
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),
+        **_track_load_summary(ds),
     )
+
+
+def _track_load_summary(ds: xr.Dataset) -> dict:
+    """The track-load figures of :func:`summary`: kN and kN m, with their static values."""
+    e = track_load_extrema(ds)
+    if not e:
+        return {}
+    out = dict(max_pad_force_kN=e["max_pad_force"] / 1e3,
+               min_pad_force_kN=e["min_pad_force"] / 1e3,
+               max_ballast_force_kN=e["max_ballast_force"] / 1e3,
+               max_bending_moment_kNm=e["max_bending_moment"] / 1e3,
+               static_pad_force_kN=e["static_pad_force"] / 1e3,
+               static_ballast_force_kN=e["static_ballast_force"] / 1e3,
+               static_bending_moment_kNm=e["static_bending_moment"] / 1e3,
+               pad_force_factor=e["pad_force_factor"],
+               ballast_force_factor=e["ballast_force_factor"],
+               bending_moment_factor=e["bending_moment_factor"])
+    if "track_loads_time_s" in ds.attrs:
+        out["track_loads_time_s"] = float(ds.attrs["track_loads_time_s"])
+    return out
 
 
 def netcdf_encoding(ds: xr.Dataset, complevel: int = 4) -> dict:

@@ -21,7 +21,9 @@ from .core.jit import ensure_compiled
 from .core.stepping import run_fast
 from .greens import MovingGreens, moving_greens
 from .parameters import Model
-from .results import make_dataset
+from .results import add_track_loads, make_dataset
+from .track_loads import (fast_track_loads, prepare_tables, static_loads, table_kinds,
+                          track_load_spec)
 from .steady import SteadyState, assemble_steady, fill_steady, round_model, steady_state
 
 __all__ = ["simulate", "prepare_greens", "prepare_steady", "start_attrs", "contact_forces"]
@@ -89,7 +91,8 @@ def start_attrs(model: Model, steady: SteadyState | None, note: str = "") -> dic
 
 def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=True,
              greens: MovingGreens | None = None, roughness=None, progress=None,
-             limits: Limits | None = None, steady: SteadyState | None = None):
+             limits: Limits | None = None, steady: SteadyState | None = None,
+             track_loads=False):
     """Run one simulation of the fast model.
 
     Parameters
@@ -118,6 +121,11 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     steady : SteadyState, optional
         The steady state to start from (:func:`prepare_steady`; default: remembered with
         ``greens``, cached or computed).  Only with the steady start.
+    track_loads : bool or TrackLoads
+        Also return the loads on the track (:mod:`wheelrail.track_loads`): True for the
+        default points (the four sleepers nearest the impact, the rail above them and at
+        the midspans between them), or a :class:`~wheelrail.track_loads.TrackLoads` that
+        names them.
 
     Returns
     -------
@@ -133,6 +141,11 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         per bay, tolerance, residual, mean force, computing time ``steady_time_s``) and
         ``stepped_steps`` (the steps the kernel computed; the rest is the periodic
         solution), and ``start_note`` where the static start replaced the steady one.
+        With ``track_loads``: ``pad_force``, ``ballast_force`` [N] and
+        ``sleeper_displacement`` [m] over (time, sleeper) with the coordinate
+        ``sleeper_x`` [m], ``bending_moment`` [N m] and ``shear_force`` [N] over
+        (time, rail_point) with ``rail_point_x`` [m], the static values ``static_*`` of
+        each point, and ``track_loads_time_s`` (their post-process).
 
     Raises
     ------
@@ -147,13 +160,26 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     elif not isinstance(model, Model):
         raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
     check_model(model, limits, solver="fast", spring_forces=spring_forces)
+    spec = track_load_spec(track_loads)
+    if spec is not None:
+        kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
     t0 = time.perf_counter()
-    if greens is None:
+    tables = None
+    if spec is not None:
+        greens, tables = prepare_tables(_start_model(model, roughness)[0], kinds, cache=cache,
+                                        progress=progress, greens=greens)
+    elif greens is None:
         greens = prepare_greens(_start_model(model, roughness)[0], cache=cache,
                                 progress=progress)
     greens_time = time.perf_counter() - t0
     r = _run(model, greens, steady, cache, roughness, spring_forces, True)
     asm, out = r.asm, r.asm.out
+    loads = None
+    if spec is not None:
+        t1 = time.perf_counter()
+        loads = fast_track_loads(r.model, asm.x, out.force, tables, spec, steady=r.steady,
+                                 first=asm.first, n_done=r.step)
+        loads_time = time.perf_counter() - t1
     ds = make_dataset(r.model, asm.x, asm.run.dt, out.force, out.xi_wheel, out.xi_rail,
                       out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
                       greens_time=greens_time, wall_time=r.wall, x_impact=asm.run.x_impact,
@@ -161,7 +187,11 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     ds.attrs.update(start_attrs(r.model, r.steady, r.note))
     if r.steady is not None:
         ds.attrs["stepped_steps"] = int(r.step)
+    if loads is not None:
+        ds = add_track_loads(ds, loads, static_loads(r.model, spec))
+        ds.attrs["track_loads_time_s"] = float(loads_time)
     return ds
+
 
 
 def _start_model(model: Model, roughness):

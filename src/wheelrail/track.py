@@ -26,6 +26,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 
+from .errors import ParameterError
 from .parameters import Track
 
 __all__ = [
@@ -325,6 +326,94 @@ class TrackModel:
         _, xi = self.locate(x)
         t = self.track
         return interior_compliance(xi, self.le, t.bending_stiffness, t.shear_stiffness)
+
+    # ------------------------------------------------------------------ loads on the track
+    def sleeper_index(self, x) -> np.ndarray:
+        """Sleeper indices (0 .. n_bays) at model positions ``x`` [m]; ParameterError where a
+        position is not a sleeper's (within 1e-9 L_S)."""
+        L = self.track.sleeper_spacing
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        j = np.rint(x / L).astype(np.int64)
+        bad = (np.abs(x / L - j) > 1e-9) | (j < 0) | (j > self.track.n_bays)
+        if np.any(bad):
+            raise ParameterError(
+                f"sleeper position {float(x[np.argmax(bad)] - self.origin)!r} m is not at a "
+                f"sleeper of the track model: sleepers lie at whole multiples of "
+                f"Track.sleeper_spacing = {L!r} m within the model")
+        return j
+
+    def readout(self, quantity: str, x):
+        """Linear functionals of the track's state that give a load at fixed points.
+
+        The value is ``D @ u + V @ u_dot`` for the displacements u [m, rad] and velocities
+        u_dot [m/s, rad/s] of the finite-element model (downward positive):
+
+        * ``pad_force`` [N] at a sleeper: k_P (w - u_S) + c_P (w' - u_S'), positive in
+          compression (the rail pressing on the pad), negative when the rail lifts off it;
+        * ``ballast_force`` [N] under a sleeper: k_B u_S + c_B u_S';
+        * ``sleeper_displacement`` [m]: u_S;
+        * ``bending_moment`` [N m] of the rail at any position: -EI dtheta/dx, positive
+          sagging (tension in the rail foot, as under a wheel);
+        * ``shear_force`` [N] of the rail: kGA (dw/dx - theta), the derivative of the
+          bending moment dM/dx (positive where the moment grows with x; it jumps by the
+          load where a wheel or a pad force acts).
+
+        At a node the mean of the two elements that meet there is taken: for the bending
+        moment both agree in statics; the shear force jumps by the pad force at a sleeper,
+        and the mean is its value midway between the two sides.
+
+        Parameters
+        ----------
+        quantity : str
+            One of the names above.
+        x : array_like, m
+            Model positions (sleeper positions for the sleeper quantities).
+
+        Returns
+        -------
+        D, V : scipy.sparse.csr_matrix, shape (len(x), n_dof)
+        """
+        t = self.track
+        lay = self.layout
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        n = len(x)
+        D = scipy.sparse.lil_matrix((n, lay.n_dof))
+        V = scipy.sparse.lil_matrix((n, lay.n_dof))
+        if quantity in ("pad_force", "ballast_force", "sleeper_displacement"):
+            j = self.sleeper_index(x)
+            for i, jj in enumerate(j):
+                w = lay.rail_dof[lay.sleeper_node[jj], 0]
+                s = lay.sleeper_dof[jj]
+                if quantity == "pad_force":
+                    D[i, w], D[i, s] = t.pad_stiffness, -t.pad_stiffness
+                    V[i, w], V[i, s] = t.pad_damping, -t.pad_damping
+                elif quantity == "ballast_force":
+                    D[i, s], V[i, s] = t.ballast_stiffness, t.ballast_damping
+                else:
+                    D[i, s] = 1.0
+            return D.tocsr(), V.tocsr()
+        if quantity not in ("bending_moment", "shear_force"):
+            raise ParameterError(f"quantity = {quantity!r}: one of pad_force, ballast_force, "
+                                 f"sleeper_displacement, bending_moment, shear_force")
+        if np.any((x < 0.0) | (x > self.length)):
+            raise ParameterError(f"rail point at model position {x!r} m lies outside the "
+                                 f"track model [0, {self.length:g}] m")
+        s = x / self.le
+        node = np.abs(s - np.rint(s)) < 1e-9
+        for i in range(n):
+            if node[i]:
+                k = int(np.rint(s[i]))
+                sides = [(e, xi) for e, xi in ((k - 1, 1.0), (k, 0.0)) if 0 <= e < self.n_el]
+            else:
+                e = min(int(np.floor(s[i])), self.n_el - 1)
+                sides = [(e, s[i] - e)]
+            for e, xi in sides:
+                _, Nt, dNw, dNt = (a[0] for a in shape_functions([xi], self.le, self.phi))
+                row = (-t.bending_stiffness * dNt if quantity == "bending_moment"
+                       else t.shear_stiffness * (dNw - Nt))
+                for dof, val in zip(self.element_dofs(e), row):
+                    D[i, dof] += val / len(sides)
+        return D.tocsr(), V.tocsr()
 
     # ------------------------------------------------------------------ banded solvers
     def banded(self, A, u: int | None = None):

@@ -106,6 +106,17 @@ def banded_cholesky_solve(U, b, first, out):
 
 
 @njit(cache=True)
+def _read_loads(track, u, ud, n_dof, out):
+    """out[i] = sum_j R[i, j] [u; ud]_j with the CSR readout of ``track`` (FETrack.R_*)."""
+    for i in range(out.shape[0]):
+        acc = 0.0
+        for k in range(track.R_ptr[i], track.R_ptr[i + 1]):
+            j = track.R_ind[k]
+            acc += track.R_dat[k] * (u[j] if j < n_dof else ud[j - n_dof])
+        out[i] = acc
+
+
+@njit(cache=True)
 def csr_matvec(indptr, indices, data, x, out):
     """out = A x for a CSR matrix.
 
@@ -288,6 +299,8 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
         out.force[n] = F
         out.xi_wheel[n] = xi_w0 - z[1]
         out.xi_rail[n] = xir
+        if out.track_loads.shape[0]:
+            _read_loads(track, u, ud, n_dof, out.track_loads[n])
         if record_contact(n, delta, s, kdx, n_c, xp, out.contact_length, out.springs,
                           store_springs):
             return STATUS_EDGE, n

@@ -68,6 +68,9 @@ OutputRecord = namedtuple("OutputRecord", [
     "xi_wheel0",      # ndarray (1,), m: written with the static wheel position xi_W0
     "state",          # ndarray (5,): written by the fast kernel with the wheel's state
                       # deviation (4, m and m/s) and input deviation [N] after its last step
+    "track_loads",    # ndarray (n_steps or 0, n_points): loads at fixed points of the track
+                      # (wheelrail.track_loads), written by the direct kernel with its
+                      # readout (FETrack.R_*); the fast solver fills it after its kernel
 ])
 OutputRecord.__doc__ = "Output arrays, written by the kernel."
 
@@ -117,6 +120,8 @@ FETrack = namedtuple("FETrack", [
     "Nw",             # ndarray (n_steps, 4): its deflection shape functions at the contact
     "cint",           # ndarray (n_steps,), m/N: element-interior compliance at the contact
     "x",              # ndarray (n_steps,), m: wheel-centre position of each step
+    "R_ptr", "R_ind", "R_dat",  # CSR readout (n_points, 2 n_dof) of the track loads over
+                      # the state [u; u_dot] (units of the load per m and per m/s)
 ])
 FETrack.__doc__ = "The track as its finite-element matrices along the contact path (direct)."
 
