@@ -82,6 +82,38 @@ def discretely_supported_static(EI, kGA, k_support, spacing, n_bays, x_load, x_r
             - ss_timoshenko_flexibility(L, EI, kGA, xr[:, None], xs[None, :]) @ R)
 
 
+def discretely_supported_static_loads(EI, kGA, k_support, spacing, n_bays, x_load, x_read,
+                                      margin=10):
+    """Spring reactions and bending moment [per unit load] of :func:`discretely_supported_static`.
+
+    The same flexibility method; the reference beam (simply supported, ``margin`` bays longer
+    at each end) is statically determinate, so its bending moment under the unit load and the
+    spring reactions is closed form: M(x) = M_ss(x; x_load) - sum_i R_i M_ss(x; x_i) with
+    M_ss(x; a) = (L - a) x / L for x <= a, a (L - x) / L beyond (sagging positive).
+
+    Returns
+    -------
+    R : ndarray (n_bays + 1,)
+        Reaction of each spring (positive carrying the load).
+    M : ndarray, m
+        Bending moment at the positions ``x_read`` (measured from the first spring).
+    """
+    L = (n_bays + 2 * margin) * spacing
+    xs = (np.arange(n_bays + 1) + margin) * spacing
+    xl = x_load + margin * spacing
+    xr = np.atleast_1d(np.asarray(x_read, dtype=float)) + margin * spacing
+    G = ss_timoshenko_flexibility(L, EI, kGA, xs[:, None], xs[None, :])
+    g_load = ss_timoshenko_flexibility(L, EI, kGA, xs, xl)
+    w_s = np.linalg.solve(np.eye(len(xs)) + G * k_support, g_load)
+    R = k_support * w_s
+
+    def m_ss(x, a):
+        return np.where(x <= a, (L - a) * x / L, a * (L - x) / L)
+
+    M = m_ss(xr, xl) - (m_ss(xr[:, None], xs[None, :]) @ R)
+    return R, M
+
+
 def winkler_beam_deflection(EI, k_foundation, x):
     """Deflection [m/N] of an infinite Euler-Bernoulli beam on a Winkler foundation, unit load at 0.
 

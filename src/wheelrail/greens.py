@@ -376,9 +376,10 @@ def compute_tables(track: Track, speeds, dt: float, duration: float, n_positions
     Returns
     -------
     tables : list of MovingGreens, one per speed
-    points : ndarray (n_read, n_positions, n_samples) or None
-        The readouts [their unit per N s] at t = m dt, m = 0 .. n_samples - 1 (None
-        without ``readout``).
+    points : ndarray (n_read, n_positions + 1, n_samples) or None
+        The readouts [their unit per N s] at t = m dt, m = 0 .. n_samples - 1, for the
+        impulses at x0 = k L_S / n_positions, k = 0 .. n_positions (the last at the end of
+        the bay); None without ``readout``.
     """
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     sdts = [float(dt)] * len(speeds) if sample_dts is None else [float(d) for d in sample_dts]
@@ -394,7 +395,10 @@ def compute_tables(track: Track, speeds, dt: float, duration: float, n_positions
     coarse = np.arange(0, n_fine, NEAR_REFINEMENT)              # coarse positions among the fine
     x0_fine = np.arange(n_fine) * (L / n_fine)
     X0 = tm.origin + x0_fine
-    F = tm.load_vector(X0)                                       # (n_dof, n_fine)
+    # with a readout, one more column: the impulse at the end of the bay (x0 = L_S), so that
+    # the readout holds both nodes of every element of the bay (read with ``keep``)
+    keep = coarse if readout is None else np.append(coarse, n_fine)
+    F = tm.load_vector(X0 if readout is None else np.append(X0, tm.origin + L))
     u = tm.bandwidth
     Mb = tm.banded(tm.M, u)
     cM = scipy.linalg.cholesky_banded(Mb)
@@ -421,8 +425,8 @@ def compute_tables(track: Track, speeds, dt: float, duration: float, n_positions
     points = None
     if readout is not None:
         RD, RV = (scipy.sparse.csr_matrix(a) for a in readout)
-        points = np.zeros((RD.shape[0], n_positions, ns))
-        points[:, :, 0] = RD @ disp[:, coarse] + RV @ vel[:, coarse]
+        points = np.zeros((RD.shape[0], n_positions + 1, ns))
+        points[:, :, 0] = RD @ disp[:, keep] + RV @ vel[:, keep]
 
     def readout_at(positions, t, v):
         """Element DOFs and shape values at x0 + v t for these columns: (speed, pos, t, 4)."""
@@ -492,13 +496,13 @@ def compute_tables(track: Track, speeds, dt: float, duration: float, n_positions
 
     for m in range(1, m_end + 1):
         if m == fine_end + 1:                                    # near field done: coarse only
-            disp, vel, acc = (np.ascontiguousarray(a[:, coarse]) for a in (disp, vel, acc))
+            disp, vel, acc = (np.ascontiguousarray(a[:, keep]) for a in (disp, vel, acc))
             nxt = buffers(vel.shape)
         old = (disp, vel, acc)
         newmark_step(*csr, cK, dt, disp, vel, acc, *nxt)
         disp, vel, acc, nxt = nxt[0], nxt[1], nxt[2], (disp, vel, acc, nxt[3])
         if points is not None and m < ns:
-            d, v = (disp, vel) if m > fine_end else (disp[:, coarse], vel[:, coarse])
+            d, v = (disp, vel) if m > fine_end else (disp[:, keep], vel[:, keep])
             points[:, :, m] = RD @ d + RV @ v
         if m < ns and exact:
             if m <= n_near:

@@ -121,12 +121,14 @@ def add_track_loads(ds: xr.Dataset, loads: dict, static: dict) -> xr.Dataset:
                     dict(long_name="rail point")),
         rail_point_x=("rail_point", np.asarray(loads["rail_point_x"], dtype=float), dict(
             units="m", long_name="rail point position")))
+    new = {}
     for name, (dim, units, long) in TRACK_LOAD_VARIABLES.items():
-        ds[name] = (("time", dim), np.asarray(loads[name]), dict(units=units, long_name=long))
-        ds[f"static_{name}"] = ((dim,), np.asarray(static[name], dtype=float), dict(
+        new[name] = xr.Variable(("time", dim), np.asarray(loads[name]),
+                                dict(units=units, long_name=long))
+        new[f"static_{name}"] = xr.Variable((dim,), np.asarray(static[name], dtype=float), dict(
             units=units, long_name=f"static {long.split(',')[0]} under the preload above the "
                                    f"point"))
-    return ds
+    return ds.assign(new)
 
 
 def track_load_extrema(ds: xr.Dataset) -> dict:

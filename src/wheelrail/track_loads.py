@@ -6,10 +6,16 @@ history with a Green's function from the moving contact point to that point.  Th
 functions are the fixed-point readouts (:meth:`wheelrail.track.TrackModel.readout`) of the
 same finite-element integration that gives the moving Green's functions
 (:func:`wheelrail.greens.compute_tables`): for an impulse at each of the ``n_positions``
-excitation positions of the middle bay, the load at the sleepers and rail sections up to
-:data:`REACH` bays either side.  By the periodicity of the track that tabulates the load at
-a point over the force's position relative to it, rho = X - x_p, in ``n_positions`` rows per
-bay over 2 REACH + 1 bays (a force farther away contributes nothing).  The loads do not
+excitation positions of the middle bay (and its end), the load at the sleepers and rail
+sections up to :data:`REACH` bays either side.  By the periodicity of the track that
+tabulates the load at a point over the force's position relative to it, over 2 REACH + 1
+bays.  The model is linear in the load vector, so the tables over positions become tables of
+the responses to unit impulses on the nodes' deflection and rotation (:func:`nodal_tables`):
+a force anywhere in an element then loads the point exactly as in the finite-element model.
+A force farther away than the reach contributes nothing; over the last :data:`TAPER_BAYS`
+bays of the reach the tables fade out (:func:`reach_taper`), so a point more than
+REACH - TAPER_BAYS = 6 bays (3.9 m) from the wheel sees only part of its (small) load.  The
+loads do not
 depend on the speed; a run whose time step differs from the integration's (the steady start)
 reads them resampled by a cubic spline in time.  The tables are cached on disk beside the
 moving Green's functions (``points-*.npz``, float32: the loads to 1e-7).
@@ -49,11 +55,14 @@ from .track import TrackModel, shape_functions
 __all__ = ["TrackLoads", "PointTables", "REACH", "SLEEPER_QUANTITIES", "RAIL_QUANTITIES",
            "QUANTITY_UNITS", "QUANTITY_NAMES", "default_points", "table_kinds",
            "readout_matrices", "points_key", "prepare_tables", "fast_track_loads", "convolve",
-           "nodal_tables",
+           "nodal_tables", "reach_taper", "TAPER_BAYS",
            "static_loads", "direct_readout", "split_direct", "channels", "track_load_spec"]
 
 #: bays either side of a fixed point within which the contact force counts
-REACH = 6
+REACH = 8
+#: the last bays of the reach, over which the tables fade out (cos^2): a force entering the
+#: reach would otherwise be switched on at once, and its step would make the point ring
+TAPER_BAYS = 2
 #: loads at a sleeper
 SLEEPER_QUANTITIES = ("pad_force", "ballast_force", "sleeper_displacement")
 #: loads of the rail at a section
@@ -66,7 +75,7 @@ QUANTITY_NAMES = dict(pad_force="rail-seat (pad) force, compression positive",
                       bending_moment="rail bending moment, sagging positive",
                       shear_force="rail shear force, dM/dx")
 #: version of the point tables' computation (with the moving Green's functions' SCHEMA)
-POINTS_SCHEMA = 1
+POINTS_SCHEMA = 3
 
 
 @dataclass(frozen=True)
@@ -191,9 +200,9 @@ def points_key(track: Track, dt: float, duration: float, n_positions: int, kinds
 class PointTables:
     """Spectra of the nodal Green's functions of the loads at fixed points, for one time step.
 
-    Row r of a table is the rail node r - reach E from the point's sleeper (E nodes per
-    bay); its two columns d are the responses to a unit impulse on the node's deflection and
-    rotation.  A force F at a position inside element m, local coordinate xi, loads the
+    Row b (E + 1) + l of a table is node l = 0 .. E of the bay b - reach from the point's
+    (E elements per bay; every bay has its own end nodes); its two columns d are the
+    responses to a unit impulse on the node's deflection and rotation.  A force F at a position inside element m, local coordinate xi, loads the
     nodes m and m + 1 with F N(xi) (the element shape functions), so that the load at the
     point is exactly the finite-element model's for any force position.
 
@@ -213,7 +222,7 @@ class PointTables:
         Lags of each Green's function.
     n_fft : int
         Length of the transforms (a power of 2, at least 2 n_g).
-    S : ndarray (n_kinds, (2 reach + 1) E, 2, n_fft // 2 + 1), complex64
+    S : ndarray (n_kinds, (2 reach + 1) (E + 1), 2, n_fft // 2 + 1), complex64
         rfft of the first-order-hold weights [unit per N] of lags 0 .. n_g - 1.
     key : dict
         The raw table's key (:func:`points_key`).
@@ -245,46 +254,68 @@ def nodal_tables(raw: np.ndarray, track: Track, n_positions: int) -> np.ndarray:
 
     An impulse at local coordinate xi of an element is the impulse N(xi) on its four nodal
     DOFs (w1, theta1, w2, theta2), so the response to it is N(xi) . H with H the responses
-    to unit impulses on those DOFs.  H_w of a node is the table at the node's position;
-    H_theta of both nodes of each element follows by least squares from the positions inside
-    the element, and each node's is the mean of its two elements'.
+    to unit impulses on those DOFs.  Per bay offset, H_w of the E + 1 nodes of the bay is
+    the table at the node's position; H_theta of both nodes of each element follows by least
+    squares from the positions inside the element, each inner node's the mean of its two
+    elements'.  Every bay keeps its own end nodes (the track model is periodic over a bay
+    only up to the reflections from its ends).
 
     Parameters
     ----------
-    raw : ndarray (n_kinds, n_rows, n_t)
-        Tables over positions at ``n_positions`` per bay (rows ascending in position).
+    raw : ndarray (n_kinds, n_bays, n_positions + 1, n_t)
+        Tables over the positions k L_S / n_positions, k = 0 .. n_positions, of each bay
+        offset.
     track : Track
     n_positions : int
-        A multiple of 4 Track.elements_per_bay... at least 2 positions inside each element
-        (a multiple of elements_per_bay with at least 3 per element).
+        A multiple of Track.elements_per_bay with at least 3 positions per element.
 
     Returns
     -------
-    ndarray (n_kinds, n_rows // p, 2, n_t), p = n_positions / elements_per_bay
+    ndarray (n_kinds, n_bays, E + 1, 2, n_t)
     """
     E = track.elements_per_bay
     p = n_positions // E
     le = track.sleeper_spacing / E
     phi = 12.0 * track.bending_stiffness / (track.shear_stiffness * le * le)
-    n_k, n_rows, n_t = raw.shape
-    n_nodes = n_rows // p
+    n_k, n_b, _, n_t = raw.shape
     Nw = shape_functions(np.arange(1, p) / p, le, phi)[0]          # (p - 1, 4)
-    H = np.zeros((n_k, n_nodes, 2, n_t))
-    H[:, :, 0] = raw[:, ::p][:, :n_nodes]
-    theta = np.zeros((n_k, n_nodes, n_t))
-    count = np.zeros(n_nodes)
     pinv = np.linalg.pinv(Nw[:, [1, 3]])                            # (2, p - 1)
-    for e in range(n_nodes - 1):
-        inner = raw[:, e * p + 1:(e + 1) * p]                       # (n_k, p - 1, n_t)
-        rhs = (inner - Nw[None, :, 0, None] * H[:, e, 0][:, None]
-               - Nw[None, :, 2, None] * H[:, e + 1, 0][:, None])
-        th = np.einsum("ij,kjt->kit", pinv, rhs)
-        theta[:, e] += th[:, 0]
-        theta[:, e + 1] += th[:, 1]
+    H = np.zeros((n_k, n_b, E + 1, 2, n_t))
+    H[:, :, :, 0] = raw[:, :, ::p]
+    count = np.zeros(E + 1)
+    for e in range(E):
+        inner = raw[:, :, e * p + 1:(e + 1) * p]                    # (n_k, n_b, p - 1, n_t)
+        rhs = (inner - Nw[:, 0, None] * H[:, :, e, 0][:, :, None]
+               - Nw[:, 2, None] * H[:, :, e + 1, 0][:, :, None])
+        th = np.einsum("ij,kbjt->kbit", pinv, rhs)
+        H[:, :, e, 1] += th[:, :, 0]
+        H[:, :, e + 1, 1] += th[:, :, 1]
         count[e] += 1
         count[e + 1] += 1
-    H[:, :, 1] = theta / np.maximum(count, 1)[None, :, None]
+    H[:, :, :, 1] /= count[None, None, :, None]
     return H
+
+
+def reach_taper(track: Track, reach: int = REACH, taper: int = TAPER_BAYS) -> np.ndarray:
+    """Weight of the nodal tables over the node's position s relative to the point's
+    sleeper: 1 for -(reach - taper) L <= s <= (reach + 1 - taper) L, falling as cos^2 to 0
+    at -reach L and (reach + 1) L, the ends of the tables.
+
+    Parameters
+    ----------
+    track : Track
+    reach, taper : int
+        Bays of the tables either side, and of the fade at their ends.
+
+    Returns
+    -------
+    ndarray (2 reach + 1, E + 1)
+    """
+    E, L = track.elements_per_bay, track.sleeper_spacing
+    s = ((np.arange(2 * reach + 1)[:, None] - reach) + np.arange(E + 1)[None, :] / E) * L
+    lo = np.clip((s + reach * L) / (taper * L), 0.0, 1.0)
+    hi = np.clip(((reach + 1) * L - s) / (taper * L), 0.0, 1.0)
+    return np.sin(0.5 * np.pi * np.minimum(lo, hi)) ** 2
 
 
 def _spectra(H: np.ndarray, dt_raw: float, dt: float, duration: float):
@@ -349,7 +380,11 @@ def prepare_tables(model: Model, kinds, cache=True, progress=None,
     ppath = None if folder is None else Path(folder) / f"points-{key_hash(pkey)}.npz"
     if tables is None and ppath is not None:
         loaded = load_checked(ppath, ("points",), pkey)
-        if loaded is not None and loaded[1]["points"].dtype == np.float32:
+        want = (len(kinds) * (2 * REACH + 1), r.n_positions + 1,
+                int(round(r.greens_duration / r.time_step)) + 1)
+        if (loaded is not None and loaded[1]["points"].dtype == np.float32
+                and loaded[1]["points"].shape == want
+                and np.all(np.isfinite(loaded[1]["points"]))):
             raw = loaded[1]["points"].astype(float)
     if tables is None and raw is None:
         # one integration for both; each is cached
@@ -375,8 +410,10 @@ def prepare_tables(model: Model, kinds, cache=True, progress=None,
     if tables is None:
         n_k = len(kinds)
         n_off = 2 * REACH + 1
-        raw = raw.reshape(n_k, n_off * r.n_positions, raw.shape[-1])
+        raw = raw.reshape(n_k, n_off, r.n_positions + 1, raw.shape[-1])
         H = nodal_tables(raw, tr, r.n_positions)
+        H *= reach_taper(tr)[None, :, :, None, None]
+        H = H.reshape(n_k, n_off * (tr.elements_per_bay + 1), 2, H.shape[-1])
         n_g, n_fft, S = _spectra(H, r.time_step, dt_run, r.greens_duration)
         le = tr.sleeper_spacing / tr.elements_per_bay
         tables = PointTables(dt=float(dt_run), kinds=list(kinds), reach=REACH,
@@ -460,10 +497,12 @@ def convolve(tables: PointTables, force: np.ndarray, x_src: np.ndarray, kind: np
     n_g, n_fft = tables.n_g, tables.n_fft
     B = n_fft - n_g + 1
     n = len(force)
-    m = np.floor(x_src / le + 1e-9).astype(np.int64)
+    m = np.floor(x_src / le + 1e-9).astype(np.int64)             # element of each force
     Nw = shape_functions(np.clip(x_src / le - m, 0.0, 1.0), le, tables.shear_parameter)[0]
     Fw = force[:, None] * Nw                                    # (n, 4)
-    j_node = np.rint(base / le).astype(np.int64)                # each point's sleeper node
+    bay = np.floor_divide(m, E)
+    g = bay * (E + 1) + (m - bay * E)                           # (bay, node) of the left node
+    j_bay = np.rint(base / tables.sleeper_spacing).astype(np.int64)
     y = np.zeros((n_hi - n_lo, len(kind)))
     Y = np.empty((len(kind), n_fft // 2 + 1), dtype=np.complex128)
     for b0 in range(0, n, B):
@@ -472,18 +511,19 @@ def convolve(tables: PointTables, force: np.ndarray, x_src: np.ndarray, kind: np
             break
         if b1 + n_g - 1 <= n_lo or not np.any(Fw[b0:b1]):
             continue
-        mm = m[b0:b1]
-        m_lo = int(mm.min())
-        n_nodes = int(mm.max()) - m_lo + 2
-        a = np.zeros((n_nodes, 2, n_fft))
+        gg = g[b0:b1]
+        bay_lo = int(bay[b0:b1].min())
+        g_lo = bay_lo * (E + 1)
+        n_rows = int(gg.max()) - g_lo + 2
+        a = np.zeros((n_rows, 2, n_fft))
         k = np.arange(b1 - b0)
-        i0 = mm - m_lo
+        i0 = gg - g_lo
         np.add.at(a, (i0, 0, k), Fw[b0:b1, 0])
         np.add.at(a, (i0, 1, k), Fw[b0:b1, 1])
         np.add.at(a, (i0 + 1, 0, k), Fw[b0:b1, 2])
         np.add.at(a, (i0 + 1, 1, k), Fw[b0:b1, 3])
         A = scipy.fft.rfft(a, axis=-1)
-        accumulate_spectra(A, tables.S, kind, m_lo - j_node + K * E, Y)
+        accumulate_spectra(A, tables.S, kind, (bay_lo - j_bay + K) * (E + 1), Y)
         yb = scipy.fft.irfft(Y, n_fft, axis=-1)                 # steps b0 .. b0 + n_fft - 1
         t0, t1 = max(b0, n_lo), min(b0 + n_fft, n_hi)
         if t1 > t0:
@@ -558,15 +598,12 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
         xs = x[0] + (np.arange(len(F)) - n_g) * step
         values = convolve(tables, F, xs, kind, base, n_g, len(F))
     else:
-        values = np.zeros((n, len(kind)))
         N = steady.steps_per_bay
         k_lo, infl = _influence(steady, tables)
         k = np.rint(x * (N / L)).astype(np.int64)
-        for c in range(len(kind)):
-            j = int(np.rint(base[c] / L))
-            idx = k - j * N - k_lo
-            ok = (idx >= 0) & (idx < infl.shape[1])
-            values[ok, c] = infl[kind[c], idx[ok]]
+        idx = k[:, None] - (np.rint(base / L).astype(np.int64) * N + k_lo)[None, :]
+        ok = (idx >= 0) & (idx < infl.shape[1])
+        values = np.where(ok, infl[kind[None, :], np.clip(idx, 0, infl.shape[1] - 1)], 0.0)
         if n_done > 0:
             sl = slice(first, first + n_done)
             dF = force[sl] - steady.force[steady.phases(x[sl])]

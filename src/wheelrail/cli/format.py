@@ -44,6 +44,20 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
          if solver == "fast" else
          f"  direct time integration {s['wall_time_s']:.3f} s"),
     ]
+    if "max_pad_force_kN" in s:
+        lines += [
+            "  loads on the track (peak over the chosen points; static: the wheel at rest "
+            "above the point)",
+            f"    pad force       {s['max_pad_force_kN']:8.1f} kN    static "
+            f"{s['static_pad_force_kN']:7.1f} kN    dynamic factor {s['pad_force_factor']:.2f}"
+            f"    minimum {s['min_pad_force_kN']:.1f} kN",
+            f"    ballast force   {s['max_ballast_force_kN']:8.1f} kN    static "
+            f"{s['static_ballast_force_kN']:7.1f} kN    dynamic factor "
+            f"{s['ballast_force_factor']:.2f}",
+            f"    bending moment  {s['max_bending_moment_kNm']:8.1f} kN m  static "
+            f"{s['static_bending_moment_kNm']:7.1f} kN m  dynamic factor "
+            f"{s['bending_moment_factor']:.2f}",
+        ]
     if out:
         lines.append(f"  result written to {out}")
     if plot:

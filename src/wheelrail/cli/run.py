@@ -3,13 +3,43 @@
 from __future__ import annotations
 
 import json
+import math
 
 from .format import format_summary, progress_printer
 from .options import (FIGURE, NETCDF, HelpFormatter, add_json_option, add_limit_options,
                       add_model_options, add_no_cache_option, check_outputs, limits_from_args,
                       model_from_args)
 
-__all__ = ["add_parser", "cmd_run"]
+__all__ = ["add_parser", "cmd_run", "track_loads_from_args"]
+
+
+def _positions(text: str, option: str):
+    """The comma-separated positions [m] of ``option``."""
+    from ..errors import ParameterError
+
+    try:
+        values = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        values = ()
+    if not values or not all(math.isfinite(v) for v in values):
+        raise ParameterError(f"{option} {text}: positions in m separated by commas, "
+                             f"e.g. {option} 0,0.65")
+    return values
+
+
+def track_loads_from_args(args, model):
+    """The TrackLoads of ``--track-loads``, ``--sleepers`` and ``--rail-points`` (False:
+    none), checked against ``model`` before any heavy work."""
+    if not (args.track_loads or args.sleepers or args.rail_points):
+        return False
+    from ..track_loads import TrackLoads
+
+    spec = TrackLoads(
+        sleepers=None if not args.sleepers else _positions(args.sleepers, "--sleepers"),
+        rail_points=None if not args.rail_points else _positions(args.rail_points,
+                                                                  "--rail-points"))
+    spec.resolve(model)
+    return spec
 
 
 def add_parser(sub):
@@ -34,6 +64,20 @@ def add_parser(sub):
     p.add_argument("--springs", action="store_true",
                    help="also store the force in each contact spring in the --out file (an error "
                         "without --out)")
+    p.add_argument("--track-loads", action="store_true",
+                   help="also compute the loads on the track: pad (rail-seat) and ballast "
+                        "forces and displacement of the four sleepers nearest the impact, rail "
+                        "bending moment and shear force above them and at the midspans "
+                        "between; the summary gives their peaks [kN, kN m] with the static "
+                        "values of the same points and the dynamic factor (peak / static)")
+    p.add_argument("--sleepers", metavar="X,...",
+                   help="sleeper positions for --track-loads [m], x = 0 at a sleeper, whole "
+                        "multiples of the sleeper spacing (default: the four nearest the "
+                        "impact); implies --track-loads")
+    p.add_argument("--rail-points", metavar="X,...",
+                   help="rail sections for the bending moment and shear force of "
+                        "--track-loads [m] (default: above the sleepers and at the midspans "
+                        "between them); implies --track-loads")
     add_json_option(p, "the summary")
     add_no_cache_option(p)
     add_limit_options(p)
@@ -57,14 +101,15 @@ def cmd_run(args) -> int:
                              "file, and there is none: give --out FILE.nc as well")
     limits = limits_from_args(args)
     model = model_from_args(args)
+    loads = track_loads_from_args(args, model)
     if args.solver == "direct":
         from ..direct import simulate_direct
 
         ds = simulate_direct(model, spring_forces=args.springs, limits=limits,
-                             progress=progress_printer("time stepping"))
+                             progress=progress_printer("time stepping"), track_loads=loads)
     else:
         ds = simulate(model, spring_forces=args.springs, cache=not args.no_cache, limits=limits,
-                      progress=progress_printer("Green's functions"))
+                      progress=progress_printer("Green's functions"), track_loads=loads)
     s = summary(ds)
     if args.out:
         ds.wheelrail.to_netcdf(args.out)
