@@ -297,3 +297,18 @@ def test_bad_track_loads_argument_is_a_parameter_error():
         wheelrail.simulate(Model(), track_loads="yes")
     with pytest.raises(ParameterError, match="TrackLoads.rail_points"):
         wheelrail.simulate(Model(), track_loads=TrackLoads(rail_points=(float("nan"),)))
+
+
+@pytest.mark.parametrize("spec, needle", [
+    (TrackLoads(sleepers=(30 * L,)), "TrackLoads.sleepers: the point at 19.5 m is"),
+    (TrackLoads(rail_points=(-9.0,)), "TrackLoads.rail_points: the point at -9 m is"),
+])
+def test_points_out_of_reach_are_refused_before_any_work(spec, needle):
+    with pytest.raises(ParameterError, match=needle):
+        wheelrail.simulate(Model(), track_loads=spec, cache=False)
+
+
+def test_too_few_positions_per_element_are_refused():
+    m = Model().replace(n_positions=16)
+    with pytest.raises(ParameterError, match="Run.n_positions .* at least 3 positions per"):
+        wheelrail.simulate(m, track_loads=True, cache=False)

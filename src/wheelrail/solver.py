@@ -16,14 +16,15 @@ from dataclasses import dataclass
 
 from .assembly import assemble_fast
 from .checks import Limits, check_model, raise_for_status
+from .errors import ParameterError
 from .timeline import run_time_step, uses_steady_start
 from .core.jit import ensure_compiled
 from .core.stepping import run_fast
 from .greens import MovingGreens, moving_greens
 from .parameters import Model
 from .results import add_track_loads, make_dataset
-from .track_loads import (fast_track_loads, prepare_tables, static_loads, table_kinds,
-                          track_load_spec)
+from .track_loads import (check_track_loads, fast_track_loads, prepare_tables, static_loads,
+                          table_kinds, track_load_spec)
 from .steady import SteadyState, assemble_steady, fill_steady, round_model, steady_state
 
 __all__ = ["simulate", "prepare_greens", "prepare_steady", "start_attrs", "contact_forces"]
@@ -162,6 +163,7 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     check_model(model, limits, solver="fast", spring_forces=spring_forces)
     spec = track_load_spec(track_loads)
     if spec is not None:
+        check_track_loads(model, spec)
         kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
     t0 = time.perf_counter()
     tables = None
@@ -243,7 +245,8 @@ def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_fo
     return _Run(model, asm, steady, note, int(step), wall, compile_time)
 
 
-def contact_forces(models, greens: MovingGreens, *, cache=False):
+def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=None,
+                   tables=None):
     """The contact force histories of several runs that share one table of Green's functions.
 
     What a parameter study needs of each run (:mod:`wheelrail.studies`), without a labelled
@@ -258,6 +261,12 @@ def contact_forces(models, greens: MovingGreens, *, cache=False):
     greens : MovingGreens
     cache : bool or path
         Where steady states are cached on disk (default: only in memory).
+    track_loads : TrackLoads, optional
+        Also yield the loads at these fixed points (:func:`wheelrail.track_loads.
+        fast_track_loads`, the same post-process as :func:`simulate`'s).
+    tables : PointTables, optional
+        With ``track_loads``: the point tables at the runs' time step
+        (:func:`wheelrail.track_loads.prepare_tables`).
 
     Yields
     ------
@@ -265,7 +274,14 @@ def contact_forces(models, greens: MovingGreens, *, cache=False):
         Contact force of a run, in the order of ``models``.
     x : ndarray (n_steps,), m
         Its wheel-centre positions.
+    loads : dict
+        Only with ``track_loads``: the loads over (time, point) [their units] and the
+        points ``sleeper_x``, ``rail_point_x`` [m] (:func:`~wheelrail.track_loads.
+        fast_track_loads`).
     """
+    if track_loads is not None and tables is None:
+        raise ParameterError("contact_forces(track_loads=...) needs the point tables "
+                             "(tables=, wheelrail.track_loads.prepare_tables)")
     states = {}
     for model in models:
         check_model(model, solver="fast")
@@ -274,4 +290,9 @@ def contact_forces(models, greens: MovingGreens, *, cache=False):
         r = _run(model, greens, steady, cache, None, False, False)
         if r.steady is not None:
             states[key] = r.steady
-        yield r.asm.out.force, r.asm.x
+        if track_loads is None:
+            yield r.asm.out.force, r.asm.x
+            continue
+        loads = fast_track_loads(r.model, r.asm.x, r.asm.out.force, tables, track_loads,
+                                 steady=r.steady, first=r.asm.first, n_done=r.step)
+        yield r.asm.out.force, r.asm.x, loads

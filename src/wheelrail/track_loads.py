@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -56,7 +57,8 @@ __all__ = ["TrackLoads", "PointTables", "REACH", "SLEEPER_QUANTITIES", "RAIL_QUA
            "QUANTITY_UNITS", "QUANTITY_NAMES", "default_points", "table_kinds",
            "readout_matrices", "points_key", "prepare_tables", "fast_track_loads", "convolve",
            "nodal_tables", "reach_taper", "TAPER_BAYS",
-           "static_loads", "direct_readout", "split_direct", "channels", "track_load_spec"]
+           "static_loads", "direct_readout", "split_direct", "channels", "track_load_spec",
+           "check_track_loads"]
 
 #: bays either side of a fixed point within which the contact force counts
 REACH = 8
@@ -239,6 +241,16 @@ class PointTables:
     n_fft: int
     S: np.ndarray
     key: dict
+
+    @cached_property
+    def S_re(self) -> np.ndarray:
+        """Real part of :attr:`S` (float32, contiguous)."""
+        return np.ascontiguousarray(self.S.real)
+
+    @cached_property
+    def S_im(self) -> np.ndarray:
+        """Imaginary part of :attr:`S` (float32, contiguous)."""
+        return np.ascontiguousarray(self.S.imag)
 
     def kind_index(self, quantity: str, fraction: float) -> int:
         """Index of the table of ``quantity`` at bay ``fraction``."""
@@ -504,7 +516,8 @@ def convolve(tables: PointTables, force: np.ndarray, x_src: np.ndarray, kind: np
     g = bay * (E + 1) + (m - bay * E)                           # (bay, node) of the left node
     j_bay = np.rint(base / tables.sleeper_spacing).astype(np.int64)
     y = np.zeros((n_hi - n_lo, len(kind)))
-    Y = np.empty((len(kind), n_fft // 2 + 1), dtype=np.complex128)
+    Y_re = np.empty((len(kind), n_fft // 2 + 1))
+    Y_im = np.empty_like(Y_re)
     for b0 in range(0, n, B):
         b1 = min(n, b0 + B)
         if b0 >= n_hi:
@@ -518,13 +531,15 @@ def convolve(tables: PointTables, force: np.ndarray, x_src: np.ndarray, kind: np
         a = np.zeros((n_rows, 2, n_fft))
         k = np.arange(b1 - b0)
         i0 = gg - g_lo
-        np.add.at(a, (i0, 0, k), Fw[b0:b1, 0])
-        np.add.at(a, (i0, 1, k), Fw[b0:b1, 1])
-        np.add.at(a, (i0 + 1, 0, k), Fw[b0:b1, 2])
-        np.add.at(a, (i0 + 1, 1, k), Fw[b0:b1, 3])
+        a[i0, 0, k] = Fw[b0:b1, 0]              # each (row, step) once per statement
+        a[i0, 1, k] = Fw[b0:b1, 1]
+        a[i0 + 1, 0, k] += Fw[b0:b1, 2]
+        a[i0 + 1, 1, k] += Fw[b0:b1, 3]
         A = scipy.fft.rfft(a, axis=-1)
-        accumulate_spectra(A, tables.S, kind, (bay_lo - j_bay + K) * (E + 1), Y)
-        yb = scipy.fft.irfft(Y, n_fft, axis=-1)                 # steps b0 .. b0 + n_fft - 1
+        accumulate_spectra(np.ascontiguousarray(A.real), np.ascontiguousarray(A.imag),
+                           tables.S_re, tables.S_im, kind, (bay_lo - j_bay + K) * (E + 1),
+                           Y_re, Y_im)
+        yb = scipy.fft.irfft(Y_re + 1j * Y_im, n_fft, axis=-1)  # steps b0 .. b0 + n_fft - 1
         t0, t1 = max(b0, n_lo), min(b0 + n_fft, n_hi)
         if t1 > t0:
             y[t0 - n_lo:t1 - n_lo] += yb[:, t0 - b0:t1 - b0].T
@@ -600,10 +615,14 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
     else:
         N = steady.steps_per_bay
         k_lo, infl = _influence(steady, tables)
-        k = np.rint(x * (N / L)).astype(np.int64)
-        idx = k[:, None] - (np.rint(base / L).astype(np.int64) * N + k_lo)[None, :]
-        ok = (idx >= 0) & (idx < infl.shape[1])
-        values = np.where(ok, infl[kind[None, :], np.clip(idx, 0, infl.shape[1] - 1)], 0.0)
+        k0 = int(np.rint(x[0] * (N / L)))               # x is the grid k h, k = k0, k0 + 1, ..
+        values = np.zeros((n, len(kind)))
+        n_i = infl.shape[1]
+        for c in range(len(kind)):
+            i0 = k0 - int(np.rint(base[c] / L)) * N - k_lo     # influence index of step 0
+            a, b = max(0, -i0), min(n, n_i - i0)
+            if b > a:
+                values[a:b, c] = infl[kind[c], i0 + a:i0 + b]
         if n_done > 0:
             sl = slice(first, first + n_done)
             dF = force[sl] - steady.force[steady.phases(x[sl])]
@@ -688,6 +707,52 @@ def static_loads(model: Model, spec: TrackLoads) -> dict:
 
 
 _STATIC: dict = {}
+
+
+def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast") -> None:
+    """Raise ParameterError, before any heavy work, if the loads of ``spec`` cannot be given
+    for ``model``: a point is not where it may be, or farther from every wheel position of
+    the run than the tables reach untapered (REACH - TAPER_BAYS bays), or (fast solver) the
+    excitation positions do not hold at least 3 per element.
+
+    Parameters
+    ----------
+    model : Model
+    spec : TrackLoads
+    solver : {"fast", "direct"}
+    """
+    from .timeline import run_positions
+
+    tr = model.track
+    E = tr.elements_per_bay
+    n = model.run.n_positions
+    if solver == "fast" and (n % E or n // E < 3):
+        raise ParameterError(
+            f"track loads need Run.n_positions (= {n!r}) to be a multiple of "
+            f"Track.elements_per_bay (= {E!r}) with at least 3 positions per element, e.g. "
+            f"{4 * E} (--set run.n_positions={4 * E})", field="Run.n_positions")
+    s, r = spec.resolve(model)
+    _, x = run_positions(model)
+    lo, hi = float(x[0]), float(x[-1])
+    reach = (REACH - TAPER_BAYS) * tr.sleeper_spacing
+    for name, pts in (("sleepers", s), ("rail_points", r)):
+        for p in pts:
+            d = max(lo - p, p - hi, 0.0)
+            if d > reach:
+                raise ParameterError(
+                    f"TrackLoads.{name}: the point at {float(p):g} m is {d:.3g} m from the run "
+                    f"(the wheel goes from {lo:.3g} to {hi:.3g} m); loads on the track are "
+                    f"given within {reach:.3g} m ({REACH - TAPER_BAYS} bays) of the wheel",
+                    field=f"TrackLoads.{name}")
+    model_half = 0.5 * tr.n_bays * tr.sleeper_spacing
+    for name, pts in (("sleepers", s), ("rail_points", r)):
+        for p in pts:
+            if abs(p) > model_half - tr.sleeper_spacing:
+                raise ParameterError(
+                    f"TrackLoads.{name}: the point at {float(p):g} m lies outside the track "
+                    f"model ({tr.n_bays} bays about x = 0); valid range "
+                    f"[{-(model_half - tr.sleeper_spacing):g}, "
+                    f"{model_half - tr.sleeper_spacing:g}] m", field=f"TrackLoads.{name}")
 
 
 def track_load_spec(track_loads) -> TrackLoads | None:

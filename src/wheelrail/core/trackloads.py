@@ -17,36 +17,42 @@ from numba import njit
 __all__ = ["accumulate_spectra"]
 
 
-@njit(cache=True)
-def accumulate_spectra(A, S, kind, row0, out):
-    """out[c, f] = sum_{i, d} A[i, d, f] S[kind[c], row0[c] + i, d, f] (see the module).
+@njit(cache=True, fastmath=True)
+def accumulate_spectra(A_re, A_im, S_re, S_im, kind, row0, out_re, out_im):
+    """out[c, f] = sum_{i, d} A[i, d, f] S[kind[c], row0[c] + i, d, f] (see the module),
+    complex numbers as their real and imaginary parts (so that the loops vectorise).
 
     Parameters
     ----------
-    A : ndarray (n_nodes, 2, n_freq), complex, N s
+    A_re, A_im : ndarray (n_nodes, 2, n_freq), N s
         Spectra of the nodal input sequences of the block.
-    S : ndarray (n_kinds, n_rows, 2, n_freq), complex, unit per N s
+    S_re, S_im : ndarray (n_kinds, n_rows, 2, n_freq), float32, unit per N s
         Spectra of the nodal weights of each table.
     kind : ndarray (n_ch,), int64
     row0 : ndarray (n_ch,), int64
         Table row of the block's first node for each point.
-    out : ndarray (n_ch, n_freq), complex128
+    out_re, out_im : ndarray (n_ch, n_freq)
         Written with the sums.
     """
-    n_nodes = A.shape[0]
-    n_rows = S.shape[1]
-    n_f = A.shape[2]
+    n_nodes = A_re.shape[0]
+    n_rows = S_re.shape[1]
+    n_f = A_re.shape[2]
     for c in range(kind.shape[0]):
         q = kind[c]
+        o_re = out_re[c]
+        o_im = out_im[c]
         for f in range(n_f):
-            out[c, f] = 0.0
+            o_re[f] = 0.0
+            o_im[f] = 0.0
         for i in range(n_nodes):
             r = row0[c] + i
             if r < 0 or r >= n_rows:
                 continue
             for d in range(2):
-                a = A[i, d]
-                s = S[q, r, d]
-                o = out[c]
+                ar = A_re[i, d]
+                ai = A_im[i, d]
+                sr = S_re[q, r, d]
+                si = S_im[q, r, d]
                 for f in range(n_f):
-                    o[f] += a[f] * s[f]
+                    o_re[f] += ar[f] * sr[f] - ai[f] * si[f]
+                    o_im[f] += ar[f] * si[f] + ai[f] * sr[f]
