@@ -29,7 +29,13 @@ def _positions(text: str, option: str):
 
 def track_loads_from_args(args, model):
     """The TrackLoads of ``--track-loads``, ``--sleepers`` and ``--rail-points`` (False:
-    none), checked against ``model`` before any heavy work."""
+    none), their points checked against ``model``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    model : wheelrail.parameters.Model
+    """
     if not (args.track_loads or args.sleepers or args.rail_points):
         return False
     from ..track_loads import TrackLoads
