@@ -134,7 +134,7 @@ def test_pad_study_layout_and_netcdf(pad_study):
     assert ds[PAD].attrs == dict(units="N/m", long_name="rail pad stiffness")
     assert "track_pad_stiffness" not in ds.attrs          # the coordinate holds it
     assert ds.attrs["track_ballast_stiffness"] == 140e6   # the fields not varied stay
-    assert ds.attrs["study_schema"] == 3
+    assert ds.attrs["study_schema"] == 4
     assert_same_numbers(ds, back)
     assert back[PAD].attrs["units"] == "N/m"
 
@@ -316,7 +316,7 @@ def test_resume_with_vary(pad_study, tmp_path, monkeypatch):
     (side,) = tmp_path.glob("pads.nc.sweep-*.jsonl")
     lines = side.read_bytes().split(b"\n")
     head = json.loads(lines[0])
-    assert head["wheelrail_sweep"] == 3
+    assert head["wheelrail_sweep"] == 4
     assert head["shape"] == [2, 1, 1, 2, 3]
     assert head["dims"] == ["flat", "depth", "speed", "position", PAD]
     recorded = [tuple(json.loads(x)["i"]) for x in lines[1:] if x]

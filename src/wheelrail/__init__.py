@@ -4,8 +4,9 @@ Data flow, one way::
 
     parameters       Model = Wheel, Track, Contact, Flat, Run, Irregularities
                      (parameters, flats, irregularities/, validation)
-    subsystems       the 2-DOF wheel (wheel), the finite-element track (track), the Winkler
-                     bedding (contact), the track's moving Green's functions (greens)
+    subsystems       the 2-DOF wheel (wheel), the finite-element track (track), the contact
+                     models: Winkler bedding, Hertz springs, elastic half-space (contact),
+                     the track's moving Green's functions (greens)
     checks           where a run starts and what it covers (timeline, coverage), every
                      check before heavy work and the kernels' status (checks)
     assembly         Model (+ Green's functions, roughness) -> kernel records (assembly)
@@ -36,7 +37,8 @@ from .errors import ConfigError, NumericalInstabilityError, ParameterError, Stud
 _LAZY = {
     "Limits": "checks",
     "MovingGreens": "greens", "moving_greens": "greens",
-    "Contact": "parameters", "Flat": "parameters", "FlatKind": "parameters",
+    "Contact": "parameters", "ContactModel": "parameters", "Flat": "parameters",
+    "FlatKind": "parameters", "FlatMapping": "parameters",
     "Model": "parameters", "Run": "parameters", "Track": "parameters", "Wheel": "parameters",
     "new_flat_length": "parameters",
     "summary": "results",
@@ -47,7 +49,8 @@ _LAZY = {
 }
 
 __all__ = [
-    "Model", "Wheel", "Track", "Contact", "Flat", "FlatKind", "Run", "new_flat_length",
+    "Model", "Wheel", "Track", "Contact", "ContactModel", "Flat", "FlatKind", "FlatMapping",
+    "Run", "new_flat_length",
     "simulate", "simulate_direct", "verify", "summary", "sweep", "envelopes", "moving_greens", "MovingGreens",
     "WheelrailError", "ParameterError", "ConfigError", "NumericalInstabilityError", "StudyError",
     "Limits", "__version__",

@@ -24,15 +24,14 @@ import scipy.linalg
 import scipy.sparse
 
 from . import wheel as wheel_mod
-from .contact import round_gap, static_approach
-from .core.contact import approach_for_force
+from .contact import kernel_record, static_approach
 from .core.profile import KIND_ROUNDED, rounded_flat_contour
-from .core.records import (ContactRecord, DirectState, FETrack, GreensTrack, HistoryRecord,
+from .core.records import (DirectState, FETrack, GreensTrack, HistoryRecord,
                            NewmarkWheel, OutputRecord, ProfileRecord, RoughnessRecord, RunRecord,
                            StateSpaceWheel)
 from .core.roughness import sample_roughness
 from .errors import NumericalInstabilityError, ParameterError
-from .flats import FlatGeometry, flat_geometry
+from .flats import FlatGeometry, angle_rate, flat_geometry
 from .greens import MovingGreens
 from .irregularities import roughness_table
 from .irregularities.profile_files import MAX_PROFILE_VALUE
@@ -83,7 +82,8 @@ def extra_flat_arrays(model: Model):
         See :func:`wheelrail.core.profile.extra_flats_below`.
     """
     extra = model.irregularities.extra_flats
-    geoms = [flat_geometry(ef.flat, model.wheel.radius) for ef in extra]
+    reduced = model.contact.reduced_wheel
+    geoms = [flat_geometry(ef.flat, model.wheel.radius, reduced=reduced) for ef in extra]
     return (np.array([g.code for g in geoms], dtype=np.int64),
             np.array([g.depth for g in geoms], dtype=float),
             np.array([g.half_angle for g in geoms], dtype=float),
@@ -147,11 +147,11 @@ def excitation_arrays(model: Model, x_start: float, x_end: float, roughness=None
 
 
 def start_approach(model: Model, x_start: float, rough, r_x0: float, r_dx: float) -> float:
-    """Approach [m] at which the bedding carries the preload at the start position.
+    """Approach [m] at which the contact model carries the preload at the start position.
 
-    The smooth reduced wheel (:func:`wheelrail.contact.static_approach`); with roughness,
-    on the gap of the round profile minus the roughness under the window at the start, so
-    that the run starts from F = P exactly.
+    The smooth wheel (:func:`wheelrail.contact.static_approach`); with roughness, on the gap
+    of the round profile minus the roughness under the contact at the start, so that the run
+    starts from F = P exactly.
 
     Parameters
     ----------
@@ -166,11 +166,8 @@ def start_approach(model: Model, x_start: float, rough, r_x0: float, r_dx: float
     ct, w = model.contact, model.wheel
     if rough.shape[0] == 0:
         return static_approach(ct, w.radius, w.preload)
-    xp = np.ascontiguousarray(ct.positions)
-    r = np.empty(len(xp))
-    sample_roughness(rough, r_x0, r_dx, float(x_start), xp, r)
-    kdx = ct.bedding_stiffness * ct.spring_spacing
-    delta = float(approach_for_force(float(w.preload), round_gap(ct, w.radius) - r, kdx))
+    delta = static_approach(ct, w.radius, w.preload, roughness=(rough, r_x0, r_dx),
+                            x=float(x_start))
     if not math.isfinite(delta):
         raise NumericalInstabilityError(
             f"no approach of the bedding carries the preload P = {w.preload:g} N at the start "
@@ -189,7 +186,8 @@ class Assembly:
     run : RunRecord
     track : GreensTrack or FETrack
     wheel : StateSpaceWheel or NewmarkWheel
-    contact : ContactRecord
+    contact : ContactRecord, HertzRecord or HalfspaceRecord
+        The contact model's record (:func:`wheelrail.contact.kernel_record`).
     profile : ProfileRecord
     roughness : RoughnessRecord
     out : OutputRecord
@@ -206,7 +204,7 @@ class Assembly:
     run: RunRecord
     track: tuple
     wheel: tuple
-    contact: ContactRecord
+    contact: tuple
     profile: ProfileRecord
     roughness: RoughnessRecord
     out: OutputRecord
@@ -229,7 +227,11 @@ class Assembly:
                           contact_length=o.contact_length[f:],
                           springs=o.springs[f:] if o.springs.shape[0] else o.springs,
                           track_loads=(o.track_loads[f:] if o.track_loads.shape[0]
-                                       else o.track_loads))
+                                       else o.track_loads),
+                          contact_area=(o.contact_area[f:] if o.contact_area.shape[0]
+                                        else o.contact_area),
+                          peak_pressure=(o.peak_pressure[f:] if o.peak_pressure.shape[0]
+                                         else o.peak_pressure))
 
 
 def _foh_weights(g: np.ndarray, dt: float, n_lags: int) -> np.ndarray:
@@ -279,14 +281,13 @@ def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool 
     x = x_run if x is None else np.asarray(x, dtype=float)
     n_steps = len(x)
     rough, r_x0, r_dx, extra = excitation_arrays(model, float(x[0]), float(x[-1]), roughness)
-    geom = flat_geometry(model.flat, w.radius)
-    xp = np.ascontiguousarray(ct.positions, dtype=float)
+    geom = flat_geometry(model.flat, w.radius, reduced=ct.reduced_wheel)
+    contact = kernel_record(ct, w.radius)
     run_rec = RunRecord(
         n_steps=int(n_steps), dt=float(run_time_step(model)), speed=float(run.speed),
         x_start=float(x[0]), x_impact=float(x_impact), preload=float(w.preload),
         static_approach=float(start_approach(model, float(x[0]), rough, r_x0, r_dx)),
         force_limit=float(FORCE_LIMIT_FACTOR * w.preload))
-    contact = ContactRecord(xp=xp, kdx=float(ct.bedding_stiffness * ct.spring_spacing))
     table = np.zeros((0, 4))
     if contour and geom.code == KIND_ROUNDED:
         table = np.empty((CONTOUR_INTERVALS + 1, 4))
@@ -294,16 +295,19 @@ def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool 
                              CONTOUR_INTERVALS, table)
     profile = ProfileRecord(
         radius=float(geom.radius), kind=int(geom.code), depth=float(geom.depth),
-        half_angle=float(geom.half_angle), true_radius=float(w.radius), extra_kind=extra[0],
+        half_angle=float(geom.half_angle), true_radius=float(w.radius),
+        angle_rate=float(angle_rate(model.flat, w.radius, ct.reduced_wheel)), extra_kind=extra[0],
         extra_depth=extra[1], extra_half_angle=extra[2], extra_angle=extra[3],
         contour=table)
     rough_rec = RoughnessRecord(values=rough, x0=r_x0, dx=r_dx,
                                 max=float(rough.max()) if rough.shape[0] else 0.0)
     out = OutputRecord(force=np.zeros(n_steps), xi_wheel=np.zeros(n_steps),
                        xi_rail=np.zeros(n_steps), contact_length=np.zeros(n_steps),
-                       springs=np.zeros((n_steps if spring_forces else 0, len(xp))),
+                       springs=np.zeros((n_steps if spring_forces else 0, len(contact.xp))),
                        xi_wheel0=np.zeros(1), state=np.zeros(5),
-                       track_loads=np.zeros((n_steps if n_loads else 0, int(n_loads))))
+                       track_loads=np.zeros((n_steps if n_loads else 0, int(n_loads))),
+                       contact_area=np.zeros(n_steps if ct.model.value == "halfspace" else 0),
+                       peak_pressure=np.zeros(n_steps if ct.model.value == "halfspace" else 0))
     return dict(run=run_rec, contact=contact, profile=profile, roughness=rough_rec, out=out,
                 x=x, geometry=geom)
 
@@ -488,6 +492,8 @@ def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = 
     out.xi_wheel0[0] = o.xi_wheel0[0]
     out.force[0], out.xi_wheel[0], out.xi_rail[0] = o.force[-1], o.xi_wheel[-1], o.xi_rail[-1]
     out.contact_length[0] = o.contact_length[-1]
+    if out.contact_area.shape[0]:
+        out.contact_area[0], out.peak_pressure[0] = o.contact_area[-1], o.peak_pressure[-1]
     if out.track_loads.shape[0]:
         out.track_loads[0] = o.track_loads[-1]
     return Assembly(track=track, wheel=before.wheel, state=before.state, **shared)

@@ -64,14 +64,16 @@ def check_window(model: Model) -> None:
     model : Model
     """
     flats = [model.flat] + [ef.flat for ef in model.irregularities.extra_flats]
-    required, suggested = window_needed(flats, model.wheel.radius)
+    required, suggested = window_needed(flats, model.wheel.radius, model.contact)
     a = model.contact.half_window
     if required > a:
         deepest = max(fl.depth for fl in flats if fl.kind is FlatKind.NEW)
+        wheel = "reduced wheel" if model.contact.reduced_wheel else "true wheel"
         raise ParameterError(
             f"Contact.half_window = {a!r} m is too short for a new flat {deepest * 1e3:g} mm "
             f"deep: its corners lie {(required - WINDOW_CLEARANCE) * 1e3:.1f} mm either side of its centre "
-            f"on the reduced wheel; valid range [{required * 1e3:.1f} mm, R/2); use e.g. "
+            f"on the {wheel} (Contact.model = {model.contact.model.value!r}); valid range "
+            f"[{required * 1e3:.1f} mm, R/2); use e.g. "
             f"{suggested:g} m (--half-window {suggested * 1e3:g})")
 
 
@@ -330,6 +332,11 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
     spring_forces : bool
         Whether the spring forces are stored.
     """
+    if spring_forces and not model.contact.reduced_wheel:
+        raise ParameterError(
+            f"spring forces (spring_forces=True, --springs) are the forces of the Winkler "
+            f"bedding's springs; Contact.model = {model.contact.model.value!r} has none (the "
+            f"half-space's result holds its contact area and peak pressure)")
     check_time_step(model)
     check_window(model)
     check_track_length(model, solver)
@@ -418,6 +425,13 @@ def raise_for_status(status, step, x, dt, force_limit, contact, geom, what,
             f"the contact equation of the {what} did not converge at t = {step * dt:.4g} s "
             f"(x = {x[step]:.4g} m): the gap function holds non-finite or absurd values; "
             f"check the roughness and irregularities of the model")
+    if status == STATUS_EDGE and not contact.reduced_wheel:
+        raise ParameterError(
+            f"the contact patch of the half-space spread to the edge of its potential contact "
+            f"area at x = {x[step]:.4g} m: Contact.half_window = {contact.half_window!r} m "
+            f"(along the rail, it must hold the flat's contact) or Contact.half_width = "
+            f"{contact.half_width!r} m (across) is too short; enlarge the one the patch "
+            f"reached, e.g. by 10 mm", field="Contact.half_window")
     if status == STATUS_EDGE:
         a, R_red = contact.half_window, geom.radius
         rough = None

@@ -1,8 +1,26 @@
-"""The Winkler contact model (paper section 3.2): forces, Hertz approach, linearisation, and
-the one rule for the contact window's length.
+"""The contact models between wheel and rail, the Hertz approach, linearisation, and the one
+rule for the contact window's length.
 
-Public wrappers around :mod:`wheelrail.core.contact`: they unpack the dataclasses and call
-the kernels with plain arrays.
+Four models (:class:`~wheelrail.parameters.ContactModel`, ``Contact.model``), each a kernel
+record and its functions behind the one interface of :mod:`wheelrail.core.contact` (the
+force as a monotone function of the approach on the current geometry), so that both time
+steppings, the steady state and the static start take any of them:
+
+* ``winkler`` (the paper's): the bedding of independent springs E / (2 (1 - nu^2)) per unit
+  length on the reduced wheel R* = R/2 (:mod:`wheelrail.core.contact`); on a smooth wheel it
+  carries the Hertz force F = C_H delta^1.5, C_H = (4/3) E / (2 (1 - nu^2)) sqrt(R);
+* ``hertz``: one spring with that law excited by the wheel-centre trajectory of the rigid
+  wheel (radius R) with its flats on a rigid rail (:mod:`wheelrail.core.hertz`);
+* ``hertz-profile``: the same spring excited by the flat's depth at the nominal contact point;
+* ``halfspace``: elastic half-spaces over a grid of square elements along and across the rail,
+  with the real wheel profile (radius R) and the transverse radii of rail and wheel, the
+  pressures solved exactly with contact possible anywhere (:mod:`wheelrail.core.halfspace`).
+  The defaults (flat tread, rail head of 0.45 m) make the smooth-wheel contact a circle of
+  radius a = sqrt(R delta), so that its force-approach curve is the same Hertz law.
+
+:func:`kernel_record` builds a model's record from a Model; the Winkler helpers
+(:func:`spring_forces`, :func:`normal_force`, :func:`round_gap`) unpack the dataclasses and
+call the kernels with plain arrays.
 """
 
 from __future__ import annotations
@@ -13,13 +31,20 @@ import math
 import numpy as np
 
 from .core.contact import approach_for_force, bedding_force
+from .core.contact_models import static_contact_approach
+from .core.halfspace import HS_N, HalfspaceRecord, halfspace_geometry, halfspace_solve, \
+    halfspace_workspace, influence_table
+from .core.hertz import EXCITATION_PROFILE, EXCITATION_TRAJECTORY, HertzRecord
 from .core.profile import round_profile
+from .core.records import ContactRecord, ProfileRecord, RoughnessRecord
+from .core.roughness import sample_roughness
 from .flats import Flat, FlatKind, flat_geometry
-from .parameters import Contact
+from .parameters import Contact, ContactModel
 
-__all__ = ["hertz_approach", "spring_forces", "normal_force", "static_approach",
+__all__ = ["hertz_approach", "hertz_constant", "spring_forces", "normal_force", "static_approach",
            "linear_contact_stiffness", "round_gap", "WINDOW_CLEARANCE", "WINDOW_MARGIN",
-           "suggested_half_window", "window_needed", "widen_window"]
+           "suggested_half_window", "window_needed", "widen_window", "kernel_record",
+           "contact_wheel_radius", "window_half_length", "transverse_gap", "halfspace_pressure", "HalfspacePressure"]
 
 #: clearance [m] that a new flat's corner must keep from the end of the contact window
 WINDOW_CLEARANCE = 2e-3
@@ -38,21 +63,24 @@ def suggested_half_window(half_length: float) -> float:
     return math.ceil((half_length + WINDOW_MARGIN) * 1e3 - 1e-9) / 1e3
 
 
-def window_needed(flats, wheel_radius: float):
+def window_needed(flats, wheel_radius: float, contact: Contact | None = None):
     """Half-lengths [m] of the contact window that the flats need: the least and a suggestion.
 
     The sharp corners of a new flat carry the contact while they pass, so both must lie
     inside [-a', a'] with some clearance when the flat's centre is at the bottom:
-    a' >= l0*/2 + WINDOW_CLEARANCE (l0* the flat's length on the reduced wheel R/2).  The
+    a' >= l0*/2 + WINDOW_CLEARANCE (l0* the flat's length on the wheel of the contact model:
+    the reduced wheel R/2 of the bedding, the true wheel of the half-space).  The
     suggestion is l0*/2 + WINDOW_MARGIN rounded up to whole mm.  Rounded flats end
     tangentially and need nothing (the kernels still stop a run whose contact zone reaches
-    the window's edge).
+    the window's edge); the Hertz springs have no window and need nothing either.
 
     Parameters
     ----------
     flats : iterable of Flat
     wheel_radius : float, m
         True wheel radius R.
+    contact : Contact, optional
+        The contact model (default: the Winkler bedding).
 
     Returns
     -------
@@ -61,7 +89,11 @@ def window_needed(flats, wheel_radius: float):
     suggested : float, m
         0 when no flat is new.
     """
-    half = max((flat_geometry(fl, wheel_radius).length / 2 for fl in flats
+    model = ContactModel.WINKLER if contact is None else contact.model
+    if model in (ContactModel.HERTZ, ContactModel.HERTZ_PROFILE):
+        return 0.0, 0.0
+    reduced = model is ContactModel.WINKLER
+    half = max((flat_geometry(fl, wheel_radius, reduced=reduced).length / 2 for fl in flats
                 if fl.kind is FlatKind.NEW), default=None)
     if half is None:
         return 0.0, 0.0
@@ -91,7 +123,7 @@ def widen_window(contact: Contact, depths, wheel_radius: float, *,
         is longer (Figure 9's study).
     """
     flats = [Flat(kind=FlatKind.NEW, depth=d) for d in depths if d > 0]
-    required, suggested = window_needed(flats, wheel_radius)
+    required, suggested = window_needed(flats, wheel_radius, contact)
     if only_if_too_short and required <= contact.half_window:
         return contact
     if suggested > contact.half_window:
@@ -160,18 +192,231 @@ def round_gap(contact: Contact, wheel_radius: float) -> np.ndarray:
     return out
 
 
-def static_approach(contact: Contact, wheel_radius: float, force: float) -> float:
-    """Approach [m] at which the discrete bedding on the reduced smooth wheel carries ``force``.
+def static_approach(contact: Contact, wheel_radius: float, force: float, *, roughness=None,
+                    x: float = 0.0) -> float:
+    """Approach [m] at which the contact model carries ``force`` on the round wheel.
+
+    The discrete bedding on the reduced wheel, the Hertz law, or the half-space's exact
+    solution on its grid; with ``roughness``, on the round wheel's gap less the roughness
+    under the contact at the wheel-centre position ``x``.  NaN when no approach carries it
+    (non-finite or absurd roughness).
 
     Parameters
     ----------
     contact : Contact
     wheel_radius : float, m
-        True wheel radius R (the bedding acts on R* = R/2).
+        True wheel radius R.
+    force : float, N
+    roughness : tuple (values, x0, dx), optional
+        Combined roughness table [m] at track positions x0 + i dx [m].
+    x : float, m
+        Wheel-centre position (with ``roughness``).
+    """
+    if contact.model is ContactModel.WINKLER:
+        kdx = contact.bedding_stiffness * contact.spring_spacing
+        gap = round_gap(contact, wheel_radius)
+        if roughness is not None:
+            values, x0, dx = roughness
+            r = np.empty(len(gap))
+            sample_roughness(np.ascontiguousarray(values, dtype=float), float(x0), float(dx),
+                             float(x), np.ascontiguousarray(contact.positions), r)
+            gap = gap - r
+        return float(approach_for_force(float(force), gap, kdx))
+    rough = _NO_ROUGHNESS
+    if roughness is not None:
+        values, x0, dx = roughness
+        values = np.ascontiguousarray(values, dtype=float)
+        rough = RoughnessRecord(values=values, x0=float(x0), dx=float(dx),
+                                max=float(values.max()) if values.shape[0] else 0.0)
+    rec = kernel_record(contact, wheel_radius)
+    return float(static_contact_approach(rec, _round_profile(contact, wheel_radius), rough,
+                                         float(x), float(force)))
+
+
+_NO_ROUGHNESS = RoughnessRecord(values=np.zeros(0), x0=0.0, dx=1.0, max=0.0)
+
+
+def _round_profile(contact: Contact, wheel_radius: float) -> ProfileRecord:
+    """The kernels' profile record of the round wheel the contact model acts on."""
+    e = np.zeros(0)
+    return ProfileRecord(radius=float(contact_wheel_radius(contact, wheel_radius)), kind=0,
+                         depth=0.0, half_angle=0.0, true_radius=float(wheel_radius),
+                         angle_rate=1.0 / float(wheel_radius),
+                         extra_kind=np.zeros(0, dtype=np.int64), extra_depth=e,
+                         extra_half_angle=e, extra_angle=e, contour=np.zeros((0, 4)))
+
+
+def window_half_length(contact: Contact) -> float:
+    """The largest |x'| [m] at which the contact model reads the wheel profile: the last
+    spring of the bedding, the last element centre of the half-space (the Hertz springs read
+    the whole wheel; they get the bedding's window, within which the flat's passage is
+    stepped).
+
+    Parameters
+    ----------
+    contact : Contact
+    """
+    a = float(contact.positions[-1])
+    if contact.model is ContactModel.HALFSPACE:
+        a = max(a, (contact.halfspace_grid[0] // 2) * contact.element_size)
+    return a
+
+
+def contact_wheel_radius(contact: Contact, wheel_radius: float) -> float:
+    """Radius [m] of the wheel the contact model's profile is built on: R* = R/2 for the
+    bedding, R for the others.
+
+    Parameters
+    ----------
+    contact : Contact
+    wheel_radius : float, m
+        True wheel radius R.
+    """
+    return wheel_radius / 2 if contact.reduced_wheel else wheel_radius
+
+
+def hertz_constant(contact: Contact, wheel_radius: float) -> float:
+    """Hertz constant C_H = (4/3) E / (2 (1 - nu^2)) sqrt(R) [N/m^1.5] of the smooth wheel.
+
+    Parameters
+    ----------
+    contact : Contact
+    wheel_radius : float, m
+        True wheel radius R.
+    """
+    return 4.0 / 3.0 * contact.bedding_stiffness * math.sqrt(wheel_radius)
+
+
+def transverse_gap(contact: Contact, y) -> np.ndarray:
+    """Transverse gap [m] of rail head and wheel tread at the positions ``y`` [m] across the
+    rail: R - sqrt(R^2 - y^2) of each transverse radius (nothing for a flat one, R = 0).
+
+    Parameters
+    ----------
+    contact : Contact
+    y : array_like, m
+    """
+    y = np.asarray(y, dtype=float)
+    out = np.zeros_like(y)
+    for R in (contact.rail_transverse_radius, contact.wheel_transverse_radius):
+        if R > 0:
+            out += y * y / (R + np.sqrt(R * R - y * y))      # R - sqrt(R^2 - y^2), no cancellation
+    return out
+
+
+def kernel_record(contact: Contact, wheel_radius: float):
+    """The kernel record of ``contact``'s model (:mod:`wheelrail.core.contact_models`).
+
+    Parameters
+    ----------
+    contact : Contact
+    wheel_radius : float, m
+        True wheel radius R.
+
+    Returns
+    -------
+    ContactRecord, HertzRecord or HalfspaceRecord
+    """
+    model = contact.model
+    if model is ContactModel.WINKLER:
+        return ContactRecord(xp=np.ascontiguousarray(contact.positions, dtype=float),
+                             kdx=float(contact.bedding_stiffness * contact.spring_spacing))
+    if model in (ContactModel.HERTZ, ContactModel.HERTZ_PROFILE):
+        mode = EXCITATION_TRAJECTORY if model is ContactModel.HERTZ else EXCITATION_PROFILE
+        return HertzRecord(xp=np.zeros(1), constant=float(hertz_constant(contact, wheel_radius)),
+                           radius=float(wheel_radius), excitation=int(mode))
+    return _halfspace_record(contact)
+
+
+_HALFSPACE_MEMO: dict = {}
+
+
+def _halfspace_record(contact: Contact) -> HalfspaceRecord:
+    """The half-space record (its influence table computed once per grid and material)."""
+    h = contact.element_size
+    nx, ny = contact.halfspace_grid
+    key = (nx, ny, h, contact.bedding_stiffness, contact.rail_transverse_radius,
+           contact.wheel_transverse_radius)
+    rec = _HALFSPACE_MEMO.get(key)
+    if rec is None:
+        xp = (np.arange(nx) - nx // 2) * h
+        yp = (np.arange(ny) - ny // 2) * h
+        table = np.empty((nx, ny))
+        influence_table(nx, ny, h, h, float(contact.bedding_stiffness), table)
+        rec = HalfspaceRecord(xp=np.ascontiguousarray(xp), yp=np.ascontiguousarray(yp),
+                              zy=np.ascontiguousarray(transverse_gap(contact, yp)),
+                              influence=table, element_area=float(h * h))
+        if len(_HALFSPACE_MEMO) >= 8:
+            _HALFSPACE_MEMO.pop(next(iter(_HALFSPACE_MEMO)))
+        _HALFSPACE_MEMO[key] = rec
+    return rec
+
+
+@dataclasses.dataclass(frozen=True)
+class HalfspacePressure:
+    """The half-space's static contact of the smooth wheel under a load.
+
+    Attributes
+    ----------
+    x : ndarray (n_x,), m
+        Element centres along the rail.
+    y : ndarray (n_y,), m
+        Element centres across the rail.
+    pressure : ndarray (n_x, n_y), Pa
+        Pressure of each element.
+    approach : float, m
+        Approach of wheel and rail under the load.
+    force : float, N
+        The load.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    pressure: np.ndarray
+    approach: float
+    force: float
+
+    def semi_axes(self) -> tuple:
+        """Semi-axes (a along, b across the rail) [m] from the second moments of the
+        pressure: for Hertz's p0 sqrt(1 - x^2/a^2 - y^2/b^2), a^2 = 5 sum x^2 p / sum p."""
+        p = self.pressure
+        total = p.sum()
+        a = math.sqrt(5.0 * float((self.x[:, None] ** 2 * p).sum()) / total)
+        b = math.sqrt(5.0 * float((self.y[None, :] ** 2 * p).sum()) / total)
+        return a, b
+
+    @property
+    def area(self) -> float:
+        """Contact area [m2]: the elements in contact."""
+        h = self.x[1] - self.x[0]
+        return float(np.count_nonzero(self.pressure > 0) * h * h)
+
+
+def halfspace_pressure(contact: Contact, wheel_radius: float, force: float) -> HalfspacePressure:
+    """The pressures [Pa] of the half-space model on the smooth wheel under ``force`` [N].
+
+    Parameters
+    ----------
+    contact : Contact
+        With ``model = "halfspace"`` (its grid, material and transverse radii).
+    wheel_radius : float, m
+        Rolling radius R.
     force : float, N
     """
-    kdx = contact.bedding_stiffness * contact.spring_spacing
-    return float(approach_for_force(float(force), round_gap(contact, wheel_radius), kdx))
+    if contact.model is not ContactModel.HALFSPACE:
+        contact = dataclasses.replace(contact, model=ContactModel.HALFSPACE)
+    rec = kernel_record(contact, wheel_radius)
+    prof = _round_profile(contact, wheel_radius)
+    delta = static_approach(contact, wheel_radius, force)
+    ws = halfspace_workspace(rec, prof)
+    halfspace_geometry(rec, ws, 0.0, 0.0, math.inf, prof, _NO_ROUGHNESS)
+    F, d, n = halfspace_solve(rec, ws, float(delta), 0.0)
+    nx, ny = len(rec.xp), len(rec.yp)
+    p = np.zeros(nx * ny)
+    m = int(ws[13][HS_N])
+    p[ws[5][:m]] = ws[6][:m] / rec.element_area
+    return HalfspacePressure(x=rec.xp.copy(), y=rec.yp.copy(), pressure=p.reshape(nx, ny),
+                             approach=float(d), force=float(F))
 
 
 def linear_contact_stiffness(contact: Contact, wheel_radius: float, force: float) -> float:

@@ -152,7 +152,8 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     ds = make_dataset(model, asm.x, dt, out.force, out.xi_wheel, out.xi_rail,
                       out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
                       greens_time=0.0, wall_time=wall, x_impact=asm.run.x_impact,
-                      static_wheel=float(out.xi_wheel0[0]), compile_time=compile_time)
+                      static_wheel=float(out.xi_wheel0[0]), compile_time=compile_time,
+                      contact_area=out.contact_area, peak_pressure=out.peak_pressure)
     ds.attrs["solver"] = "direct"
     ds.attrs["setup_time_s"] = float(setup)
     ds.attrs.update(start="static", time_step=float(dt))
@@ -225,9 +226,11 @@ def _simulate_direct_steady(model: Model, spring_forces: bool, progress, readout
         raise NumericalInstabilityError(
             f"the direct time integration produced non-finite values; reduce the time step "
             f"(Run.time_step = {model.run.time_step:g} s), e.g. to {dt / 2:.2g} s")
+    area = {a: join(getattr(ra, a), getattr(oa, a)) if getattr(oa, a).shape[0] else None
+            for a in ("contact_area", "peak_pressure")}
     ds = make_dataset(model, x, dt, F, xiw, xir, clen, on.contact.xp, springs, greens_time=0.0,
                       wall_time=wall, x_impact=x_impact, static_wheel=float(ra.xi_wheel0[0]),
-                      compile_time=compile_time)
+                      compile_time=compile_time, **area)
     Fr = ra.force
     residual = float(np.max(np.abs(Fr[-n:] - Fr[-2 * n:-n]))) if len(Fr) >= 2 * n else float("inf")
     ds.attrs.update(solver="direct", setup_time_s=float(setup), start="steady",

@@ -15,7 +15,15 @@ name           content
                l = 1.76 l0 (paper Fig. 9)
 ``map``        highest force over the impact positions as contours over speed and depth, one
                panel per flat type, with the contour line of a force limit (a finished study)
+``contact-     Figure 6 for each contact model (:data:`CONTACT_SERIES`: the Winkler bedding
+models``       with both mappings of the flat, the two Hertz springs, the half-space), one
+               panel per flat type
 =============  =================================================================================
+
+``track-loads`` draws the pad and ballast forces of the sleepers around the impact over x for
+one run (default Figure 7(a)'s: rounded flat, 50 km/h, impact position 0.2); ``fig6``
+draws, with ``quantity``, the study's maxima of the pad or ballast force or of the rail
+bending moment instead of the contact force (the study then runs with track loads).
 
 Every function returns the matplotlib Figure (and saves it when ``path`` is given); the
 ``*_findings`` functions extract the numbers that the paper reports from the same data.
@@ -24,6 +32,7 @@ Parameters are SI (speeds m/s, depths m) like the rest of the API.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import inspect
 import math
@@ -39,6 +48,7 @@ from .parameters import Model
 from .results import summary
 from .solver import simulate
 from .studies import envelopes, sweep
+from .track_loads import TrackLoads
 from .units import KMH, MM
 
 __all__ = [
@@ -46,6 +56,7 @@ __all__ = [
     "FIG6_SPEEDS",
     "FIG9_DEPTHS",
     "FIG9_LENGTH_RATIO",
+    "FIG6_QUANTITIES",
     "greens_figure",
     "receptance_figure",
     "fig6_study",
@@ -60,6 +71,13 @@ __all__ = [
     "fig9",
     "fig9_findings",
     "map_figure",
+    "track_loads_figure",
+    "track_loads_findings",
+    "CONTACT_SERIES",
+    "contact_models_model",
+    "contact_models_study",
+    "contact_models_figure",
+    "contact_models_findings",
     "make_figure",
     "figure_options",
 ]
@@ -71,6 +89,11 @@ FIG6_SPEEDS = tuple(v * KMH for v in range(20, 201, 10))
 FIG9_DEPTHS = tuple(round(0.1 * i, 10) * MM for i in range(2, 21))
 #: Figure 9 rounded-flat length as a multiple of the new flat's length l0 of the same depth
 FIG9_LENGTH_RATIO = 1.76
+#: what ``fig6`` can draw over speed (:data:`wheelrail.plotting.STUDY_QUANTITIES`): the
+#: contact force [kN], the pad or ballast force [kN] or the rail bending moment [kN m]
+FIG6_QUANTITIES = tuple(plotting.STUDY_QUANTITIES)
+
+
 class FigureName(str, enum.Enum):
     """Figures that :func:`make_figure` draws."""
 
@@ -81,6 +104,8 @@ class FigureName(str, enum.Enum):
     FIG8 = "fig8"
     FIG9 = "fig9"
     MAP = "map"
+    TRACK_LOADS = "track-loads"
+    CONTACT_MODELS = "contact-models"
 
 
 def _model(model):
@@ -223,7 +248,7 @@ def receptance_figure(path=None, *, model=None, frequencies=None):
 # ---------------------------------------------------------------------------------- Fig. 6
 def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, client=None,
                scheduler=None, save=None, progress=True, cache=True, limits=None,
-               overwrite=False):
+               overwrite=False, track_loads=False):
     """The Figure 6 study: rounded and new flats of the model's depth over speed.
 
     Parameters
@@ -232,7 +257,7 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
         Base model; its flat depth and (rounded) length are used (default 0.9 mm, 100 mm).
     speeds : sequence of float, m/s
     positions : int or sequence of float, -
-    workers, client, scheduler, progress, cache, limits, overwrite
+    workers, client, scheduler, progress, cache, limits, overwrite, track_loads
         See :func:`wheelrail.studies.sweep`.
     save : str or Path, optional
         NetCDF file of the study (``out`` of :func:`~wheelrail.studies.sweep`: resumable).
@@ -241,7 +266,7 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
     return sweep(m, speeds=speeds, positions=positions, flats=("rounded", "new"),
                  depths=[m.flat.depth], length=m.flat.length, workers=workers, client=client,
                  scheduler=scheduler, out=save, progress=progress, cache=cache, limits=limits,
-                 overwrite=overwrite)
+                 overwrite=overwrite, track_loads=track_loads)
 
 
 def _study_or_run(study, runner, grid_given, name):
@@ -254,8 +279,8 @@ def _study_or_run(study, runner, grid_given, name):
 
 def fig6(path=None, *, model=None, study=None, speeds=None, positions=None, workers=None,
          client=None, scheduler=None, save=None, progress=True, cache=True, limits=None,
-         overwrite=False):
-    """Maximum and minimum contact force over speed (paper Fig. 6).
+         overwrite=False, quantity="contact_force"):
+    """Maximum and minimum contact force over speed (paper Fig. 6), or of a track load.
 
     Parameters
     ----------
@@ -269,15 +294,25 @@ def fig6(path=None, *, model=None, study=None, speeds=None, positions=None, work
         Default 40.
     workers, client, scheduler, save, progress, cache, limits, overwrite
         See :func:`fig6_study`.
+    quantity : str
+        What is drawn (:data:`FIG6_QUANTITIES`): ``"contact_force"`` (the maximum and
+        minimum contact force [N, drawn in kN]), ``"pad_force"`` (the highest and lowest
+        rail-seat force over the sleepers), ``"ballast_force"`` (the highest ballast force)
+        [N, drawn in kN] or ``"bending_moment"`` (the highest rail bending moment [N m,
+        drawn in kN m]) of every impact position; the last three run the study with track
+        loads (a finished ``study`` must hold them: ``wheelrail sweep --track-loads``).
     """
+    if quantity not in FIG6_QUANTITIES:
+        raise ParameterError(f"quantity = {quantity!r}: not one of "
+                             f"{', '.join(FIG6_QUANTITIES)}")
     grid = speeds is not None or positions is not None
     ds = _study_or_run(study, lambda: fig6_study(
         model, speeds=FIG6_SPEEDS if speeds is None else speeds,
         positions=40 if positions is None else positions, workers=workers, client=client,
         scheduler=scheduler, save=save, progress=progress, cache=cache, limits=limits,
-        overwrite=overwrite), grid, "fig6")
-    fig = plotting.plot_study_speed(ds, path=path)
-    fig.findings = fig6_findings(ds)
+        overwrite=overwrite, track_loads=quantity != "contact_force"), grid, "fig6")
+    fig = plotting.plot_study_speed(ds, path=path, quantity=quantity)
+    fig.findings = fig6_findings(ds, quantity)
     return fig
 
 
@@ -303,8 +338,17 @@ def _crossings(x, d):
     return out
 
 
-def fig6_findings(ds) -> dict:
+def fig6_findings(ds, quantity="contact_force") -> dict:
     """The numbers that the paper reports for Figure 6, from a speed study.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`wheelrail.studies.sweep` result over speed.
+    quantity : str
+        One of :data:`FIG6_QUANTITIES`; a track load adds, per flat type, its highest value
+        over the positions per speed (``max_pad_force_kN``, ``min_pad_force_kN``,
+        ``max_ballast_force_kN`` or ``max_bending_moment_kNm``).
 
     Returns
     -------
@@ -330,6 +374,10 @@ def fig6_findings(ds) -> dict:
             first_loss_kmh=None if math.isnan(fl) else round(fl * 3.6, 9),
             max_force_kN=[float(f) / 1e3 for f in y],
             spread_kN=[float(a - b) / 1e3 for a, b in zip(y, e["max_force_lowest"].values)])
+        loads = () if quantity == "contact_force" else plotting.STUDY_QUANTITIES[quantity][0]
+        for var in loads:
+            unit = "kNm" if var == "max_bending_moment" else "kN"
+            out[str(flat)][f"{var}_{unit}"] = [float(f) / 1e3 for f in e[var].values]
     flats = [str(f) for f in env["flat"].values]
     if "new" in flats and "rounded" in flats:
         d = env["max_force"].sel(flat="new").values - env["max_force"].sel(flat="rounded").values
@@ -583,7 +631,252 @@ def map_figure(path=None, *, study, limit=None):
     return plotting.plot_study_map(ds, path=path, limit=limit)
 
 
+# ---------------------------------------------------------------------------------- loads
+def track_loads_figure(path=None, *, model=None, speeds=(50 * KMH,), impact_position=0.2,
+                       sleepers=None, cache=True, limits=None):
+    """Pad and ballast forces of the sleepers around the impact over the wheel position.
+
+    One run of the model's flat (default the paper's Figure 7(a) case: rounded flat 0.9 mm x
+    100 mm at 50 km/h, impact position 0.2) with its track loads
+    (:func:`wheelrail.simulate` with ``track_loads``), drawn by
+    :func:`wheelrail.plotting.plot_track_loads`.  The run-out is lengthened (never
+    shortened) to half a bay past the last sleeper, so that the wheel passes every one.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+    model : Model, optional
+        The run's model (its flat, track and run settings).
+    speeds : sequence of one float, m/s
+        The train speed v.
+    impact_position : float, -
+        Fraction of a bay at which phi = 0.
+    sleepers : sequence of float, m, optional
+        Sleeper positions (whole multiples of L_S, x = 0 at a sleeper); default the four
+        nearest the impact, two before and two after (:class:`~wheelrail.track_loads.
+        TrackLoads`).
+    cache : bool or path
+    limits : wheelrail.checks.Limits, optional
+        How much the run may take (:func:`wheelrail.checks.check_resources`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        With ``findings`` (:func:`track_loads_findings`).
+    """
+    speeds = list(np.atleast_1d(speeds))
+    if len(speeds) != 1:
+        raise ParameterError(f"figure track-loads draws one run: give one speed, got "
+                             f"{len(speeds)}")
+    m = _model(model).replace(speed=float(speeds[0]), impact_position=float(impact_position))
+    spec = TrackLoads(sleepers=None if sleepers is None else tuple(np.atleast_1d(sleepers)))
+    s, _ = spec.resolve(m)
+    L = m.track.sleeper_spacing
+    reach = float(s.max()) + 0.5 * L - m.run.impact_position * L
+    if reach > m.run.run_out:
+        m = m.replace(run_out=reach)
+    ds = simulate(m, track_loads=spec, cache=cache, limits=limits)
+    fig = plotting.plot_track_loads(ds, path=path)
+    fig.findings = track_loads_findings(ds)
+    return fig
+
+
+def track_loads_findings(ds) -> dict:
+    """The track loads of one run [kN, kN m] and their dynamic factors (peak over static).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.simulate` with ``track_loads``.
+
+    Returns
+    -------
+    dict
+        ``max_force_kN`` (contact), ``max_pad_force_kN``, ``min_pad_force_kN``,
+        ``max_ballast_force_kN``, ``max_bending_moment_kNm``, their static values and
+        factors (:func:`wheelrail.results.summary`), and per sleeper position [m] its
+        highest pad and ballast force, ``sleepers``: ``{"x = 0 m": {"max_pad_force_kN":
+        ..., "max_ballast_force_kN": ...}}``.
+    """
+    s = summary(ds)
+    keys = ("max_force_kN", "max_pad_force_kN", "min_pad_force_kN", "max_ballast_force_kN",
+            "max_bending_moment_kNm", "static_pad_force_kN", "static_ballast_force_kN",
+            "static_bending_moment_kNm", "pad_force_factor", "ballast_force_factor",
+            "bending_moment_factor")
+    out = {k: s[k] for k in keys}
+    pad, ballast = ds["pad_force"].values, ds["ballast_force"].values
+    out["sleepers"] = {f"x = {float(x):g} m": dict(max_pad_force_kN=float(pad[:, j].max()) / 1e3,
+                                                   max_ballast_force_kN=float(
+                                                       ballast[:, j].max()) / 1e3)
+                       for j, x in enumerate(ds["sleeper_x"].values)}
+    return out
+
+
 # ---------------------------------------------------------------------------------- dispatch
+# ---------------------------------------------------------------------------------- contact models
+#: the series of the ``contact-models`` figure: label -> (Contact.model, Flat.mapping)
+CONTACT_SERIES = {
+    "winkler": ("winkler", "paper"),
+    "winkler time-preserving": ("winkler", "time-preserving"),
+    "hertz": ("hertz", "paper"),
+    "hertz-profile": ("hertz-profile", "paper"),
+    "halfspace": ("halfspace", "paper"),
+}
+
+
+def contact_models_model(model=None, series="winkler") -> Model:
+    """The base model of one series of :data:`CONTACT_SERIES`.
+
+    The contact model and the flat's mapping of the series; with the time-preserving mapping
+    the run-in shortened to fit one turn of the wheel, 2 pi R / sqrt(2) (to the longest in
+    whole 0.1 m, :func:`wheelrail.parameters.run_in_limit`); for the half-space the window
+    widened for a new flat of the model's depth on the true wheel
+    (:func:`wheelrail.contact.widen_window`).
+
+    Parameters
+    ----------
+    model : Model, optional
+    series : str
+        A key of :data:`CONTACT_SERIES`.
+    """
+    from .flats import Flat
+    from .parameters import run_in_limit
+
+    if series not in CONTACT_SERIES:
+        raise ParameterError(f"series = {series!r}: not one of {list(CONTACT_SERIES)}")
+    base = _model(model)
+    contact_model, mapping = CONTACT_SERIES[series]
+    flat = dataclasses.replace(base.flat, mapping=mapping)
+    run = base.run
+    if mapping == "time-preserving":
+        # the study's new and rounded flats: one turn of the wheel in 2 pi R / sqrt(2)
+        limit = run_in_limit(Flat(kind="new", depth=flat.depth, mapping=mapping),
+                             base.wheel.radius, base.irregularities)
+        run = dataclasses.replace(run, run_in=min(run.run_in, math.floor(limit * 10 + 1e-9) / 10))
+    contact = widen_window(dataclasses.replace(base.contact, model=contact_model), [flat.depth],
+                           base.wheel.radius, only_if_too_short=True)
+    return base.replace(contact=contact, flat=flat, run=run)
+
+
+def contact_models_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None,
+                         client=None, scheduler=None, save=None, progress=True, cache=True,
+                         limits=None, overwrite=False):
+    """The Figure 6 study (:func:`fig6_study`) for every series of :data:`CONTACT_SERIES`.
+
+    Parameters
+    ----------
+    model : Model, optional
+        Base model (default: the paper's flats, 0.9 mm deep, rounded 100 mm long).
+    speeds : sequence of float, m/s
+    positions : int or sequence of float, -
+    workers, client, scheduler, progress, cache, limits, overwrite
+        See :func:`wheelrail.studies.sweep`.
+    save : str or Path, optional
+        NetCDF file of the combined study; each series' study is kept beside it as
+        ``<stem>-<series>.nc`` (resumable, :func:`wheelrail.studies.sweep`).
+
+    Returns
+    -------
+    xarray.Dataset
+        The studies over (contact, flat, depth, speed, position), ``contact`` the series'
+        labels.
+    """
+    import xarray as xr
+
+    from .results import netcdf_encoding
+
+    parts = []
+    for label in CONTACT_SERIES:
+        part = None
+        if save is not None:
+            part = Path(save).with_name(f"{Path(save).stem}-{label.replace(' ', '-')}.nc")
+        ds = fig6_study(contact_models_model(model, label), speeds=speeds, positions=positions,
+                        workers=workers, client=client, scheduler=scheduler, save=part,
+                        progress=progress, cache=cache, limits=limits, overwrite=overwrite)
+        parts.append(ds.expand_dims(contact=[label]))
+    out = xr.concat(parts, "contact", combine_attrs="drop_conflicts")
+    out.attrs["title"] = "wheelrail contact models: Figure 6 for each contact model"
+    if save is not None:
+        out.to_netcdf(save, engine="netcdf4", encoding=netcdf_encoding(out))
+    return out
+
+
+def contact_models_findings(ds) -> dict:
+    """Per series and flat type: the highest maximum force over the positions at each speed
+    [kN], its largest value and speed, and the first speed with loss of contact.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`contact_models_study`.
+    """
+    v = np.round(ds["speed"].values * 3.6, 9)
+    out = dict(speeds_kmh=[float(x) for x in v])
+    for label in ds["contact"].values:
+        env = envelopes(ds.sel(contact=label, drop=True)).isel(depth=0)
+        per = {}
+        for flat in env["flat"].values:
+            e = env.sel(flat=flat)
+            y = e["max_force"].values / 1e3
+            fl = float(e["first_loss_speed"])
+            i = int(np.argmax(y))
+            per[str(flat)] = dict(max_force_kN=[float(f) for f in y], peak_kN=float(y[i]),
+                                  peak_kmh=float(v[i]),
+                                  first_loss_kmh=None if math.isnan(fl) else round(fl * 3.6, 9))
+        out[str(label)] = per
+    return out
+
+
+def _load_contact_models(study):
+    """A finished contact-models study: the Dataset, or read from its NetCDF file."""
+    if isinstance(study, (str, Path)):
+        import xarray as xr
+
+        with xr.open_dataset(study) as f:
+            ds = f.load()
+        where = str(study)
+    else:
+        ds, where = study, "the study"
+    if "contact" not in ds.dims or "max_force" not in ds or "speed" not in ds.dims:
+        raise ParameterError(f"{where} is not a contact-models study (dimensions contact, flat, "
+                             f"depth, speed, position: 'wheelrail figure contact-models "
+                             f"--save FILE.nc')")
+    return ds
+
+
+def contact_models_figure(path=None, *, model=None, study=None, speeds=None, positions=None,
+                          workers=None, client=None, scheduler=None, save=None, progress=True,
+                          cache=True, limits=None, overwrite=False):
+    """Figure 6 for each contact model, both mappings of the bedding, one panel per flat type.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+    model : Model, optional
+    study : xarray.Dataset or path, optional
+        A finished study (:func:`contact_models_study`, ``--save``); otherwise it is run.
+    speeds : sequence of float, m/s, optional
+        Default :data:`FIG6_SPEEDS`.
+    positions : int or sequence of float, -, optional
+        Default 40.
+    workers, client, scheduler, save, progress, cache, limits, overwrite
+        See :func:`contact_models_study`.
+    """
+    if study is not None:
+        if speeds is not None or positions is not None:
+            raise ParameterError("give either a finished study or grid options, not both")
+        ds = _load_contact_models(study)
+    else:
+        ds = contact_models_study(
+            model, speeds=FIG6_SPEEDS if speeds is None else speeds,
+            positions=40 if positions is None else positions, workers=workers, client=client,
+            scheduler=scheduler, save=save, progress=progress, cache=cache, limits=limits,
+            overwrite=overwrite)
+    fig = plotting.plot_contact_models(ds, path=path)
+    fig.findings = contact_models_findings(ds)
+    return fig
+
+
 _FUNCTIONS = {
     FigureName.GREENS: greens_figure,
     FigureName.RECEPTANCE: receptance_figure,
@@ -592,6 +885,8 @@ _FUNCTIONS = {
     FigureName.FIG8: fig8,
     FigureName.FIG9: fig9,
     FigureName.MAP: map_figure,
+    FigureName.TRACK_LOADS: track_loads_figure,
+    FigureName.CONTACT_MODELS: contact_models_figure,
 }
 
 #: options that a figure without them silently ignores (they change nothing it draws)

@@ -5,6 +5,15 @@ The bedding reproduces Hertz contact only on the reduced radius R* = R/2 (docs/m
 flat is built on the reduced wheel with its true depth d: a new flat then has the shorter
 length l0* = 2 R* sin(Phi0*/2), cos(Phi0*/2) = 1 - d/R*; a rounded flat keeps the ratio of
 its length to the new flat of the same depth, l* = (l / l0) l0*.
+
+The wheel angle then follows the travelled distance by one of two mappings
+(:class:`FlatMapping`, :func:`angle_rate`): ``paper``, phi = x / R (one impact per true
+revolution; the reduced flat spans sqrt(2) times the angle of the real one, so it takes
+sqrt(2) times as long to pass the contact), or ``time-preserving``, phi = sqrt(2) x / R
+(the reduced wheel turns sqrt(2) times faster: the flat's depth and its passage time are
+both true, and the wheel turns once in 2 pi R / sqrt(2)).  The contact models that act on
+the true wheel (Hertz, half-space: :mod:`wheelrail.contact`) build the flat on it
+(``flat_geometry(..., reduced=False)``) and need no mapping.
 """
 
 from __future__ import annotations
@@ -19,7 +28,7 @@ from .core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
 from .errors import ParameterError
 from .validation import coerce_enum, param, validate
 
-__all__ = ["FlatKind", "Flat", "MIN_FLAT_DEPTH", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
+__all__ = ["FlatKind", "FlatMapping", "angle_rate", "Flat", "MIN_FLAT_DEPTH", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
            "profile"]
 
 
@@ -29,6 +38,33 @@ class FlatKind(str, enum.Enum):
     NONE = "none"        #: a round wheel
     NEW = "new"          #: newly formed flat: a chord with sharp edges, eqs (1)-(4)
     ROUNDED = "rounded"  #: rounded flat: cosine-shaped dip, eqs (5)-(8)
+
+
+class FlatMapping(str, enum.Enum):
+    """How the flat on the reduced wheel R* = R/2 follows the travelled distance (module
+    docstring)."""
+
+    PAPER = "paper"                      #: phi = x / R: true depth, sqrt(2) x the passage time
+    TIME_PRESERVING = "time-preserving"  #: phi = sqrt(2) x / R: true depth and passage time
+
+
+def angle_rate(flat, wheel_radius: float, reduced: bool = True) -> float:
+    """The wheel angle per distance travelled [rad/m]: 1 / R, or sqrt(2) / R for the
+    time-preserving mapping on the reduced wheel.
+
+    Parameters
+    ----------
+    flat : Flat
+        The main flat (its mapping applies to the whole wheel).
+    wheel_radius : float, m
+        True wheel radius R.
+    reduced : bool
+        The profile is built on the reduced wheel (the Winkler bedding); on the true wheel
+        the mapping does not apply.
+    """
+    if reduced and flat.mapping is FlatMapping.TIME_PRESERVING:
+        return math.sqrt(2.0) / wheel_radius
+    return 1.0 / wheel_radius
 
 
 def new_flat_length(depth: float, radius: float) -> float:
@@ -78,14 +114,20 @@ class Flat:
         True length l of a rounded flat on the real wheel; it must exceed the length l0 of
         the new flat of the same depth.  Ignored for new flats (their length follows from
         the depth) and for a round wheel.
+    mapping : FlatMapping
+        ``paper`` (phi = x / R) or ``time-preserving`` (phi = sqrt(2) x / R): how the flat
+        on the reduced wheel of the Winkler bedding follows the distance travelled
+        (:func:`angle_rate`); it applies to the whole wheel, extra flats included.
     """
 
     kind: FlatKind = FlatKind.ROUNDED
     depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", symbol="d", lo_open=False)
     length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l")
+    mapping: FlatMapping = FlatMapping.PAPER
 
     def __post_init__(self):
         coerce_enum(self, "kind", FlatKind)
+        coerce_enum(self, "mapping", FlatMapping)
         validate(self)
 
 

@@ -35,12 +35,15 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ConfigError, ParameterError, WheelrailWarning
-from .flats import Flat, FlatKind, new_flat_length, rounded_flat_max_length
+from .flats import Flat, FlatKind, FlatMapping, angle_rate, new_flat_length, rounded_flat_max_length
 from .irregularities import Irregularities
 from .validation import coerce_enum, param, range_text, validate
 
 __all__ = [
     "FlatKind",
+    "FlatMapping",
+    "ContactModel",
+    "MAX_HALFSPACE_ELEMENTS",
     "Wheel",
     "Track",
     "Contact",
@@ -165,16 +168,53 @@ class Track:
         validate(self)
 
 
+class ContactModel(str, enum.Enum):
+    """The contact model between wheel and rail (:attr:`Contact.model`,
+    :mod:`wheelrail.contact`)."""
+
+    #: the paper's Winkler bedding of independent springs on the reduced wheel R* = R/2
+    WINKLER = "winkler"
+    #: one Hertz spring excited by the wheel-centre trajectory of the rigid wheel with its
+    #: flat on a rigid rail (true wheel, radius R)
+    HERTZ = "hertz"
+    #: one Hertz spring excited by the flat's depth at the nominal contact point
+    HERTZ_PROFILE = "hertz-profile"
+    #: non-Hertzian contact of two elastic half-spaces over a grid of rectangular elements
+    #: (true wheel, transverse radii of wheel and rail)
+    HALFSPACE = "halfspace"
+
+
+#: the most elements the half-space's potential contact area may have (the default grid has
+#: 51 x 31 = 1581): the factor of the contact set reserves 8 n^2 bytes of address space, of
+#: which the elements in contact use about 4 n_S^2
+MAX_HALFSPACE_ELEMENTS = 10000
+
+
+def _halfspace_grid(half_window: float, half_width: float, element_size: float) -> tuple:
+    """Elements (n_x, n_y) of the half-space grid: 2 round(a / h) + 1 along and across."""
+    return (2 * int(round(half_window / element_size)) + 1,
+            2 * int(round(half_width / element_size)) + 1)
+
+
 @dataclass(frozen=True)
 class Contact:
-    """Winkler bedding between wheel and rail (paper section 3.2, eq. 19).
+    """The contact between wheel and rail: its model and that model's parameters.
 
-    Independent springs of stiffness E / (2 (1 - nu^2)) per unit length, spaced
-    ``spring_spacing`` apart over the window [-half_window, half_window] around the nominal
-    contact point, acting on the wheel profile of the reduced radius R* = R/2.
+    ``winkler`` (the paper's, section 3.2, eq. 19): independent springs of stiffness
+    E / (2 (1 - nu^2)) per unit length, spaced ``spring_spacing`` apart over the window
+    [-half_window, half_window] around the nominal contact point, acting on the wheel
+    profile of the reduced radius R* = R/2.  ``hertz`` and ``hertz-profile``: one Hertz
+    spring F = C_H delta^1.5 with the constant of the smooth wheel,
+    C_H = (4/3) E / (2 (1 - nu^2)) sqrt(R), the law the bedding reproduces.  ``halfspace``:
+    the elastic half-space over (2 half_window) x (2 half_width) in square elements of
+    ``element_size``, with the transverse radii of rail and wheel; the defaults (a flat
+    tread and a rail head of 0.45 m, the default wheel radius) make the smooth-wheel contact
+    circular with the paper's Hertz law.  :mod:`wheelrail.contact` describes each.
 
     Attributes
     ----------
+    model : ContactModel
+        ``winkler`` (default), ``hertz``, ``hertz-profile`` or ``halfspace``.
     youngs_modulus : float, Pa
         Young's modulus E of wheel and rail.
     poisson_ratio : float, -
@@ -182,16 +222,39 @@ class Contact:
     half_window : float, m
         Half-length a' of the contact window; must hold the whole flat while it passes.
     spring_spacing : float, m
-        Distance between neighbouring contact springs.
+        Distance between neighbouring contact springs (``winkler``).
+    rail_transverse_radius : float, m
+        Transverse radius of the rail head (``halfspace``; 0.45 m, the default wheel radius,
+        so that the smooth-wheel contact is circular and follows the paper's Hertz law;
+        0: a flat head).
+    wheel_transverse_radius : float, m
+        Transverse radius of the wheel tread (``halfspace``; 0, the default: a flat tread,
+        an infinite radius).
+    element_size : float, m
+        Side of the square elements of the half-space's potential contact area
+        (``halfspace``).
+    half_width : float, m
+        Half-width across the rail of the half-space's potential contact area
+        (``halfspace``); shorter than the transverse radii.
     """
 
+    model: ContactModel = ContactModel.WINKLER
     youngs_modulus: float = param(210e9, "Pa", 1e6, 1e13, "Young's modulus", symbol="E")
     poisson_ratio: float = param(0.3, "-", 0.0, 0.5, "Poisson's ratio", symbol="nu", lo_open=False, hi_open=True)
     half_window: float = param(0.025, "m", 1e-3, 0.2, "contact window half-length", symbol="a'")
     spring_spacing: float = param(1e-4, "m", 1e-6, 5e-3, "contact spring spacing", symbol="dx'")
+    rail_transverse_radius: float = param(0.45, "m", 0.0, 1e6, "rail head transverse radius "
+                                          "(0: flat)", symbol="R_ry", lo_open=False)
+    wheel_transverse_radius: float = param(0.0, "m", 0.0, 1e6, "wheel tread transverse radius "
+                                           "(0: flat)", symbol="R_wy", lo_open=False)
+    element_size: float = param(1e-3, "m", 1e-5, 5e-3, "half-space element size", symbol="h")
+    half_width: float = param(0.015, "m", 1e-3, 0.1, "half-space area half-width", symbol="b'")
 
     def __post_init__(self):
+        coerce_enum(self, "model", ContactModel)
         validate(self)
+        if self.model is ContactModel.HALFSPACE:
+            self._check_halfspace()
         n = self.half_window / self.spring_spacing
         if n < 5:
             raise ParameterError(
@@ -201,6 +264,57 @@ class Contact:
                 reason=f"gives fewer than 5 springs per half window (half_window = "
                        f"{self.half_window!r} m)",
                 valid=(0.0, self.half_window / 5, True, False, "m"))
+
+    def _check_halfspace(self) -> None:
+        h = self.element_size
+        for name, half in (("half_window", self.half_window), ("half_width", self.half_width)):
+            if round(half / h) < 5:
+                raise ParameterError(
+                    f"Contact.element_size = {h!r} m gives fewer than 5 half-space elements per "
+                    f"{name} ({name} = {half!r} m); valid range (0, {half / 5:g}] m",
+                    field="Contact.element_size",
+                    reason=f"gives fewer than 5 half-space elements per {name} ({name} = "
+                           f"{half!r} m)", valid=(0.0, half / 5, True, False, "m"))
+        nx, ny = _halfspace_grid(self.half_window, self.half_width, h)
+        if nx * ny > MAX_HALFSPACE_ELEMENTS:
+            h_min = h
+            while math.prod(_halfspace_grid(self.half_window, self.half_width, h_min)) > \
+                    MAX_HALFSPACE_ELEMENTS:
+                h_min *= 1.01
+            raise ParameterError(
+                f"Contact.element_size = {h!r} m gives {nx} x {ny} = {nx * ny} half-space "
+                f"elements over the potential contact area (2 half_window x 2 half_width), "
+                f"more than {MAX_HALFSPACE_ELEMENTS}; valid range [{h_min:.3g}, 0.005] m "
+                f"(or a shorter window or width)", field="Contact.element_size",
+                reason=f"gives {nx * ny} half-space elements, more than {MAX_HALFSPACE_ELEMENTS}",
+                valid=(h_min, 5e-3, False, False, "m"))
+        radii = [r for r in (self.rail_transverse_radius, self.wheel_transverse_radius) if r > 0]
+        if not radii:
+            raise ParameterError(
+                "Contact.rail_transverse_radius = 0 and Contact.wheel_transverse_radius = 0: "
+                "a flat rail head under a flat tread touch along a line across the whole "
+                "area; give the rail head's transverse radius, valid range (0, 1e+06] m",
+                field="Contact.rail_transverse_radius",
+                reason="a flat head under a flat tread touch along a line",
+                valid=(0.0, 1e6, True, False, "m"))
+        r_min = min(radii)
+        if not self.half_width < r_min:
+            raise ParameterError(
+                f"Contact.half_width = {self.half_width!r} m must be shorter than the transverse "
+                f"radii of rail and wheel ({r_min:g} m); valid range [0.001, {r_min:g}) m",
+                field="Contact.half_width",
+                reason=f"must be shorter than the transverse radii ({r_min:g} m)",
+                valid=(1e-3, r_min, False, True, "m"))
+
+    @property
+    def reduced_wheel(self) -> bool:
+        """Whether the model acts on the reduced wheel R* = R/2 (the Winkler bedding)."""
+        return self.model is ContactModel.WINKLER
+
+    @property
+    def halfspace_grid(self) -> tuple:
+        """Elements (n_x, n_y) of the half-space grid along and across the rail."""
+        return _halfspace_grid(self.half_window, self.half_width, self.element_size)
 
     @property
     def bedding_stiffness(self) -> float:
@@ -437,13 +551,15 @@ def _flat_angles(flat: Flat, irregularities: Irregularities) -> list[float]:
 
 
 def run_in_limit(model_or_flat, wheel_radius: float | None = None,
-                 irregularities: Irregularities | None = None) -> float:
+                 irregularities: Irregularities | None = None, reduced: bool = True) -> float:
     """Longest run-in [m] that no flat impact falls into (inf for a wheel without flats).
 
     A flat whose centre lies at the angle theta in [0, 2 pi) from the reference point hits
     at x_impact + R (theta - 2 pi m); the last hit before x_impact is R (2 pi - theta)
     earlier (2 pi R for theta = 0, the flat of ``Model.flat``).  The run-in starts at least
-    0.5 m after every such hit: run_in <= R min_k (2 pi - theta_k) - 0.5.
+    0.5 m after every such hit: run_in <= R min_k (2 pi - theta_k) - 0.5.  With the
+    time-preserving mapping of the flat (:func:`wheelrail.flats.angle_rate`) the wheel turns
+    once in 2 pi R / sqrt(2): R becomes R / sqrt(2).
 
     Parameters
     ----------
@@ -452,9 +568,13 @@ def run_in_limit(model_or_flat, wheel_radius: float | None = None,
         True wheel radius (with a Flat).
     irregularities : Irregularities, optional
         Extra flats (with a Flat).
+    reduced : bool
+        The flat is on the reduced wheel (the Winkler bedding; with a Flat), where its
+        mapping applies.
     """
     if isinstance(model_or_flat, Model):
         flat, R, irr = model_or_flat.flat, model_or_flat.wheel.radius, model_or_flat.irregularities
+        reduced = model_or_flat.contact.reduced_wheel
     else:
         flat, R = model_or_flat, float(wheel_radius)
         irr = Irregularities() if irregularities is None else irregularities
@@ -462,7 +582,7 @@ def run_in_limit(model_or_flat, wheel_radius: float | None = None,
     if not angles:
         return _INF
     gaps = [2 * math.pi - a if a > 0.0 else 2 * math.pi for a in angles]
-    return R * min(gaps) - _RUN_IN_MARGIN
+    return min(gaps) / angle_rate(flat, R, reduced) - _RUN_IN_MARGIN
 
 
 @dataclass(frozen=True)
@@ -536,7 +656,15 @@ class Model:
                         f"{where}.length = {ef.length!r} m: a rounded flat must be longer than "
                         f"the new flat of the same depth and fit on the reduced wheel; "
                         f"valid range ({l0:.6g}, {l_max:.6g}) m")
-        limit = run_in_limit(fl, R, self.irregularities)
+        if fl.mapping is FlatMapping.TIME_PRESERVING and not self.contact.reduced_wheel:
+            raise ParameterError(
+                f"Flat.mapping = 'time-preserving' maps the flat onto the reduced wheel of the "
+                f"Winkler bedding; Contact.model = {self.contact.model.value!r} acts on the "
+                f"true wheel and needs no mapping; use Flat.mapping = 'paper' (the default) or "
+                f"Contact.model = 'winkler'", field="Flat.mapping",
+                reason=f"applies to the Winkler bedding only (Contact.model = "
+                       f"{self.contact.model.value!r})")
+        limit = run_in_limit(fl, R, self.irregularities, reduced=self.contact.reduced_wheel)
         if limit <= 0:
             # no run-in fits: every one would hold an impact of the flat(s)
             gap = limit + _RUN_IN_MARGIN       # from the last impact before x_impact to it
@@ -554,14 +682,17 @@ class Model:
                                  field="Wheel.radius", reason=reason,
                                  valid=(r_min, 2.0, True, False, "m"))
         if fl.kind is not FlatKind.NONE and not self.irregularities.extra_flats:
-            circumference = 2 * math.pi * R
+            circumference = f"circumference {2 * math.pi * R:.4g} m"
+            if angle_rate(fl, R, self.contact.reduced_wheel) != 1.0 / R:
+                circumference = (f"with the time-preserving mapping once in 2 pi R / sqrt(2) = "
+                                 f"{2 * math.pi * R / math.sqrt(2):.4g} m")
             if self.run.run_in > limit:
                 raise ParameterError(
                     f"Run.run_in = {self.run.run_in!r} m: the run-in must end before the wheel "
-                    f"turns once (circumference {circumference:.4g} m) so that no earlier impact "
+                    f"turns once ({circumference}) so that no earlier impact "
                     f"falls into it; valid range (0, {limit:.4g}] m", field="Run.run_in",
-                    reason=f"the run-in must end before the wheel turns once (circumference "
-                           f"{circumference:.4g} m) so that no earlier impact falls into it",
+                    reason=f"the run-in must end before the wheel turns once ({circumference}) "
+                           f"so that no earlier impact falls into it",
                     valid=(0.0, limit, True, False, "m"))
         elif self.irregularities.extra_flats:
             if self.run.run_in > limit:

@@ -17,9 +17,13 @@ __all__ = [
     "plot_study_speed",
     "plot_study_depth",
     "plot_study_map",
+    "plot_track_loads",
     "plot_force_spectrum",
+    "plot_contact_models",
+    "CONTACT_STYLES",
     "flat_description",
     "FLAT_STYLES",
+    "STUDY_QUANTITIES",
     "SPECTRUM_F_MAX",
     "SPECTRUM_RANGE_DB",
 ]
@@ -139,7 +143,92 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     return fig
 
 
+def plot_track_loads(ds, path=None, title=None, xlim="sleepers"):
+    """Pad (upper) and ballast (lower) forces of each sleeper over the wheel position x.
+
+    A line per sleeper, labelled with its position, the static value under the preload
+    above the sleeper dashed, forces in kN (compression positive) and the impact position
+    marked, as the paper's Figure 7 draws the contact force.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.simulate` with ``track_loads`` (``pad_force``,
+        ``ballast_force`` [N] over (time, sleeper), ``sleeper_x`` [m], ``static_*`` [N]).
+    path : str or Path, optional
+        Save the figure there (PNG, PDF or SVG by extension).
+    title : str, optional
+        Default: the flat, the speed and the impact position.
+    xlim : "sleepers", None or (float, float), m
+        x range: "sleepers" from half a bay before the first sleeper to half a bay after
+        the last (within the run), None the whole run.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import numpy as np
+
+    from .errors import ParameterError
+
+    if "pad_force" not in ds or "ballast_force" not in ds:
+        raise ParameterError("the result holds no track loads: run it with "
+                             "wheelrail.simulate(model, track_loads=True) (wheelrail figure "
+                             "track-loads)")
+    plt = _plt()
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5), layout="constrained")
+    x = ds["x"].values
+    sx = ds["sleeper_x"].values
+    x_imp = ds.attrs.get("x_impact")
+    panels = (("pad_force", "rail-seat (pad) force [kN]"), ("ballast_force", "ballast force [kN]"))
+    for ax, (name, ylabel) in zip(axes, panels):
+        F = ds[name].values / 1e3
+        static = ds[f"static_{name}"].values / 1e3
+        for j, xs in enumerate(sx):
+            ax.plot(x, F[:, j], color=f"C{j}", lw=1.8 - 0.3 * (j % 3),
+                    label=f"sleeper at x = {xs:g} m")
+            ax.axvline(xs, color=f"C{j}", lw=0.6, ls=":")
+        if np.allclose(static, static[0], rtol=1e-6, atol=0.0):
+            ax.axhline(static[0], color="0.4", lw=0.9, ls="--",
+                       label="static, preload above the sleeper")
+        else:
+            for j, xs in enumerate(sx):
+                ax.axhline(static[j], color=f"C{j}", lw=0.9, ls="--",
+                           label=f"static, preload above x = {xs:g} m")
+        if x_imp is not None:
+            ax.axvline(x_imp, color="0.5", lw=0.8,
+                       label=_impact_label(ds.attrs) if ax is axes[1] else None)
+        ax.set_ylabel(f"{ylabel} (compression +)")
+        ax.axhline(0.0, color="0.6", lw=0.5)
+        ax.grid(True, lw=0.3)
+        ax.legend(loc="best", fontsize=7)
+    axes[1].set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)")
+    if title is None:
+        title = f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}"
+    axes[0].set_title(title, fontsize=11)
+    if isinstance(xlim, str) and xlim == "sleepers":
+        half = 0.5 * float(ds.attrs.get("track_sleeper_spacing", 0.0))
+        lo, hi = max(x[0], float(sx.min()) - half), min(x[-1], float(sx.max()) + half)
+        xlim = (lo, hi) if hi > lo else None
+    if xlim is not None and not isinstance(xlim, str):
+        axes[1].set_xlim(*xlim)
+    return _finish(fig, path)
+
+
 # ---------------------------------------------------------------------------- paper figures
+#: what a study figure over speed can draw: name -> (the study's variables, drawn per impact
+#: position, the axis label, the static variable of the study or None for the preload, the
+#: static line's label)
+STUDY_QUANTITIES = {
+    "contact_force": (("max_force", "min_force"), "contact force [kN]", None, "static load"),
+    "pad_force": (("max_pad_force", "min_pad_force"), "rail-seat (pad) force [kN]",
+                  "static_pad_force", "static, preload above the sleeper"),
+    "ballast_force": (("max_ballast_force",), "ballast force [kN]", "static_ballast_force",
+                      "static, preload above the sleeper"),
+    "bending_moment": (("max_bending_moment",), "rail bending moment [kN m]",
+                       "static_bending_moment", "static, preload above the rail point"),
+}
+
 #: marker and grey level per flat type, as in the paper's Figures 6 and 9
 FLAT_STYLES = {
     "rounded": dict(marker="o", color="0.25", label="rounded flat"),
@@ -351,11 +440,15 @@ def _series(ds):
     return out
 
 
-def _plot_study(ds, dim, scale, xlabel, series, title, path, title_size=None):
-    """Max and min force of every impact position over ``dim`` for each (flat, depth) series."""
+def _plot_study(ds, dim, scale, xlabel, series, title, path, title_size=None,
+                quantity="contact_force"):
+    """Max and min force of every impact position over ``dim`` for each (flat, depth) series
+    (or another of :data:`STUDY_QUANTITIES`)."""
     import numpy as np
 
     from .errors import ParameterError
+
+    names, ylabel, static, static_label = _study_quantity(ds, quantity)
 
     varied = [d for d in ds["max_force"].dims if d not in ("flat", "depth", "speed", "position")]
     if varied:
@@ -369,14 +462,18 @@ def _plot_study(ds, dim, scale, xlabel, series, title, path, title_size=None):
     xx = np.repeat(xv[:, None], n_pos, axis=1)
     for flat, sub, suffix in series:
         st = FLAT_STYLES.get(flat, dict(marker="x", color="k", label=flat))
-        for var in ("max_force", "min_force"):
+        which = "max and min" if len(names) == 2 else "max"
+        for var in names:
             F = sub[var].transpose(dim, "position").values / 1e3
             ax.plot(xx.ravel(), F.ravel(), ls="none", marker=st["marker"], ms=4, mfc="none",
                     mec=st["color"],
-                    label=f"{st['label']}{suffix} (max and min)" if var == "max_force" else None)
-    _static_line(ax, ds)
+                    label=f"{st['label']}{suffix} ({which})" if var == names[0] else None)
+    if static is None:
+        _static_line(ax, ds)
+    elif static in ds and ds[static].ndim == 0:
+        ax.axhline(float(ds[static]) / 1e3, color="0.5", lw=0.8, ls="--", label=static_label)
     ax.set_xlabel(xlabel)
-    ax.set_ylabel("contact force [kN]")
+    ax.set_ylabel(ylabel)
     ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
     ax.grid(True, lw=0.3)
     ax.legend(loc="best", fontsize=8)
@@ -384,7 +481,47 @@ def _plot_study(ds, dim, scale, xlabel, series, title, path, title_size=None):
     return _finish(fig, path)
 
 
-def plot_study_speed(ds, path=None, title=None):
+def _study_quantity(ds, quantity):
+    """The entry of ``quantity`` in :data:`STUDY_QUANTITIES` (the study's variables, axis
+    label, static variable and its label); ParameterError when the quantity is unknown or
+    the study lacks it."""
+    from .errors import ParameterError
+
+    if quantity not in STUDY_QUANTITIES:
+        raise ParameterError(f"quantity = {quantity!r}: not one of "
+                             f"{', '.join(STUDY_QUANTITIES)}")
+    names = STUDY_QUANTITIES[quantity][0]
+    missing = [n for n in names if n not in ds]
+    if missing:
+        raise ParameterError(f"the study holds no {', '.join(missing)}: run it with track "
+                             f"loads (wheelrail sweep --track-loads, sweep(track_loads=True)) "
+                             f"to draw the {quantity.replace('_', ' ')}")
+    return STUDY_QUANTITIES[quantity]
+
+
+def _points_words(ds, quantity) -> str:
+    """Where a study's track load ``quantity`` is taken, from its attributes: "sleepers at
+    x = -0.65, 0, 0.65, 1.3 m" ("" for the contact force or when not recorded)."""
+    key, what = (("track_load_rail_points", "rail points") if quantity == "bending_moment"
+                 else ("track_load_sleepers", "sleepers"))
+    if quantity == "contact_force" or key not in ds.attrs:
+        return ""
+    import numpy as np
+
+    xs = ", ".join(f"{float(v):g}" for v in np.atleast_1d(ds.attrs[key]))
+    return f", {what} at x = {xs} m"
+
+
+#: how a study figure's title names each quantity (the highest and lowest over its points)
+_QUANTITY_TITLES = {
+    "contact_force": "maximum and minimum contact force",
+    "pad_force": "maximum and minimum rail-seat (pad) force",
+    "ballast_force": "maximum ballast force",
+    "bending_moment": "maximum rail bending moment",
+}
+
+
+def plot_study_speed(ds, path=None, title=None, quantity="contact_force"):
     """Maximum and minimum contact force of every impact position over speed (paper Fig. 6).
 
     Parameters
@@ -393,16 +530,25 @@ def plot_study_speed(ds, path=None, title=None):
         A result of :func:`wheelrail.studies.sweep` with a ``speed`` dimension.
     path : str or Path, optional
     title : str, optional
+    quantity : str
+        What is drawn (:data:`STUDY_QUANTITIES`): ``"contact_force"`` (the maximum and the
+        minimum [kN]), ``"pad_force"`` (the highest and the lowest over the sleepers [kN]),
+        ``"ballast_force"`` [kN] or ``"bending_moment"`` [kN m] (the highest over the
+        sleepers or rail points) of a study with track loads, with its static value dashed.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    _study_quantity(ds, quantity)
     series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
     if title is None:
-        title = (f"maximum and minimum contact force over speed\n"
-                 f"{ds.sizes['position']} impact positions per speed")
-    return _plot_study(ds, "speed", 3.6, "train speed v [km/h]", series, title, path)
+        title = (f"{_QUANTITY_TITLES[quantity]} over speed\n"
+                 f"{ds.sizes['position']} impact positions per speed"
+                 f"{_points_words(ds, quantity)}")
+    return _plot_study(ds, "speed", 3.6, "train speed v [km/h]", series, title, path,
+                       title_size=10 if quantity != "contact_force" else None,
+                       quantity=quantity)
 
 
 def plot_study_depth(ds, path=None, title=None):
@@ -601,3 +747,61 @@ def plot_force_spectrum(spec, path=None, title=None, f_range=None):
                  f"rms {a.get('rms_force', 0) / 1e3:.2f} kN")
     ax1.set_title(title, fontsize=10)
     return _finish(fig, path)
+
+
+#: line style of each series of the contact-models figure (wheelrail.figures.CONTACT_SERIES)
+CONTACT_STYLES = {
+    "winkler": dict(color="tab:blue", ls="-", label="Winkler bedding (paper mapping)"),
+    "winkler time-preserving": dict(color="tab:cyan", ls="-",
+                                    label="Winkler bedding (time-preserving mapping)"),
+    "hertz": dict(color="tab:red", ls="-", label="Hertz spring on the wheel-centre trajectory"),
+    "hertz-profile": dict(color="tab:orange", ls=":", label="Hertz spring on the flat's profile"),
+    "halfspace": dict(color="k", ls="-", label="elastic half-space (non-Hertzian)"),
+}
+
+
+def plot_contact_models(ds, path=None, title=None):
+    """Figure 6 for each contact model: per flat type, the highest and lowest maximum force
+    over the impact positions (a band around a line of the highest) and the lowest minimum
+    force (thin) over speed, one colour per series.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Over (contact, flat, depth, speed, position), e.g.
+        :func:`wheelrail.figures.contact_models_study`.
+    path : str or Path, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _plt()
+    flats = [str(f) for f in ds["flat"].values]
+    fig, axes = plt.subplots(1, len(flats), figsize=(6.0 * len(flats), 6.0),
+                             layout="constrained", squeeze=False)
+    v = ds["speed"].values * 3.6
+    for ax, flat in zip(axes[0], flats):
+        for label in ds["contact"].values:
+            st = CONTACT_STYLES.get(str(label), dict(color="0.4", ls="-", label=str(label)))
+            sub = ds.sel(contact=label, flat=flat).isel(depth=0)
+            top = sub["max_force"].max("position").values / 1e3
+            low = sub["max_force"].min("position").values / 1e3
+            fmin = sub["min_force"].min("position").values / 1e3
+            ax.fill_between(v, low, top, color=st["color"], alpha=0.15, lw=0)
+            ax.plot(v, top, color=st["color"], ls=st["ls"], lw=1.6, label=st["label"])
+            ax.plot(v, fmin, color=st["color"], ls=st["ls"], lw=0.8)
+        _static_line(ax, ds)
+        depth = float(ds["depth"].values[0]) * 1e3
+        ax.set_title(f"{flat} flat, {depth:g} mm deep" if flat != "none" else "round wheel")
+        ax.set_xlabel("train speed v [km/h]")
+        ax.grid(True, lw=0.3)
+        ax.set_ylim(bottom=0.0)
+    axes[0][0].set_ylabel("contact force [kN]: max (band over the positions), min (thin)")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=3, fontsize=8)
+    fig.suptitle(title or f"maximum and minimum contact force over speed for each contact model, "
+                          f"{ds.sizes['position']} impact positions per speed", fontsize=11)
+    return _finish(fig, path)
+

@@ -15,12 +15,13 @@ import xarray as xr
 
 from ._version import __version__
 
-__all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "force_extrema", "summary",
+__all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
            "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
-                 x_impact, static_wheel, compile_time=0.0) -> xr.Dataset:
+                 x_impact, static_wheel, compile_time=0.0, contact_area=None,
+                 peak_pressure=None) -> xr.Dataset:
     """Label the kernel's output arrays as a Dataset (see :func:`wheelrail.solver.simulate`).
 
     Parameters
@@ -42,6 +43,9 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
     compile_time : float, s
         Time numba spent compiling the kernel (or loading it from its disk cache) before the
         time stepping; stored as ``compile_time_s`` when not zero.
+    contact_area, peak_pressure : ndarray (n,) or None, m2 and Pa
+        Contact area and largest contact pressure (the half-space contact model): the
+        variables ``contact_area`` and ``peak_pressure`` when given (and not empty).
     x_impact : float, m
         Where phi = 0.
     static_wheel : float, m
@@ -62,6 +66,11 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
             x=("time", x, dict(units="m", long_name="wheel centre position (0 at a sleeper)")),
         ),
     )
+    for name, values, unit, long_name in (
+            ("contact_area", contact_area, "m2", "area of the contact patch"),
+            ("peak_pressure", peak_pressure, "Pa", "largest contact pressure")):
+        if values is not None and len(values):
+            ds[name] = ("time", np.asarray(values), dict(units=unit, long_name=long_name))
     if springs is not None:
         ds = ds.assign_coords(x_prime=("x_prime", xp, dict(
             units="m", long_name="position in the contact window ahead of the wheel centre")))
@@ -131,6 +140,27 @@ def add_track_loads(ds: xr.Dataset, loads: dict, static: dict) -> xr.Dataset:
     return ds.assign(new)
 
 
+def track_load_peaks(loads) -> tuple:
+    """The per-run reduction of the track loads: the one rule of summaries and studies.
+
+    Parameters
+    ----------
+    loads : mapping
+        ``pad_force``, ``ballast_force`` [N] and ``bending_moment`` [N m] over (time, point):
+        a result Dataset or the arrays of :func:`wheelrail.track_loads.fast_track_loads`.
+
+    Returns
+    -------
+    max_pad_force, min_pad_force, max_ballast_force : float, N
+        Over the sleepers and the run.
+    max_bending_moment : float, N m
+        Over the rail points and the run.
+    """
+    pad = np.asarray(loads["pad_force"])
+    return (float(pad.max()), float(pad.min()), float(np.max(np.asarray(loads["ballast_force"]))),
+            float(np.max(np.asarray(loads["bending_moment"]))))
+
+
 def track_load_extrema(ds: xr.Dataset) -> dict:
     """The per-run reduction of the track loads (summaries and studies), SI units.
 
@@ -145,16 +175,15 @@ def track_load_extrema(ds: xr.Dataset) -> dict:
     """
     if "pad_force" not in ds:
         return {}
-    out = {}
+    peaks = track_load_peaks(ds)
+    out = dict(max_pad_force=peaks[0], min_pad_force=peaks[1], max_ballast_force=peaks[2],
+               max_bending_moment=peaks[3])
     for name in ("pad_force", "ballast_force", "bending_moment"):
         v = ds[name].values
         i = np.unravel_index(int(np.argmax(v)), v.shape)
-        peak = float(v[i])
         static = float(ds[f"static_{name}"].values[i[1]])
-        out[f"max_{name}"] = peak
         out[f"static_{name}"] = static
-        out[f"{name}_factor"] = peak / static if static else float("nan")
-    out["min_pad_force"] = float(ds["pad_force"].values.min())
+        out[f"{name}_factor"] = out[f"max_{name}"] / static if static else float("nan")
     return out
 
 

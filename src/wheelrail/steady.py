@@ -58,7 +58,8 @@ from .core.profile import KIND_NONE, window_half_angle
 from .core.records import HistoryRecord
 from .core.stepping import periodic_wheel, reference_rail, run_fast
 from .errors import NumericalInstabilityError
-from .flats import Flat, FlatKind, flat_geometry
+from .contact import window_half_length
+from .flats import Flat, FlatKind, angle_rate, flat_geometry
 from .greens import MovingGreens, cache_dir, load_checked, save_checked
 from .irregularities import Irregularities
 from .parameters import Model, Start
@@ -89,6 +90,8 @@ ENTRY_MARGIN = 2
 
 _ARRAYS = ("force", "contact_force", "wheel_displacement", "rail_displacement",
            "contact_length", "rail_history", "wheel_history", "scalars")
+#: arrays of one bay that only some contact models have (empty in the file otherwise)
+_AREA_ARRAYS = ("contact_area", "peak_pressure")
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,6 +131,8 @@ class SteadyState:
         Time the computation took (0 for a state read from the cache).
     key : dict
         What it was computed for (:func:`steady_key`).
+    contact_area, peak_pressure : ndarray (N,) or None, m2 and Pa
+        Contact area and peak pressure of that bay (the half-space contact model).
     """
 
     speed: float
@@ -147,6 +152,8 @@ class SteadyState:
     distance: float
     compute_time: float
     key: dict
+    contact_area: np.ndarray | None = None
+    peak_pressure: np.ndarray | None = None
 
     @property
     def mean_force(self) -> float:
@@ -234,7 +241,9 @@ def write_steady(st: SteadyState, path) -> None:
     arrays = {n: getattr(st, n) for n in _ARRAYS[:-1]}
     arrays["scalars"] = np.array([st.speed, st.dt, st.steps_per_bay, st.sleeper_spacing,
                                   st.xi_wheel0, st.residual, st.consistency, st.distance])
-    save_checked(path, st.key, {n: arrays[n] for n in _ARRAYS})
+    for n in _AREA_ARRAYS:
+        arrays[n] = np.zeros(0) if getattr(st, n) is None else getattr(st, n)
+    save_checked(path, st.key, {n: arrays[n] for n in _ARRAYS + _AREA_ARRAYS})
 
 
 def read_steady(path, key: dict | None = None) -> SteadyState | None:
@@ -245,7 +254,7 @@ def read_steady(path, key: dict | None = None) -> SteadyState | None:
     path : str or Path
     key : dict, optional
     """
-    loaded = load_checked(path, _ARRAYS, key)
+    loaded = load_checked(path, _ARRAYS + _AREA_ARRAYS, key)
     if loaded is None:
         return None
     stored, arrays = loaded
@@ -254,13 +263,15 @@ def read_steady(path, key: dict | None = None) -> SteadyState | None:
         n = int(stored["steps_per_bay"])
         if (sc.shape != (8,) or int(sc[2]) != n
                 or any(arrays[a].shape != (n,) for a in _ARRAYS[:-1])
-                or not all(np.all(np.isfinite(arrays[a])) for a in _ARRAYS)):
+                or any(arrays[a].shape not in ((0,), (n,)) for a in _AREA_ARRAYS)
+                or not all(np.all(np.isfinite(arrays[a])) for a in _ARRAYS + _AREA_ARRAYS)):
             return None
     except Exception:
         return None
+    area = {a: arrays[a] if arrays[a].shape[0] else None for a in _AREA_ARRAYS}
     return SteadyState(float(sc[0]), float(sc[1]), n, float(sc[3]),
                        *(arrays[a] for a in _ARRAYS[:-1]), float(sc[4]), float(sc[5]),
-                       float(sc[6]), float(sc[7]), 0.0, stored)
+                       float(sc[6]), float(sc[7]), 0.0, stored, **area)
 
 
 # ----------------------------------------------------------------------------- computation
@@ -300,10 +311,13 @@ def _sweep(asm: Assembly, st: SteadyState, contact) -> SteadyState:
                             asm.roughness, st.history(0, settle=False), out)
     raise_for_status(status, step, asm.x, run.dt, run.force_limit, contact, asm.geometry,
                      "steady-state computation")
+    area = {a: getattr(out, a).copy() if getattr(out, a).shape[0] else None
+            for a in _AREA_ARRAYS}
     return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, out.force,
                        out.xi_wheel, out.xi_rail, out.contact_length, st.rail_history,
                        st.wheel_history, st.xi_wheel0, st.residual,
-                       float(np.max(np.abs(out.force - st.force))), st.distance, 0.0, st.key)
+                       float(np.max(np.abs(out.force - st.force))), st.distance, 0.0, st.key,
+                       **area)
 
 
 def compute_steady_state(model: Model, greens: MovingGreens, *,
@@ -387,7 +401,8 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
     return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, st.contact_force,
                        st.wheel_displacement, st.rail_displacement, st.contact_length,
                        st.rail_history, st.wheel_history, st.xi_wheel0, st.residual,
-                       st.consistency, st.distance, time.perf_counter() - t0, key)
+                       st.consistency, st.distance, time.perf_counter() - t0, key,
+                       st.contact_area, st.peak_pressure)
 
 
 _MEMO: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
@@ -472,10 +487,12 @@ def stepped_range(model: Model, x) -> tuple[int, int]:
         Wheel-centre positions of the run.
     """
     x = np.asarray(x, dtype=float)
-    geom = flat_geometry(model.flat, model.wheel.radius)
+    reduced = model.contact.reduced_wheel
+    geom = flat_geometry(model.flat, model.wheel.radius, reduced=reduced)
     kinds, _, half_angles, angles = extra_flat_arrays(model)
-    phi = (x - model.run.impact_position * model.track.sleeper_spacing) / model.wheel.radius
-    a = float(model.contact.positions[-1])
+    phi = ((x - model.run.impact_position * model.track.sleeper_spacing)
+           * angle_rate(model.flat, model.wheel.radius, reduced))
+    a = window_half_length(model.contact)
     mask = np.zeros(len(x), dtype=bool)
     for kind, half, theta in [(geom.code, geom.half_angle, 0.0), *zip(kinds, half_angles, angles)]:
         if kind != KIND_NONE:
@@ -538,6 +555,9 @@ def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
     o.xi_wheel[idx] = steady.wheel_displacement[p]
     o.xi_rail[idx] = steady.rail_displacement[p]
     o.contact_length[idx] = steady.contact_length[p]
+    if o.contact_area.shape[0] and steady.contact_area is not None:
+        o.contact_area[idx] = steady.contact_area[p]
+        o.peak_pressure[idx] = steady.peak_pressure[p]
     if o.springs.shape[0]:
         xp, R = asm.contact.xp, asm.profile.radius
         base = R - np.sqrt(R * R - xp * xp)          # the round profile, as the kernel's

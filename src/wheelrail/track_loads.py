@@ -41,11 +41,10 @@ from pathlib import Path
 
 import numpy as np
 import scipy.fft
-import scipy.interpolate
 import scipy.linalg
 import scipy.sparse
 
-from .core.trackloads import accumulate_spectra
+from .core.trackloads import accumulate_spectra, resample_rows
 from .errors import ParameterError
 from .greens import (MovingGreens, SCHEMA, cache_dir, compute_tables, greens_key, key_hash,
                      load_checked, moving_greens, read_npz, save_checked, write_npz)
@@ -330,6 +329,24 @@ def reach_taper(track: Track, reach: int = REACH, taper: int = TAPER_BAYS) -> np
     return np.sin(0.5 * np.pi * np.minimum(lo, hi)) ** 2
 
 
+def _resample(H: np.ndarray, dt_raw: float, t: np.ndarray) -> np.ndarray:
+    """``H`` [..., n] sampled at k dt_raw, read at the times ``t`` [s] by cubic (4-point
+    Lagrange) interpolation: error O((w dt)^4), 1e-6 at 1 kHz and dt = 20 us."""
+    n = H.shape[-1]
+    s = t / dt_raw
+    k0 = np.clip(np.floor(s).astype(np.int64) - 1, 0, n - 4)
+    nodes = k0[:, None] + np.arange(4)[None, :]                      # (n_t, 4)
+    w = np.ones((len(t), 4))
+    for i in range(4):
+        for j in range(4):
+            if i != j:
+                w[:, i] *= (s - nodes[:, j]) / (i - j)
+    flat = np.ascontiguousarray(H.reshape(-1, n))
+    out = np.empty((flat.shape[0], len(t)))
+    resample_rows(flat, k0, w, out)
+    return out.reshape(H.shape[:-1] + (len(t),))
+
+
 def _spectra(H: np.ndarray, dt_raw: float, dt: float, duration: float):
     """First-order-hold weights at ``dt`` of nodal tables sampled at ``dt_raw``, as rfft
     spectra: (n_g, n_fft, S)."""
@@ -337,7 +354,7 @@ def _spectra(H: np.ndarray, dt_raw: float, dt: float, duration: float):
         t_raw = np.arange(H.shape[-1]) * dt_raw
         t = np.arange(int(round(duration / dt)) + 1) * dt
         t = t[t <= t_raw[-1] + 1e-12 * dt_raw]
-        H = scipy.interpolate.CubicSpline(t_raw, H, axis=-1)(t)
+        H = _resample(H, dt_raw, t)
     n_g = H.shape[-1]
     gp = np.zeros(H.shape[:-1] + (n_g + 1,))
     gp[..., :n_g] = H
@@ -345,7 +362,7 @@ def _spectra(H: np.ndarray, dt_raw: float, dt: float, duration: float):
     W[..., 1:] = dt * (gp[..., :n_g - 1] + 4 * gp[..., 1:n_g] + gp[..., 2:n_g + 1]) / 6.0
     W[..., 0] = dt * (2 * gp[..., 0] + gp[..., 1]) / 6.0
     n_fft = 1 << int(math.ceil(math.log2(2 * n_g)))
-    S = scipy.fft.rfft(W, n_fft, axis=-1).astype(np.complex64)
+    S = scipy.fft.rfft(W.astype(np.float32), n_fft, axis=-1).astype(np.complex64, copy=False)
     return n_g, n_fft, S
 
 

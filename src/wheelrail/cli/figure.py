@@ -9,38 +9,49 @@ from ..units import KN
 from .format import format_findings
 from .options import (FIGURE, NETCDF, add_impact_position_option, add_study_options, check_input,
                       check_outputs, grid_from_args, limits_from_args, model_from_args, number,
-                      overrides_from_args)
+                      overrides_from_args, parse_values)
 
-__all__ = ["FIGURE_NAMES", "add_parser", "cmd_figure"]
+__all__ = ["FIGURE_NAMES", "QUANTITIES", "add_parser", "cmd_figure"]
 
 #: the option of each keyword of :func:`wheelrail.figures.make_figure` that the command passes
 _OPTION = {"study": "--from", "save": "--save", "workers": "--workers",
            "scheduler": "--scheduler", "impact_position": "--impact-position",
            "frequencies": "--frequencies", "limits": "--max-memory/--max-time",
            "overwrite": "--overwrite", "limit": "--limit",
-           "speeds": "--speeds", "positions": "--positions", "depths": "--depths"}
+           "speeds": "--speeds", "positions": "--positions", "depths": "--depths",
+           "quantity": "--quantity", "sleepers": "--sleepers"}
 
 #: the figures of ``wheelrail figure`` (wheelrail.figures.FigureName; not imported for --help)
-FIGURE_NAMES = ["greens", "receptance", "fig6", "fig7", "fig8", "fig9", "map"]
+FIGURE_NAMES = ["greens", "receptance", "fig6", "fig7", "fig8", "fig9", "map", "track-loads",
+                "contact-models"]
+
+#: what ``figure fig6 --quantity`` draws (wheelrail.figures.FIG6_QUANTITIES)
+QUANTITIES = ["contact_force", "pad_force", "ballast_force", "bending_moment"]
 
 
 def add_parser(sub):
     """Add the ``figure`` subcommand to the subparsers ``sub``; returns its parser."""
     p = sub.add_parser(
-        "figure", help="draw a figure of the paper (greens, receptance, fig6 .. fig9) or a "
-                       "speed-by-depth map of a study (map)",
+        "figure", help="draw a figure of the paper (greens, receptance, fig6 .. fig9), a "
+                       "speed-by-depth map of a study (map) or the loads on the sleepers of a "
+                       "run (track-loads)",
         description=(
             "Draw a figure of the paper: greens (Fig. 4), receptance, fig6 (force over speed), "
             "fig7 (displacements and force over x), fig8 (force in the contact springs), fig9 "
             "(force over depth), map (highest force over speed and depth of a finished study, "
-            "--from, with the contour of --limit). fig6 and fig9 run their study unless --from "
-            "gives a finished one; the grid options make smaller versions. Units: km/h, mm, kN."))
+            "--from, with the contour of --limit), track-loads (pad and ballast forces of the "
+            "sleepers around the impact over x, one run), contact-models (fig6 for each contact "
+            "model: winkler with both mappings, hertz, hertz-profile, halfspace). fig6, fig9 and "
+            "contact-models run their study unless "
+            "--from gives a finished one; the grid options make smaller versions. Units: km/h, "
+            "mm, kN, kN m."))
     p.add_argument("name", choices=FIGURE_NAMES, help="which figure")
     p.add_argument("--out", required=True, metavar="FILE", help="output file, PNG, PDF or SVG by extension")
     add_study_options(
         p,
         speeds_help="speeds [km/h], START:STOP:STEP or a comma list (greens: 50,100,150; "
-                    "fig6: 20:200:10; fig7, fig8: 50,150; fig9: 100)",
+                    "fig6: 20:200:10; fig7, fig8: 50,150; fig9: 100; track-loads: one speed, "
+                    "50)",
         positions_help="fig6, fig9: impact positions, a number or fractions of a bay (default 40)",
         depths_help="fig9: flat depths [mm] (default 0.2:2.0:0.1)",
         workers_help="fig6, fig9: local worker processes (default: one per core)",
@@ -55,7 +66,22 @@ def add_parser(sub):
     p.add_argument("--overwrite", action="store_true",
                    help="fig6, fig9: let --save replace a file that holds another study or "
                         "another file (without it that is an error)")
-    add_impact_position_option(p, "fig7, fig8: fraction of a bay at which phi = 0 (default 0.2)")
+    add_impact_position_option(p, "fig7, fig8, track-loads: fraction of a bay at which phi = 0 "
+                                  "(default 0.2)")
+    p.add_argument("--quantity", choices=QUANTITIES,
+                   help="fig6: what is drawn over speed for every impact position: "
+                        "contact_force (default; maximum and minimum [kN]), pad_force (highest "
+                        "and lowest rail-seat force over the four sleepers around the impact "
+                        "bay [kN]), ballast_force (highest ballast force there [kN]) or "
+                        "bending_moment (highest rail bending moment above them and at their "
+                        "midspans [kN m]), each with its static value dashed; the last three "
+                        "run the study with track loads (--from: a study of wheelrail sweep "
+                        "--track-loads)")
+    p.add_argument("--sleepers", metavar="M",
+                   help="track-loads: sleeper positions [m], a comma list of whole multiples "
+                        "of the sleeper spacing (0.65 m by default; x = 0 at the sleeper that "
+                        "starts the impact bay); default the four nearest the impact, "
+                        "-0.65,0,0.65,1.3")
     p.add_argument("--frequencies", type=int, metavar="N",
                    help="receptance: number of frequencies from 20 Hz to 3 kHz (default 400)")
     p.set_defaults(func=cmd_figure)
@@ -86,10 +112,13 @@ def cmd_figure(args) -> int:
     limits = limits_from_args(args, study=True)
     from ..figures import figure_options, make_figure
 
+    sleepers = None
+    if args.sleepers is not None:
+        sleepers = parse_values(args.sleepers, "--sleepers")
     opts = dict(study=args.study, save=args.save, workers=args.workers,
                 scheduler=args.scheduler, impact_position=args.impact_position,
                 frequencies=args.frequencies, limits=limits, overwrite=args.overwrite or None,
-                limit=limit)
+                limit=limit, quantity=args.quantity, sleepers=sleepers)
     opts.update(grid)
     takes = figure_options(args.name)
     unused = [_OPTION[k] for k, v in opts.items() if v is not None and k not in takes]
@@ -108,7 +137,12 @@ def cmd_figure(args) -> int:
         opts["cache"] = False
     if args.quiet:
         opts["progress"] = False
-    fig = make_figure(args.name, args.out, **opts)
+    try:
+        fig = make_figure(args.name, args.out, **opts)
+    except ParameterError as exc:
+        if getattr(exc, "field", None) == "TrackLoads.sleepers":
+            raise ParameterError(f"--sleepers {args.sleepers}: {exc}") from None
+        raise
     findings = getattr(fig, "findings", None)
     import matplotlib.pyplot as plt
 

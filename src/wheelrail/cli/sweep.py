@@ -60,6 +60,13 @@ def add_parser(sub):
                         "track, contact, run (the field names of a --config file); repeat it to "
                         "vary several fields (each a dimension of the study). The track's "
                         "Green's functions are computed once per track variant")
+    p.add_argument("--track-loads", action="store_true",
+                   help="also keep per run the loads on the track at the four sleepers around "
+                        "the impact bay (x = -L_S, 0, L_S, 2 L_S) and the rail above them and "
+                        "at their midspans: the highest and lowest rail-seat (pad) force and "
+                        "the highest ballast force [N in --out, kN printed] and the highest "
+                        "rail bending moment [N m in --out, kN m printed]; about 2-3 times the "
+                        "study's time")
     p.set_defaults(func=cmd_sweep)
     return p
 
@@ -142,7 +149,8 @@ def cmd_sweep(args) -> int:
                    length=None if args.length_mm is None else args.length_mm * MM,
                    length_ratio=args.length_ratio, vary=vary or None, workers=args.workers,
                    scheduler=args.scheduler, out=args.out, overwrite=args.overwrite,
-                   limits=limits, progress=not args.quiet, cache=not args.no_cache)
+                   limits=limits, progress=not args.quiet, cache=not args.no_cache,
+                   track_loads=args.track_loads)
     except ParameterError as exc:
         raise restate(exc, origins) from None
     n = ds.sizes

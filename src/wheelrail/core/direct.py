@@ -18,13 +18,16 @@ the static equilibrium under the preload P, see :mod:`wheelrail.wheel`)::
 
     M_W z'' + C_W z' + K_W z = e_m (F(t) - P),      xi_W(t) = xi_W0 - u_m(t)     (17)
 
-Contact (Winkler bedding, eq. 19)::
+Contact (eq. 19): the force of the contact model of the ``contact`` record as a monotone
+function of the approach on the current geometry (:mod:`wheelrail.core.contact`), for the
+paper's Winkler bedding::
 
     F = sum_j k dx' max(0, delta - s_j),   delta = xi_W - xi_R,
     s_j = z_W(phi, x'_j) - r(x + x'_j)
 
 with z_W the profile of the wheel with all its flats and r the combined roughness table:
-the same gap function as the fast kernel (:func:`wheelrail.core.profile.window_gap`).  The
+the same model functions and gap function as the fast kernel's
+(:mod:`wheelrail.core.contact_models`, :func:`wheelrail.core.profile.window_gap`).  The
 inputs are the records of :mod:`wheelrail.core.records`, built by :mod:`wheelrail.assembly`;
 the run, contact, profile, roughness and output records are the fast kernel's.
 
@@ -42,7 +45,7 @@ z_pred + (F_{n+1} - P) z_unit), and the approach becomes delta = delta_hist - c 
     c = z_unit,m + N_{n+1}^T u_unit + c_int(x_{n+1})
 
 the compliance of the current force on wheel and rail.  The contact equation is then the
-scalar monotone equation that :func:`wheelrail.core.contact.solve_contact` solves exactly:
+scalar monotone equation that :func:`wheelrail.core.contact.contact_solve` solves:
 the force is converged within each step (fully implicit, no iteration between subsystems).
 K_eff is factorised once (banded Cholesky, A = U^T U in LAPACK upper band storage); each
 step costs two banded triangular solve pairs and two sparse matrix-vector products.
@@ -56,10 +59,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .contact import bedding_force, solve_contact
-from .profile import gap_is_round, round_profile, window_gap
-from .stepping import (STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE,
-                       record_contact)
+from .contact_models import (contact_force, contact_geometry, contact_record, contact_solve,
+                             contact_workspace)
+from .stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE
 
 __all__ = ["banded_cholesky_solve", "csr_matvec", "run_direct"]
 
@@ -159,8 +161,8 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
     wheel : NewmarkWheel
         Wheel mass [kg] and damping [N s/m] matrices, DOFs (u_M, u_m) upward, and the
         inverse [m/N] of its Newmark matrix K_W + (4/dt^2) M_W + (2/dt) C_W.
-    contact : ContactRecord
-        Spring positions x' [m] and spring stiffness k dx' [N/m].
+    contact : ContactRecord, HertzRecord or HalfspaceRecord
+        The contact model's record (:mod:`wheelrail.core.contact_models`).
     prof : ProfileRecord
         Wheel profile with all flats on the reduced wheel.
     rough : RoughnessRecord
@@ -196,38 +198,22 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
     Mw = wheel.M
     Cw = wheel.C
     Kw_inv = wheel.K_eff_inv
-    xp = contact.xp
-    kdx = contact.kdx
     n_dof = u.shape[0]
-    ns = xp.shape[0]
     a0 = 4.0 / (dt * dt)
     a1 = 2.0 / dt
     a2 = 4.0 / dt
     store_springs = out.springs.shape[0] == out.force.shape[0]
-    s = np.empty(ns)
-    cwork = np.empty(ns)
     tmp_a = state.work[0]
     tmp_b = state.work[1]
     u_pred = state.work[2]
     u_unit = state.work[3]
     rhs = np.empty(n_dof)
     zr = np.empty(2)
-    base = np.empty(ns)
-    round_profile(xp, prof.radius, base)
-    zbuf = np.empty(ns)
-    zx = np.empty(ns)
-    rbuf = np.empty(ns)
+    ws = contact_workspace(contact, prof)
     xi_w0 = out.xi_wheel0[0]
-    s_is_base = False
-    n_extra = prof.extra_kind.shape[0]
-    n_rough = rough.values.shape[0]
-    half_window = xp[ns - 1]
     for n in range(n0, n1):
-        phi = (x[n] - run.x_impact) / prof.true_radius
-        if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius, n_extra,
-                                           n_rough, half_window)):
-            s_is_base = window_gap(phi, x[n], xp, prof, rough, base, math.inf, rbuf, zbuf, zx, s,
-                                   s_is_base)
+        phi = (x[n] - run.x_impact) * prof.angle_rate
+        contact_geometry(contact, ws, phi, x[n], math.inf, prof, rough)
         if n == 0:
             xr = cint[0] * P
             for k in range(4):
@@ -235,7 +221,7 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
             xi_w0 = run.static_approach + xr
             out.xi_wheel0[0] = xi_w0
             delta = xi_w0 - z[1] - xr
-            F, n_c = bedding_force(delta, s, kdx)
+            F, _, n_c = contact_force(contact, ws, delta)
             xir = xr
             if not (F <= run.force_limit) or not math.isfinite(delta):
                 return STATUS_UNSTABLE, n
@@ -275,7 +261,7 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
             c_wheel = Kw_inv[1, 1]
             # delta = xi_w0 - (zm_pred + c_wheel (F - P)) - (r_pred + c_rail F)
             delta_hist = xi_w0 - zm_pred + c_wheel * P - r_pred
-            F, delta, n_c = solve_contact(delta_hist, c_wheel + c_rail, s, kdx, cwork)
+            F, delta, n_c = contact_solve(contact, ws, delta_hist, c_wheel + c_rail)
             if n_c < 0:
                 return STATUS_NO_CONVERGENCE, n
             if not (F <= run.force_limit) or not math.isfinite(delta):
@@ -301,7 +287,6 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
         out.xi_rail[n] = xir
         if out.track_loads.shape[0]:
             _read_loads(track, u, ud, n_dof, out.track_loads[n])
-        if record_contact(n, delta, s, kdx, n_c, xp, out.contact_length, out.springs,
-                          store_springs):
+        if contact_record(contact, ws, n, delta, n_c, out, store_springs):
             return STATUS_EDGE, n
     return STATUS_OK, n1

@@ -33,14 +33,20 @@ ContactRecord = namedtuple("ContactRecord", [
     "xp",             # ndarray (n_springs,), m: spring positions x' in the window
     "kdx",            # float, N/m: stiffness of one spring, k dx'
 ])
-ContactRecord.__doc__ = "The Winkler bedding: spring positions and spring stiffness."
+ContactRecord.__doc__ = ("The Winkler bedding: spring positions and spring stiffness (the records "
+                         "of the other contact models live in their kernel modules, "
+                         "wheelrail.core.contact_models).")
 
 ProfileRecord = namedtuple("ProfileRecord", [
-    "radius",         # float, m: radius of the reduced wheel R* = R/2 the profile is built on
+    "radius",         # float, m: radius of the wheel the profile is built on: the reduced
+                      # wheel R* = R/2 of the Winkler bedding, the true wheel R otherwise
     "kind",           # int: main flat's kind code (0 none, 1 new, 2 rounded)
     "depth",          # float, m: main flat's depth
-    "half_angle",     # float, rad: main flat's half centre angle on the reduced wheel
-    "true_radius",    # float, m: true wheel radius R, phi = (x - x_impact) / R
+    "half_angle",     # float, rad: main flat's half centre angle on that wheel
+    "true_radius",    # float, m: true wheel radius R
+    "angle_rate",     # float, rad/m: the wheel angle per distance travelled,
+                      # phi = (x - x_impact) angle_rate (1/R; sqrt(2)/R for a time-preserving
+                      # flat on the reduced wheel, wheelrail.flats.angle_rate)
     "extra_kind",     # ndarray (n_f,), int64: further flats' kind codes (empty: none)
     "extra_depth",    # ndarray (n_f,), m
     "extra_half_angle",  # ndarray (n_f,), rad
@@ -49,7 +55,7 @@ ProfileRecord = namedtuple("ProfileRecord", [
                       # at n_c angles psi, columns r sin psi, r cos psi and their derivatives
                       # in psi, for its profile by interpolation (n_c = 0: solved exactly)
 ])
-ProfileRecord.__doc__ = "The wheel profile: main flat and further flats on the reduced wheel."
+ProfileRecord.__doc__ = "The wheel profile: main flat and further flats on the contact's wheel."
 
 RoughnessRecord = namedtuple("RoughnessRecord", [
     "values",         # ndarray (n_r,), m: combined roughness at x0 + i dx (empty: none)
@@ -71,6 +77,8 @@ OutputRecord = namedtuple("OutputRecord", [
     "track_loads",    # ndarray (n_steps or 0, n_points): loads at fixed points of the track
                       # (wheelrail.track_loads), written by the direct kernel with its
                       # readout (FETrack.R_*); the fast solver fills it after its kernel
+    "contact_area",   # ndarray (n_steps or 0,), m2: contact area (half-space contact model)
+    "peak_pressure",  # ndarray (n_steps or 0,), Pa: largest contact pressure (half-space)
 ])
 OutputRecord.__doc__ = "Output arrays, written by the kernel."
 

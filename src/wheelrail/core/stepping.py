@@ -4,8 +4,12 @@ At step n (t_n = n dt, wheel centre at x_n = x_start + v t_n)::
 
     xi_W(t_n) = xi_W0 - int F(tau) g_W(t_n - tau) dtau                      (17)
     xi_R(t_n) = int F(tau) g_R,v^{v tau}(t_n - tau) dtau + c_int(x_n) F_n    (18)
-    dzeta_j   = xi_W - xi_R + r(x_n + x'_j) - z_W(x_n, x'_j)                (19)
-    F_n       = sum_j k dx' max(0, dzeta_j)
+    F_n       = F(xi_W - xi_R; geometry at x_n)                             (19)
+
+with F the contact model's force as a monotone function of the approach on the current
+geometry (:mod:`wheelrail.core.contact`: the paper's bedding
+F = sum_j k dx' max(0, xi_W - xi_R + r(x_n + x'_j) - z_W(x_n, x'_j)), a Hertz spring or the
+elastic half-space; the model is the type of the ``contact`` record).
 
 Both convolutions assume F linear between samples (first-order hold).  The wheel's is
 evaluated exactly and recursively with its state-space discretisation; the track's as a sum
@@ -14,8 +18,9 @@ row of the excitation position of the past force, linear interpolation between r
 near field (lags below n_near, the first 2 ms) comes from a table with four times as many
 positions, where the response is local to the loaded element (:mod:`wheelrail.greens`).  The
 current force enters both with a small weight (W[:, 0], the wheel's C G1 and the element
-interior compliance), so every step solves a scalar monotone equation for F_n exactly
-(:func:`wheelrail.core.contact.solve_contact`): no lag between force and displacement.
+interior compliance), so every step solves the scalar monotone equation
+delta = delta_hist - c F(delta) for F_n (:func:`wheelrail.core.contact.contact_solve`,
+exactly for the bedding and the half-space): no lag between force and displacement.
 
 Where the run starts from is the history record (:class:`~wheelrail.core.records.HistoryRecord`).
 Because track and wheel are linear, the force is split into a periodic reference and its
@@ -50,32 +55,15 @@ import math
 import numpy as np
 from numba import njit
 
-from .contact import solve_contact
-from .profile import gap_is_round, round_profile, window_gap
+from .contact_models import contact_geometry, contact_record, contact_solve, contact_workspace
 
-__all__ = ["run_fast", "record_contact", "reference_rail", "periodic_wheel", "STATUS_OK",
+__all__ = ["run_fast", "reference_rail", "periodic_wheel", "STATUS_OK",
            "STATUS_UNSTABLE", "STATUS_EDGE", "STATUS_NO_CONVERGENCE"]
 
 STATUS_OK = 0
 STATUS_UNSTABLE = 1
 STATUS_EDGE = 2
 STATUS_NO_CONVERGENCE = 3
-
-
-@njit(cache=True)
-def record_contact(n, delta, s, kdx, n_c, xp, contact_length, springs, store_springs):
-    """Store the contact length [m] (and the spring forces [N]) of step ``n``.
-
-    Returns True when a spring at either edge of the window is in contact: the window is
-    too short to hold the contact zone.
-    """
-    ns = s.shape[0]
-    contact_length[n] = n_c * (xp[1] - xp[0])
-    if store_springs:
-        for j in range(ns):
-            d = delta - s[j]
-            springs[n, j] = kdx * d if d > 0.0 else 0.0
-    return n_c > 0 and (delta - s[0] > 0.0 or delta - s[ns - 1] > 0.0)
 
 
 @njit(cache=True, fastmath=True)
@@ -141,23 +129,6 @@ def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
         i = row[a_]
         acc += _segment_dot(Fa, Fb, Wrev[i], Wrev[i + 1], a_, b_, off)
     return acc
-
-
-@njit(cache=True)
-def _below(base, bound):
-    """One past the last index j >= centre with base[j] < bound (base symmetric, increasing
-    away from the centre)."""
-    c = base.shape[0] // 2
-    if not base[c] < bound:
-        return c
-    lo, hi = c, base.shape[0]          # base[lo] < bound; base[hi] >= bound (or the end)
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if base[mid] < bound:
-            lo = mid
-        else:
-            hi = mid
-    return hi
 
 
 @njit(cache=True)
@@ -288,10 +259,10 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         compliance [m/N], element length and sleeper spacing [m].
     wheel : StateSpaceWheel
         First-order-hold discretisation of the wheel (:func:`wheelrail.wheel.discretise`).
-    contact : ContactRecord
-        Spring positions x' [m] and spring stiffness k dx' [N/m].
+    contact : ContactRecord, HertzRecord or HalfspaceRecord
+        The contact model's record (:mod:`wheelrail.core.contact_models`).
     prof : ProfileRecord
-        Wheel profile with all flats on the reduced wheel.
+        Wheel profile with all flats on the contact model's wheel.
     rough : RoughnessRecord
         Combined roughness table [m] (empty: none).
     hist : HistoryRecord
@@ -301,8 +272,9 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         to stop early.
     out : OutputRecord
         Written with force [N], wheel and rail displacement [m], contact length [m], the
-        spring forces [N] (if ``out.springs`` has n_steps rows), xi_W0 [m] and the final
-        wheel state deviation.
+        spring forces [N] (if ``out.springs`` has n_steps rows; the bedding), contact area
+        [m2] and peak pressure [Pa] (if those have n_steps rows; the half-space), xi_W0 [m]
+        and the final wheel state deviation.
 
     Returns
     -------
@@ -325,11 +297,9 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     G0 = wheel.G0
     G1 = wheel.G1
     Cw = wheel.C
-    xp = contact.xp
-    kdx = contact.kdx
     force_limit = run.force_limit
     x_impact = run.x_impact
-    true_radius = prof.true_radius
+    angle_rate = prof.angle_rate
     element_length = track.element_length
     F_out = out.force
     xiw_out = out.xi_wheel
@@ -337,7 +307,6 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     n_g = W.shape[1]
     n_near = W_near.shape[1]
     n_int = interior.shape[0] - 1
-    ns = xp.shape[0]
     store_springs = out.springs.shape[0] == n_steps
     n_pre = hist.pre_force.shape[0]
     ref_force = hist.ref_force
@@ -351,13 +320,7 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
      seg_lo_n) = _history_arrays(run, track, hist.pre_force, n_steps)
     Wrev = np.ascontiguousarray(W[:, ::-1])
     Wrev_n = np.ascontiguousarray(W_near[:, ::-1])
-    base = np.empty(ns)
-    round_profile(xp, prof.radius, base)
-    z = np.empty(ns)
-    zx = np.empty(ns)
-    s = np.empty(ns)
-    work = np.empty(ns)
-    rbuf = np.zeros(ns)
+    ws = contact_workspace(contact, prof)
     state = hist.wheel_state.copy()
     tmp = np.zeros(Phi.shape[0])
     cW = 0.0
@@ -370,10 +333,6 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         out.xi_wheel0[0] = xi_w0
     settle = hist.settle_force > 0.0
     quiet = 0
-    s_is_base = False
-    n_extra = prof.extra_kind.shape[0]
-    n_rough = rough.values.shape[0]
-    half_window = xp[ns - 1]
     status = STATUS_OK
     n_done = n_steps
     for n in range(n_steps):
@@ -409,19 +368,10 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
             out.xi_wheel0[0] = xi_w0
         delta_hist = xi_w0 - y_hist + cW * P - acc
         c = cW + w_now + c_int
-        # --- gap function; the approach cannot exceed delta_hist
-        phi = (x - x_impact) / true_radius
-        if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius, n_extra,
-                                           n_rough, half_window)):
-            s_is_base = window_gap(phi, x, xp, prof, rough, base, delta_hist, rbuf, z, zx, s,
-                                   s_is_base)
-        # only springs whose round profile lies below delta_hist can touch (a flat only
-        # removes material), a central range of the window; with roughness, all of them
-        j0, j1 = 0, ns
-        if n_rough == 0:
-            j1 = _below(base, delta_hist)
-            j0 = ns - j1
-        F, delta, n_c = solve_contact(delta_hist, c, s[j0:j1], kdx, work)
+        # --- geometry (the approach cannot exceed delta_hist) and the contact equation
+        phi = (x - x_impact) * angle_rate
+        contact_geometry(contact, ws, phi, x, delta_hist, prof, rough)
+        F, delta, n_c = contact_solve(contact, ws, delta_hist, c)
         if n_c < 0:
             # with a compliance c <= 0 of the current force (a track or wheel that feeds the
             # force back on itself) the contact equation has no unique root: a divergence
@@ -444,8 +394,7 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         F_out[n] = F
         xiw_out[n] = xi_w0 - y_hist - cW * (F - P)
         xir_out[n] = acc + (w_now + c_int) * F
-        if record_contact(n, delta, s, kdx, n_c, xp, out.contact_length, out.springs,
-                          store_springs):
+        if contact_record(contact, ws, n, delta, n_c, out, store_springs):
             status, n_done = STATUS_EDGE, n
             break
         # --- back at the reference: the rest of the run is the reference itself

@@ -14,7 +14,7 @@ outside the table (a node farther from the point than the table reaches) left ou
 import numpy as np
 from numba import njit
 
-__all__ = ["accumulate_spectra"]
+__all__ = ["accumulate_spectra", "resample_rows"]
 
 
 @njit(cache=True, fastmath=True)
@@ -56,3 +56,24 @@ def accumulate_spectra(A_re, A_im, S_re, S_im, kind, row0, out_re, out_im):
                 for f in range(n_f):
                     o_re[f] += ar[f] * sr[f] - ai[f] * si[f]
                     o_im[f] += ar[f] * si[f] + ai[f] * sr[f]
+
+
+@njit(cache=True, fastmath=True)
+def resample_rows(H, k0, w, out):
+    """out[r, j] = sum_{i < 4} w[j, i] H[r, k0[j] + i]: every row of ``H`` read at new times
+    by a 4-point interpolation (weights ``w``, stencils starting at ``k0``).
+
+    Parameters
+    ----------
+    H : ndarray (n_rows, n), unit of the rows
+    k0 : ndarray (n_out,), int64
+    w : ndarray (n_out, 4), -
+    out : ndarray (n_rows, n_out)
+        Written with the values.
+    """
+    for r in range(H.shape[0]):
+        h = H[r]
+        o = out[r]
+        for j in range(k0.shape[0]):
+            k = k0[j]
+            o[j] = w[j, 0] * h[k] + w[j, 1] * h[k + 1] + w[j, 2] * h[k + 2] + w[j, 3] * h[k + 3]

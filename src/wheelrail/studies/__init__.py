@@ -4,8 +4,12 @@
 train speed, impact position and the values of any further model fields (``vary``, e.g.
 ``{"track.pad_stiffness": [60e6, 120e6, 240e6]}``) and returns, per run, the maximum and
 minimum contact force, whether contact was lost and where the maximum occurred, as an xarray
-Dataset with the dimensions (flat, depth, speed, position, *vary).  :func:`envelopes` reduces
-a study over the impact positions (the paper's Figures 6 and 9).
+Dataset with the dimensions (flat, depth, speed, position, *vary); with ``track_loads=True``
+also the highest and lowest pad force, the highest ballast force [N] and the highest rail
+bending moment [N m] at the sleepers and rail points around the impact bay, the numbers of
+:func:`wheelrail.simulate` with ``track_loads`` (:func:`wheelrail.results.
+track_load_extrema`).  :func:`envelopes` reduces a study over the impact positions (the
+paper's Figures 6 and 9).
 
 Data flow::
 
@@ -60,6 +64,7 @@ longer runs) by the next study.
 Nothing stored is trusted.  A sidecar record is used only if its checksum (of the study's
 key and its numbers) matches, its types are right and its numbers plausible
 (:func:`check_results`: finite, 0 <= min_force <= max_force <= the model's force limit,
+the track loads finite and min_pad_force <= max_pad_force,
 loss of contact exactly where min_force = 0); the records of a sidecar whose header is
 damaged are still recovered one by one.  A sidecar that is not intact gives a
 ``WheelrailWarning``, is rewritten with its verified records and, when some of its lines
@@ -70,15 +75,18 @@ its coordinates and its numbers check; else it is computed again, with a warning
 The study's hash covers the varied keys and values too (the base model's values of the
 varied fields do not count: the grid sets them).
 
-Sidecar format (``STUDY_SCHEMA`` 3): JSON lines.  The first line is the header
-``{"wheelrail_sweep": STUDY_SCHEMA, "key": KEY, "shape": [...], "dims": [...], "c": C}``;
-every further line is one run, ``{"i": [flat, depth, speed, position, *vary], "r":
-[max_force, min_force, loss_of_contact, x_max_force], "c": C}`` (indices into the grid, one
-per dimension; N, N, 0/1, m).  ``C`` is a checksum, the first 16 hex digits of SHA-256: of
+Sidecar format (``STUDY_SCHEMA`` 4): JSON lines.  The first line is the header
+``{"wheelrail_sweep": STUDY_SCHEMA, "key": KEY, "shape": [...], "dims": [...], "c": C}``
+(a study with track loads adds ``"r": [...]``, the names of a record's numbers); every
+further line is one run, ``{"i": [flat, depth, speed, position, *vary], "r": [max_force,
+min_force, loss_of_contact, x_max_force], "c": C}`` (indices into the grid, one per
+dimension; N, N, 0/1, m), with track loads followed in ``r`` by ``max_pad_force,
+min_pad_force, max_ballast_force, max_bending_moment`` (N, N, N, N m; a record of the other
+width is not used).  ``C`` is a checksum, the first 16 hex digits of SHA-256: of
 the header's other fields as compact sorted JSON, of a record's ``KEY`` followed by
 ``[i, r]`` as compact JSON.  A line without its newline (a write cut short) is ignored (and
 cut off before the sidecar is appended to); the records of another schema (1: no varied
-indices; 2: no checksums) are not used.
+indices; 2: no checksums; 3: no track loads) are not used.
 
 Modules (each imports only from those above it)
 -----------------------------------------------
@@ -92,7 +100,8 @@ Modules (each imports only from those above it)
 """
 
 from .grid import MAX_RUNS, STUDY_SCHEMA, StudyGrid, make_grid, vary_keys
-from .store import RESULT_VARIABLES, check_results, read_sidecar, sidecar_path, study_checksum
+from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, check_results,
+                    read_sidecar, sidecar_path, study_checksum)
 from .progress import ProgressBar
 from .backends import Backend
 from .sweep import sweep
@@ -114,4 +123,6 @@ __all__ = [
     "STUDY_SCHEMA",
     "MAX_RUNS",
     "RESULT_VARIABLES",
+    "TRACK_LOAD_RESULTS",
+    "STATIC_LOAD_VARIABLES",
 ]

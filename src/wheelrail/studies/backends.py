@@ -6,7 +6,17 @@ one track variant), ``[(index, overrides), ...]`` (index (flat, depth, speed, po
 :func:`wheelrail.studies.grid.apply_overrides`: the grid's fields and the varied ones).
 :func:`_run_batch` simulates it with that table and returns per run ``(index, max_force [N],
 min_force [N], loss_of_contact (bool), x_max_force [m])``
-(:func:`wheelrail.results.force_extrema`).
+(:func:`wheelrail.results.force_extrema`), with track loads followed by ``max_pad_force,
+min_pad_force, max_ballast_force [N], max_bending_moment [N m]``
+(:func:`wheelrail.results.track_load_peaks`).
+
+Track loads: the backends take ``loads = (TrackLoads, folder)`` (None: none).  A batch gets
+the point tables of its table's time step from
+:func:`wheelrail.track_loads.prepare_tables` with the batch's Green's functions and the
+cache folder ``folder``, where the study has put the raw point tables of every track variant
+before any run (the user's cache, the study's ``cache`` path or a temporary folder of the
+study's); ``prepare_tables`` keeps the last few in memory, so a worker computes the spectra
+of each time step once and integrates nothing.
 
 The backends take the tables as a dict ``{table key: MovingGreens}`` and the batches as
 ``[(table key, batch), ...]``; a table key is any hashable (the study uses (track variant,
@@ -44,16 +54,19 @@ import threading
 import time
 from pathlib import Path
 
+
 from ..errors import ParameterError, StudyError, WheelrailError
 from ..timeline import uses_steady_start
 from ..greens import MovingGreens, read_npz, write_npz
 from ..parameters import Model
-from ..results import force_extrema
+from ..results import force_extrema, track_load_peaks
 from ..solver import contact_forces
 from ..steady import read_steady, remember, steady_state, write_steady
+from ..track_loads import prepare_tables, table_kinds
 from .grid import apply_overrides
 
-__all__ = ["run_one", "Backend", "check_scheduler_address", "connect", "SCHEDULER_TIMEOUT"]
+__all__ = ["run_one", "point_tables", "Backend", "check_scheduler_address",
+           "connect", "SCHEDULER_TIMEOUT"]
 
 #: seconds [s] to wait for a Dask scheduler (``sweep(scheduler=...)``) before giving up
 SCHEDULER_TIMEOUT = 5.0
@@ -68,7 +81,7 @@ class Backend(str, enum.Enum):
 
 
 # ---------------------------------------------------------------------------------- runs
-def _run_batch(greens: MovingGreens, model: Model, batch) -> list:
+def _run_batch(greens: MovingGreens, model: Model, batch, loads=None) -> list:
     """Run a batch of runs that share one table of moving Green's functions.
 
     Parameters
@@ -79,17 +92,34 @@ def _run_batch(greens: MovingGreens, model: Model, batch) -> list:
         Base model.
     batch : list of (index tuple, dict)
         Run index and the run's values (:func:`wheelrail.studies.grid.apply_overrides`).
+    loads : (TrackLoads, str or Path), optional
+        The points of the track loads and the folder of their raw point tables.
 
     Returns
     -------
     list of (index, max_force [N], min_force [N], loss_of_contact, x_max_force [m])
+        With ``loads`` each followed by ``max_pad_force``, ``min_pad_force``,
+        ``max_ballast_force`` [N] and ``max_bending_moment`` [N m].
     """
-    return [(tuple(idx), *force_extrema(*run_one(apply_overrides(model, over), greens=greens)))
-            for idx, over in batch]
+    if loads is None:
+        return [(tuple(idx), *force_extrema(*run_one(apply_overrides(model, over),
+                                                     greens=greens)))
+                for idx, over in batch]
+    spec, folder = loads
+    out = []
+    tables = None
+    for idx, over in batch:
+        m = apply_overrides(model, over)
+        if tables is None:          # one table for the batch: one track, time step, speed
+            tables = point_tables(m, spec, folder, greens)
+        force, x, tl = run_one(m, greens=greens, track_loads=spec, tables=tables)
+        out.append((tuple(idx), *force_extrema(force, x), *track_load_peaks(tl)))
+    return out
 
 
-def run_one(model: Model, *, greens: MovingGreens):
-    """One run of a study: its contact force [N] and wheel-centre positions [m].
+def run_one(model: Model, *, greens: MovingGreens, track_loads=None, tables=None):
+    """One run of a study: its contact force [N] and wheel-centre positions [m] (and its
+    track loads).
 
     The one place where a study runs the solver (:func:`wheelrail.solver.contact_forces`);
     tests wrap it to count or interrupt runs.
@@ -100,8 +130,36 @@ def run_one(model: Model, *, greens: MovingGreens):
         The run's model.
     greens : MovingGreens
         Its Green's functions.
+    track_loads : TrackLoads, optional
+        Also return the loads at these points (a dict, see
+        :func:`wheelrail.track_loads.fast_track_loads`).
+    tables : PointTables, optional
+        With ``track_loads``: the point tables at the run's time step (:func:`point_tables`).
     """
-    return next(iter(contact_forces([model], greens)))
+    return next(iter(contact_forces([model], greens, track_loads=track_loads, tables=tables)))
+
+
+def point_tables(model: Model, spec, folder, greens: MovingGreens, progress=None):
+    """The point tables of the track loads of a run of ``model`` at its time step.
+
+    :func:`wheelrail.track_loads.prepare_tables` with ``greens`` and the cache folder
+    ``folder`` (read from it, and kept in memory for the next batches of this process).
+
+    Parameters
+    ----------
+    model : Model
+    spec : TrackLoads
+        The points [m].
+    folder : str, Path or bool
+        Cache of the raw point tables (``cache`` of ``prepare_tables``).
+    greens : MovingGreens
+        The run's Green's functions.
+    progress : callable, optional
+        ``progress(done, total)`` while the raw tables are integrated (where they are not in
+        ``folder`` yet).
+    """
+    kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
+    return prepare_tables(model, kinds, cache=folder, greens=greens, progress=progress)[1]
 
 
 def _load_greens(path: str) -> MovingGreens:
@@ -129,9 +187,15 @@ def _worker_table(path: str) -> MovingGreens:
     return mg
 
 
-def _run_batch_file(path: str, model: Model, batch) -> list:
+def _run_batch_file(path: str, model: Model, batch, loads=None) -> list:
     """:func:`_run_batch` with the Green's functions read from ``path`` (once per worker)."""
-    return _run_batch(_worker_table(path), model, batch)
+    return _run_batch(_worker_table(path), model, batch, *_loads_arg(loads))
+
+
+def _loads_arg(loads) -> tuple:
+    """The trailing argument of :func:`_run_batch` for ``loads``: none without track loads
+    (a study without them calls it as it always has)."""
+    return () if loads is None else (loads,)
 
 
 def _steady_file(path: str, model: Model) -> list:
@@ -363,10 +427,10 @@ class _PoolStarter(threading.Thread):
 
 
 # ---------------------------------------------------------------------------------- backends
-def _run_serial(greens, model, batches, rec):
+def _run_serial(greens, model, batches, rec, loads=None):
     for gk, batch in batches:
         for run in batch:
-            rec.record(_run_batch(greens[gk], model, [run]))
+            rec.record(_run_batch(greens[gk], model, [run], *_loads_arg(loads)))
 
 
 def _harvest(futures, rec):
@@ -380,7 +444,7 @@ def _harvest(futures, rec):
             pass
 
 
-def _run_processes(greens, model, batches, ex, rec):
+def _run_processes(greens, model, batches, ex, rec, loads=None):
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
@@ -399,7 +463,8 @@ def _run_processes(greens, model, batches, ex, rec):
             futures = [ex.submit(_steady_file, paths[gk], apply_overrides(model, over))
                        for gk, over in first.items()
                        if uses_steady_start(apply_overrides(model, over))[0]]
-            futures += [ex.submit(_run_batch_file, paths[gk], model, batch) for gk, batch in batches]
+            futures += [ex.submit(_run_batch_file, paths[gk], model, batch, loads)
+                        for gk, batch in batches]
             pending = set(futures)
             while pending:
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -423,7 +488,7 @@ def _run_processes(greens, model, batches, ex, rec):
         _remove_folder(tmp)
 
 
-def _run_dask(greens, model, batches, client, rec):
+def _run_dask(greens, model, batches, client, rec, loads=None):
     from distributed import as_completed
 
     scattered = {gk: client.scatter(mg, broadcast=True, hash=False) for gk, mg in greens.items()}
@@ -431,8 +496,8 @@ def _run_dask(greens, model, batches, client, rec):
 
     def submit(gk, batch, attempt=0):
         cost = sum(1.0 / greens[gk].speed for _ in batch)
-        f = client.submit(_run_batch, scattered[gk], model, batch, pure=False, retries=2,
-                          priority=int(1000 * cost))
+        f = client.submit(_run_batch, scattered[gk], model, batch, *_loads_arg(loads),
+                          pure=False, retries=2, priority=int(1000 * cost))
         futures[f] = (gk, batch, attempt)
         return f
 

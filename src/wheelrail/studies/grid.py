@@ -31,14 +31,16 @@ from .._version import __version__
 from ..errors import ParameterError
 from ..greens import SCHEMA as GREENS_SCHEMA
 from ..parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
+from ..track_loads import TrackLoads, track_load_spec
 
 __all__ = ["StudyGrid", "make_grid", "vary_keys", "vary_metadata", "apply_overrides",
            "STUDY_SCHEMA", "GRID_DIMS", "MAX_RUNS"]
 
 #: bump when the meaning of a study's numbers or of its sidecar records changes, so that old
 #: sidecars are not used (2: records index (flat, depth, speed, position, *vary); 3: header
-#: and records carry checksums, a round wheel is run at the first depth only)
-STUDY_SCHEMA = 3
+#: and records carry checksums, a round wheel is run at the first depth only; 4: a study
+#: with track loads records their maxima too, 8 numbers a record)
+STUDY_SCHEMA = 4
 
 #: most runs [-] of one study: its bookkeeping alone takes about 0.6 kB a run in this process
 #: (indices, the runs' values, the result arrays), and even the coarsest run takes
@@ -121,6 +123,11 @@ class StudyGrid:
     radius_lengths : tuple or None, m, shape (n_radii, n_flats, n_depths)
         With ``wheel.radius`` varied: the lengths of each (flat, depth) on each radius (a new
         flat's l0 and a length set by ``length_ratio`` depend on it); None otherwise.
+    track_loads : TrackLoads or None
+        The fixed points of the track whose loads every run reports
+        (:mod:`wheelrail.track_loads`; positions in m, x = 0 at a sleeper), None for none.
+        The default points depend on the impact position's bay only, which is the first
+        for every position of a study: the same points for every run.
     """
 
     flats: tuple
@@ -131,6 +138,7 @@ class StudyGrid:
     length_ratio: float | None = None
     vary: tuple = ()
     radius_lengths: tuple | None = None
+    track_loads: TrackLoads | None = None
 
     def __post_init__(self):
         for name in ("flats", "depths", "speeds", "positions"):
@@ -162,6 +170,9 @@ class StudyGrid:
         if (self.radius_lengths is None) == ("wheel.radius" in keys):
             raise ParameterError("StudyGrid.radius_lengths must be given exactly when "
                                  "wheel.radius is varied")
+        if self.track_loads is not None and not isinstance(self.track_loads, TrackLoads):
+            raise ParameterError(f"StudyGrid.track_loads = {self.track_loads!r}: None or a "
+                                 f"wheelrail.track_loads.TrackLoads")
 
     @property
     def vary_keys(self) -> tuple:
@@ -254,7 +265,11 @@ class StudyGrid:
             vary=[[k, list(v)] for k, v in self.vary],
             radius_lengths=None if self.radius_lengths is None else [
                 [[None if math.isnan(x) else x for x in row] for row in t]
-                for t in self.radius_lengths])
+                for t in self.radius_lengths],
+            track_loads=None if self.track_loads is None else {
+                name: None if v is None else list(v)
+                for name, v in (("sleepers", self.track_loads.sleepers),
+                                ("rail_points", self.track_loads.rail_points))})
         text = json.dumps(payload, sort_keys=True, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
 
@@ -398,7 +413,7 @@ def _lengths(model: Model, kinds, depths, radius, length, length_ratio) -> tuple
 
 
 def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=None, length=None,
-              length_ratio=None, vary=None) -> StudyGrid:
+              length_ratio=None, vary=None, track_loads=False) -> StudyGrid:
     """Resolve the arguments of :func:`sweep` into a :class:`StudyGrid`.
 
     Parameters
@@ -420,6 +435,10 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
     vary : mapping of str to float or sequence of float, SI, optional
         Further model fields to vary, ``{"SECTION.FIELD": values}`` (:func:`vary_keys`);
         each value is checked against its field's range here.
+    track_loads : bool or TrackLoads
+        Whether every run also reports the loads on the track: True for the default points
+        (:class:`~wheelrail.track_loads.TrackLoads`), or the points [m] themselves; checked
+        here against the base model (sleepers at whole multiples of L_S).
     """
     if length is not None and length_ratio is not None:
         raise ParameterError("give either length or length_ratio, not both")
@@ -461,4 +480,17 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
             radius_lengths = tuple(_lengths(model, kinds, dep, R, length, length_ratio)
                                    for R in values)
     return StudyGrid(tuple(kinds), dep, lengths, _floats(speeds, "speeds"), pos,
-                     length_ratio, varied, radius_lengths)
+                     length_ratio, varied, radius_lengths, _track_loads(model, track_loads))
+
+
+def _track_loads(model: Model, track_loads) -> TrackLoads | None:
+    """``track_loads`` of :func:`make_grid` as a TrackLoads with its positions [m] as tuples
+    of floats (a canonical form for the study's key), checked against ``model``."""
+    spec = track_load_spec(track_loads)
+    if spec is None:
+        return None
+    spec.resolve(model)                        # ParameterError naming the field
+    def floats(v):
+        return None if v is None else tuple(
+            float(x) for x in np.atleast_1d(np.asarray(v, dtype=float)))
+    return TrackLoads(sleepers=floats(spec.sleepers), rail_points=floats(spec.rail_points))

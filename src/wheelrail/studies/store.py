@@ -2,7 +2,11 @@
 
 Every run gives four numbers (:data:`RESULT_VARIABLES`): the maximum and minimum contact
 force [N], whether contact was lost (bool; 0/1 in a sidecar) and the wheel-centre position
-of the maximum [m] (x = 0 at a sleeper).
+of the maximum [m] (x = 0 at a sleeper); a study with track loads four more
+(:data:`TRACK_LOAD_RESULTS`): the highest and lowest rail-seat (pad) force [N], the highest
+ballast force [N] over its sleepers and the highest rail bending moment [N m] over its rail
+points, each over the whole run.  Such a study also holds the static values of those loads
+(:data:`STATIC_LOAD_VARIABLES`, over the varied dimensions only).
 
 * the sidecar (:func:`sidecar_path`, :func:`read_sidecar`, ``_scan_sidecar``,
   ``_Sidecar``): JSON lines next to the study's output file, one finished run a line, each
@@ -42,10 +46,37 @@ from ..results import netcdf_encoding
 from .grid import _SWEPT, STUDY_SCHEMA, StudyGrid, vary_metadata
 
 __all__ = ["sidecar_path", "read_sidecar", "check_results", "study_checksum",
-           "RESULT_VARIABLES"]
+           "RESULT_VARIABLES", "TRACK_LOAD_RESULTS", "STATIC_LOAD_VARIABLES"]
 
 #: the per-run results, in the order of a sidecar line's ``r`` field
 RESULT_VARIABLES = ("max_force", "min_force", "loss_of_contact", "x_max_force")
+
+#: the per-run track-load results of a study with track loads, after
+#: :data:`RESULT_VARIABLES` in a sidecar line's ``r`` field: name -> (units, long name)
+TRACK_LOAD_RESULTS = {
+    "max_pad_force": ("N", "maximum rail-seat (pad) force of the run over its sleepers, "
+                           "compression positive"),
+    "min_pad_force": ("N", "minimum rail-seat (pad) force of the run over its sleepers "
+                           "(negative: the pad in tension)"),
+    "max_ballast_force": ("N", "maximum ballast force of the run over its sleepers, "
+                               "compression positive"),
+    "max_bending_moment": ("N m", "maximum rail bending moment of the run over its rail "
+                                  "points, sagging positive"),
+}
+
+#: the static loads of a study with track loads (over its varied dimensions): name ->
+#: (quantity of :func:`wheelrail.track_loads.static_loads`, units, long name); each the
+#: highest over the study's points of the static value under the preload above the point
+STATIC_LOAD_VARIABLES = {
+    "static_pad_force": ("pad_force", "N", "static rail-seat (pad) force under the preload "
+                                           "above the sleeper (highest over the sleepers)"),
+    "static_ballast_force": ("ballast_force", "N", "static ballast force under the preload "
+                                                   "above the sleeper (highest over the "
+                                                   "sleepers)"),
+    "static_bending_moment": ("bending_moment", "N m", "static rail bending moment under the "
+                                                       "preload above the point (highest "
+                                                       "over the rail points)"),
+}
 
 _FSYNC_INTERVAL = 2.0   # s between fsyncs of the sidecar (it is flushed after every batch)
 _CHECKSUM_CHARS = 16    # hex digits of a sidecar checksum (64 bits: for damage, not forgery)
@@ -69,13 +100,14 @@ def force_limits(grid: StudyGrid, model: Model):
 
 
 def check_results(max_force, min_force, loss_of_contact, x_max_force,
-                  force_limit=math.inf) -> str | None:
+                  force_limit=math.inf, *, track_loads=None) -> str | None:
     """What is wrong with stored run results, or None when they are plausible.
 
     The contact force is a sum of spring forces k dx max(0, ...) >= 0 and the kernels stop a
     run whose force leaves [0, force_limit], so a run's results satisfy: all finite,
     0 <= min_force <= max_force <= force_limit, and loss of contact (the force reached 0)
-    exactly where min_force == 0.
+    exactly where min_force == 0.  The track loads of a run are finite and its lowest pad
+    force is not above its highest (the pad can be in tension: no sign is implied).
 
     Parameters
     ----------
@@ -85,12 +117,51 @@ def check_results(max_force, min_force, loss_of_contact, x_max_force,
     force_limit : float or ndarray, N
         The model's force limit (:data:`wheelrail.assembly.FORCE_LIMIT_FACTOR` times the
         preload), broadcast against the others.
+    track_loads : sequence of 4 floats or ndarrays, optional
+        ``max_pad_force`` [N], ``min_pad_force`` [N], ``max_ballast_force`` [N] and
+        ``max_bending_moment`` [N m] (:data:`TRACK_LOAD_RESULTS`) of a study with track
+        loads.
 
     Returns
     -------
     str or None
         The first problem found, e.g. ``"min_force -5 N < 0"``; None if there is none.
     """
+    why = _check_forces(max_force, min_force, loss_of_contact, x_max_force, force_limit)
+    if why is None and track_loads is not None:
+        why = _check_loads(*track_loads)
+    return why
+
+
+def _check_loads(max_pad, min_pad, max_ballast, max_moment) -> str | None:
+    """The track-load rules of :func:`check_results`: finite, min_pad <= max_pad."""
+    values = dict(zip(TRACK_LOAD_RESULTS, (max_pad, min_pad, max_ballast, max_moment)))
+    if not any(isinstance(v, np.ndarray) for v in values.values()):
+        for name, v in values.items():            # one run's numbers: no numpy (fast)
+            if not math.isfinite(v):
+                return f"{name} {float(v)!r} is not finite"
+        if min_pad > max_pad:
+            return f"min_pad_force {min_pad:g} N > max_pad_force {max_pad:g} N"
+        return None
+    for name, v in values.items():
+        bad = ~np.isfinite(np.asarray(v, dtype=float))
+        if bad.any():
+            at = np.unravel_index(int(np.argmax(bad)), bad.shape) if bad.ndim else ()
+            where = f" at {tuple(int(j) for j in at)}" if bad.ndim else ""
+            return f"{name} {float(np.asarray(v, dtype=float)[at])!r} is not finite{where}"
+    hi, lo = np.asarray(max_pad, dtype=float), np.asarray(min_pad, dtype=float)
+    bad = lo > hi
+    if bad.any():
+        at = np.unravel_index(int(np.argmax(bad)), bad.shape) if bad.ndim else ()
+        where = f" at {tuple(int(j) for j in at)}" if bad.ndim else ""
+        return (f"min_pad_force {float(lo[at]):g} N > max_pad_force {float(hi[at]):g} "
+                f"N{where}")
+    return None
+
+
+def _check_forces(max_force, min_force, loss_of_contact, x_max_force,
+                  force_limit=math.inf) -> str | None:
+    """The contact-force rules of :func:`check_results`."""
     args = (max_force, min_force, loss_of_contact, x_max_force, force_limit)
     if not any(isinstance(a, np.ndarray) for a in args):
         return _check_run(*args)
@@ -156,10 +227,12 @@ def _record_checksum(key: str, idx, r) -> str:
     return _digest(key + _canonical([list(idx), list(r)]))
 
 
-def _header(key: str, shape, dims) -> dict:
+def _header(key: str, shape, dims, names=None) -> dict:
     head = dict(wheelrail_sweep=STUDY_SCHEMA, key=key, shape=list(shape))
     if dims is not None:
         head["dims"] = list(dims)
+    if names is not None and tuple(names) != RESULT_VARIABLES:
+        head["r"] = list(names)                # what a record's numbers are
     head["c"] = _digest(_canonical(head))
     return head
 
@@ -175,8 +248,9 @@ def _header_ok(head) -> bool:
         return False
 
 
-def _record_line(key: str, idx, mx, mn, loss, xm) -> bytes:
-    r = [float(mx), float(mn), int(bool(loss)), float(xm)]
+def _record_line(key: str, idx, values) -> bytes:
+    mx, mn, loss, xm, *loads = values
+    r = [float(mx), float(mn), int(bool(loss)), float(xm), *(float(v) for v in loads)]
     idx = [int(i) for i in idx]
     return json.dumps({"i": idx, "r": r, "c": _record_checksum(key, idx, r)}).encode() + b"\n"
 
@@ -185,8 +259,9 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _parse_record(line: bytes, key: str, shape, force_limit):
-    """``(index, (max, min, loss, x))`` of a sidecar line, or a text saying why it fails."""
+def _parse_record(line: bytes, key: str, shape, force_limit, width: int = 4):
+    """``(index, (max, min, loss, x[, 4 track loads]))`` of a sidecar line (``width`` 4 or
+    8 numbers), or a text saying why it fails."""
     try:
         rec = json.loads(line)
     except ValueError:
@@ -199,10 +274,10 @@ def _parse_record(line: bytes, key: str, shape, force_limit):
         return f"index {idx!r} is not a list of integers"
     if len(idx) != len(shape) or any(not 0 <= i < n for i, n in zip(idx, shape)):
         return f"index {idx} is outside the grid {list(shape)}"
-    if not (isinstance(r, list) and len(r) == 4):
-        return "results are not 4 numbers"
-    mx, mn, loss, xm = r
-    if not all(_is_number(v) for v in (mx, mn, xm)):
+    if not (isinstance(r, list) and len(r) == width):
+        return f"results are not {width} numbers"
+    mx, mn, loss, xm, *loads = r
+    if not all(_is_number(v) for v in (mx, mn, xm, *loads)):
         return f"results {r!r} are not numbers"
     if not (isinstance(loss, bool) or (isinstance(loss, int) and loss in (0, 1))):
         return f"loss of contact {loss!r} is not 0, 1, true or false"
@@ -215,10 +290,10 @@ def _parse_record(line: bytes, key: str, shape, force_limit):
     idx = tuple(idx)
     limit = force_limit if np.ndim(force_limit) == 0 else \
         float(np.broadcast_to(force_limit, shape)[idx])
-    why = check_results(mx, mn, bool(loss), xm, limit)
+    why = check_results(mx, mn, bool(loss), xm, limit, track_loads=loads or None)
     if why is not None:
         return why
-    return idx, (float(mx), float(mn), bool(loss), float(xm))
+    return idx, (float(mx), float(mn), bool(loss), float(xm), *(float(v) for v in loads))
 
 
 # ---------------------------------------------------------------------------------- sidecar
@@ -252,8 +327,11 @@ class _Scan:
         return self.header == "ok" and not self.rejected
 
 
-def _scan_sidecar(path, key: str, shape, force_limit=math.inf) -> _Scan | None:
+def _scan_sidecar(path, key: str, shape, force_limit=math.inf, width: int = 4) -> _Scan | None:
     """Read and verify a sidecar; None if it does not exist or holds no complete line.
+
+    ``width``: the numbers of a record, 4 (:data:`RESULT_VARIABLES`) or 8 (with
+    :data:`TRACK_LOAD_RESULTS`).
 
     Every record is verified on its own (its checksum covers the study's key), so the
     records of a sidecar with a damaged header are still recovered.
@@ -286,7 +364,7 @@ def _scan_sidecar(path, key: str, shape, force_limit=math.inf) -> _Scan | None:
             if not line.strip():
                 continue
             scan.n_lines += 1
-            got = _parse_record(line, key, shape, force_limit)
+            got = _parse_record(line, key, shape, force_limit, width)
             if isinstance(got, str):
                 scan.rejected.append((n, got))
                 continue
@@ -294,8 +372,11 @@ def _scan_sidecar(path, key: str, shape, force_limit=math.inf) -> _Scan | None:
     return scan
 
 
-def read_sidecar(path, key: str, shape, force_limit=math.inf) -> dict | None:
-    """The verified finished runs of a sidecar: {index tuple: (max, min, loss, x)}.
+def read_sidecar(path, key: str, shape, force_limit=math.inf,
+                 track_loads: bool = False) -> dict | None:
+    """The verified finished runs of a sidecar: {index tuple: (max, min, loss, x)}, with
+    ``track_loads`` {index tuple: (max, min, loss, x, max_pad, min_pad, max_ballast,
+    max_moment)}.
 
     Returns None when the file does not exist.  Each record is checked on its own: its
     checksum (of the study's key and the record's numbers), its types (integer indices
@@ -313,8 +394,11 @@ def read_sidecar(path, key: str, shape, force_limit=math.inf) -> dict | None:
         Shape of the study grid (flat, depth, speed, position, *vary).
     force_limit : float or ndarray, N
         The runs' force limit (broadcast to ``shape``; default no limit).
+    track_loads : bool
+        Whether the study records track loads (:data:`TRACK_LOAD_RESULTS`, N and N m: 8
+        numbers a record); a record of the other width is not used.
     """
-    scan = _scan_sidecar(path, key, shape, force_limit)
+    scan = _scan_sidecar(path, key, shape, force_limit, 8 if track_loads else 4)
     if scan is None:
         return None if not Path(path).exists() else {}
     return scan.runs
@@ -337,17 +421,19 @@ class _Sidecar:
     cut short at its end is cut off first).  Otherwise the first write starts a new file.
     """
 
-    def __init__(self, path: Path, key: str, shape, valid: bool, dims=None):
+    def __init__(self, path: Path, key: str, shape, valid: bool, dims=None,
+                 names=RESULT_VARIABLES):
         self.path = path
         self.key = key
         self.shape = shape
         self.dims = dims
+        self.names = tuple(names)
         self._fh = None
         self._valid = valid
         self._last_sync = 0.0
 
     def _head(self) -> bytes:
-        return json.dumps(_header(self.key, self.shape, self.dims)).encode() + b"\n"
+        return json.dumps(_header(self.key, self.shape, self.dims, self.names)).encode() + b"\n"
 
     def _open(self):
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -376,7 +462,7 @@ class _Sidecar:
         try:
             with open(tmp, "wb") as fh:
                 fh.write(self._head())
-                fh.write(b"".join(_record_line(self.key, idx, *v) for idx, v in runs.items()))
+                fh.write(b"".join(_record_line(self.key, idx, v) for idx, v in runs.items()))
                 fh.flush()
                 os.fsync(fh.fileno())
             os.replace(tmp, self.path)
@@ -388,8 +474,7 @@ class _Sidecar:
     def write(self, records) -> None:
         if self._fh is None:
             self._open()
-        buf = b"".join(_record_line(self.key, idx, mx, mn, loss, xm)
-                       for idx, mx, mn, loss, xm in records)
+        buf = b"".join(_record_line(self.key, idx, values) for idx, *values in records)
         self._fh.write(buf)
         self._fh.flush()
         now = time.monotonic()
@@ -428,20 +513,25 @@ def _count_lines(path: Path) -> int:
 
 # ---------------------------------------------------------------------------------- arrays
 class _Recorder:
-    """Collects finished runs into the result arrays, the sidecar and the progress bar."""
+    """Collects finished runs into the result arrays, the sidecar and the progress bar
+    (``names``: the numbers of a run, :data:`RESULT_VARIABLES` and with track loads
+    :data:`TRACK_LOAD_RESULTS`)."""
 
-    def __init__(self, shape, sidecar, bar):
-        self.arrays = dict(max_force=np.full(shape, np.nan), min_force=np.full(shape, np.nan),
-                           loss_of_contact=np.zeros(shape, dtype=bool),
-                           x_max_force=np.full(shape, np.nan))
+    def __init__(self, shape, sidecar, bar, names=RESULT_VARIABLES):
+        self.names = tuple(names)
+        self.arrays = {n: np.zeros(shape, dtype=bool) if n == "loss_of_contact"
+                       else np.full(shape, np.nan) for n in self.names}
         self.have = np.zeros(shape, dtype=bool)
         self.sidecar = sidecar
         self.bar = bar
         self.computed = 0
 
     def put(self, idx, values) -> None:
-        a = self.arrays
-        a["max_force"][idx], a["min_force"][idx], a["loss_of_contact"][idx], a["x_max_force"][idx] = values
+        if len(values) != len(self.names):
+            raise ValueError(f"a run of this study gives {len(self.names)} numbers, got "
+                             f"{len(values)}")
+        for name, v in zip(self.names, values):
+            self.arrays[name][idx] = v
         self.have[idx] = True
 
     def record(self, records) -> None:
@@ -488,8 +578,10 @@ def _canonical_bytes(values: np.ndarray) -> bytes:
 
 
 def study_checksum(ds: xr.Dataset) -> str:
-    """Checksum [hex] of a study's numbers: its result variables and its coordinates (names,
-    dimensions, values) and its ``study_key`` (the ``study_checksum`` attribute of a study).
+    """Checksum [hex] of a study's numbers: its result variables (with track loads, those of
+    :data:`TRACK_LOAD_RESULTS` and :data:`STATIC_LOAD_VARIABLES` too) and its coordinates
+    (names, dimensions, values) and its ``study_key`` (the ``study_checksum`` attribute of
+    a study).
 
     Parameters
     ----------
@@ -497,7 +589,8 @@ def study_checksum(ds: xr.Dataset) -> str:
         A result of :func:`wheelrail.studies.sweep`.
     """
     h = hashlib.sha256(str(ds.attrs.get("study_key", "")).encode())
-    for name in [*RESULT_VARIABLES, *sorted(str(c) for c in ds.coords)]:
+    loads = [n for n in (*TRACK_LOAD_RESULTS, *STATIC_LOAD_VARIABLES) if n in ds.variables]
+    for name in [*RESULT_VARIABLES, *loads, *sorted(str(c) for c in ds.coords)]:
         if name not in ds.variables:
             h.update(f"|{name}:missing".encode())
             continue
@@ -507,7 +600,10 @@ def study_checksum(ds: xr.Dataset) -> str:
     return h.hexdigest()
 
 
-def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict) -> xr.Dataset:
+def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict,
+             static=None) -> xr.Dataset:
+    """The study's Dataset; ``static``: with track loads, {name of
+    :data:`STATIC_LOAD_VARIABLES`: array over the varied dimensions}."""
     dims = grid.dims
     if grid.radius_lengths is None:
         length = (("flat", "depth"), np.array(grid.lengths, dtype=float))
@@ -537,6 +633,13 @@ def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict) -> xr
             **{k: _vary_coord(k, values) for k, values in grid.vary},
         ),
     )
+    for name, (unit, long) in TRACK_LOAD_RESULTS.items():
+        if name in arrays:
+            ds[name] = (dims, arrays[name], dict(units=unit, long_name=long))
+    for name, values in (static or {}).items():
+        _, unit, long = STATIC_LOAD_VARIABLES[name]
+        ds[name] = (grid.vary_keys, np.asarray(values, dtype=float),
+                    dict(units=unit, long_name=long))
     fixed = _SWEPT | {tuple(k.split(".", 1)) for k in grid.vary_keys}
     attrs = {k: v for k, v in model.attrs().items()
              if tuple(k.split("_", 1)) not in fixed}
@@ -546,10 +649,21 @@ def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict) -> xr
         attrs["static_force"] = float(model.wheel.preload)
     if grid.length_ratio is not None:
         attrs["length_ratio"] = float(grid.length_ratio)
+    if grid.track_loads is not None:
+        attrs.update(_points_attrs(grid.track_loads, model))
     attrs.update(extra)
     ds.attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
     ds.attrs["study_checksum"] = study_checksum(ds)
     return ds
+
+
+def _points_attrs(spec, model: Model) -> dict:
+    """Where a study's track loads are taken [m] (x = 0 at the sleeper that starts the impact
+    bay; the default points of the base model's track): ``track_load_sleepers``,
+    ``track_load_rail_points``."""
+    s, r = spec.resolve(model.replace(impact_position=0.0))
+    return dict(track_load_sleepers=[float(x) for x in s],
+                track_load_rail_points=[float(x) for x in r])
 
 
 def _remove_stale_tmp(out: Path, alive) -> None:
@@ -645,7 +759,14 @@ def _load_finished(out: Path, key: str, grid: StudyGrid | None = None,
         why = _same_grid(ds, grid)
         if why is not None:
             return _Finished("damaged", why=why)
-    why = check_results(*(ds[v].values for v in RESULT_VARIABLES), force_limit)
+    loads = None
+    if grid is not None and grid.track_loads is not None:
+        missing = [n for n in (*TRACK_LOAD_RESULTS, *STATIC_LOAD_VARIABLES) if n not in ds]
+        if missing:
+            return _Finished("damaged", why=f"it lacks the track loads {', '.join(missing)}")
+        loads = [ds[v].values for v in TRACK_LOAD_RESULTS]
+    why = check_results(*(ds[v].values for v in RESULT_VARIABLES), force_limit,
+                        track_loads=loads)
     if why is not None:
         return _Finished("damaged", why=why)
     return _Finished("ok", ds)

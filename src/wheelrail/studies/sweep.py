@@ -15,6 +15,14 @@ process pool or on a Dask cluster (:mod:`wheelrail.studies.backends`), records e
 finished batch (result arrays, sidecar, progress) and returns, and with ``out`` writes, the
 Dataset (:mod:`wheelrail.studies.store`): forces in N, positions in m, speeds in m/s, impact
 positions as fractions of a bay.
+
+With ``track_loads`` every run also gives the extrema of its loads on the track (pad and
+ballast forces [N], rail bending moment [N m]; :func:`wheelrail.track_loads.
+fast_track_loads`, the post-process of :func:`wheelrail.simulate`): before the runs, the raw
+point tables of each track variant are put into the cache folder (one integration per
+variant where they are not cached yet; with ``cache=False`` a temporary folder of the
+study's), from which every batch takes the tables of its time step
+(:func:`wheelrail.studies.backends.point_tables`).
 """
 
 from __future__ import annotations
@@ -33,20 +41,27 @@ import xarray as xr
 from ..checks import Limits, check_model, estimate
 from ..timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
-from ..greens import greens_key, moving_greens, table_memory
+from ..greens import cache_dir, greens_key, moving_greens, table_memory
 from ..parameters import Model
-from .backends import (_WORKER_GREENS_MAX, Backend, _cpu_count, _PoolStarter, _process_alive,
-                       _remove_stale_folders, _run_dask, _run_processes, _run_serial,
-                       check_scheduler_address, connect)
+from ..track_loads import REACH, check_track_loads, static_loads, table_kinds
+from .backends import (_WORKER_GREENS_MAX, Backend, _cpu_count, _greens_folder, _PoolStarter,
+                       _process_alive, _remove_folder, _remove_stale_folders, _run_dask,
+                       _run_processes, _run_serial, check_scheduler_address, connect,
+                       point_tables)
 from .grid import StudyGrid, apply_overrides, make_grid
 from .progress import ProgressBar, _CallbackProgress, _greens_progress, _Quiet
-from .store import (_aside_path, _count_lines, _dataset, _load_finished, _other_sidecars,
-                    _Recorder, _remove_stale_tmp, _scan_sidecar, _Sidecar, _write_netcdf,
-                    force_limits, sidecar_path)
+from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, _aside_path,
+                    _count_lines, _dataset, _load_finished, _other_sidecars, _Recorder,
+                    _remove_stale_tmp, _scan_sidecar, _Sidecar, _write_netcdf, force_limits,
+                    sidecar_path)
 
 __all__ = ["sweep"]
 
 _MAX_BATCH = 8          # runs per task at most
+#: runs per task at most with track loads, whose tasks are larger: a process takes the point
+#: tables and the steady state's influence lines of each table once (0.2-1 s), so the runs of
+#: a table go to as few processes as the balance of the work allows
+_MAX_LOADS_BATCH = 256
 
 #: this process's bookkeeping of one run [bytes]: its indices, its values in a batch, the
 #: result arrays and the Dataset (measured: 360 bytes for indices and batches)
@@ -56,6 +71,13 @@ _PROCESS_MEMORY = 120.0 * 2 ** 20
 #: the time of one run beyond its kernel [s]: building the model, the assembly, the result
 #: (measured: a run of the coarse test model takes 1 ms in all, its kernel estimate 3.8 ms)
 _SECONDS_PER_RUN = 1e-3
+#: the track loads' post-process of a run over its kernel's estimated time [-] (measured
+#: with the default model: a study with track loads takes 2.5 to 3.5 times as long as one
+#: without, the point tables of each speed included; the kernel estimate is about 4 times
+#: the kernel's time)
+_TRACK_LOADS_COST = 2.0
+#: point tables a process keeps (:data:`wheelrail.track_loads._MEMO_SIZE`)
+_POINT_TABLES_KEPT = 4
 
 
 def _greens_signature(m: Model) -> str:
@@ -98,7 +120,11 @@ class _StudyCost:
     run_seconds : float, s
         All runs' time stepping on one core.
     greens_seconds : float, s
-        All integrations (when none is cached).
+        All integrations (when none is cached), those of the point tables of the track
+        loads included.
+    points_memory : float, bytes
+        With track loads: the point tables one process keeps and the raw tables it builds
+        them from.
     """
 
     n_runs: int = 0
@@ -111,15 +137,16 @@ class _StudyCost:
     integration_memory: float = 0.0
     run_seconds: float = 0.0
     greens_seconds: float = 0.0
+    points_memory: float = 0.0
 
     def memory(self, n_workers: int, remote: bool = False) -> dict:
         """Parts of the study's memory [bytes] with ``n_workers`` local processes (1: serial
         in this process; ``remote``: on a Dask cluster, whose workers are not counted)."""
         parts = dict(
             runs=_PROCESS_MEMORY + self.n_runs * _BYTES_PER_RUN,
-            tables=self.tables_memory + self.integration_memory,
+            tables=self.tables_memory + self.integration_memory + self.points_memory,
             workers=0.0)
-        per_worker = (_PROCESS_MEMORY + self.run_memory
+        per_worker = (_PROCESS_MEMORY + self.run_memory + self.points_memory
                       + min(_WORKER_GREENS_MAX, self.n_tables) * self.table_max)
         if remote:
             pass
@@ -161,14 +188,18 @@ def _check_grid(grid: StudyGrid, model: Model, limits: Limits):
                     try:
                         m = apply_overrides(model, over)
                         check_model(m, limits)
+                        if grid.track_loads is not None:
+                            _check_loads_at(grid, model, (a, b, c), vidx)
                     except ParameterError as exc:
                         if not where or _fails_alike(model, over, exc, limits):
                             raise
                         raise ParameterError(f"vary {where}: {exc}") from None
                     est = estimate(m)
                     cost.run_memory = max(cost.run_memory, est.memory)
-                    cost.run_seconds += n_pos * (est.seconds - est.greens_seconds
-                                                 + _SECONDS_PER_RUN)
+                    kernel = est.seconds - est.greens_seconds
+                    if grid.track_loads is not None:
+                        kernel *= 1.0 + _TRACK_LOADS_COST
+                    cost.run_seconds += n_pos * (kernel + _SECONDS_PER_RUN)
                     first = m if first is None else first
         sig = _greens_signature(first)
         gid = signatures.setdefault(sig, len(signatures))
@@ -184,7 +215,59 @@ def _check_grid(grid: StudyGrid, model: Model, limits: Limits):
             cost.integration_memory = max(cost.integration_memory,
                                           n_speeds * est.greens_memory)
             cost.greens_seconds += est.greens_seconds
+            if grid.track_loads is not None:
+                cost.greens_seconds += est.greens_seconds / n_speeds   # one more integration
+                cost.points_memory = max(cost.points_memory,
+                                         _points_memory(first, grid.track_loads))
     return group_of, group_model, cost
+
+
+def _check_loads_at(grid: StudyGrid, model: Model, abc, vidx) -> None:
+    """:func:`wheelrail.track_loads.check_track_loads` of the runs (flat a, depth b, speed c)
+    of a variant at its first and last impact position (the stretch the runs cover moves
+    with it)."""
+    order = np.argsort(grid.positions)
+    for d in sorted({int(order[0]), int(order[-1])}):
+        check_track_loads(apply_overrides(model, grid.overrides((*abc, d, *vidx))),
+                          grid.track_loads)
+
+
+def _points_memory(model: Model, spec) -> float:
+    """Memory [bytes] of the track loads' point tables in one process: the tables it keeps
+    (complex64 spectra and their float32 real and imaginary parts, of every table kind,
+    (2 REACH + 1) (E + 1) nodes, 2 DOFs) and the raw tables (float64 and float32,
+    (2 REACH + 1) (n_positions + 1) rows) and nodal tables (float64) it builds one from."""
+    r, tr = model.run, model.track
+    kinds = len(table_kinds(spec.resolve(model)[1], tr.sleeper_spacing))
+    n_g = int(round(r.greens_duration / r.time_step)) + 1
+    n_fft = 1 << int(math.ceil(math.log2(2 * n_g)))
+    bays = 2 * REACH + 1
+    spectra = kinds * bays * (tr.elements_per_bay + 1) * 2 * (n_fft // 2 + 1) * 16.0
+    raw = kinds * bays * (r.n_positions + 1) * n_g * 12.0
+    nodal = kinds * bays * (tr.elements_per_bay + 1) * 2 * n_g * 8.0 * 2
+    return _POINT_TABLES_KEPT * spectra + raw + nodal
+
+
+def _static_loads(grid: StudyGrid, model: Model) -> dict:
+    """The static loads of a study with track loads over its varied dimensions: for each of
+    :data:`~wheelrail.studies.store.STATIC_LOAD_VARIABLES` the highest over the points of
+    :func:`wheelrail.track_loads.static_loads` [N, N m] of each variant."""
+    shape = grid.shape[4:]
+    out = {name: np.empty(shape) for name in STATIC_LOAD_VARIABLES}
+    for vidx in grid.variant_indices():
+        m = apply_overrides(model, grid.overrides((0, 0, 0, 0, *vidx)))
+        values = static_loads(m, grid.track_loads)
+        for name, (q, _, _) in STATIC_LOAD_VARIABLES.items():
+            out[name][vidx] = float(np.max(values[q]))
+    return out
+
+
+def _points_folder(cache):
+    """Where the study's raw point tables go: the cache folder (``cache`` True: the user's,
+    :func:`wheelrail.greens.cache_dir`; a path), or None for a temporary folder."""
+    if cache is False or cache is None:
+        return None
+    return str(cache_dir() if cache is True else Path(cache))
 
 
 def _gib(x: float) -> str:
@@ -235,11 +318,18 @@ def _check_time(cost: _StudyCost, limits: Limits, n_workers: int) -> None:
 
 def _make_batches(grid: StudyGrid, todo, n_workers: int, group_of):
     """Batches of runs that share a table (one speed of one Green's-function group), keyed
-    (group, speed index); the slowest speeds (most time steps) first."""
+    (group, speed index); the slowest speeds (most time steps) first.
+
+    At most :data:`_MAX_BATCH` runs a batch, 16 batches per worker; with track loads about
+    4 batches per worker, from :data:`_MAX_BATCH` to :data:`_MAX_LOADS_BATCH` runs each (a
+    table's runs in one batch where the study has 4 tables per worker or more).
+    """
     by_table: dict[tuple, list] = {}
     for idx in todo:
         by_table.setdefault((group_of[idx[4:]], idx[2]), []).append(idx)
     size = max(1, min(_MAX_BATCH, math.ceil(len(todo) / (16 * max(n_workers, 1)))))
+    if grid.track_loads is not None:
+        size = max(size, min(_MAX_LOADS_BATCH, math.ceil(len(todo) / (4 * max(n_workers, 1)))))
     batches = []
     for gk in sorted(by_table, key=lambda g: (grid.speeds[g[1]], g[0])):
         runs = [(idx, grid.overrides(idx)) for idx in by_table[gk]]
@@ -277,11 +367,12 @@ def _open_sidecar(side: Path, key: str, grid: StudyGrid, limit):
     file is rewritten with them and, when some of its lines were not used, first moved
     aside (``NAME.damaged``), so that no finished run is lost silently.
     """
-    scan = _scan_sidecar(side, key, grid.shape, limit)
+    names = _result_names(grid)
+    scan = _scan_sidecar(side, key, grid.shape, limit, len(names))
     if scan is None:
-        return {}, _Sidecar(side, key, grid.shape, valid=False, dims=grid.dims)
+        return {}, _Sidecar(side, key, grid.shape, valid=False, dims=grid.dims, names=names)
     done = {i: v for i, v in scan.runs.items() if grid.source(i) == i}
-    sidecar = _Sidecar(side, key, grid.shape, valid=scan.clean, dims=grid.dims)
+    sidecar = _Sidecar(side, key, grid.shape, valid=scan.clean, dims=grid.dims, names=names)
     if scan.clean:
         return done, sidecar
     what = []
@@ -307,6 +398,14 @@ def _open_sidecar(side: Path, key: str, grid: StudyGrid, limit):
     return done, sidecar
 
 
+def _result_names(grid: StudyGrid) -> tuple:
+    """The numbers of one run of the study: :data:`~wheelrail.studies.store.RESULT_VARIABLES`
+    and, with track loads, :data:`~wheelrail.studies.store.TRACK_LOAD_RESULTS`."""
+    if grid.track_loads is None:
+        return RESULT_VARIABLES
+    return RESULT_VARIABLES + tuple(TRACK_LOAD_RESULTS)
+
+
 def _remove_other_sidecars(out: Path, key: str) -> None:
     """Remove the sidecars of other (unfinished) studies of ``out`` once this one is in it:
     they could only be resumed by overwriting it.  A warning names each and its runs."""
@@ -323,7 +422,8 @@ def _remove_other_sidecars(out: Path, key: str) -> None:
 
 def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), depths=None,
           length=None, length_ratio=None, vary=None, workers=None, client=None, scheduler=None,
-          out=None, overwrite=False, limits=None, progress=True, cache=True) -> xr.Dataset:
+          out=None, overwrite=False, limits=None, progress=True, cache=True,
+          track_loads=False) -> xr.Dataset:
     """Run a parameter study over flat type, depth, speed, impact position and any model field.
 
     Parameters
@@ -388,14 +488,33 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         True: a progress bar on stderr; a callable is called as ``progress(done, total)``
         after every finished batch.
     cache : bool or path
-        Green's function cache (see :func:`wheelrail.greens.moving_greens`).
+        Green's function cache (see :func:`wheelrail.greens.moving_greens`); with
+        ``track_loads`` also of the raw point tables (``points-*.npz``; with False a
+        temporary folder of the study's, removed when it ends).
+    track_loads : bool or TrackLoads
+        Also reduce the loads on the track of every run (the post-process of
+        :func:`wheelrail.simulate` with ``track_loads``, whose numbers they are): True for
+        the default points (the sleepers at x = -L_S, 0, L_S, 2 L_S around the impact bay
+        and the rail above them and at their midspans), or a
+        :class:`~wheelrail.track_loads.TrackLoads` naming them [m]; every model of the grid
+        is checked for them (:func:`wheelrail.track_loads.check_track_loads`) before any
+        work.  A study with track loads takes about 2.5 to 3.5 times as long as one without
+        (the point tables of every speed and each run's loads), and a further
+        Green's-function integration per track variant where the point tables are not
+        cached.
 
     Returns
     -------
     xarray.Dataset
         Dimensions (flat, depth, speed, position), each of length 1 where a value is fixed,
         followed by one per key of ``vary``; variables ``max_force`` [N], ``min_force`` [N],
-        ``loss_of_contact`` (bool) and ``x_max_force`` [m]; coordinates ``flat``, ``depth``
+        ``loss_of_contact`` (bool) and ``x_max_force`` [m], with ``track_loads`` also
+        ``max_pad_force``, ``min_pad_force``, ``max_ballast_force`` [N] and
+        ``max_bending_moment`` [N m] (over the points and the run), and over the varied
+        dimensions only ``static_pad_force``, ``static_ballast_force`` [N] and
+        ``static_bending_moment`` [N m] (the highest static value of the points under the
+        preload above them; the points [m] in ``attrs["track_load_sleepers"]`` and
+        ``attrs["track_load_rail_points"]``); coordinates ``flat``, ``depth``
         [m], ``speed`` [m/s], ``position`` [-], ``length`` (flat, depth) [m] (and
         ``wheel.radius`` when it is varied), one per varied key (SI, with the field's
         ``units`` and ``long_name``); the model's parameters (but those the grid sets or
@@ -440,7 +559,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     remote = client is not None or scheduler is not None
     n_local = 1 if remote else _n_workers(workers)
     grid = make_grid(model, speeds=speeds, positions=positions, flats=flats, depths=depths,
-                     length=length, length_ratio=length_ratio, vary=vary)
+                     length=length, length_ratio=length_ratio, vary=vary,
+                     track_loads=track_loads)
     # every model is valid and the study fits, before any work (the grid's bookkeeping
     # first: it alone can be too much, and checking every model of a huge grid takes long)
     _check_memory(_StudyCost(n_runs=grid.n_runs), limits, 1, True)
@@ -482,13 +602,14 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         done, sidecar = _open_sidecar(sidecar_path(out, key), key, grid, limit)
 
     bar = make_bar(len(done))
-    rec = _Recorder(grid.shape, sidecar, bar)
+    rec = _Recorder(grid.shape, sidecar, bar, _result_names(grid))
     for idx, values in done.items():
         rec.put(idx, values)
     todo = [idx for idx in grid.computed_indices() if not rec.have[idx]]
     extra = dict(runs_resumed=len(done), greens_time_s=0.0, runs_time_s=0.0)
     own_client = None
     pool = None
+    loads = points_tmp = None
     try:
         if todo:
             if progress is True and done:
@@ -523,19 +644,33 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                                                 for i in speed_ids])   # steady start: N per bay
                 greens.update({(gid, si): mg for si, mg in zip(speed_ids, mgs)})
             extra["greens_time_s"] = time.perf_counter() - t0
+            if grid.track_loads is not None:
+                t0 = time.perf_counter()
+                folder = _points_folder(cache)
+                if folder is None:
+                    folder = points_tmp = str(_greens_folder())
+                for gid in sorted(needed):     # the raw tables of each track variant, once
+                    si = min(needed[gid])
+                    point_tables(group_model[gid].replace(speed=grid.speeds[si]),
+                                 grid.track_loads, folder, greens[(gid, si)],
+                                 progress=greens_progress())
+                loads = (grid.track_loads, folder)
+                extra["track_load_tables_time_s"] = time.perf_counter() - t0
             t1 = time.perf_counter()
             bar.restart()
             if backend is Backend.DASK:
-                _run_dask(greens, model, batches, client, rec)
+                _run_dask(greens, model, batches, client, rec, loads)
             elif backend is Backend.PROCESSES:
-                _run_processes(greens, model, batches, pool.get(), rec)
+                _run_processes(greens, model, batches, pool.get(), rec, loads)
             else:
-                _run_serial(greens, model, batches, rec)
+                _run_serial(greens, model, batches, rec, loads)
             extra["backend"] = backend.value
             extra["runs_time_s"] = time.perf_counter() - t1
     finally:
         if pool is not None:
             pool.shutdown()
+        if points_tmp is not None:
+            _remove_folder(Path(points_tmp))
         bar.close()
         if sidecar is not None:
             sidecar.close()
@@ -545,7 +680,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     rec.broadcast_round(grid)
     if not rec.have.all():
         raise StudyError(f"{int((~rec.have).sum())} runs of the study are missing")
-    ds = _dataset(grid, model, rec.arrays, key, extra)
+    static = None if grid.track_loads is None else _static_loads(grid, model)
+    ds = _dataset(grid, model, rec.arrays, key, extra, static)
     if out is not None:
         _write_netcdf(ds, out)
         try:

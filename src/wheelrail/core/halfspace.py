@@ -1,0 +1,553 @@
+"""Numba kernels: non-Hertzian normal contact of wheel and rail on an elastic half-space.
+
+Plain floats and arrays in SI units only.  The potential contact area, x' along the rail
+(the contact window) by y across it, is divided into n_x x n_y equal rectangular elements
+of sides h_x, h_y centred at (x'_i, y_j); element e carries the force f_e >= 0, a uniform
+pressure f_e / (h_x h_y) over it.  Both bodies are elastic half-spaces of the same
+material; the approach of their surfaces at the centre of element e is (Boussinesq; Love
+1929; Johnson, Contact Mechanics, eq. 3.25)
+
+    u_e = sum_k C_ek f_k,
+    C_ek = I(x'_e - x'_k, y_e - y_k) / (pi E* h_x h_y),   1/E* = 2 (1 - nu^2) / E,
+    I(x, y) = integral over the element of dx' dy' / sqrt((x - x')^2 + (y - y')^2)
+            = F(x + a, y + b) - F(x + a, y - b) - F(x - a, y + b) + F(x - a, y - b),
+    F(X, Y) = X ln(Y + sqrt(X^2 + Y^2)) + Y ln(X + sqrt(X^2 + Y^2)),
+
+a = h_x / 2, b = h_y / 2.  C depends on the index offsets only (one table, n_x x n_y).
+The gap between the undeformed surfaces at element e is
+
+    h_e = s(x'_i) + z_y(y_j),
+
+s the gap function along the rail from the wheel's real profile with all its flats on the
+true wheel (rolling radius R) minus the combined roughness
+(:func:`wheelrail.core.profile.window_gap`), z_y the transverse gap of the rail head and the
+wheel tread (their transverse radii; the flat is taken as a cut across the whole tread that
+keeps the tread's transverse shape, exact for the default flat tread).  Contact conditions
+(Kalker's variational form): with the approach delta at the nominal contact point,
+
+    g_e = h_e + u_e - delta >= 0,   f_e >= 0,   g_e f_e = 0   for every element,
+
+so contact can be lost anywhere in the area.  In a time step the approach itself follows
+from the force, delta = delta_hist - c F with F = sum_e f_e: substituting it gives one
+linear complementarity problem
+
+    g = (C + c 1 1^T) f + (h - delta_hist) >= 0,  f >= 0,  f^T g = 0,
+
+whose matrix is symmetric positive definite: the minimum of a strictly convex quadratic
+over f >= 0.  :func:`halfspace_solve` solves it exactly (to rounding) by a primal active-set
+method (Lawson and Hanson, Solving Least Squares Problems, 1974, ch. 23, for this
+quadratic): the force on the elements in contact S is the solution of the equality problem
+on S, C_SS f_S = (delta 1 - h_S) with delta = delta_hist - c 1^T f_S (Sherman-Morrison on the
+Cholesky factor of C_SS); an element whose force turns negative leaves S (with the step
+back that keeps f >= 0), the elements with a negative gap g join it, until both conditions
+hold.  Only elements with h_e < delta_hist can touch (u_e > 0).  The set and its
+Cholesky factor carry over from step to step and change by row appends (an element joins)
+and rank-one updates (an element leaves), O(n_S^2) each, so a step whose contact set repeats
+costs two triangular solves.
+"""
+
+import math
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+
+from .contact import register_model
+from .profile import gap_is_round, round_profile, window_gap
+
+__all__ = ["HalfspaceRecord", "rectangle_integral", "influence_table", "halfspace_workspace",
+           "halfspace_geometry", "halfspace_solve", "halfspace_force", "halfspace_approach",
+           "halfspace_record", "HS_N", "HS_W_VALID", "HS_S_IS_BASE", "HS_SUM_Y"]
+
+HalfspaceRecord = namedtuple("HalfspaceRecord", [
+    "xp",             # ndarray (n_x,), m: element centres along the rail (the window x')
+    "yp",             # ndarray (n_y,), m: element centres across the rail (symmetric, n_y odd)
+    "zy",             # ndarray (n_y,), m: transverse gap of rail head and wheel tread at yp
+    "influence",      # ndarray (n_x, n_y), m/N: C for the index offsets (|di|, |dj|)
+    "element_area",   # float, m2: h_x h_y
+])
+HalfspaceRecord.__doc__ = "The half-space contact: element grid, transverse gap, influence table."
+
+#: slots of the workspace's integer array
+HS_N = 0            # elements in the contact set S
+HS_W_VALID = 1      # leading entries of w = L^-1 1 that are up to date
+HS_S_IS_BASE = 2    # the gap along the rail is the round profile
+#: slot of the workspace's float array
+HS_SUM_Y = 0        # 1^T C_SS^-1 1 [N/m]: the contact stiffness dF/d delta of the set
+
+
+@njit(cache=True)
+def _F(X, Y):
+    """X ln(Y + r) + Y ln(X + r), r = sqrt(X^2 + Y^2), without cancellation (0 ln 0 = 0)."""
+    r = math.sqrt(X * X + Y * Y)
+    if r == 0.0:
+        return 0.0
+    t = 0.0
+    if X != 0.0:
+        yr = Y + r if Y >= 0.0 else X * X / (r - Y)
+        t += X * math.log(yr)
+    if Y != 0.0:
+        xr = X + r if X >= 0.0 else Y * Y / (r - X)
+        t += Y * math.log(xr)
+    return t
+
+
+@njit(cache=True)
+def rectangle_integral(x, y, a, b):
+    """I(x, y) [m]: the integral of 1 / distance over the rectangle |x'| <= a, |y'| <= b
+    seen from the point (x, y) on the surface (module docstring; Love 1929).
+
+    Parameters
+    ----------
+    x, y : float, m
+        Position of the point.
+    a, b : float, m
+        Half-sides of the rectangle.
+    """
+    x = abs(x)
+    y = abs(y)
+    return _F(x + a, y + b) - _F(x + a, y - b) - _F(x - a, y + b) + _F(x - a, y - b)
+
+
+@njit(cache=True)
+def influence_table(nx, ny, hx, hy, e_star, out):
+    """The influence coefficients C [m/N] of the element grid, per index offset.
+
+    out[di, dj] = I(di h_x, dj h_y) / (pi E* h_x h_y): the approach of the two surfaces at
+    an element's centre per unit force spread uniformly over an element di, dj away.
+
+    Parameters
+    ----------
+    nx, ny : int
+        Elements along and across the rail.
+    hx, hy : float, m
+        Element sides.
+    e_star : float, Pa
+        Contact modulus E* = E / (2 (1 - nu^2)) of two equal bodies.
+    out : ndarray (nx, ny), m/N
+    """
+    scale = 1.0 / (math.pi * e_star * hx * hy)
+    for i in range(nx):
+        for j in range(ny):
+            out[i, j] = rectangle_integral(i * hx, j * hy, 0.5 * hx, 0.5 * hy) * scale
+
+
+@njit(cache=True)
+def halfspace_workspace(rec, prof):
+    """Scratch of one kernel call: the gap along the rail and its buffers, the contact set
+    S (element ids e = i n_y + j in factor order, their indices i and j, their forces,
+    membership), the Cholesky factor L of C_SS, the vectors w = L^-1 1 and L^-1 h_S,
+    integer and float slots (HS_*)."""
+    nx = rec.xp.shape[0]
+    ny = rec.yp.shape[0]
+    ne = nx * ny
+    base = np.empty(nx)
+    round_profile(rec.xp, prof.radius, base)
+    return (base, np.empty(nx), np.zeros(nx), np.empty(nx), np.empty(nx),   # base s rbuf z zx
+            np.zeros(ne, dtype=np.int64),     # 5 S: element ids in factor order
+            np.zeros(ne),                     # 6 f: forces of S [N]
+            np.zeros(ne, dtype=np.bool_),     # 7 in S
+            np.empty((ne, ne)),               # 8 L: Cholesky factor of C_SS (lower)
+            np.empty(ne), np.empty(ne), np.empty(ne), np.empty(ne),   # 9-12 w, v, z, tmp
+            np.zeros(3, dtype=np.int64), np.zeros(1),                 # 13 ints, 14 floats
+            np.zeros(ne, dtype=np.int64), np.zeros(ne, dtype=np.int64),   # 15 i, 16 j of S
+            np.zeros(ne, dtype=np.int64),     # 17 elements to add
+            np.zeros(ny))                     # 18 approach u of a row's candidates
+
+
+@njit(cache=True)
+def halfspace_geometry(rec, ws, phi, x, bound, prof, rough):
+    """The gap along the rail at the element centres (the transverse part is fixed)."""
+    base, s, rbuf, z, zx = ws[0], ws[1], ws[2], ws[3], ws[4]
+    ints = ws[13]
+    xp = rec.xp
+    nx = xp.shape[0]
+    s_is_base = ints[HS_S_IS_BASE] == 1
+    if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius,
+                                       prof.extra_kind.shape[0], rough.values.shape[0],
+                                       xp[nx - 1])):
+        s_is_base = window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base)
+    ints[HS_S_IS_BASE] = 1 if s_is_base else 0
+
+
+@njit(cache=True, fastmath=True)
+def _dot(a, b, n):
+    """sum_k a[k] b[k] over k < n (vectorised)."""
+    acc = 0.0
+    for k in range(n):
+        acc += a[k] * b[k]
+    return acc
+
+
+@njit(cache=True)
+def _forward(L, n, b, out):
+    """Solve L out = b (L lower triangular, n x n)."""
+    for i in range(n):
+        out[i] = (b[i] - _dot(L[i], out, i)) / L[i, i]
+
+
+@njit(cache=True)
+def _backward(L, n, b):
+    """Solve L^T x = b in place (b becomes x)."""
+    for k in range(n - 1, -1, -1):
+        b[k] /= L[k, k]
+        xk = b[k]
+        row = L[k]
+        for i in range(k):
+            b[i] -= row[i] * xk
+
+
+@njit(cache=True)
+def _append(rec, ws, e):
+    """Add element e at the end of S (force 0): one new row of the factor.  False when the
+    factor would lose positive definiteness (rounding)."""
+    S, f, inS, L, tmp, ints, si, sj = ws[5], ws[6], ws[7], ws[8], ws[12], ws[13], ws[15], ws[16]
+    C = rec.influence
+    ny = rec.yp.shape[0]
+    n = ints[HS_N]
+    ie, je = e // ny, e % ny
+    for p in range(n):
+        tmp[p] = C[abs(ie - si[p]), abs(je - sj[p])]
+    row = L[n]
+    _forward(L, n, tmp, row)
+    d2 = C[0, 0]
+    for p in range(n):
+        d2 -= row[p] * row[p]
+    if not d2 > 1e-12 * C[0, 0]:
+        return False
+    row[n] = math.sqrt(d2)
+    S[n] = e
+    si[n] = ie
+    sj[n] = je
+    f[n] = 0.0
+    inS[e] = True
+    ints[HS_N] = n + 1
+    if ints[HS_W_VALID] == n:                 # w = L^-1 1 gains one entry
+        w = ws[9]
+        w[n] = (1.0 - _dot(row, w, n)) / row[n]
+        ints[HS_W_VALID] = n + 1
+    return True
+
+
+@njit(cache=True)
+def _delete(ws, m):
+    """Remove position m of S: delete row and column m of the factor and restore the
+    trailing block by a rank-one update (L33' L33'^T = L33 L33^T + l l^T)."""
+    S, f, inS, L, x, ints, si, sj = ws[5], ws[6], ws[7], ws[8], ws[12], ws[13], ws[15], ws[16]
+    n = ints[HS_N]
+    inS[S[m]] = False
+    for i in range(m + 1, n):
+        ri = L[i]
+        ro = L[i - 1]
+        for j in range(m):
+            ro[j] = ri[j]
+        x[i - m - 1] = ri[m]
+        for j in range(m + 1, i + 1):
+            ro[j - 1] = ri[j]
+        S[i - 1] = S[i]
+        si[i - 1] = si[i]
+        sj[i - 1] = sj[i]
+        f[i - 1] = f[i]
+    p = n - m - 1
+    for k in range(p):
+        kk = m + k
+        lkk = L[kk, kk]
+        r = math.sqrt(lkk * lkk + x[k] * x[k])
+        cs = r / lkk
+        sn = x[k] / lkk
+        L[kk, kk] = r
+        for i in range(k + 1, p):
+            ii = m + i
+            v = (L[ii, kk] + sn * x[i]) / cs
+            L[ii, kk] = v
+            x[i] = cs * x[i] - sn * v
+    ints[HS_N] = n - 1
+    ints[HS_W_VALID] = min(ints[HS_W_VALID], m)   # rows from m on changed
+
+
+@njit(cache=True)
+def _equality(rec, ws, delta_hist, c):
+    """The equality problem on S: writes its forces z = C_SS^-1 (delta 1 - h_S) [N] and
+    returns F [N] and delta [m] (delta = delta_hist - c F).
+
+    With C_SS = L L^T, w = L^-1 1 and v = L^-1 h_S: 1^T C_SS^-1 1 = w.w, 1^T C_SS^-1 h_S =
+    w.v, so F = (delta_hist w.w - w.v) / (1 + c w.w) and z = L^-T (delta w - v): one
+    forward and one backward substitution (w is kept up to date as the set changes)."""
+    s, L, w, v, z, ints, fl, si, sj = (ws[1], ws[8], ws[9], ws[10], ws[11], ws[13], ws[14],
+                                       ws[15], ws[16])
+    n = ints[HS_N]
+    if n == 0:
+        return 0.0, delta_hist
+    for i in range(ints[HS_W_VALID], n):
+        w[i] = (1.0 - _dot(L[i], w, i)) / L[i, i]
+    ints[HS_W_VALID] = n
+    zy = rec.zy
+    for p in range(n):
+        z[p] = s[si[p]] + zy[sj[p]]
+    _forward(L, n, z, v)
+    sy = _dot(w, w, n)
+    fl[HS_SUM_Y] = sy
+    szh = _dot(w, v, n)
+    F = (delta_hist * sy - szh) / (1.0 + c * sy)
+    delta = delta_hist - c * F
+    for p in range(n):
+        z[p] = delta * w[p] - v[p]
+    _backward(L, n, z)
+    return F, delta
+
+
+@njit(cache=True)
+def _step_back(ws):
+    """Move the forces f of S towards the equality solution z as far as f >= 0 allows and
+    drop the elements whose force reaches zero there.  False when z > 0 already (f = z)."""
+    f, z, ints = ws[6], ws[11], ws[13]
+    n = ints[HS_N]
+    alpha = 1.0
+    m_out = -1
+    for p in range(n):
+        if not z[p] > 0.0:
+            d = f[p] - z[p]                       # f >= 0 >= z
+            a = f[p] / d if d > 0.0 else 0.0
+            if m_out < 0 or a < alpha:
+                alpha = a
+                m_out = p
+    if m_out < 0:
+        for p in range(n):
+            f[p] = z[p]
+        return False
+    for p in range(n):
+        f[p] += alpha * (z[p] - f[p])
+    f[m_out] = 0.0
+    # drop the elements at zero force that move out (z <= 0); one that joined at zero force
+    # and whose force grows (z > 0) stays
+    for p in range(n - 1, -1, -1):
+        if not f[p] > 0.0 and (p == m_out or not z[p] > 0.0):
+            _delete(ws, p)
+        elif not f[p] > 0.0:
+            f[p] = 0.0
+    return True
+
+
+@njit(cache=True)
+def _add_violators(rec, ws, delta, tol, single):
+    """Add to S the elements outside it whose gap g = h + u - delta is below -tol (with the
+    forces of S as they are), or only the most negative one (``single``).  Only elements
+    with h < delta can have one (u > 0).  Returns the number added, -1 when the factor
+    failed.
+
+    The approach u of a row's candidates is accumulated element of S by element of S over
+    the row's contiguous range of columns (the influence table read forwards and backwards
+    from the element's column), which vectorises."""
+    s, f, inS, ints, si, sj, g_buf, u = ws[1], ws[6], ws[7], ws[13], ws[15], ws[16], ws[17], ws[18]
+    C = rec.influence
+    zy = rec.zy
+    nx = rec.xp.shape[0]
+    ny = rec.yp.shape[0]
+    jc = ny // 2
+    n = ints[HS_N]
+    worst = -tol
+    e_worst = -1
+    n_found = 0
+    for i in range(nx):
+        lim = delta - s[i]
+        if not lim > zy[jc]:
+            continue
+        j = jc
+        while j < ny and zy[j] < lim:
+            j += 1
+        lo, hi = ny - j, j
+        for jj in range(lo, hi):
+            u[jj] = 0.0
+        for p in range(n):
+            crow = C[abs(i - si[p])]
+            fp = f[p]
+            c0 = sj[p]
+            top = min(c0, hi)
+            for jj in range(lo, top):          # columns left of the element: C[., c0 - jj]
+                u[jj] += crow[c0 - jj] * fp
+            for jj in range(max(c0, lo), hi):  # at and right of it: C[., jj - c0]
+                u[jj] += crow[jj - c0] * fp
+        for jj in range(lo, hi):
+            e = i * ny + jj
+            if inS[e]:
+                continue
+            g = s[i] + zy[jj] - delta + u[jj]
+            if g < -tol:
+                g_buf[n_found] = e
+                n_found += 1
+                if g < worst:
+                    worst = g
+                    e_worst = e
+    if n_found == 0:
+        return 0
+    if single:
+        return 1 if _append(rec, ws, e_worst) else -1
+    for k in range(n_found):
+        if not _append(rec, ws, g_buf[k]):
+            return -1
+    return n_found
+
+
+@njit(cache=True)
+def _cold_start(rec, ws, delta):
+    """An empty set starts from the elements whose rigid overlap exceeds half the deepest
+    one, h < (delta + h_min) / 2: for a smooth (Hertzian) contact exactly the contact area,
+    a^2 = R delta against the overlap's 2 R delta."""
+    s, zy = ws[1], rec.zy
+    nx = rec.xp.shape[0]
+    ny = rec.yp.shape[0]
+    hmin = math.inf
+    for i in range(nx):
+        hmin = min(hmin, s[i])
+    hmin += zy[ny // 2]
+    lim_all = 0.5 * (delta + hmin)
+    for i in range(nx):
+        for j in range(ny):
+            if s[i] + zy[j] < lim_all:
+                if not _append(rec, ws, i * ny + j):
+                    return False
+    return True
+
+
+@njit(cache=True)
+def halfspace_solve(rec, ws, delta_hist, c):
+    """Solve the contact problem of a step with delta = delta_hist - c F (module docstring).
+
+    The set of the last solve is the first guess (an empty one starts from
+    :func:`_cold_start`); each round solves the equality problem on the set, stepping back
+    while a force would turn negative, and then adds every element that penetrates; after
+    20 rounds only the most penetrating one per round (Lawson and Hanson's rule, which
+    terminates).
+
+    Returns
+    -------
+    force : float, N
+    delta : float, m
+    n_contact : int
+        Elements in contact; -1 when the active-set iteration did not converge (or c < 0).
+    """
+    s, S, ints = ws[1], ws[5], ws[13]
+    zy = rec.zy
+    ny = rec.yp.shape[0]
+    if not (c >= 0.0 and math.isfinite(delta_hist)):
+        return 0.0, delta_hist, -1
+    # elements of the set that cannot touch leave it (their gap exceeds delta_hist)
+    for m in range(ints[HS_N] - 1, -1, -1):
+        if not s[S[m] // ny] + zy[S[m] % ny] < delta_hist:
+            _delete(ws, m)
+    hmin = math.inf
+    for i in range(s.shape[0]):
+        hmin = min(hmin, s[i])
+    hmin += zy[ny // 2]
+    if not hmin < delta_hist:
+        return 0.0, delta_hist, 0
+    if ints[HS_N] == 0 and not _cold_start(rec, ws, delta_hist):
+        return 0.0, delta_hist, -1
+    tol = 1e-11 * (delta_hist - hmin)
+    n_el = rec.xp.shape[0] * ny
+    F = 0.0
+    delta = delta_hist
+    for it in range(4 * n_el + 100):
+        ok = False
+        for _inner in range(n_el + 2):
+            F, delta = _equality(rec, ws, delta_hist, c)
+            if ints[HS_N] == 0 or not _step_back(ws):
+                ok = True
+                break
+        if not ok:
+            return F, delta, -1
+        added = _add_violators(rec, ws, delta, tol, it >= 20)
+        if added == 0:
+            return F, delta, ints[HS_N]
+        if added < 0:
+            return F, delta, -1
+    return F, delta, -1
+
+
+@njit(cache=True)
+def halfspace_force(rec, ws, delta):
+    """Force [N] at the approach ``delta`` [m] (no compliance), the contact stiffness
+    dF/d delta = 1^T C_SS^-1 1 of its contact set [N/m] and the elements in contact."""
+    F, d, n = halfspace_solve(rec, ws, delta, 0.0)
+    k = ws[14][HS_SUM_Y] if n > 0 else 0.0
+    return F, k, n
+
+
+@njit(cache=True)
+def halfspace_approach(rec, ws, P):
+    """Approach [m] under the load ``P`` [N]: Newton's method on F(delta) = P from above,
+    exact once the contact set repeats (F is affine in delta for a fixed set), bisection
+    where a step leaves the bracket.  NaN for P <= 0 or non-finite inputs."""
+    s = ws[1]
+    hmin = math.inf
+    for i in range(s.shape[0]):
+        hmin = min(hmin, s[i])
+    hmin += rec.zy[rec.yp.shape[0] // 2]
+    if not (P > 0.0 and math.isfinite(hmin)):
+        return math.nan
+    lo = hmin
+    step = 1e-6
+    hi = lo + step
+    bracketed = False
+    for _ in range(200):
+        F, k, n = halfspace_force(rec, ws, hi)
+        if n < 0:
+            return math.nan
+        if F >= P:
+            bracketed = True
+            break
+        lo = hi
+        step *= 2.0
+        hi = hmin + step
+    if not bracketed:
+        return math.nan
+    delta = hi
+    for _ in range(200):
+        F, k, n = halfspace_force(rec, ws, delta)
+        if n < 0:
+            return math.nan
+        if F > P:
+            hi = delta
+        elif F < P:
+            lo = delta
+        else:
+            return delta
+        new = delta - (F - P) / k if k > 0.0 else 0.5 * (lo + hi)
+        if not (lo <= new <= hi):
+            new = 0.5 * (lo + hi)
+        if abs(new - delta) <= 1e-15 * abs(new) + 1e-300:
+            return new
+        delta = new
+    return math.nan
+
+
+@njit(cache=True)
+def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
+    """Contact length along the rail [m], contact area [m2] and peak pressure [Pa] of step
+    ``n`` (the latter two if ``out`` holds them); True when an element at the edge of the
+    area is in contact."""
+    f, ints, si, sj = ws[6], ws[13], ws[15], ws[16]
+    nx = rec.xp.shape[0]
+    ny = rec.yp.shape[0]
+    m = ints[HS_N]
+    i_lo, i_hi = nx, -1
+    fmax = 0.0
+    edge = False
+    for p in range(m):
+        i = si[p]
+        j = sj[p]
+        i_lo = min(i_lo, i)
+        i_hi = max(i_hi, i)
+        fmax = max(fmax, f[p])
+        if i == 0 or i == nx - 1 or j == 0 or j == ny - 1:
+            edge = True
+    out.contact_length[n] = (i_hi - i_lo + 1) * (rec.xp[1] - rec.xp[0]) if m > 0 else 0.0
+    if out.contact_area.shape[0] > n:
+        out.contact_area[n] = m * rec.element_area
+        out.peak_pressure[n] = fmax / rec.element_area
+    return edge
+
+
+register_model(HalfspaceRecord, workspace=halfspace_workspace, geometry=halfspace_geometry,
+               force=halfspace_force, solve=halfspace_solve, approach=halfspace_approach,
+               record=halfspace_record)
