@@ -8,6 +8,7 @@ solver for every model.  Measured values are in the comments; tolerances are abo
 them (or the issue's where that is tighter).
 """
 
+import json
 import math
 
 import numpy as np
@@ -359,3 +360,20 @@ def test_the_command_line_takes_contact_and_mapping(capsys):
     assert "run-in shortened to 1.4 m" in capsys.readouterr().err
     assert main(["run", "--mapping", "time-preserving", "--run-in", "1.6"]) == 2
     assert "2 pi R / sqrt(2)" in capsys.readouterr().err
+
+
+def test_summary_and_run_name_the_contact_model(capsys):
+    """What a person reads says which contact model ran, and the half-space's pressure."""
+    from wheelrail import cli
+
+    assert cli.main(["run", "--contact", "halfspace", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["contact_model"] == "halfspace" and s["flat_mapping"] == "paper"
+    # Hertz under the preload alone gives about 1 GPa; the impact raises it
+    assert 1000 < s["max_peak_pressure_MPa"] < 5000
+    assert s["max_contact_area_mm2"] > 100
+    assert cli.main(["run", "--mapping", "time-preserving"]) == 0
+    assert "contact model     winkler, time-preserving mapping of the flat" in (
+        capsys.readouterr().out)
+    assert cli.main(["run"]) == 0
+    assert "contact model" not in capsys.readouterr().out      # the paper's: not repeated

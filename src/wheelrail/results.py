@@ -229,7 +229,9 @@ def summary(ds: xr.Dataset) -> dict:
     points and the run), the static values of the points where the maxima occur
     (``static_pad_force_kN``, ``static_ballast_force_kN``, ``static_bending_moment_kNm``),
     the dynamic factors (peak over static: ``pad_force_factor``, ``ballast_force_factor``,
-    ``bending_moment_factor``) and ``track_loads_time_s``.
+    ``bending_moment_factor``) and ``track_loads_time_s``; ``contact_model`` and
+    ``flat_mapping``, and with the half-space ``max_peak_pressure_MPa`` and
+    ``max_contact_area_mm2``.
     """
     f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
     return dict(
@@ -241,8 +243,23 @@ def summary(ds: xr.Dataset) -> dict:
         speed_kmh=round(float(ds.attrs["run_speed"]) * 3.6, 9),   # no 150.00000000000003
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),
+        **_contact_summary(ds),
         **_track_load_summary(ds),
     )
+
+
+def _contact_summary(ds: xr.Dataset) -> dict:
+    """The contact model of :func:`summary`, and the half-space's peak pressure [MPa] and
+    largest contact area [mm2]."""
+    out = {}
+    if "contact_model" in ds.attrs:
+        out["contact_model"] = str(ds.attrs["contact_model"])
+    if "flat_mapping" in ds.attrs:
+        out["flat_mapping"] = str(ds.attrs["flat_mapping"])
+    if "peak_pressure" in ds:
+        out["max_peak_pressure_MPa"] = float(ds["peak_pressure"].values.max()) / 1e6
+        out["max_contact_area_mm2"] = float(ds["contact_area"].values.max()) * 1e6
+    return out
 
 
 def _track_load_summary(ds: xr.Dataset) -> dict:

@@ -44,6 +44,15 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
          if solver == "fast" else
          f"  direct time integration {s['wall_time_s']:.3f} s"),
     ]
+    model, mapping = s.get("contact_model", "winkler"), s.get("flat_mapping", "paper")
+    if model != "winkler" or mapping != "paper":
+        line = f"  contact model     {model}"
+        if model == "winkler":
+            line += f", {mapping} mapping of the flat"
+        if "max_peak_pressure_MPa" in s:
+            line += (f": peak pressure {s['max_peak_pressure_MPa']:.0f} MPa, largest contact "
+                     f"area {s['max_contact_area_mm2']:.0f} mm2")
+        lines.insert(4, line)
     if "max_pad_force_kN" in s:
         lines += [
             "  loads on the track (peak over the chosen points; static: the wheel at rest "
