@@ -368,6 +368,9 @@ def _spectra(H: np.ndarray, dt_raw: float, dt: float, duration: float):
 
 _MEMO: dict = {}
 _MEMO_SIZE = 4
+#: nodal tables (before resampling) per raw table: shared by the speeds of a study
+_NODAL: dict = {}
+_NODAL_SIZE = 2
 
 
 def prepare_tables(model: Model, kinds, cache=True, progress=None,
@@ -405,9 +408,10 @@ def prepare_tables(model: Model, kinds, cache=True, progress=None,
     if greens is None and gpath is not None:
         greens = read_npz(gpath, gkey)
     tables = _MEMO.get(memo_key)
+    H = _NODAL.get(memo_key[0])          # the nodal tables do not depend on the speed
     raw = None
     ppath = None if folder is None else Path(folder) / f"points-{key_hash(pkey)}.npz"
-    if tables is None and ppath is not None:
+    if tables is None and H is None and ppath is not None:
         loaded = load_checked(ppath, ("points",), pkey)
         want = (len(kinds) * (2 * REACH + 1), r.n_positions + 1,
                 int(round(r.greens_duration / r.time_step)) + 1)
@@ -415,7 +419,7 @@ def prepare_tables(model: Model, kinds, cache=True, progress=None,
                 and loaded[1]["points"].shape == want
                 and np.all(np.isfinite(loaded[1]["points"]))):
             raw = loaded[1]["points"].astype(float)
-    if tables is None and raw is None:
+    if tables is None and H is None and raw is None:
         # one integration for both; each is cached
         computed, raw = compute_tables(
             tr, [r.speed], r.time_step, r.greens_duration, r.n_positions, progress=progress,
@@ -439,10 +443,14 @@ def prepare_tables(model: Model, kinds, cache=True, progress=None,
     if tables is None:
         n_k = len(kinds)
         n_off = 2 * REACH + 1
-        raw = raw.reshape(n_k, n_off, r.n_positions + 1, raw.shape[-1])
-        H = nodal_tables(raw, tr, r.n_positions)
-        H *= reach_taper(tr)[None, :, :, None, None]
-        H = H.reshape(n_k, n_off * (tr.elements_per_bay + 1), 2, H.shape[-1])
+        if H is None:
+            raw = raw.reshape(n_k, n_off, r.n_positions + 1, raw.shape[-1])
+            H = nodal_tables(raw, tr, r.n_positions)
+            H *= reach_taper(tr)[None, :, :, None, None]
+            H = H.reshape(n_k, n_off * (tr.elements_per_bay + 1), 2, H.shape[-1])
+            if len(_NODAL) >= _NODAL_SIZE:
+                _NODAL.pop(next(iter(_NODAL)))
+            _NODAL[memo_key[0]] = H
         n_g, n_fft, S = _spectra(H, r.time_step, dt_run, r.greens_duration)
         le = tr.sleeper_spacing / tr.elements_per_bay
         tables = PointTables(dt=float(dt_run), kinds=list(kinds), reach=REACH,
