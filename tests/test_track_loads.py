@@ -312,3 +312,15 @@ def test_too_few_positions_per_element_are_refused():
     m = Model().replace(n_positions=16)
     with pytest.raises(ParameterError, match="Run.n_positions .* at least 3 positions per"):
         wheelrail.simulate(m, track_loads=True, cache=False)
+
+
+def test_point_tables_beyond_the_memory_limit_are_refused_before_any_work():
+    from wheelrail.checks import Limits, estimate
+    from wheelrail.track_loads import points_memory
+
+    m = Model()
+    need = estimate(m).memory + points_memory(m, TrackLoads())
+    assert 50e6 < points_memory(m, TrackLoads()) < 500e6      # about 0.1 GB: 7 table kinds
+    with pytest.raises(ParameterError, match="the run with its track loads needs about"):
+        wheelrail.simulate(m, track_loads=True, limits=Limits(memory=0.9 * need), cache=False)
+    wheelrail.simulate(m, limits=Limits(memory=0.9 * need), cache=False)   # without: fine

@@ -163,7 +163,7 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     check_model(model, limits, solver="fast", spring_forces=spring_forces)
     spec = track_load_spec(track_loads)
     if spec is not None:
-        check_track_loads(model, spec)
+        check_track_loads(model, spec, limits=limits)
         kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
     t0 = time.perf_counter()
     tables = None

@@ -44,6 +44,7 @@ import scipy.fft
 import scipy.linalg
 import scipy.sparse
 
+from .checks import Limits, estimate
 from .core.trackloads import accumulate_spectra, resample_rows
 from .errors import ParameterError
 from .greens import (MovingGreens, SCHEMA, cache_dir, compute_tables, greens_key, key_hash,
@@ -57,7 +58,7 @@ __all__ = ["TrackLoads", "PointTables", "REACH", "SLEEPER_QUANTITIES", "RAIL_QUA
            "readout_matrices", "points_key", "prepare_tables", "fast_track_loads", "convolve",
            "nodal_tables", "reach_taper", "TAPER_BAYS",
            "static_loads", "direct_readout", "split_direct", "channels", "track_load_spec",
-           "check_track_loads"]
+           "check_track_loads", "points_memory"]
 
 #: bays either side of a fixed point within which the contact force counts
 REACH = 8
@@ -734,17 +735,45 @@ def static_loads(model: Model, spec: TrackLoads) -> dict:
 _STATIC: dict = {}
 
 
-def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast") -> None:
+def points_memory(model: Model, spec: TrackLoads, kept: int = 1) -> float:
+    """Memory [bytes] of the track loads' point tables in one process: the tables it keeps
+    (complex64 spectra and their float32 real and imaginary parts, of every table kind,
+    (2 REACH + 1) (E + 1) nodes, 2 DOFs) and the raw tables (float64 and float32,
+    (2 REACH + 1) (n_positions + 1) rows) and nodal tables (float64) it builds one from.
+
+    Parameters
+    ----------
+    model : Model
+    spec : TrackLoads
+    kept : int
+        Point tables the process keeps at once (one per time step).
+    """
+    r, tr = model.run, model.track
+    kinds = len(table_kinds(spec.resolve(model)[1], tr.sleeper_spacing))
+    n_g = int(round(r.greens_duration / r.time_step)) + 1
+    n_fft = 1 << int(math.ceil(math.log2(2 * n_g)))
+    bays = 2 * REACH + 1
+    spectra = kinds * bays * (tr.elements_per_bay + 1) * 2 * (n_fft // 2 + 1) * 16.0
+    raw = kinds * bays * (r.n_positions + 1) * n_g * 12.0
+    nodal = kinds * bays * (tr.elements_per_bay + 1) * 2 * n_g * 8.0 * 2
+    return kept * spectra + raw + nodal
+
+
+def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
+                      limits=None) -> None:
     """Raise ParameterError, before any heavy work, if the loads of ``spec`` cannot be given
     for ``model``: a point is not where it may be, or farther from every wheel position of
     the run than the tables reach untapered (REACH - TAPER_BAYS bays), or (fast solver) the
-    excitation positions do not hold at least 3 per element.
+    excitation positions do not hold at least 3 per element, or the run with its point
+    tables (:func:`points_memory`) needs more memory than ``limits`` allow.
 
     Parameters
     ----------
     model : Model
     spec : TrackLoads
     solver : {"fast", "direct"}
+    limits : Limits, optional
+        Default :class:`~wheelrail.checks.Limits`.
     """
     from .timeline import run_positions
 
@@ -769,6 +798,16 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast") -> N
                     f"(the wheel goes from {lo:.3g} to {hi:.3g} m); loads on the track are "
                     f"given within {reach:.3g} m ({REACH - TAPER_BAYS} bays) of the wheel",
                     field=f"TrackLoads.{name}")
+    if solver == "fast":
+        limits = Limits() if limits is None else limits
+        need = estimate(model).memory + points_memory(model, spec)
+        if need > limits.memory:
+            raise ParameterError(
+                f"the run with its track loads needs about {need / 2 ** 30:.3g} GiB of memory "
+                f"(the point tables {points_memory(model, spec) / 2 ** 30:.3g} GiB), more than "
+                f"the limit of {limits.memory / 2 ** 30:.3g} GiB; choose fewer rail points at "
+                f"different positions in a bay, shorten the Green's functions "
+                f"(Run.greens_duration), or raise the limit (Limits(memory=...), --max-memory)")
     model_half = 0.5 * tr.n_bays * tr.sleeper_spacing
     for name, pts in (("sleepers", s), ("rail_points", r)):
         for p in pts:

@@ -43,7 +43,7 @@ from ..timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
 from ..greens import cache_dir, greens_key, moving_greens, table_memory
 from ..parameters import Model
-from ..track_loads import REACH, check_track_loads, static_loads, table_kinds
+from ..track_loads import check_track_loads, points_memory, static_loads
 from .backends import (_WORKER_GREENS_MAX, Backend, _cpu_count, _greens_folder, _PoolStarter,
                        _process_alive, _remove_folder, _remove_stale_folders, _run_dask,
                        _run_processes, _run_serial, check_scheduler_address, connect,
@@ -233,19 +233,9 @@ def _check_loads_at(grid: StudyGrid, model: Model, abc, vidx) -> None:
 
 
 def _points_memory(model: Model, spec) -> float:
-    """Memory [bytes] of the track loads' point tables in one process: the tables it keeps
-    (complex64 spectra and their float32 real and imaginary parts, of every table kind,
-    (2 REACH + 1) (E + 1) nodes, 2 DOFs) and the raw tables (float64 and float32,
-    (2 REACH + 1) (n_positions + 1) rows) and nodal tables (float64) it builds one from."""
-    r, tr = model.run, model.track
-    kinds = len(table_kinds(spec.resolve(model)[1], tr.sleeper_spacing))
-    n_g = int(round(r.greens_duration / r.time_step)) + 1
-    n_fft = 1 << int(math.ceil(math.log2(2 * n_g)))
-    bays = 2 * REACH + 1
-    spectra = kinds * bays * (tr.elements_per_bay + 1) * 2 * (n_fft // 2 + 1) * 16.0
-    raw = kinds * bays * (r.n_positions + 1) * n_g * 12.0
-    nodal = kinds * bays * (tr.elements_per_bay + 1) * 2 * n_g * 8.0 * 2
-    return _POINT_TABLES_KEPT * spectra + raw + nodal
+    """Memory [bytes] of the track loads' point tables in one worker process
+    (:func:`wheelrail.track_loads.points_memory`, ``_POINT_TABLES_KEPT`` kept at once)."""
+    return points_memory(model, spec, kept=_POINT_TABLES_KEPT)
 
 
 def _static_loads(grid: StudyGrid, model: Model) -> dict:
