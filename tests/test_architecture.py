@@ -18,6 +18,7 @@ PACKAGE = SRC / "wheelrail"
 #: (layer, module prefixes), lowest first
 LAYERS = [
     ("foundation", ["wheelrail.errors", "wheelrail.validation", "wheelrail.units",
+                    "wheelrail.kernel_cache",
                     "wheelrail._version"]),
     ("kernels", ["wheelrail.core"]),
     ("flats", ["wheelrail.flats"]),
@@ -247,3 +248,26 @@ def test_no_public_name_is_shadowed_by_a_submodule():
 
     modules = {p.stem for p in PACKAGE.glob("*.py")} | {p.name for p in PACKAGE.iterdir() if p.is_dir()}
     assert not (set(wheelrail._LAZY) & modules)
+
+
+def test_cached_kernels_are_removed_when_a_kernel_source_changes(tmp_path):
+    """numba checks only a kernel's own file; kernel_cache.refresh removes the cached
+    compilations when any kernel module changed (a contact model the stepping inlines)."""
+    from wheelrail import kernel_cache
+
+    core = tmp_path / "core"
+    cache = core / "__pycache__"
+    core.mkdir()
+    (core / "stepping.py").write_text("x = 1\n")
+    (core / "hertz.py").write_text("y = 1\n")
+    assert kernel_cache.refresh(core) is False          # nothing cached yet: stamp written
+    for name in ("stepping.run_fast-1.py311.nbi", "stepping.run_fast-1.py311.1.nbc"):
+        (cache / name).write_text("compiled")
+    (cache / "stepping.cpython-311.pyc").write_text("bytecode")
+    assert kernel_cache.refresh(core) is False           # same sources: kept
+    assert len(list(cache.glob("*.nb*"))) == 2
+    (core / "hertz.py").write_text("y = 2\n")             # a model edited, stepping not
+    assert kernel_cache.refresh(core) is True
+    assert not list(cache.glob("*.nb*"))
+    assert (cache / "stepping.cpython-311.pyc").exists()  # Python's own cache stays
+    assert kernel_cache.refresh(core) is False

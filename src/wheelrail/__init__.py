@@ -27,8 +27,11 @@ quantities are SI.
 
 import importlib
 
+from . import kernel_cache as _kernel_cache
 from ._version import __version__
 from .errors import ConfigError, NumericalInstabilityError, ParameterError, StudyError, WheelrailError
+
+_kernel_cache.refresh()          # numba's cached kernels match the kernel sources
 
 #: public name -> the module that defines it.  The modules are imported on first use
 #: (PEP 562), so that ``import wheelrail.cli`` -- ``wheelrail --version``, ``--help`` -- loads

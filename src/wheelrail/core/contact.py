@@ -40,9 +40,8 @@ The kernels call :func:`contact_workspace`, :func:`contact_geometry`, :func:`con
 without any dispatch.  Without numba (``NUMBA_DISABLE_JIT=1``) the same functions dispatch
 in Python.  Adding a model means adding one kernel module that defines its record and
 registers its functions, and naming it in :mod:`wheelrail.core.contact_models`.  (numba's
-disk cache of a kernel checks only the kernel's own source file: after editing a model
-module, delete the cached ``stepping.run_fast-*`` and ``direct.run_direct-*`` files in
-``core/__pycache__``.)
+disk cache of a kernel checks only the kernel's own source file; :mod:`wheelrail.kernel_cache`
+removes the cached kernels whenever any kernel module changed.)
 
 The Winkler bedding
 -------------------
