@@ -125,6 +125,19 @@ def _cases():
     add(2, "run", "--distance", "3", "--set", "run.run_out=1")
     add(2, "run", "--radius", "60", "--length", "50")             # no run-in fits
     add(2, "run", "--half-window", "5", "--flat", "new", "--depth", "2")
+    # -------- loads on the track and contact models
+    for opt in ("--sleepers", "--rail-points"):
+        for v in ("", ",", "nan", "inf", "abc", "0,x", "1e308", "-1e308", "1e999", "0.1 0.2",
+                  "--"):
+            add(2, "run", opt, v, "--out", "{out}/r.nc")
+    for v in ("0.3", "0.65,0.7", "13", "-6.5"):                   # not sleepers, or too far
+        add(2, "run", "--sleepers", v, "--out", "{out}/r.nc")
+    add(2, "run", "--rail-points", "30", "--out", "{out}/r.nc")
+    add(2, "run", "--track-loads", "--set", "run.n_positions=16", "--out", "{out}/r.nc")
+    add(2, "run", "--track-loads", "--max-memory", "0.02", "--out", "{out}/r.nc")
+    for opt, v in (("--contact", "bogus"), ("--contact", ""), ("--contact", "Hertz"),
+                   ("--mapping", "both"), ("--mapping", "")):
+        add(2, "run", opt, v, "--out", "{out}/r.nc")
     # -------- roughness and irregularities
     for src in ("", "spectrum:", "spectrum:nosuch", "sine:", "sine:1", "sine:a,b", "sine:1,2,3",
                 "sine:nan,1e-6", "sine:0,1e-6", "sine:-1,1e-6", "sine:1,inf", "sine:1e-320,1",

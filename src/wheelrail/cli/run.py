@@ -36,14 +36,14 @@ def track_loads_from_args(args, model):
     args : argparse.Namespace
     model : wheelrail.parameters.Model
     """
-    if not (args.track_loads or args.sleepers or args.rail_points):
+    if not args.track_loads and args.sleepers is None and args.rail_points is None:
         return False
     from ..track_loads import TrackLoads
 
     spec = TrackLoads(
-        sleepers=None if not args.sleepers else _positions(args.sleepers, "--sleepers"),
-        rail_points=None if not args.rail_points else _positions(args.rail_points,
-                                                                  "--rail-points"))
+        sleepers=None if args.sleepers is None else _positions(args.sleepers, "--sleepers"),
+        rail_points=None if args.rail_points is None else _positions(args.rail_points,
+                                                                      "--rail-points"))
     spec.resolve(model)
     return spec
 
