@@ -189,7 +189,7 @@ def _check_grid(grid: StudyGrid, model: Model, limits: Limits):
                         m = apply_overrides(model, over)
                         check_model(m, limits)
                         if grid.track_loads is not None:
-                            _check_loads_at(grid, model, (a, b, c), vidx)
+                            _check_loads_at(grid, model, (a, b, c), vidx, limits)
                     except ParameterError as exc:
                         if not where or _fails_alike(model, over, exc, limits):
                             raise
@@ -222,14 +222,14 @@ def _check_grid(grid: StudyGrid, model: Model, limits: Limits):
     return group_of, group_model, cost
 
 
-def _check_loads_at(grid: StudyGrid, model: Model, abc, vidx) -> None:
+def _check_loads_at(grid: StudyGrid, model: Model, abc, vidx, limits: Limits) -> None:
     """:func:`wheelrail.track_loads.check_track_loads` of the runs (flat a, depth b, speed c)
     of a variant at its first and last impact position (the stretch the runs cover moves
     with it)."""
     order = np.argsort(grid.positions)
     for d in sorted({int(order[0]), int(order[-1])}):
         check_track_loads(apply_overrides(model, grid.overrides((*abc, d, *vidx))),
-                          grid.track_loads)
+                          grid.track_loads, limits=limits)
 
 
 def _points_memory(model: Model, spec) -> float:
