@@ -377,3 +377,24 @@ def test_summary_and_run_name_the_contact_model(capsys):
         capsys.readouterr().out)
     assert cli.main(["run"]) == 0
     assert "contact model" not in capsys.readouterr().out      # the paper's: not repeated
+
+
+@pytest.mark.parametrize("mapping, turn", [("paper", 1.0), ("time-preserving", 2 ** -0.5)])
+def test_an_extra_flat_half_a_turn_on_hits_where_its_mapping_turns_the_wheel(mapping, turn):
+    """A second flat at pi from the first hits pi R later with phi = x/R, and pi R / sqrt(2)
+    later with the time-preserving phi = sqrt(2) x/R (measured 1.413 and 0.996 m, R = 0.45 m;
+    both impacts peak the same distance after their flat's centre)."""
+    from wheelrail.irregularities import Irregularities
+    from wheelrail.irregularities.wheel_defects import ExtraFlat
+
+    m = Model().replace(mapping=mapping, run_in=0.45, run_out=2.0, irregularities=Irregularities(
+        extra_flats=(ExtraFlat(angle=math.pi, kind="new"),)))
+    ds = simulate(m)
+    x, F = ds.x.values, ds.contact_force.values
+    near_main = np.abs(x - ds.attrs["x_impact"]) < 0.15
+    gap = math.pi * m.wheel.radius * turn
+    near_extra = np.abs(x - ds.attrs["x_impact"] - gap) < 0.15
+    x_main = x[near_main][np.argmax(F[near_main])]
+    x_extra = x[near_extra][np.argmax(F[near_extra])]
+    assert x_extra - x_main == pytest.approx(gap, abs=0.01)
+    assert F[near_extra].max() > 1.4 * m.wheel.preload          # a real impact
