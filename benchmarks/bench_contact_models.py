@@ -24,8 +24,8 @@ if hasattr(os, "sched_setaffinity"):
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
 
 import tempfile  # noqa: E402
-import time  # noqa: E402
 
+from bench_single import best  # noqa: E402  (this folder is on sys.path when run)
 from wheelrail import Model, simulate, summary  # noqa: E402
 from wheelrail.solver import prepare_greens, prepare_steady  # noqa: E402
 from wheelrail.steady import compute_steady_state  # noqa: E402
@@ -37,16 +37,6 @@ SERIES = [("winkler", dict()), ("winkler, time-preserving", dict(mapping="time-p
                                                                  run_in=1.4)),
           ("hertz", dict(model="hertz")), ("hertz-profile", dict(model="hertz-profile")),
           ("halfspace", dict(model="halfspace"))]
-
-
-def best(fn, n):
-    """Shortest of ``n`` calls and what that call returned."""
-    runs = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        out = fn()
-        runs.append((time.perf_counter() - t0, out))
-    return min(runs, key=lambda r: r[0])
 
 
 def main():
