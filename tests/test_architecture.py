@@ -203,7 +203,6 @@ def test_the_command_line_starts_without_heavy_imports():
     nor Dask (the package's API is imported on first use), and start in well under 0.3 s."""
     import subprocess
     import sys
-    import time
 
     code = ("import sys, wheelrail.cli\n"
             "wheelrail.cli.build_parser()\n"

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from wheelrail import ConfigError, Model, NumericalInstabilityError, ParameterError, simulate
+from wheelrail import ConfigError, Model, ParameterError, simulate
 from wheelrail.core.contact import approach_for_force, bedding_force, solve_contact
 from wheelrail.irregularities import FileRoughness, Irregularities
 

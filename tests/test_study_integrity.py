@@ -546,7 +546,7 @@ def test_temporary_folders_are_removed(tmp_path, monkeypatch):
     assert os.path.isdir(killed)
     host = backends._host_tag()
     alive = tmp_path / f"wheelrail-sweep-{host}-{os.getppid()}-abc"
-    other = tmp_path / f"wheelrail-sweep-otherhost-999999-abc"
+    other = tmp_path / "wheelrail-sweep-otherhost-999999-abc"
     alive.mkdir()
     other.mkdir()
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))

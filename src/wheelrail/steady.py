@@ -52,7 +52,7 @@ import numpy as np
 
 from .assembly import Assembly, assemble_fast, check_greens, extra_flat_arrays, fast_track_wheel, static_history
 from .checks import raise_for_status
-from .timeline import run_positions, run_time_step, steps_per_bay
+from .timeline import run_positions, steps_per_bay
 from .core.jit import ensure_compiled
 from .core.profile import KIND_NONE, window_half_angle
 from .core.records import HistoryRecord

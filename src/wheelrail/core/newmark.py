@@ -16,7 +16,6 @@ n_cols) in row order, so that every operation runs along the columns of a row: t
 cases advance together, each with the arithmetic of a single one.
 """
 
-import numpy as np
 from numba import njit
 
 __all__ = ["newmark_step"]

@@ -11,7 +11,6 @@ over the nodes i of the block and their degrees of freedom d (deflection, rotati
 outside the table (a node farther from the point than the table reaches) left out.
 """
 
-import numpy as np
 from numba import njit
 
 __all__ = ["accumulate_spectra", "resample_rows"]
