@@ -369,9 +369,13 @@ def test_summary_and_run_name_the_contact_model(capsys):
     assert cli.main(["run", "--contact", "halfspace", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["contact_model"] == "halfspace" and s["flat_mapping"] == "paper"
-    # Hertz under the preload alone gives about 1 GPa; the impact raises it
-    assert 1000 < s["max_peak_pressure_MPa"] < 5000
-    assert s["max_contact_area_mm2"] > 100
+    # the run passes the preload on the smooth wheel and the impact's higher forces: at
+    # least Hertz's peak pressure and contact area under P (area within the 4 % that whole
+    # elements add at 1 mm, pressure within its 0.17 % discretisation error)
+    ct = Model().replace(model="halfspace").contact
+    a, b, p0, _ = ac.hertz_ellipse(R, ct.rail_transverse_radius, ct.bedding_stiffness, P)
+    assert s["max_peak_pressure_MPa"] > 0.99 * p0 / 1e6
+    assert s["max_contact_area_mm2"] > 0.95 * math.pi * a * b * 1e6
     assert cli.main(["run", "--mapping", "time-preserving"]) == 0
     assert "contact model     winkler, time-preserving mapping of the flat" in (
         capsys.readouterr().out)

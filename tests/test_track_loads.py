@@ -248,9 +248,13 @@ def test_dataset_holds_the_loads_with_units_and_coordinates(default_loads, tmp_p
         assert np.all(np.isfinite(ds[name].values))
     st = static_loads(Model(), TrackLoads())
     assert np.allclose(ds.static_pad_force.values, st["pad_force"])
-    # every sleeper's static pad force is the same (periodic track), about 48 % of P
-    assert np.allclose(ds.static_pad_force.values, ds.static_pad_force.values[0])
-    assert 0.4 * P < ds.static_pad_force.values[0] < 0.55 * P
+    # every sleeper's static pad force is the flexibility method's reaction of the sleeper
+    # under the wheel (periodic track: the same for each)
+    t = Track()
+    k_eff = t.pad_stiffness * t.ballast_stiffness / (t.pad_stiffness + t.ballast_stiffness)
+    R, _ = an.discretely_supported_static_loads(t.bending_stiffness, t.shear_stiffness, k_eff,
+                                                L, t.n_bays, (t.n_bays // 2) * L, [0.0])
+    assert np.allclose(ds.static_pad_force.values, P * R[t.n_bays // 2], rtol=1e-7)
     path = tmp_path / "loads.nc"
     ds.wheelrail.to_netcdf(path)
     import xarray as xr
@@ -259,7 +263,7 @@ def test_dataset_holds_the_loads_with_units_and_coordinates(default_loads, tmp_p
         assert back.bending_moment.attrs["units"] == "N m"
 
 
-def test_summary_gives_peaks_static_values_and_dynamic_factors(default_loads):
+def test_summary_gives_peaks_static_values_and_dynamic_factors(default_loads, fast_direct):
     ds = default_loads
     s = wheelrail.summary(ds)
     assert s["max_pad_force_kN"] == pytest.approx(ds.pad_force.values.max() / 1e3)
@@ -267,8 +271,10 @@ def test_summary_gives_peaks_static_values_and_dynamic_factors(default_loads):
     assert s["max_ballast_force_kN"] == pytest.approx(ds.ballast_force.values.max() / 1e3)
     assert s["max_bending_moment_kNm"] == pytest.approx(ds.bending_moment.values.max() / 1e3)
     assert s["pad_force_factor"] == pytest.approx(s["max_pad_force_kN"] / s["static_pad_force_kN"])
-    # the paper's Figure 7(a) impact nearly doubles the rail-seat load
-    assert 1.5 < s["pad_force_factor"] < 2.0
+    # the default case is the rounded flat at 50 km/h: the direct solver's factors agree
+    d = wheelrail.summary(fast_direct[FlatKind.ROUNDED, 50][1])
+    for q in ("pad_force", "ballast_force", "bending_moment"):
+        assert s[f"{q}_factor"] == pytest.approx(d[f"{q}_factor"], rel=5e-3)
 
 
 def test_cli_run_track_loads(capsys):
@@ -320,7 +326,10 @@ def test_point_tables_beyond_the_memory_limit_are_refused_before_any_work():
 
     m = Model()
     need = estimate(m).memory + points_memory(m, TrackLoads())
-    assert 50e6 < points_memory(m, TrackLoads()) < 500e6      # about 0.1 GB: 7 table kinds
+    # the estimate covers the tables a run really keeps (spectra and their two parts)
+    _, tab = prepare_tables(m, table_kinds(TrackLoads().resolve(m)[1], L))
+    kept = tab.S.nbytes + tab.S_re.nbytes + tab.S_im.nbytes
+    assert kept <= points_memory(m, TrackLoads()) < 4 * kept
     with pytest.raises(ParameterError, match="the run with its track loads needs about"):
         wheelrail.simulate(m, track_loads=True, limits=Limits(memory=0.9 * need), cache=False)
     wheelrail.simulate(m, limits=Limits(memory=0.9 * need), cache=False)   # without: fine

@@ -46,8 +46,7 @@ from .core.jit import ensure_compiled
 from .errors import NumericalInstabilityError
 from .parameters import Model
 from .results import add_track_loads, make_dataset
-from .track_loads import (check_track_loads, direct_readout, split_direct, static_loads,
-                          track_load_spec)
+from .track_loads import direct_readout, split_direct, static_loads, track_load_spec
 from .steady import round_model, stepped_range
 
 __all__ = ["simulate_direct", "DIRECT_SETTLE_TIME"]
@@ -120,9 +119,7 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     elif not isinstance(model, Model):
         raise TypeError(f"simulate_direct() takes a wheelrail.Model, got {type(model).__name__}")
     check_model(model, limits, solver="direct", spring_forces=spring_forces)
-    spec = track_load_spec(track_loads)
-    if spec is not None:
-        check_track_loads(model, spec, solver="direct")
+    spec = track_load_spec(track_loads, model, solver="direct")
     readout = None if spec is None else direct_readout(model, spec)
     use_steady, note = uses_steady_start(model)
     if roughness is not None and use_steady:

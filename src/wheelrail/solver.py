@@ -23,8 +23,8 @@ from .core.stepping import run_fast
 from .greens import MovingGreens, moving_greens
 from .parameters import Model
 from .results import add_track_loads, make_dataset
-from .track_loads import (check_track_loads, fast_track_loads, prepare_tables, static_loads,
-                          table_kinds, track_load_spec)
+from .track_loads import (fast_track_loads, prepare_tables, static_loads, table_kinds,
+                          track_load_spec)
 from .steady import SteadyState, assemble_steady, fill_steady, round_model, steady_state
 
 __all__ = ["simulate", "prepare_greens", "prepare_steady", "start_attrs", "contact_forces"]
@@ -161,9 +161,8 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     elif not isinstance(model, Model):
         raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
     check_model(model, limits, solver="fast", spring_forces=spring_forces)
-    spec = track_load_spec(track_loads)
+    spec = track_load_spec(track_loads, model, limits=limits)
     if spec is not None:
-        check_track_loads(model, spec, limits=limits)
         kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
     t0 = time.perf_counter()
     tables = None

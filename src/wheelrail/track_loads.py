@@ -819,19 +819,28 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
                     f"{model_half - tr.sleeper_spacing:g}] m", field=f"TrackLoads.{name}")
 
 
-def track_load_spec(track_loads) -> TrackLoads | None:
-    """The points of ``track_loads``.
+def track_load_spec(track_loads, model: Model | None = None, solver: str = "fast",
+                    limits=None) -> TrackLoads | None:
+    """The points of ``track_loads``, checked for ``model`` when it is given
+    (:func:`check_track_loads`, before any heavy work).
 
     Parameters
     ----------
     track_loads : bool, None or TrackLoads
         False or None: none; True: the default points; or the points named.
+    model : Model, optional
+    solver : {"fast", "direct"}
+    limits : Limits, optional
     """
     if track_loads is None or track_loads is False:
         return None
     if track_loads is True:
-        return TrackLoads()
-    if isinstance(track_loads, TrackLoads):
-        return track_loads
-    raise ParameterError(f"track_loads = {track_loads!r}: True, False or a "
-                         f"wheelrail.track_loads.TrackLoads")
+        spec = TrackLoads()
+    elif isinstance(track_loads, TrackLoads):
+        spec = track_loads
+    else:
+        raise ParameterError(f"track_loads = {track_loads!r}: True, False or a "
+                             f"wheelrail.track_loads.TrackLoads")
+    if model is not None:
+        check_track_loads(model, spec, solver=solver, limits=limits)
+    return spec
