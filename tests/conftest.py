@@ -39,8 +39,9 @@ def default_model():
 
 @pytest.fixture(scope="session")
 def fig7_results():
-    """The paper's Figure 7 cases: rounded flat 0.9 mm x 100 mm, impact position 0.2."""
+    """The paper's Figure 7 cases: rounded flat 0.9 mm x 100 mm, impact position 0.2, with the
+    paper's settings (``Model.paper()``)."""
     out = {}
     for v in (50, 150):
-        out[v] = wheelrail.simulate(wheelrail.Model().replace(speed=v / 3.6), spring_forces=True)
+        out[v] = wheelrail.simulate(wheelrail.Model.paper(speed=v / 3.6), spring_forces=True)
     return out

@@ -18,7 +18,7 @@ def _run(*args):
 
 
 def test_default_run_json(capsys):
-    assert main(["run", "--json"]) == 0
+    assert main(["run", "--preset", "paper", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     for k in ("max_force_kN", "min_force_kN", "loss_of_contact", "static_force_kN",
               "greens_time_s", "wall_time_s"):

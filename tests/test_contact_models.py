@@ -22,7 +22,7 @@ from wheelrail.contact import (halfspace_pressure, hertz_constant, static_approa
 from wheelrail.core.hertz import flat_drop, profile_depth
 from wheelrail.core.stepping import run_fast
 from wheelrail.errors import ParameterError
-from wheelrail.flats import angle_rate, contour, flat_geometry
+from wheelrail.flats import contour, flat_geometry
 from wheelrail.solver import prepare_greens, prepare_steady
 from wheelrail.steady import assemble_steady, fill_steady, steady_key
 
@@ -183,7 +183,7 @@ def fast_and_direct():
     for case in FAST_DIRECT:
         m = _case(*case)
         out[case] = (simulate(m), simulate_direct(m))
-    m = _case("winkler", "new", 150, mapping="time-preserving", run_in=1.4)
+    m = _case("winkler", "new", 150, mapping="time-preserving")
     out["time-preserving"] = (simulate(m), simulate_direct(m))
     return out
 
@@ -248,47 +248,10 @@ def test_the_round_wheels_steady_state_is_the_same_for_every_model():
     assert np.ptp(ref.contact_force) > 0.1 * P          # the sleeper passing is there
 
 
-# ---------------------------------------------------------------- the flat's mapping
-def test_the_time_preserving_mapping_keeps_depth_and_passage_time():
-    """On the reduced wheel a new flat of the true depth spans sqrt(2) x the angle; turning
-    sqrt(2) x faster it passes over the true length (within O(d/R): measured 3e-4), while the
-    paper's mapping takes sqrt(2) x as long."""
-    fl = Flat(kind="new", depth=0.9e-3)
-    true = flat_geometry(fl, R, reduced=False)
-    red = flat_geometry(fl, R)
-    assert red.depth == true.depth
-    paper = 2 * red.half_angle / angle_rate(fl, R)
-    kept = 2 * red.half_angle / angle_rate(Flat(kind="new", mapping="time-preserving"), R)
-    span = 2 * true.half_angle * R
-    assert abs(kept / span - 1) < 1e-3
-    assert paper / span == pytest.approx(math.sqrt(2), rel=1e-3)
-    assert angle_rate(Flat(mapping="time-preserving"), R, reduced=False) == 1 / R
-
-
-def test_the_time_preserving_mapping_brings_the_flat_sqrt2_times_later():
-    """At 10 km/h the new flat's leading corner first changes the bedding's contact (against
-    the round wheel's run on the same grid) sqrt(2) x closer to the impact position with the
-    time-preserving mapping: 38.3 mm against 54.2 mm (ratio 1.4145); the wheel turns once in
-    2 pi R / sqrt(2)."""
-    ref = simulate(Model().replace(kind="none", speed=10 / 3.6))
-    distances = []
-    for mapping, run_in in (("paper", 2.0), ("time-preserving", 1.4)):
-        ds = simulate(Model().replace(kind="new", speed=10 / 3.6, mapping=mapping,
-                                      run_in=run_in))
-        x = ds.x.values
-        i0 = int(np.searchsorted(ref.x.values, x[0] - 1e-12))
-        assert np.array_equal(ref.x.values[i0:i0 + len(x)], x)
-        changed = ds.contact_length.values != ref.contact_length.values[i0:i0 + len(x)]
-        distances.append(ds.attrs["x_impact"] - x[np.argmax(changed)])
-    assert distances[0] / distances[1] == pytest.approx(math.sqrt(2), rel=3e-3)
-    with pytest.raises(ParameterError, match=r"2 pi R / sqrt\(2\) = 1\.999 m"):
-        Model().replace(mapping="time-preserving")           # run_in 2 m > 1.499 m
-
-
 # ---------------------------------------------------------------- what is refused
 def test_bad_combinations_are_refused_with_the_field_and_range():
-    with pytest.raises(ParameterError, match="Flat.mapping = 'time-preserving'.*'hertz'"):
-        Model().replace(model="hertz", mapping="time-preserving", run_in=1.4)
+    with pytest.raises(ParameterError, match="Flat.mapping = 'paper'.*'hertz'"):
+        Model().replace(model="hertz", mapping="paper")
     with pytest.raises(ParameterError, match=r"Contact.model = 'elastic' is not one of"):
         Model().replace(model="elastic")
     with pytest.raises(ParameterError, match=r"Contact.element_size = 0.0002 m gives 251 x 151"):
@@ -333,7 +296,7 @@ def test_contact_models_figure_saves_reads_back_and_shows_the_mapping(tmp_path, 
     assert list(ds["contact"].values) == list(CONTACT_SERIES)
     top = ds["max_force"].max("position").isel(depth=0, speed=0)
     for flat in ("rounded", "new"):
-        paper = float(top.sel(contact="winkler", flat=flat))
+        paper = float(top.sel(contact="winkler paper", flat=flat))
         kept = float(top.sel(contact="winkler time-preserving", flat=flat))
         assert paper < 0.95 * kept
     capsys.readouterr()
@@ -353,13 +316,11 @@ def test_the_command_line_takes_contact_and_mapping(capsys):
     from wheelrail.cli import main
 
     assert main(["run", "--contact", "hertz-profile", "--json"]) == 0
-    assert main(["run", "--mapping", "time-preserving", "--contact", "halfspace"]) == 2
+    assert main(["run", "--mapping", "paper", "--contact", "halfspace"]) == 2
     err = capsys.readouterr().err
-    assert "--mapping time-preserving: applies to the Winkler bedding only" in err
-    assert main(["run", "--mapping", "time-preserving", "--json"]) == 0
-    assert "run-in shortened to 1.4 m" in capsys.readouterr().err
-    assert main(["run", "--mapping", "time-preserving", "--run-in", "1.6"]) == 2
-    assert "2 pi R / sqrt(2)" in capsys.readouterr().err
+    assert "--mapping paper: applies to the Winkler bedding only" in err
+    assert main(["run", "--mapping", "time-preserving", "--contact", "halfspace", "--json"]) == 0
+    assert "run-in" not in capsys.readouterr().err          # the wheel keeps its circumference
 
 
 def test_summary_and_run_name_the_contact_model(capsys):
@@ -368,7 +329,7 @@ def test_summary_and_run_name_the_contact_model(capsys):
 
     assert cli.main(["run", "--contact", "halfspace", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
-    assert s["contact_model"] == "halfspace" and s["flat_mapping"] == "paper"
+    assert s["contact_model"] == "halfspace" and s["flat_mapping"] == "time-preserving"
     # the run passes the preload on the smooth wheel and the impact's higher forces: at
     # least Hertz's peak pressure and contact area under P (area within the 4 % that whole
     # elements add at 1 mm, pressure within its 0.17 % discretisation error)
@@ -376,29 +337,10 @@ def test_summary_and_run_name_the_contact_model(capsys):
     a, b, p0, _ = ac.hertz_ellipse(R, ct.rail_transverse_radius, ct.bedding_stiffness, P)
     assert s["max_peak_pressure_MPa"] > 0.99 * p0 / 1e6
     assert s["max_contact_area_mm2"] > 0.95 * math.pi * a * b * 1e6
-    assert cli.main(["run", "--mapping", "time-preserving"]) == 0
-    assert "contact model     winkler, time-preserving mapping of the flat" in (
+    assert cli.main(["run", "--mapping", "paper"]) == 0
+    assert "model             winkler bedding, the paper's mapping of the flat" in (
         capsys.readouterr().out)
-    assert cli.main(["run"]) == 0
-    assert "contact model" not in capsys.readouterr().out      # the paper's: not repeated
+    assert cli.main(["run", "--contact", "halfspace"]) == 0
+    assert "model             halfspace contact (on the true wheel" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("mapping, turn", [("paper", 1.0), ("time-preserving", 2 ** -0.5)])
-def test_an_extra_flat_half_a_turn_on_hits_where_its_mapping_turns_the_wheel(mapping, turn):
-    """A second flat at pi from the first hits pi R later with phi = x/R, and pi R / sqrt(2)
-    later with the time-preserving phi = sqrt(2) x/R (measured 1.413 and 0.996 m, R = 0.45 m;
-    both impacts peak the same distance after their flat's centre)."""
-    from wheelrail.irregularities import Irregularities
-    from wheelrail.irregularities.wheel_defects import ExtraFlat
-
-    m = Model().replace(mapping=mapping, run_in=0.45, run_out=2.0, irregularities=Irregularities(
-        extra_flats=(ExtraFlat(angle=math.pi, kind="new"),)))
-    ds = simulate(m)
-    x, F = ds.x.values, ds.contact_force.values
-    near_main = np.abs(x - ds.attrs["x_impact"]) < 0.15
-    gap = math.pi * m.wheel.radius * turn
-    near_extra = np.abs(x - ds.attrs["x_impact"] - gap) < 0.15
-    x_main = x[near_main][np.argmax(F[near_main])]
-    x_extra = x[near_extra][np.argmax(F[near_extra])]
-    assert x_extra - x_main == pytest.approx(gap, abs=0.01)
-    assert F[near_extra].max() > 1.4 * m.wheel.preload          # a real impact

@@ -438,8 +438,8 @@ def test_two_flat_profile_equals_rotated_contour_of_the_intersection():
         z = np.empty_like(xp)
         wheel_profile(phi, xp, g.radius, g.code, g.depth, g.half_angle, z)
         extra_flats_below(phi, xp, g.radius, np.array([g.code]), np.array([g.depth]),
-                          np.array([g.half_angle]), np.array([theta]), base, np.inf, z,
-                          np.empty_like(xp))
+                          np.array([g.half_angle]), np.array([1.0]), np.array([theta]), base,
+                          np.inf, z, np.empty_like(xp))
         ref = an.rotated_contour_profile(
             lambda psi: np.minimum(contour(g, psi), contour(g, psi - theta)), phi, g.radius, xp)
         assert np.max(np.abs(z - ref)) < 2e-9

@@ -137,7 +137,7 @@ def test_loss_of_contact_paper_cases():
     """The paper's Figure 7 cases (rounded flat 0.9 mm x 100 mm, impact position 0.2) run as
     a study: at 150 km/h the wheel loses contact (the force reaches 0), at 50 km/h it does not
     and the lowest force is 48.6 kN (Fig. 7a, docs/validation.md)."""
-    ds = studies.sweep(Model(), speeds=[50 / 3.6, 150 / 3.6], positions=[0.2], flats="rounded",
+    ds = studies.sweep(Model.paper(), speeds=[50 / 3.6, 150 / 3.6], positions=[0.2], flats="rounded",
                        workers=1, progress=False)
     slow, fast = (ds.isel(flat=0, depth=0, speed=c, position=0) for c in (0, 1))
     assert not bool(slow["loss_of_contact"])

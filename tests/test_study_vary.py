@@ -25,7 +25,13 @@ from wheelrail.studies import backends
 
 _RUN_ONE = backends.run_one      # the real one, whatever a test patches in
 from wheelrail.units import KMH
-from conftest import coarse_model
+from conftest import coarse_model as _coarse
+
+
+def coarse_model():
+    """The coarse test model with the paper's mapping of the flat, under which the paper's
+    rounded flat keeps contact at 100 km/h (the pad and preload studies below rely on it)."""
+    return _coarse().replace(mapping="paper")
 
 sweep_mod = importlib.import_module("wheelrail.studies.sweep")
 
@@ -90,13 +96,14 @@ def boom(*a, **k):
 @pytest.fixture(scope="module")
 def pad_study(tmp_path_factory):
     """Three pad stiffnesses x new and rounded flat x 2 positions at 100 km/h, serial, written
-    to NetCDF and read back; with the Green's-function calls it made."""
+    to NetCDF and read back; with the Green's-function calls it made.  The paper's mapping of
+    the flat, under which its rounded flat keeps contact at 100 km/h (the checks below)."""
     out = tmp_path_factory.mktemp("pads") / "pads.nc"
     count = GreensCounter()
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(sweep_mod, "moving_greens", count)
-        ds = studies.sweep(coarse_model(), **PAD_STUDY, workers=1, progress=False, cache=False,
-                           out=out)
+        ds = studies.sweep(coarse_model(), **PAD_STUDY, workers=1,
+                           progress=False, cache=False, out=out)
     return ds, xr.load_dataset(out), count.calls
 
 
@@ -156,13 +163,15 @@ def test_greens_once_per_track_variant(pad_study):
 
 @pytest.fixture(scope="module")
 def two_keys():
-    """Two pad stiffnesses x two preloads x two speeds x two positions = 16 runs, serial."""
+    """Two pad stiffnesses x two preloads x two speeds x two positions = 16 runs, serial (the
+    paper's mapping: its rounded flat keeps contact, so the preload shows in every minimum)."""
     count = GreensCounter()
     kw = dict(speeds=[60 * KMH, V100], positions=N_POS, flats="rounded",
               vary={PAD: [60e6, 240e6], "wheel.preload": [100e3, 130e3]})
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(sweep_mod, "moving_greens", count)
-        ds = studies.sweep(coarse_model(), **kw, workers=1, progress=False, cache=False)
+        ds = studies.sweep(coarse_model(), **kw, workers=1,
+                           progress=False, cache=False)
     return ds, count.calls, kw
 
 
@@ -440,7 +449,8 @@ def test_cli_vary(pad_study, tmp_path, capsys):
     ref, _, _ = pad_study
     r = coarse_model().run
     cfg = tmp_path / "coarse.toml"
-    cfg.write_text(f"[run]\ntime_step = {r.time_step!r}\ngreens_duration = {r.greens_duration!r}\n"
+    cfg.write_text(f"preset = \"paper\"\n"
+                   f"[run]\ntime_step = {r.time_step!r}\ngreens_duration = {r.greens_duration!r}\n"
                    f"n_positions = {r.n_positions}\nrun_in = {r.run_in!r}\nrun_out = {r.run_out!r}\n")
     out = tmp_path / "cli.nc"
     rc = cli.main(["sweep", "--config", str(cfg), "--speeds", "100", "--positions", "2",

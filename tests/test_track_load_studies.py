@@ -41,8 +41,9 @@ _RUN_ONE = backends.run_one
 
 
 def loads_model():
-    """The coarse test model with the 3 positions per element that track loads need."""
-    return coarse_model().replace(n_positions=24)
+    """The coarse test model with the 3 positions per element that track loads need, and the
+    paper's mapping of the flat (the Figure 7 cases of docs/validation.md)."""
+    return coarse_model().replace(n_positions=24, mapping="paper")
 
 
 STUDY = dict(speeds=SPEEDS, positions=N_POS, flats=FLATS, progress=False, track_loads=True)

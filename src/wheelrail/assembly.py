@@ -31,7 +31,7 @@ from .core.records import (DirectState, FETrack, GreensTrack, HistoryRecord,
                            StateSpaceWheel)
 from .core.roughness import sample_roughness
 from .errors import NumericalInstabilityError, ParameterError
-from .flats import FlatGeometry, angle_rate, flat_geometry
+from .flats import FlatGeometry, angle_scale, flat_geometry
 from .greens import MovingGreens
 from .irregularities import roughness_table
 from .irregularities.profile_files import MAX_PROFILE_VALUE
@@ -79,15 +79,21 @@ def extra_flat_arrays(model: Model):
     depths : ndarray (n_f,), m
     half_angles : ndarray (n_f,), rad
     angles : ndarray (n_f,), rad
-        See :func:`wheelrail.core.profile.extra_flats_below`.
+    scales : ndarray (n_f,)
+        Each flat's angle scale under the main flat's mapping
+        (:func:`wheelrail.flats.angle_scale`).  See
+        :func:`wheelrail.core.profile.extra_flats_below`.
     """
     extra = model.irregularities.extra_flats
     reduced = model.contact.reduced_wheel
-    geoms = [flat_geometry(ef.flat, model.wheel.radius, reduced=reduced) for ef in extra]
+    R = model.wheel.radius
+    geoms = [flat_geometry(ef.flat, R, reduced=reduced) for ef in extra]
     return (np.array([g.code for g in geoms], dtype=np.int64),
             np.array([g.depth for g in geoms], dtype=float),
             np.array([g.half_angle for g in geoms], dtype=float),
-            np.array([ef.wrapped_angle for ef in extra], dtype=float))
+            np.array([ef.wrapped_angle for ef in extra], dtype=float),
+            np.array([angle_scale(ef.flat, R, reduced, model.flat.mapping) for ef in extra],
+                     dtype=float))
 
 
 def excitation_arrays(model: Model, x_start: float, x_end: float, roughness=None):
@@ -103,7 +109,7 @@ def excitation_arrays(model: Model, x_start: float, x_end: float, roughness=None
     rough : ndarray, m
         Combined roughness (empty: none).
     r_x0, r_dx : float, m
-    extra : tuple of four ndarrays
+    extra : tuple of five ndarrays
         See :func:`extra_flat_arrays`.
     """
     ct = model.contact
@@ -296,9 +302,10 @@ def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool 
     profile = ProfileRecord(
         radius=float(geom.radius), kind=int(geom.code), depth=float(geom.depth),
         half_angle=float(geom.half_angle), true_radius=float(w.radius),
-        angle_rate=float(angle_rate(model.flat, w.radius, ct.reduced_wheel)), extra_kind=extra[0],
+        angle_rate=1.0 / float(w.radius),
+        scale=float(angle_scale(model.flat, w.radius, ct.reduced_wheel)), extra_kind=extra[0],
         extra_depth=extra[1], extra_half_angle=extra[2], extra_angle=extra[3],
-        contour=table)
+        extra_scale=extra[4], contour=table)
     rough_rec = RoughnessRecord(values=rough, x0=r_x0, dx=r_dx,
                                 max=float(rough.max()) if rough.shape[0] else 0.0)
     out = OutputRecord(force=np.zeros(n_steps), xi_wheel=np.zeros(n_steps),

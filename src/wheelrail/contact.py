@@ -44,7 +44,48 @@ from .parameters import Contact, ContactModel
 __all__ = ["hertz_approach", "hertz_constant", "spring_forces", "normal_force", "static_approach",
            "linear_contact_stiffness", "round_gap", "WINDOW_CLEARANCE", "WINDOW_MARGIN",
            "suggested_half_window", "window_needed", "widen_window", "kernel_record",
-           "contact_wheel_radius", "window_half_length", "transverse_gap", "halfspace_pressure", "HalfspacePressure"]
+           "contact_wheel_radius", "window_half_length", "reach_note", "COMPARED_SPEEDS",
+           "COMPARED_DEPTHS", "transverse_gap", "halfspace_pressure", "HalfspacePressure"]
+
+#: speeds [m/s] and flat depths [m] over which the fast contact models were compared with the
+#: elastic half-space (docs/validation.md: the Figure 6 grid, 20-200 km/h at 0.9 mm, and the
+#: depths 0.3-1.5 mm at 100 km/h); outside them a run says that its accuracy is not measured
+COMPARED_SPEEDS = (20.0 / 3.6, 200.0 / 3.6)
+COMPARED_DEPTHS = (0.3e-3, 1.5e-3)
+
+
+def reach_note(contact_model, flat_kind, speed, depth):
+    """One line for a run with a flat outside the speeds or depths where the fast contact
+    models were compared with the half-space (:data:`COMPARED_SPEEDS`,
+    :data:`COMPARED_DEPTHS`), else None (also for a round wheel and for the half-space,
+    which is the reference).
+
+    Parameters
+    ----------
+    contact_model : str
+        ``Contact.model``.
+    flat_kind : str
+        ``Flat.kind`` of the main flat.
+    speed : float, m/s
+    depth : float, m
+        The main flat's depth.
+    """
+    if str(flat_kind) == "none" or str(contact_model) == "halfspace":
+        return None
+    outside = []
+    (v0, v1), (d0, d1) = COMPARED_SPEEDS, COMPARED_DEPTHS
+    if not v0 - 1e-9 <= speed <= v1 + 1e-9:
+        outside.append(f"the speed {speed * 3.6:.4g} km/h lies outside {v0 * 3.6:.0f}-"
+                       f"{v1 * 3.6:.0f} km/h")
+    if not d0 - 1e-12 <= depth <= d1 + 1e-12:
+        outside.append(f"the flat depth {depth * 1e3:.4g} mm lies outside {d0 * 1e3:g}-"
+                       f"{d1 * 1e3:g} mm")
+    if not outside:
+        return None
+    return (f"{' and '.join(outside)}, where the contact model {contact_model!s} was compared "
+            f"with the 3D elastic half-space (docs/validation.md): its accuracy here is not "
+            f"measured (--contact halfspace is the reference)")
+
 
 #: clearance [m] that a new flat's corner must keep from the end of the contact window
 WINDOW_CLEARANCE = 2e-3
@@ -241,9 +282,10 @@ def _round_profile(contact: Contact, wheel_radius: float) -> ProfileRecord:
     e = np.zeros(0)
     return ProfileRecord(radius=float(contact_wheel_radius(contact, wheel_radius)), kind=0,
                          depth=0.0, half_angle=0.0, true_radius=float(wheel_radius),
-                         angle_rate=1.0 / float(wheel_radius),
+                         angle_rate=1.0 / float(wheel_radius), scale=1.0,
                          extra_kind=np.zeros(0, dtype=np.int64), extra_depth=e,
-                         extra_half_angle=e, extra_angle=e, contour=np.zeros((0, 4)))
+                         extra_half_angle=e, extra_angle=e, extra_scale=e,
+                         contour=np.zeros((0, 4)))
 
 
 def window_half_length(contact: Contact) -> float:

@@ -12,7 +12,6 @@ import warnings
 from dataclasses import dataclass
 
 from .errors import ParameterError, WheelrailWarning
-from .flats import angle_rate
 from .parameters import Model
 from .timeline import run_positions
 
@@ -51,9 +50,9 @@ def discrete_irregularities(model: Model) -> list[TrackIrregularity]:
     """The rail joints, rail defects and the impacts of the extra flats of ``model``.
 
     A joint or defect spans ``position -+ length / 2``.  An extra flat at the angle theta
-    (wrapped to [0, 2 pi)) first hits after x_impact at x_impact + R theta (R / sqrt(2)
-    with the time-preserving mapping, :func:`wheelrail.flats.angle_rate`; the run-in,
-    before x_impact, is free of impacts by :func:`wheelrail.parameters.run_in_limit`).
+    (wrapped to [0, 2 pi)) first hits after x_impact at x_impact + R theta (with either
+    mapping of the flats, :mod:`wheelrail.flats`; the run-in, before x_impact, is free of
+    impacts by :func:`wheelrail.parameters.run_in_limit`).
     Roughness (which covers the whole run) and out-of-roundness (periodic) are not discrete.
 
     Parameters
@@ -69,9 +68,8 @@ def discrete_irregularities(model: Model) -> list[TrackIrregularity]:
         out.append(TrackIrregularity(f"rail defect #{i + 1}", d.position - d.length / 2,
                                      d.position + d.length / 2))
     x_impact = model.run.impact_position * model.track.sleeper_spacing
-    rate = angle_rate(model.flat, model.wheel.radius, model.contact.reduced_wheel)
     for i, ef in enumerate(irr.extra_flats):
-        x = x_impact + ef.wrapped_angle / rate
+        x = x_impact + ef.wrapped_angle * model.wheel.radius
         out.append(TrackIrregularity(
             f"the impact of extra flat #{i + 1} (angle {ef.angle:.4g} rad)", x, x))
     return out

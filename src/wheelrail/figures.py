@@ -25,6 +25,11 @@ one run (default Figure 7(a)'s: rounded flat, 50 km/h, impact position 0.2); ``f
 draws, with ``quantity``, the study's maxima of the pad or ballast force or of the rail
 bending moment instead of the contact force (the study then runs with track loads).
 
+``fig6``-``fig9`` reproduce the paper: without a ``model`` they run its settings exactly
+(:meth:`Model.paper`, the paper's mapping of the flat onto the reduced wheel); the other
+figures and every study run the default model (the time-preserving mapping,
+:mod:`wheelrail.flats`) unless given one.  Every title names the contact model and mapping.
+
 Every function returns the matplotlib Figure (and saves it when ``path`` is given); the
 ``*_findings`` functions extract the numbers that the paper reports from the same data.
 Parameters are SI (speeds m/s, depths m) like the rest of the API.
@@ -74,6 +79,7 @@ __all__ = [
     "track_loads_figure",
     "track_loads_findings",
     "CONTACT_SERIES",
+    "PAPER_FIGURES",
     "contact_models_model",
     "contact_models_study",
     "contact_models_figure",
@@ -110,6 +116,16 @@ class FigureName(str, enum.Enum):
 
 def _model(model):
     return Model() if model is None else model
+
+
+#: the figures of the paper, drawn with its settings (:meth:`Model.paper`) unless a model is
+#: given
+PAPER_FIGURES = ("fig6", "fig7", "fig8", "fig9")
+
+
+def _paper_model(model):
+    """The paper's model (preset ``paper``) unless ``model`` is given."""
+    return Model.paper() if model is None else model
 
 
 #: the dimensions of a study (:func:`wheelrail.studies.sweep`)
@@ -254,7 +270,8 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
     Parameters
     ----------
     model : Model, optional
-        Base model; its flat depth and (rounded) length are used (default 0.9 mm, 100 mm).
+        Base model; its flat depth and (rounded) length are used (default: the paper's,
+        :meth:`Model.paper`, 0.9 mm, 100 mm).
     speeds : sequence of float, m/s
     positions : int or sequence of float, -
     workers, client, scheduler, progress, cache, limits, overwrite, track_loads
@@ -262,7 +279,7 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
     save : str or Path, optional
         NetCDF file of the study (``out`` of :func:`~wheelrail.studies.sweep`: resumable).
     """
-    m = _model(model)
+    m = _paper_model(model)
     return sweep(m, speeds=speeds, positions=positions, flats=("rounded", "new"),
                  depths=[m.flat.depth], length=m.flat.length, workers=workers, client=client,
                  scheduler=scheduler, out=save, progress=progress, cache=cache, limits=limits,
@@ -394,7 +411,8 @@ def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.
     Parameters
     ----------
     model : Model, optional
-        Base model (its flat is made a rounded flat of the same depth and length).
+        Base model (its flat is made a rounded flat of the same depth and length; default
+        the paper's, :meth:`Model.paper`).
     speeds : sequence of float, m/s
     impact_position : float, -
         Fraction of a bay at which phi = 0.
@@ -413,7 +431,7 @@ def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.
 
     from .checks import check_model
 
-    m = _model(model).replace(kind="rounded", impact_position=float(impact_position))
+    m = _paper_model(model).replace(kind="rounded", impact_position=float(impact_position))
     with warnings.catch_warnings():              # the runs themselves warn, once each
         warnings.simplefilter("ignore")
         for v in speeds:
@@ -515,10 +533,11 @@ def fig9_model(model=None, depths=FIG9_DEPTHS) -> Model:
     Parameters
     ----------
     model : Model, optional
+        Default: the paper's (:meth:`Model.paper`).
     depths : sequence of float, m
         Flat depths of the study.
     """
-    m = _model(model)
+    m = _paper_model(model)
     return m.replace(contact=widen_window(m.contact, depths, m.wheel.radius))
 
 
@@ -716,22 +735,20 @@ def track_loads_findings(ds) -> dict:
 # ---------------------------------------------------------------------------------- contact models
 #: the series of the ``contact-models`` figure: label -> (Contact.model, Flat.mapping)
 CONTACT_SERIES = {
-    "winkler": ("winkler", "paper"),
+    "winkler paper": ("winkler", "paper"),
     "winkler time-preserving": ("winkler", "time-preserving"),
-    "hertz": ("hertz", "paper"),
-    "hertz-profile": ("hertz-profile", "paper"),
-    "halfspace": ("halfspace", "paper"),
+    "hertz": ("hertz", "time-preserving"),
+    "hertz-profile": ("hertz-profile", "time-preserving"),
+    "halfspace": ("halfspace", "time-preserving"),
 }
 
 
-def contact_models_model(model=None, series="winkler") -> Model:
+def contact_models_model(model=None, series="winkler time-preserving") -> Model:
     """The base model of one series of :data:`CONTACT_SERIES`.
 
-    The contact model and the flat's mapping of the series; with the time-preserving mapping
-    the run-in shortened to fit one turn of the wheel, 2 pi R / sqrt(2) (to the longest in
-    whole 0.1 m, :func:`wheelrail.parameters.run_in_limit`); for the half-space the window
-    widened for a new flat of the model's depth on the true wheel
-    (:func:`wheelrail.contact.widen_window`).
+    The contact model and the flat's mapping of the series (the models on the true wheel take
+    no mapping: ``time-preserving``); for the half-space the window widened for a new flat
+    of the model's depth on the true wheel (:func:`wheelrail.contact.widen_window`).
 
     Parameters
     ----------
@@ -739,23 +756,14 @@ def contact_models_model(model=None, series="winkler") -> Model:
     series : str
         A key of :data:`CONTACT_SERIES`.
     """
-    from .flats import Flat
-    from .parameters import run_in_limit
-
     if series not in CONTACT_SERIES:
         raise ParameterError(f"series = {series!r}: not one of {list(CONTACT_SERIES)}")
     base = _model(model)
     contact_model, mapping = CONTACT_SERIES[series]
     flat = dataclasses.replace(base.flat, mapping=mapping)
-    run = base.run
-    if mapping == "time-preserving":
-        # the study's new and rounded flats: one turn of the wheel in 2 pi R / sqrt(2)
-        limit = run_in_limit(Flat(kind="new", depth=flat.depth, mapping=mapping),
-                             base.wheel.radius, base.irregularities)
-        run = dataclasses.replace(run, run_in=min(run.run_in, math.floor(limit * 10 + 1e-9) / 10))
     contact = widen_window(dataclasses.replace(base.contact, model=contact_model), [flat.depth],
                            base.wheel.radius, only_if_too_short=True)
-    return base.replace(contact=contact, flat=flat, run=run)
+    return base.replace(contact=contact, flat=flat)
 
 
 def contact_models_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None,

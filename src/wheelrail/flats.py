@@ -6,14 +6,24 @@ flat is built on the reduced wheel with its true depth d: a new flat then has th
 length l0* = 2 R* sin(Phi0*/2), cos(Phi0*/2) = 1 - d/R*; a rounded flat keeps the ratio of
 its length to the new flat of the same depth, l* = (l / l0) l0*.
 
-The wheel angle then follows the travelled distance by one of two mappings
-(:class:`FlatMapping`, :func:`angle_rate`): ``paper``, phi = x / R (one impact per true
-revolution; the reduced flat spans sqrt(2) times the angle of the real one, so it takes
-sqrt(2) times as long to pass the contact), or ``time-preserving``, phi = sqrt(2) x / R
-(the reduced wheel turns sqrt(2) times faster: the flat's depth and its passage time are
-both true, and the wheel turns once in 2 pi R / sqrt(2)).  The contact models that act on
-the true wheel (Hertz, half-space: :mod:`wheelrail.contact`) build the flat on it
-(``flat_geometry(..., reduced=False)``) and need no mapping.
+The wheel angle follows the travelled distance, phi = x / R (one impact per true revolution,
+the true circumference), and each flat is read on the reduced wheel by one of two mappings
+(:class:`FlatMapping`, :func:`angle_scale`):
+
+* ``time-preserving`` (the default): the reduced flat spans the centre angle Phi* = s Phi,
+  s = Phi* / Phi (about sqrt(2)), where the true flat spans Phi; it is turned about its own
+  centre s times as fast as the wheel (phi* = s phi, phi measured from the flat's centre and
+  wrapped to half a turn), so it passes the contact in its true time, l / v, with its true
+  depth.  Extra flats, out-of-roundness and the run-in keep their true places on the
+  circumference.
+* ``paper``: phi* = phi (the paper's choice): the reduced flat turns with the wheel and
+  takes s times as long to pass the contact as the real one; at speed that is a longer,
+  gentler dip (22-28 % below the elastic half-space above 130 km/h for the 0.9 mm rounded
+  flat, docs/validation.md).
+
+The contact models that act on the true wheel (Hertz, half-space: :mod:`wheelrail.contact`)
+build the flat on it (``flat_geometry(..., reduced=False)``): its depth and passage time are
+true by construction, which is the time-preserving case with s = 1.
 """
 
 from __future__ import annotations
@@ -28,7 +38,7 @@ from .core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
 from .errors import ParameterError
 from .validation import coerce_enum, param, validate
 
-__all__ = ["FlatKind", "FlatMapping", "angle_rate", "Flat", "MIN_FLAT_DEPTH", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
+__all__ = ["FlatKind", "FlatMapping", "angle_scale", "Flat", "MIN_FLAT_DEPTH", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
            "profile"]
 
 
@@ -41,30 +51,36 @@ class FlatKind(str, enum.Enum):
 
 
 class FlatMapping(str, enum.Enum):
-    """How the flat on the reduced wheel R* = R/2 follows the travelled distance (module
-    docstring)."""
+    """How a flat on the reduced wheel R* = R/2 follows the wheel angle (module docstring)."""
 
-    PAPER = "paper"                      #: phi = x / R: true depth, sqrt(2) x the passage time
-    TIME_PRESERVING = "time-preserving"  #: phi = sqrt(2) x / R: true depth and passage time
+    TIME_PRESERVING = "time-preserving"  #: phi* = (Phi*/Phi) phi about each flat: true depth and passage time
+    PAPER = "paper"                      #: phi* = phi: true depth, about sqrt(2) x the passage time
 
 
-def angle_rate(flat, wheel_radius: float, reduced: bool = True) -> float:
-    """The wheel angle per distance travelled [rad/m]: 1 / R, or sqrt(2) / R for the
-    time-preserving mapping on the reduced wheel.
+def angle_scale(flat, wheel_radius: float, reduced: bool = True,
+                mapping: "FlatMapping | str | None" = None) -> float:
+    """The factor s by which ``flat`` turns about its centre faster than the wheel on the
+    contact's wheel: Phi* / Phi (the flat's centre angle on the reduced wheel over that on
+    the true wheel) for the time-preserving mapping on the reduced wheel, else 1.
 
     Parameters
     ----------
     flat : Flat
-        The main flat (its mapping applies to the whole wheel).
+        The flat (main or extra; its kind, depth and length).
     wheel_radius : float, m
         True wheel radius R.
     reduced : bool
         The profile is built on the reduced wheel (the Winkler bedding); on the true wheel
-        the mapping does not apply.
+        the flat passes in its true time and s = 1.
+    mapping : FlatMapping or str, optional
+        The wheel's mapping (the main flat's ``Flat.mapping``, which applies to every flat
+        on the wheel); default ``flat.mapping``.
     """
-    if reduced and flat.mapping is FlatMapping.TIME_PRESERVING:
-        return math.sqrt(2.0) / wheel_radius
-    return 1.0 / wheel_radius
+    mapping = FlatMapping(flat.mapping if mapping is None else mapping)
+    if not reduced or mapping is FlatMapping.PAPER or flat.kind is FlatKind.NONE:
+        return 1.0
+    true = flat_geometry(flat, wheel_radius, reduced=False).half_angle
+    return flat_geometry(flat, wheel_radius, reduced=True).half_angle / true
 
 
 def new_flat_length(depth: float, radius: float) -> float:
@@ -115,15 +131,18 @@ class Flat:
         the new flat of the same depth.  Ignored for new flats (their length follows from
         the depth) and for a round wheel.
     mapping : FlatMapping
-        ``paper`` (phi = x / R) or ``time-preserving`` (phi = sqrt(2) x / R): how the flat
-        on the reduced wheel of the Winkler bedding follows the distance travelled
-        (:func:`angle_rate`); it applies to the whole wheel, extra flats included.
+        ``time-preserving`` (the default: each flat passes the contact in its true time) or
+        ``paper`` (the paper's: the flat on the reduced wheel turns with the wheel and takes
+        about sqrt(2) times as long): how a flat on the reduced wheel of the Winkler bedding
+        follows the wheel angle (:func:`angle_scale`); it applies to the whole wheel, extra
+        flats included.  The models on the true wheel need no mapping and take
+        ``time-preserving`` only.
     """
 
     kind: FlatKind = FlatKind.ROUNDED
     depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", symbol="d", lo_open=False)
     length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l")
-    mapping: FlatMapping = FlatMapping.PAPER
+    mapping: FlatMapping = FlatMapping.TIME_PRESERVING
 
     def __post_init__(self):
         coerce_enum(self, "kind", FlatKind)

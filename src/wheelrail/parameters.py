@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ConfigError, ParameterError, WheelrailWarning
-from .flats import Flat, FlatKind, FlatMapping, angle_rate, new_flat_length, rounded_flat_max_length
+from .flats import Flat, FlatKind, FlatMapping, new_flat_length, rounded_flat_max_length
 from .irregularities import Irregularities
 from .validation import coerce_enum, param, range_text, validate
 
@@ -56,6 +56,8 @@ __all__ = [
     "run_in_limit",
     "read_config",
     "merge_layers",
+    "PRESETS",
+    "apply_preset",
     "field_key",
 ]
 
@@ -481,6 +483,48 @@ def read_config(path) -> dict:
     return data
 
 
+#: named starting points of a model: ``{name: {section: {field: value}}}`` under a config's
+#: own tables (``preset = "paper"`` at the top of a config, ``--preset`` on the command line,
+#: :meth:`Model.paper`).  ``default``: the defaults, right by default (the time-preserving
+#: mapping of the flat, :mod:`wheelrail.flats`); ``paper``: the paper's settings exactly
+#: (its mapping of the flat onto the reduced wheel; every other default is the paper's).
+PRESETS = {
+    "default": {},
+    "paper": {"flat": {"mapping": "paper"}},
+}
+
+
+def apply_preset(data: dict) -> dict:
+    """A config table with its ``preset`` key (if any) replaced by the preset's values,
+    beneath the table's own (a new dict; nothing validated).
+
+    Parameters
+    ----------
+    data : dict
+        ``{"preset": name, section: {field: value}}``; without ``preset`` it is returned
+        as it is.
+
+    Raises
+    ------
+    ConfigError
+        The preset is not one of :data:`PRESETS`.
+    """
+    if not isinstance(data, dict) or "preset" not in data:
+        return data
+    name = data["preset"]
+    if not isinstance(name, str) or name not in PRESETS:
+        raise ConfigError(f"preset = {name!r}: not one of {list(PRESETS)}", field="preset")
+    out = copy.deepcopy(PRESETS[name])
+    for key, value in data.items():
+        if key == "preset":
+            continue
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = {**out[key], **value}
+        else:
+            out[key] = value
+    return out
+
+
 def merge_layers(config=None, overrides=None) -> dict:
     """A config table with overrides of single fields applied (a new dict; nothing validated).
 
@@ -503,6 +547,7 @@ def merge_layers(config=None, overrides=None) -> dict:
     data = copy.deepcopy(config) if config else {}
     if not isinstance(data, dict):
         raise ConfigError(f"model description must be a table, got {type(data).__name__}")
+    data = apply_preset(data)
     every = {**_SECTIONS, **_OPTIONAL}
     for key, value in (overrides or {}).items():
         parts = str(key).split(".")
@@ -551,15 +596,14 @@ def _flat_angles(flat: Flat, irregularities: Irregularities) -> list[float]:
 
 
 def run_in_limit(model_or_flat, wheel_radius: float | None = None,
-                 irregularities: Irregularities | None = None, reduced: bool = True) -> float:
+                 irregularities: Irregularities | None = None) -> float:
     """Longest run-in [m] that no flat impact falls into (inf for a wheel without flats).
 
     A flat whose centre lies at the angle theta in [0, 2 pi) from the reference point hits
     at x_impact + R (theta - 2 pi m); the last hit before x_impact is R (2 pi - theta)
     earlier (2 pi R for theta = 0, the flat of ``Model.flat``).  The run-in starts at least
-    0.5 m after every such hit: run_in <= R min_k (2 pi - theta_k) - 0.5.  With the
-    time-preserving mapping of the flat (:func:`wheelrail.flats.angle_rate`) the wheel turns
-    once in 2 pi R / sqrt(2): R becomes R / sqrt(2).
+    0.5 m after every such hit: run_in <= R min_k (2 pi - theta_k) - 0.5, with either
+    mapping of the flats (:mod:`wheelrail.flats`: the wheel keeps its true circumference).
 
     Parameters
     ----------
@@ -568,13 +612,9 @@ def run_in_limit(model_or_flat, wheel_radius: float | None = None,
         True wheel radius (with a Flat).
     irregularities : Irregularities, optional
         Extra flats (with a Flat).
-    reduced : bool
-        The flat is on the reduced wheel (the Winkler bedding; with a Flat), where its
-        mapping applies.
     """
     if isinstance(model_or_flat, Model):
         flat, R, irr = model_or_flat.flat, model_or_flat.wheel.radius, model_or_flat.irregularities
-        reduced = model_or_flat.contact.reduced_wheel
     else:
         flat, R = model_or_flat, float(wheel_radius)
         irr = Irregularities() if irregularities is None else irregularities
@@ -582,7 +622,7 @@ def run_in_limit(model_or_flat, wheel_radius: float | None = None,
     if not angles:
         return _INF
     gaps = [2 * math.pi - a if a > 0.0 else 2 * math.pi for a in angles]
-    return min(gaps) / angle_rate(flat, R, reduced) - _RUN_IN_MARGIN
+    return min(gaps) * R - _RUN_IN_MARGIN
 
 
 @dataclass(frozen=True)
@@ -656,15 +696,16 @@ class Model:
                         f"{where}.length = {ef.length!r} m: a rounded flat must be longer than "
                         f"the new flat of the same depth and fit on the reduced wheel; "
                         f"valid range ({l0:.6g}, {l_max:.6g}) m")
-        if fl.mapping is FlatMapping.TIME_PRESERVING and not self.contact.reduced_wheel:
+        if fl.mapping is FlatMapping.PAPER and not self.contact.reduced_wheel:
             raise ParameterError(
-                f"Flat.mapping = 'time-preserving' maps the flat onto the reduced wheel of the "
-                f"Winkler bedding; Contact.model = {self.contact.model.value!r} acts on the "
-                f"true wheel and needs no mapping; use Flat.mapping = 'paper' (the default) or "
-                f"Contact.model = 'winkler'", field="Flat.mapping",
+                f"Flat.mapping = 'paper' maps the flat onto the reduced wheel of the Winkler "
+                f"bedding; Contact.model = {self.contact.model.value!r} acts on the true wheel, "
+                f"where every flat passes in its true time; use Flat.mapping = "
+                f"'time-preserving' (the default) or Contact.model = 'winkler'",
+                field="Flat.mapping",
                 reason=f"applies to the Winkler bedding only (Contact.model = "
                        f"{self.contact.model.value!r})")
-        limit = run_in_limit(fl, R, self.irregularities, reduced=self.contact.reduced_wheel)
+        limit = run_in_limit(fl, R, self.irregularities)
         if limit <= 0:
             # no run-in fits: every one would hold an impact of the flat(s)
             gap = limit + _RUN_IN_MARGIN       # from the last impact before x_impact to it
@@ -683,9 +724,6 @@ class Model:
                                  valid=(r_min, 2.0, True, False, "m"))
         if fl.kind is not FlatKind.NONE and not self.irregularities.extra_flats:
             circumference = f"circumference {2 * math.pi * R:.4g} m"
-            if angle_rate(fl, R, self.contact.reduced_wheel) != 1.0 / R:
-                circumference = (f"with the time-preserving mapping once in 2 pi R / sqrt(2) = "
-                                 f"{2 * math.pi * R / math.sqrt(2):.4g} m")
             if self.run.run_in > limit:
                 raise ParameterError(
                     f"Run.run_in = {self.run.run_in!r} m: the run-in must end before the wheel "
@@ -752,11 +790,15 @@ class Model:
     def from_dict(cls, data: dict, base_dir=None) -> "Model":
         """Build a model from a nested dict; unknown sections or keys raise ConfigError.
 
+        A top-level ``preset`` (a key of :data:`PRESETS`) puts that preset's values beneath
+        the dict's own.
+
         ``base_dir``: folder that relative file paths in ``irregularities`` are taken
         relative to (default: the current directory).
         """
         if not isinstance(data, dict):
             raise ConfigError(f"model description must be a table, got {type(data).__name__}")
+        data = apply_preset(data)
         unknown = set(data) - set(_SECTIONS) - set(_OPTIONAL)
         if unknown:
             raise ConfigError(f"unknown section(s) {sorted(unknown)}; valid sections: "
@@ -774,6 +816,18 @@ class Model:
                 raise ConfigError(f"unknown key(s) {sorted(bad)} in [{name}]; valid keys: {sorted(valid)}")
             kwargs[name] = sec_cls(**values)
         return cls(**kwargs)
+
+    @classmethod
+    def paper(cls, **fields) -> "Model":
+        """The paper's model exactly (preset ``paper``: its mapping of the flat onto the
+        reduced wheel, :data:`PRESETS`), with single fields replaced as in :meth:`replace`.
+
+        ``Model.paper()`` reproduces the paper's Figure 7: 204.9 kN at 50 km/h and 191.6 kN
+        at 150 km/h (``Model.paper(speed=150 / 3.6)``); the default :class:`Model` maps the
+        flat so that it passes the contact in its true time (:mod:`wheelrail.flats`).
+        """
+        model = cls.from_dict({"preset": "paper"})
+        return model.replace(**fields) if fields else model
 
     @classmethod
     def from_toml(cls, path) -> "Model":

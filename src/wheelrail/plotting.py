@@ -8,6 +8,7 @@ speeds in km/h, depths in mm.
 from __future__ import annotations
 
 __all__ = [
+    "model_description",
     "plot_result",
     "save_figure",
     "plot_greens",
@@ -77,6 +78,34 @@ def flat_description(attrs) -> str:
     return f"{kind} flat {depth * 1e3:g} mm deep, {float(attrs.get('flat_length', 0)) * 1e3:g} mm long"
 
 
+def model_description(attrs) -> str:
+    """The contact model and the flat's mapping of a result or study in words: "Winkler
+    bedding, time-preserving mapping", "Winkler bedding, the paper's mapping", "elastic
+    half-space", ... ("" when the attributes do not say).
+
+    Parameters
+    ----------
+    attrs : dict
+        ``attrs`` of a result or study (``contact_model``, ``flat_mapping``).
+    """
+    model = str(attrs.get("contact_model", ""))
+    if not model:
+        return ""
+    if model == "winkler":
+        mapping = str(attrs.get("flat_mapping", "time-preserving"))
+        return ("Winkler bedding, the paper's mapping of the flat" if mapping == "paper" else
+                "Winkler bedding, time-preserving mapping of the flat")
+    return {"hertz": "Hertz spring on the wheel-centre trajectory",
+            "hertz-profile": "Hertz spring on the flat's profile",
+            "halfspace": "elastic half-space"}.get(model, model)
+
+
+def _with_model(title: str, attrs) -> str:
+    """``title`` with the model of ``attrs`` (:func:`model_description`) on a line of its own."""
+    words = model_description(attrs)
+    return f"{title}\n{words}" if words else title
+
+
 def _run_description(attrs) -> str:
     """Speed and impact position of a result: "50 km/h, impact position 0.2 L_S"."""
     return (f"{float(attrs.get('run_speed', float('nan'))) * 3.6:.0f} km/h, impact position "
@@ -132,7 +161,8 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
         ax.grid(True, lw=0.3)
     ax2.legend(loc="best", fontsize=8)
     if title is None:
-        title = f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}"
+        title = _with_model(f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}",
+                            ds.attrs)
     ax1.set_title(title, fontsize=11)
     if isinstance(xlim, str) and xlim == "impact" and x_imp is not None:
         xlim = (max(x[0], x_imp - 0.3), x[-1])
@@ -358,7 +388,9 @@ def plot_results_side_by_side(results, path=None, titles=None, xlim=None):
     wheels = {flat_description(ds.attrs) for ds in results}
     if titles is not None and len(wheels) == 1:
         ip = float(results[0].attrs.get("run_impact_position", 0))
-        fig.suptitle(f"{wheels.pop()}, impact position {ip:g} L_S")
+        words = model_description(results[0].attrs)
+        fig.suptitle(f"{wheels.pop()}, impact position {ip:g} L_S" + (f"; {words}" if words
+                                                                        else ""))
     return _finish(fig, path)
 
 
@@ -543,9 +575,9 @@ def plot_study_speed(ds, path=None, title=None, quantity="contact_force"):
     _study_quantity(ds, quantity)
     series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
     if title is None:
-        title = (f"{_QUANTITY_TITLES[quantity]} over speed\n"
-                 f"{ds.sizes['position']} impact positions per speed"
-                 f"{_points_words(ds, quantity)}")
+        title = _with_model(f"{_QUANTITY_TITLES[quantity]} over speed\n"
+                            f"{ds.sizes['position']} impact positions per speed"
+                            f"{_points_words(ds, quantity)}", ds.attrs)
     return _plot_study(ds, "speed", 3.6, "train speed v [km/h]", series, title, path,
                        title_size=10 if quantity != "contact_force" else None,
                        quantity=quantity)
@@ -571,8 +603,9 @@ def plot_study_depth(ds, path=None, title=None):
         ratio = ds.attrs.get("length_ratio")
         extra = (f"; rounded flats {ratio:g} times as long as a new flat of their depth"
                  if ratio is not None else "")
-        title = (f"maximum and minimum contact force over flat depth at {v:g} km/h\n"
-                 f"{ds.sizes['position']} impact positions per depth{extra}")
+        title = _with_model(f"maximum and minimum contact force over flat depth at {v:g} km/h\n"
+                            f"{ds.sizes['position']} impact positions per depth{extra}",
+                            ds.attrs)
     return _plot_study(ds, "depth", 1e3, "flat depth d [mm]", series, title, path, title_size=10)
 
 
@@ -678,8 +711,8 @@ def plot_study_map(ds, path=None, limit=None, title=None):
     axes[0].set_ylabel("flat depth d [mm]")
     fig.colorbar(filled[flats[0]], ax=axes, label="highest contact force [kN]")
     if title is None:
-        title = (f"highest contact force over {ds.sizes['position']} impact positions, "
-                 f"by speed and flat depth")
+        title = _with_model(f"highest contact force over {ds.sizes['position']} impact "
+                            f"positions, by speed and flat depth", ds.attrs)
     fig.suptitle(title, fontsize=11)
     fig.map_data = dict(speed_kmh=speed, depth_mm=depth, max_force_kN=forces, limit_kN=limit_kn,
                         filled=filled, limit_lines=lines)
@@ -751,7 +784,7 @@ def plot_force_spectrum(spec, path=None, title=None, f_range=None):
 
 #: line style of each series of the contact-models figure (wheelrail.figures.CONTACT_SERIES)
 CONTACT_STYLES = {
-    "winkler": dict(color="tab:blue", ls="-", label="Winkler bedding (paper mapping)"),
+    "winkler paper": dict(color="tab:blue", ls="-", label="Winkler bedding (paper mapping)"),
     "winkler time-preserving": dict(color="tab:cyan", ls="-",
                                     label="Winkler bedding (time-preserving mapping)"),
     "hertz": dict(color="tab:red", ls="-", label="Hertz spring on the wheel-centre trajectory"),

@@ -14,6 +14,7 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
+from .contact import reach_note
 
 __all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
            "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
@@ -231,7 +232,8 @@ def summary(ds: xr.Dataset) -> dict:
     the dynamic factors (peak over static: ``pad_force_factor``, ``ballast_force_factor``,
     ``bending_moment_factor``) and ``track_loads_time_s``; ``contact_model`` and
     ``flat_mapping``, and with the half-space ``max_peak_pressure_MPa`` and
-    ``max_contact_area_mm2``.
+    ``max_contact_area_mm2``; ``reach_note`` when the run's speed or flat depth lies outside
+    the comparison with the half-space (:func:`wheelrail.contact.reach_note`).
     """
     f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
     return dict(
@@ -256,6 +258,12 @@ def _contact_summary(ds: xr.Dataset) -> dict:
         out["contact_model"] = str(ds.attrs["contact_model"])
     if "flat_mapping" in ds.attrs:
         out["flat_mapping"] = str(ds.attrs["flat_mapping"])
+    a = ds.attrs
+    if all(k in a for k in ("contact_model", "flat_kind", "run_speed", "flat_depth")):
+        note = reach_note(a["contact_model"], a["flat_kind"], float(a["run_speed"]),
+                          float(a["flat_depth"]))
+        if note:
+            out["reach_note"] = note
     if "peak_pressure" in ds:
         out["max_peak_pressure_MPa"] = float(ds["peak_pressure"].values.max()) / 1e6
         out["max_contact_area_mm2"] = float(ds["contact_area"].values.max()) * 1e6

@@ -59,7 +59,7 @@ from .core.records import HistoryRecord
 from .core.stepping import periodic_wheel, reference_rail, run_fast
 from .errors import NumericalInstabilityError
 from .contact import window_half_length
-from .flats import Flat, FlatKind, angle_rate, flat_geometry
+from .flats import Flat, FlatKind, angle_scale, flat_geometry
 from .greens import MovingGreens, cache_dir, load_checked, save_checked
 from .irregularities import Irregularities
 from .parameters import Model, Start
@@ -489,14 +489,18 @@ def stepped_range(model: Model, x) -> tuple[int, int]:
     x = np.asarray(x, dtype=float)
     reduced = model.contact.reduced_wheel
     geom = flat_geometry(model.flat, model.wheel.radius, reduced=reduced)
-    kinds, _, half_angles, angles = extra_flat_arrays(model)
+    kinds, _, half_angles, angles, scales = extra_flat_arrays(model)
+    scale = angle_scale(model.flat, model.wheel.radius, reduced)
     phi = ((x - model.run.impact_position * model.track.sleeper_spacing)
-           * angle_rate(model.flat, model.wheel.radius, reduced))
+           * (1.0 / model.wheel.radius))      # as the kernels: (x - x_impact) angle_rate
     a = window_half_length(model.contact)
     mask = np.zeros(len(x), dtype=bool)
-    for kind, half, theta in [(geom.code, geom.half_angle, 0.0), *zip(kinds, half_angles, angles)]:
+    for kind, half, theta, s in [(geom.code, geom.half_angle, 0.0, scale),
+                                 *zip(kinds, half_angles, angles, scales)]:
         if kind != KIND_NONE:
             d = np.abs((phi - theta + math.pi) % (2.0 * math.pi) - math.pi)
+            if s != 1.0:                    # the mapped angle (core.profile.mapped_angle)
+                d = np.minimum(d * s, math.pi)
             mask |= d < window_half_angle(float(half), a, float(geom.radius))
     touch = np.flatnonzero(mask)
     if touch.size == 0:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 
 from ..errors import ParameterError
 from ..units import KN
@@ -110,7 +111,7 @@ def cmd_figure(args) -> int:
                                  f"the valid range (0, inf) kN")
         limit = float(args.limit) * KN
     limits = limits_from_args(args, study=True)
-    from ..figures import figure_options, make_figure
+    from ..figures import PAPER_FIGURES, figure_options, make_figure
 
     sleepers = None
     if args.sleepers is not None:
@@ -128,6 +129,11 @@ def cmd_figure(args) -> int:
                              f"have no effect); its options besides the model's: "
                              f"{', '.join(usable) or 'none'}")
     if "model" in takes:
+        if args.name in PAPER_FIGURES and getattr(args, "preset", None) is None:
+            args.preset = "paper"
+            print(f"wheelrail: note: figure {args.name} reproduces the paper: it runs --preset "
+                  f"paper (the paper's mapping of the flat); --preset default draws it with "
+                  f"the default model", file=sys.stderr)
         opts["model"] = model_from_args(args)
     elif args.config or overrides_from_args(args)[0]:
         raise ParameterError(f"figure {args.name} draws a finished study, whose model is its "

@@ -10,7 +10,7 @@ import sys
 
 from ..units import KMH, MM
 
-__all__ = ["format_summary", "format_verify", "format_findings", "progress_printer"]
+__all__ = ["format_summary", "model_text", "format_verify", "format_findings", "progress_printer"]
 
 
 def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=None) -> str:
@@ -44,15 +44,10 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
          if solver == "fast" else
          f"  direct time integration {s['wall_time_s']:.3f} s"),
     ]
-    model, mapping = s.get("contact_model", "winkler"), s.get("flat_mapping", "paper")
-    if model != "winkler" or mapping != "paper":
-        line = f"  contact model     {model}"
-        if model == "winkler":
-            line += f", {mapping} mapping of the flat"
-        if "max_peak_pressure_MPa" in s:
-            line += (f": peak pressure {s['max_peak_pressure_MPa']:.0f} MPa, largest contact "
-                     f"area {s['max_contact_area_mm2']:.0f} mm2")
-        lines.insert(4, line)
+    lines.insert(1, "  model             " + model_text(s))
+    reach = s.get("reach_note")
+    if reach:
+        lines.insert(2, f"  note: {reach}")
     if "max_pad_force_kN" in s:
         lines += [
             "  loads on the track (peak over the chosen points; static: the wheel at rest "
@@ -74,6 +69,29 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
     if spectrum:
         lines.append(f"  force spectrum written to {spectrum}")
     return "\n".join(lines)
+
+
+def model_text(s) -> str:
+    """The contact model and the flat's mapping of a run summary, for a person: e.g.
+    ``winkler bedding, time-preserving mapping of the flat (default; the paper's: --preset
+    paper)``.
+
+    Parameters
+    ----------
+    s : dict
+        :func:`wheelrail.results.summary` of a result.
+    """
+    model, mapping = s.get("contact_model", "winkler"), s.get("flat_mapping", "time-preserving")
+    if model != "winkler":
+        text = f"{model} contact (on the true wheel: every flat passes in its true time)"
+        if "max_peak_pressure_MPa" in s:
+            text += (f"; peak pressure {s['max_peak_pressure_MPa']:.0f} MPa, largest contact "
+                     f"area {s['max_contact_area_mm2']:.0f} mm2")
+        return text
+    if mapping == "paper":
+        return "winkler bedding, the paper's mapping of the flat (--preset paper)"
+    return ("winkler bedding, time-preserving mapping of the flat (default; the paper's: "
+            "--preset paper)")
 
 
 def format_verify(r) -> str:

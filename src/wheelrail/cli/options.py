@@ -156,6 +156,11 @@ def add_field_options(p) -> None:
                    help="how the run starts: steady (default): from the periodic steady state of "
                         "the round wheel, stepping only the impact; static: from static "
                         "equilibrium at the start of the run-in (--run-in)")
+    g.add_argument("--preset", choices=["default", "paper"],
+                   help="the model to start from, beneath --config and the other options: "
+                        "default: right by default (each flat passes the contact in its true "
+                        "time: --mapping time-preserving); paper: the paper's settings exactly "
+                        "(--mapping paper), which reproduce its figures")
     g.add_argument("--contact", choices=["winkler", "hertz", "hertz-profile", "halfspace"],
                    help="contact model: winkler (default): the paper's bedding on the reduced "
                         "wheel R/2; hertz: one Hertz spring on the rigid wheel's centre "
@@ -164,11 +169,13 @@ def add_field_options(p) -> None:
                         "across the rail (--set contact.element_size=..., half_width, "
                         "rail_transverse_radius, wheel_transverse_radius)")
     g.add_argument("--mapping", choices=["paper", "time-preserving"],
-                   help="how the flat maps onto the bedding's reduced wheel: paper (default): "
-                        "phi = x/R, the flat passes sqrt(2) times slower than on the real "
-                        "wheel; time-preserving: phi = sqrt(2) x/R, depth and passage time "
-                        "true, one turn in 2 pi R/sqrt(2) (the run-in becomes 1.4 m unless "
-                        "given); winkler only")
+                   help="how a flat maps onto the bedding's reduced wheel R/2: "
+                        "time-preserving (default): true depth, and each flat turns about its "
+                        "centre as much faster as it spans a larger angle there, so it passes "
+                        "the contact in its true time, the wheel keeping its true "
+                        "circumference; paper: the paper's, the flat turns with the wheel and "
+                        "passes about sqrt(2) times slower than on the real wheel (22-28 %% "
+                        "low at speed); paper needs --contact winkler")
     g.add_argument("--radius", type=number, metavar="MM", help="wheel radius R [mm] (default 450)")
     load = g.add_mutually_exclusive_group()
     load.add_argument("--axle-load", type=number, metavar="T",
@@ -897,31 +904,6 @@ def _auto_window(model, new_flat_depths):
                    f"{max(depths) / MM:g} mm deep; --half-window sets it")
 
 
-def _time_preserving_run_in(merged, config, over):
-    """With the time-preserving mapping the wheel turns once in 2 pi R / sqrt(2) (1.999 m for
-    R = 0.45 m), less than the default run-in of 2 m allows: unless the run-in was given,
-    ``over`` gets the longest one in whole 0.1 m that keeps the previous impact 0.5 m out
-    (:func:`wheelrail.parameters.run_in_limit`), and the note that says so (None
-    otherwise)."""
-    from ..parameters import Run, Wheel
-
-    if (_section(merged, "flat").get("mapping") != "time-preserving"
-            or "run.run_in" in over or "run_in" in _section(config, "run")):
-        return None
-    radius = _section(merged, "wheel").get("radius", Wheel.__dataclass_fields__["radius"].default)
-    default = Run.__dataclass_fields__["run_in"].default
-    if not isinstance(radius, (int, float)) or isinstance(radius, bool) or not radius > 0:
-        return None                   # the validation says what is wrong with the radius
-    limit = 2 * math.pi * radius / math.sqrt(2) - 0.5
-    run_in = math.floor(limit * 10 + 1e-9) / 10
-    if not 0 < run_in < default:
-        return None
-    over["run.run_in"] = run_in
-    return (f"run-in shortened to {run_in:g} m (from {default:g} m): with the time-preserving "
-            f"mapping the wheel turns once in 2 pi R / sqrt(2) = "
-            f"{2 * math.pi * radius / math.sqrt(2):.4g} m; --run-in sets it")
-
-
 def _cover_run(model, extend, positions):
     """``model`` with its run extended over the discrete irregularities after its end, at
     every impact position of ``positions`` (None: the model's), and the note that says so."""
@@ -937,6 +919,17 @@ def _cover_run(model, extend, positions):
     return model.replace(run_out=run_out), (
         f"run-out raised from {model.run.run_out:g} m to {run_out:.4g} m so that the run passes "
         f"the rail joints, defects and flat impacts after its end; --distance sets it")
+
+
+def _with_preset(config: dict, preset):
+    """``config`` with ``--preset`` at its top (the config's own ``preset`` must agree)."""
+    if preset is None:
+        return config
+    own = config.get("preset")
+    if own is not None and own != preset:
+        raise ConfigError(f"--preset {preset} and the config file's preset = {own!r} disagree; "
+                          f"give one")
+    return {**config, "preset": preset}
 
 
 def build_model(args, *, new_flat_depths=(), positions=None):
@@ -985,12 +978,10 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     from ..parameters import Model, Run, merge_layers, read_config
 
     config = read_config(args.config) if getattr(args, "config", None) else {}
+    config = _with_preset(config, getattr(args, "preset", None))
     over, origins = overrides_from_args(args)
     try:
         merged = merge_layers(config, over)
-        run_in_note = _time_preserving_run_in(merged, config, over)
-        if run_in_note:
-            merged = merge_layers(config, over)
         distance = getattr(args, "distance", None)
         run_in = _section(merged, "run").get("run_in", Run.__dataclass_fields__["run_in"].default)
         if not isinstance(run_in, (int, float)) or isinstance(run_in, bool):
@@ -1011,7 +1002,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     except (ParameterError, ConfigError) as exc:
         raise restate(exc, origins) from None
     _check_no_ops(args, model, took)
-    notes = [run_in_note] if run_in_note else []
+    notes = []
     if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):
         model, note = _auto_window(model, new_flat_depths)
         notes += [note] if note else []

@@ -443,7 +443,7 @@ def winkler_geometry(rec, ws, phi, x, bound, prof, rough):
     ns = xp.shape[0]
     n_rough = rough.values.shape[0]
     s_is_base = ints[0] == 1
-    if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius,
+    if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.scale, prof.radius,
                                        prof.extra_kind.shape[0], n_rough, xp[ns - 1])):
         s_is_base = window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base)
     ints[0] = 1 if s_is_base else 0

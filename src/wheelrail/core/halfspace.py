@@ -163,7 +163,7 @@ def halfspace_geometry(rec, ws, phi, x, bound, prof, rough):
     xp = rec.xp
     nx = xp.shape[0]
     s_is_base = ints[HS_S_IS_BASE] == 1
-    if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.radius,
+    if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.scale, prof.radius,
                                        prof.extra_kind.shape[0], rough.values.shape[0],
                                        xp[nx - 1])):
         s_is_base = window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base)

@@ -25,6 +25,12 @@ phi = theta_k, so it is the single flat at the wheel angle phi - theta_k.  The w
 several flats is the intersection of the wheels with one flat each (every flat only removes
 material), and the lower surface of an intersection is the pointwise maximum of the lower
 surfaces:  z_W(phi, x') = max_k z_W,k(phi - theta_k, x').
+
+The flat's mapping (:mod:`wheelrail.flats`): each flat k is read at the angle
+``mapped_angle(phi - theta_k, scale_k)``; ``scale_k = 1`` is the paper's mapping (the reduced
+flat turns with the wheel), ``scale_k = Phi*_k / Phi_k`` the time-preserving one (the reduced
+flat turns about its own centre as much faster as it spans a larger angle, so it passes the
+contact in its true time; the wheel keeps phi = x / R and its true circumference).
 """
 
 import math
@@ -33,7 +39,7 @@ from numba import njit
 
 from .roughness import sample_roughness
 
-__all__ = ["round_profile", "wheel_profile", "wheel_profile_below", "rounded_flat_contour",
+__all__ = ["mapped_angle", "round_profile", "wheel_profile", "wheel_profile_below", "rounded_flat_contour",
            "rounded_profile_table", "flat_in_window", "window_half_angle",
            "any_flat_in_window", "extra_flats_below", "gap_is_round", "window_gap",
            "KIND_NONE", "KIND_NEW", "KIND_ROUNDED"]
@@ -47,6 +53,27 @@ KIND_ROUNDED = 2
 def _wrap(a):
     """Angle wrapped to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True)
+def mapped_angle(phi, scale):
+    """The angle [rad] of a flat from the bottom on the contact's wheel, for the wheel angle
+    ``phi`` [rad] from the flat's centre: ``phi`` itself for ``scale`` = 1 (the paper's
+    mapping), else ``scale`` times ``phi`` wrapped to [-pi, pi), held at -+pi beyond.
+
+    The time-preserving mapping (:mod:`wheelrail.flats`) turns each flat on the reduced wheel
+    ``scale`` = Phi*/Phi times faster than the wheel about its own centre, so that it
+    passes the contact in its true time while the wheel keeps its true circumference; held
+    at -+pi (the top of the wheel) the flat stays out of every window between its passages.
+    """
+    if scale == 1.0:
+        return phi
+    a = _wrap(phi) * scale
+    if a > math.pi:
+        return math.pi
+    if a < -math.pi:
+        return -math.pi
+    return a
 
 
 @njit(cache=True)
@@ -278,7 +305,7 @@ def rounded_profile_table(phi, xp, R, contour, base, limit, out):
 
 
 @njit(cache=True)
-def any_flat_in_window(phi, kinds, half_angles, angles, half_window, R):
+def any_flat_in_window(phi, kinds, half_angles, scales, angles, half_window, R):
     """True when any of the flats ``kinds[k]`` at ``angles[k]`` [rad] can lie in the window.
 
     Parameters
@@ -289,6 +316,8 @@ def any_flat_in_window(phi, kinds, half_angles, angles, half_window, R):
         Flat kind codes (0 entries are skipped).
     half_angles : ndarray (n_f,), rad
         Half centre angles on the (reduced) wheel.
+    scales : ndarray (n_f,)
+        Each flat's angle scale (:func:`mapped_angle`; 1 with the paper's mapping).
     angles : ndarray (n_f,), rad
         Angle theta_k of each flat's centre from the reference point.
     half_window : float, m
@@ -297,16 +326,19 @@ def any_flat_in_window(phi, kinds, half_angles, angles, half_window, R):
         Radius of the (reduced) wheel.
     """
     for k in range(kinds.shape[0]):
-        if kinds[k] != KIND_NONE and flat_in_window(phi - angles[k], half_angles[k], half_window, R):
+        if kinds[k] != KIND_NONE and flat_in_window(mapped_angle(phi - angles[k], scales[k]),
+                                                    half_angles[k], half_window, R):
             return True
     return False
 
 
 @njit(cache=True)
-def extra_flats_below(phi, xp, R, kinds, depths, half_angles, angles, base, limit, out, work):
+def extra_flats_below(phi, xp, R, kinds, depths, half_angles, scales, angles, base, limit, out,
+                      work):
     """Raise ``out`` [m] to the profile of further flats at the angles ``angles`` [rad].
 
-    ``out[j] = max(out[j], z_W,k(phi - angles[k], x'_j))`` for every flat k that can lie in
+    ``out[j] = max(out[j], z_W,k(phi_k, x'_j))`` with phi_k the flat's angle
+    ``mapped_angle(phi - angles[k], scales[k])`` for every flat k that can lie in
     the window (see the module docstring); with ``out`` holding the profile of the wheel's
     other flats (or the round profile ``base``) it becomes the profile of the wheel with all
     of them.  The single-flat kernel :func:`wheel_profile_below` does the work, with the
@@ -325,6 +357,8 @@ def extra_flats_below(phi, xp, R, kinds, depths, half_angles, angles, base, limi
     depths : ndarray (n_f,), m
     half_angles : ndarray (n_f,), rad
         Half centre angles on this wheel.
+    scales : ndarray (n_f,)
+        Each flat's angle scale (:func:`mapped_angle`; 1 with the paper's mapping).
     angles : ndarray (n_f,), rad
         Angle theta_k of each flat's centre from the reference point.
     base : ndarray (n,), m
@@ -342,7 +376,7 @@ def extra_flats_below(phi, xp, R, kinds, depths, half_angles, angles, base, limi
     for k in range(kinds.shape[0]):
         if kinds[k] == KIND_NONE:
             continue
-        phk = phi - angles[k]
+        phk = mapped_angle(phi - angles[k], scales[k])
         if not flat_in_window(phk, half_angles[k], amax, R):
             continue
         wheel_profile_below(phk, xp, R, kinds[k], depths[k], half_angles[k], base, limit, work)
@@ -352,7 +386,7 @@ def extra_flats_below(phi, xp, R, kinds, depths, half_angles, angles, base, limi
 
 
 @njit(cache=True)
-def gap_is_round(phi, kind, half_angle, radius, n_extra, n_rough, half_window):
+def gap_is_round(phi, kind, half_angle, scale, radius, n_extra, n_rough, half_window):
     """True when the gap function is the round profile: no roughness table (``n_rough``
     samples), no further flats (``n_extra``) and the main flat out of the window.
 
@@ -364,6 +398,8 @@ def gap_is_round(phi, kind, half_angle, radius, n_extra, n_rough, half_window):
         Main flat's kind code.
     half_angle : float, rad
         Main flat's half centre angle on the reduced wheel.
+    scale : float
+        Main flat's angle scale (:func:`mapped_angle`; 1 with the paper's mapping).
     radius : float, m
         Radius of the reduced wheel.
     n_extra : int
@@ -374,7 +410,8 @@ def gap_is_round(phi, kind, half_angle, radius, n_extra, n_rough, half_window):
         Largest |x'| of the window.
     """
     return (n_rough == 0 and n_extra == 0
-            and (kind == KIND_NONE or not flat_in_window(phi, half_angle, half_window, radius)))
+            and (kind == KIND_NONE
+                 or not flat_in_window(mapped_angle(phi, scale), half_angle, half_window, radius)))
 
 
 @njit(cache=True)
@@ -420,8 +457,8 @@ def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base):
         Whether ``s`` now holds the round profile ``base`` (pass it to the next call).
     """
     ns = xp.shape[0]
-    if gap_is_round(phi, prof.kind, prof.half_angle, prof.radius, prof.extra_kind.shape[0],
-                    rough.values.shape[0], xp[ns - 1]):
+    if gap_is_round(phi, prof.kind, prof.half_angle, prof.scale, prof.radius,
+                    prof.extra_kind.shape[0], rough.values.shape[0], xp[ns - 1]):
         if not s_is_base:
             for j in range(ns):
                 s[j] = base[j]
@@ -431,23 +468,25 @@ def window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base):
         sample_roughness(rough.values, rough.x0, rough.dx, x, xp, rbuf)
     a = xp[ns - 1]
     R = prof.radius
-    main_here = prof.kind != KIND_NONE and flat_in_window(phi, prof.half_angle, a, R)
+    phm = mapped_angle(phi, prof.scale)
+    main_here = prof.kind != KIND_NONE and flat_in_window(phm, prof.half_angle, a, R)
     extra_here = (prof.extra_kind.shape[0] > 0
                   and any_flat_in_window(phi, prof.extra_kind, prof.extra_half_angle,
-                                         prof.extra_angle, a, R))
+                                         prof.extra_scale, prof.extra_angle, a, R))
     if main_here or extra_here:
         # bound per spring: base - r < bound  <=>  base < bound + r  (r <= rough.max)
         limit = bound + rough.max if use_rough else bound
         if main_here and prof.kind == KIND_ROUNDED and prof.contour.shape[0] > 1:
-            rounded_profile_table(phi, xp, R, prof.contour, base, limit, z)
+            rounded_profile_table(phm, xp, R, prof.contour, base, limit, z)
         elif main_here:
-            wheel_profile_below(phi, xp, R, prof.kind, prof.depth, prof.half_angle, base, limit, z)
+            wheel_profile_below(phm, xp, R, prof.kind, prof.depth, prof.half_angle, base, limit, z)
         else:
             for j in range(ns):
                 z[j] = base[j]
         if extra_here:
             extra_flats_below(phi, xp, R, prof.extra_kind, prof.extra_depth,
-                              prof.extra_half_angle, prof.extra_angle, base, limit, z, zx)
+                              prof.extra_half_angle, prof.extra_scale, prof.extra_angle, base,
+                              limit, z, zx)
         if use_rough:
             for j in range(ns):
                 s[j] = z[j] - rbuf[j]

@@ -45,12 +45,14 @@ ProfileRecord = namedtuple("ProfileRecord", [
     "half_angle",     # float, rad: main flat's half centre angle on that wheel
     "true_radius",    # float, m: true wheel radius R
     "angle_rate",     # float, rad/m: the wheel angle per distance travelled,
-                      # phi = (x - x_impact) angle_rate (1/R; sqrt(2)/R for a time-preserving
-                      # flat on the reduced wheel, wheelrail.flats.angle_rate)
+                      # phi = (x - x_impact) angle_rate = 1/R
+    "scale",          # float: main flat's angle scale on that wheel (1: the paper's mapping;
+                      # Phi*/Phi: time-preserving, wheelrail.core.profile.mapped_angle)
     "extra_kind",     # ndarray (n_f,), int64: further flats' kind codes (empty: none)
     "extra_depth",    # ndarray (n_f,), m
     "extra_half_angle",  # ndarray (n_f,), rad
     "extra_angle",    # ndarray (n_f,), rad: angle theta_k of each further flat's centre
+    "extra_scale",    # ndarray (n_f,): each further flat's angle scale (as ``scale``)
     "contour",        # ndarray (n_c, 4), m: the main rounded flat's contour in the wheel frame
                       # at n_c angles psi, columns r sin psi, r cos psi and their derivatives
                       # in psi, for its profile by interpolation (n_c = 0: solved exactly)
