@@ -33,8 +33,7 @@ from wheelrail.steady import compute_steady_state  # noqa: E402
 #: target of the half-space's time stepping of the default case [s]
 TARGET_HALFSPACE_S = 2.0
 
-SERIES = [("winkler", dict()), ("winkler, time-preserving", dict(mapping="time-preserving",
-                                                                 run_in=1.4)),
+SERIES = [("winkler, paper", dict(mapping="paper")), ("winkler, time-preserving", dict()),
           ("hertz", dict(model="hertz")), ("hertz-profile", dict(model="hertz-profile")),
           ("halfspace", dict(model="halfspace"))]
 

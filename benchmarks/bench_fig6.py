@@ -102,7 +102,7 @@ def main(argv=None) -> int:
                    help="then repeat the stages one by one in this process (core-seconds)")
     args = p.parse_args(argv)
 
-    model = Model().replace(start=args.start)
+    model = Model.paper().replace(start=args.start)      # the paper's Figure 6
     workers = args.workers or len(os.sched_getaffinity(0))
     with tempfile.TemporaryDirectory(prefix="wheelrail-bench-cache-") as cache:
         if args.out and os.path.exists(args.out):

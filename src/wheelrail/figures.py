@@ -809,9 +809,16 @@ def contact_models_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, worker
     return out
 
 
+#: the speed bands [km/h] of the contact models' deviation from the half-space
+SPEED_BANDS_KMH = ((20, 60), (70, 120), (130, 200))
+
+
 def contact_models_findings(ds) -> dict:
     """Per series and flat type: the highest maximum force over the positions at each speed
-    [kN], its largest value and speed, and the first speed with loss of contact.
+    [kN], its largest value and speed, the first speed with loss of contact, and (when the
+    study holds the half-space) its deviation from the half-space's per speed band of
+    :data:`SPEED_BANDS_KMH`: ``vs_halfspace_pct = {"20-60 km/h": [mean, lowest, highest]}``
+    of 100 (F / F_halfspace - 1) over the band's speeds.
 
     Parameters
     ----------
@@ -832,6 +839,21 @@ def contact_models_findings(ds) -> dict:
                                   peak_kmh=float(v[i]),
                                   first_loss_kmh=None if math.isnan(fl) else round(fl * 3.6, 9))
         out[str(label)] = per
+    if "halfspace" in out:
+        for label, per in out.items():
+            if label in ("speeds_kmh", "halfspace") or not isinstance(per, dict):
+                continue
+            for flat, d in per.items():
+                ref = np.asarray(out["halfspace"][flat]["max_force_kN"])
+                dev = 100 * (np.asarray(d["max_force_kN"]) / ref - 1)
+                bands = {}
+                for lo, hi in SPEED_BANDS_KMH:
+                    sel = (v >= lo - 1e-9) & (v <= hi + 1e-9)
+                    if sel.any():
+                        bands[f"{lo}-{hi} km/h"] = [round(float(dev[sel].mean()), 1),
+                                                    round(float(dev[sel].min()), 1),
+                                                    round(float(dev[sel].max()), 1)]
+                d["vs_halfspace_pct"] = bands
     return out
 
 

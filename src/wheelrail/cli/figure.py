@@ -129,7 +129,8 @@ def cmd_figure(args) -> int:
                              f"have no effect); its options besides the model's: "
                              f"{', '.join(usable) or 'none'}")
     if "model" in takes:
-        if args.name in PAPER_FIGURES and getattr(args, "preset", None) is None:
+        if (args.name in PAPER_FIGURES and getattr(args, "preset", None) is None
+                and not args.study):
             args.preset = "paper"
             print(f"wheelrail: note: figure {args.name} reproduces the paper: it runs --preset "
                   f"paper (the paper's mapping of the flat); --preset default draws it with "
