@@ -423,7 +423,8 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     """The direct kernel's inputs (:func:`wheelrail.core.direct.run_direct`).
 
     Assembles the finite-element track, factorises its Newmark matrix
-    K + (4/dt^2) M + (2/dt) C (banded Cholesky), locates the contact path in the elements and
+    K + (4/dt^2) M + (2/dt) C (banded Cholesky) at the run's time step dt
+    (:func:`wheelrail.timeline.run_time_step`, the step the kernel takes), locates the contact path in the elements and
     sets the initial state: the static deflection under P at the start position, the wheel
     at rest in its static equilibrium.
 
@@ -445,7 +446,9 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     shared = _shared(model, roughness, spring_forces, x=x,
                      n_loads=0 if readout is None else readout[0].shape[0])
     x = shared["x"]
-    tr, dt = model.track, model.run.time_step
+    # the run's time step (the steady start's grid step where it is shorter than
+    # Run.time_step): the Newmark matrices must be those of the step the kernel takes
+    tr, dt = model.track, shared["run"].dt
     tm = TrackModel(tr)
     bw = tm.bandwidth
     a0, a1 = 4.0 / dt ** 2, 2.0 / dt
