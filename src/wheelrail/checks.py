@@ -175,6 +175,40 @@ class Estimate:
 _SECONDS_PER_STEP_LAG = 2.5e-9
 _SECONDS_PER_DIRECT_STEP_DOF = 4e-8
 _SECONDS_PER_GREENS_STEP_COLUMN = 5e-5
+#: measured likewise: the half-space contact per step and (grid element)^2 [s] (a round
+#: wheel: 0.52 ms a step at 1 mm, 7.1 ms at 0.5 mm; an impact costs up to twice as much for
+#: the few centimetres it lasts), and the roughness table per point and source [s] with its
+#: peak memory per point [bytes] while it is evaluated (a 10 um defect: 310 ns, 33 bytes)
+_SECONDS_PER_HALFSPACE_STEP_ELEMENT2 = 2e-10
+_SECONDS_PER_ROUGHNESS_POINT = 3.5e-7
+_BYTES_PER_ROUGHNESS_POINT = 40.0
+#: copies of the spring forces a run holds at once (the kernel's output; tests/test_resources.py
+#: measures the fast solver's peak within 25 % of this)
+_SPRING_COPIES = 1
+
+
+def _roughness_cost(model: Model) -> tuple[float, float]:
+    """Memory [bytes] and time [s] of the roughness table (and spectrum realisations)."""
+    irr = model.irregularities
+    if not irr.has_roughness:
+        return 0.0, 0.0
+    from .irregularities.sources import SpectrumRoughness
+    from .irregularities.table import table_spacing
+
+    ct, r = model.contact, model.run
+    dx = table_spacing(model)
+    span = min(r.run_in + r.run_out + 2 * ct.half_window + 6 * ct.spring_spacing, 1e18)
+    n_table = min(span / dx, 1e18) + 1
+    n_sources = max(1, len(irr.rail_roughness) + len(irr.wheel_roughness) + len(irr.rail_joints)
+                    + len(irr.rail_defects) + (irr.out_of_roundness is not None))
+    memory = _BYTES_PER_ROUGHNESS_POINT * n_table
+    # a spectrum is realised by one inverse FFT over its period at the table spacing
+    periods = [s.length for s in irr.rail_roughness if isinstance(s, SpectrumRoughness)]
+    periods += [2 * math.pi * model.wheel.radius for s in irr.wheel_roughness
+                if isinstance(s, SpectrumRoughness)]
+    for period in periods:
+        memory = max(memory, 8.0 * 4 * min(period / dx, 1e18))
+    return memory, _SECONDS_PER_ROUGHNESS_POINT * n_table * n_sources
 
 
 def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False) -> Estimate:
@@ -193,20 +227,29 @@ def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False)
     n_steps = int(math.ceil(min((r.run_in + r.run_out) / r.speed / r.time_step, 1e18))) + 1
     n_lags = int(round(min(r.greens_duration / r.time_step, 1e18))) + 1
     n_springs = model.contact.n_springs
-    outputs = 8.0 * n_steps * (8 + (n_springs if spring_forces else 0))
+    outputs = 8.0 * n_steps * (8 + (_SPRING_COPIES * n_springs if spring_forces else 0))
     n_elements = tr.n_bays * tr.elements_per_bay
+    rough_memory, rough_seconds = _roughness_cost(model)
+    contact_seconds = 0.0
+    if model.contact.model.value == "halfspace":
+        from .parameters import _halfspace_grid
+
+        ct = model.contact
+        n_hs = math.prod(_halfspace_grid(ct.half_window, ct.half_width, ct.element_size))
+        contact_seconds = _SECONDS_PER_HALFSPACE_STEP_ELEMENT2 * n_steps * n_hs ** 2
     if solver == "direct":
         n_dof = 3 * n_elements
-        memory = outputs + 8.0 * n_steps * 9 + 8.0 * n_dof * 40
-        seconds = _SECONDS_PER_DIRECT_STEP_DOF * n_steps * n_dof
+        memory = outputs + 8.0 * n_steps * 9 + 8.0 * n_dof * 40 + rough_memory
+        seconds = _SECONDS_PER_DIRECT_STEP_DOF * n_steps * n_dof + contact_seconds + rough_seconds
         return Estimate(n_steps, 0, memory, seconds)
     kernel = 8.0 * (12 * (n_steps + n_lags) + 2 * (r.n_positions + 1) * n_lags)
     # the integration reads out every position at every lag: element DOFs, shape values
     greens = 8.0 * 11 * r.n_positions * n_lags
     scale = n_elements / (70 * 8)
     greens_seconds = _SECONDS_PER_GREENS_STEP_COLUMN * scale * n_lags * r.n_positions
-    seconds = _SECONDS_PER_STEP_LAG * n_steps * n_lags + greens_seconds
-    return Estimate(n_steps, n_lags, max(outputs + kernel, greens), seconds,
+    seconds = (_SECONDS_PER_STEP_LAG * n_steps * n_lags + greens_seconds + contact_seconds
+               + rough_seconds)
+    return Estimate(n_steps, n_lags, max(outputs + kernel + rough_memory, greens), seconds,
                     greens_memory=greens, greens_seconds=greens_seconds)
 
 
@@ -245,6 +288,18 @@ def check_resources(model: Model, limits: Limits | None = None, *, solver: str =
              "(Run.time_step, --dt), shorten the Green's functions (Run.greens_duration)")
     if spring_forces:
         fixes += " or do not store the spring forces (--springs)"
+    if model.contact.model.value == "halfspace":
+        ct = model.contact
+        what += (f", the half-space contact of {ct.element_size * 1e3:g} mm elements "
+                 f"(Contact.element_size)")
+        fixes += ", use larger half-space elements (Contact.element_size)"
+    if model.irregularities.has_roughness:
+        from .irregularities.table import table_spacing
+
+        what += (f", a roughness table at {table_spacing(model):.3g} m spacing (32 points per "
+                 f"shortest wavelength or defect length)")
+        fixes += (", use longer roughness wavelengths or defects, or a shorter spectrum "
+                  "realisation (length)")
     if est.memory > limits.memory:
         raise ParameterError(
             f"the run needs about {_gb(est.memory)} of memory, more than the limit of "

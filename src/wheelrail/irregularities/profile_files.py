@@ -15,7 +15,13 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["read_profile_csv", "MAX_PROFILE_VALUE"]
+__all__ = ["read_profile_csv", "MAX_PROFILE_VALUE", "MAX_PROFILE_FILE_BYTES"]
+
+#: largest profile file [bytes] read (64 MiB, about 2 million samples of two numbers): a file
+#: is read whole and parsed line by line (about 30 times its size in memory), so a larger one
+#: is refused before it is read, and a device or pipe without an end (``/dev/zero``) is read
+#: only up to this bound
+MAX_PROFILE_FILE_BYTES = 64 * 2 ** 20
 
 #: largest magnitude [m] of a value in a profile file: a roughness, or a radius deviation, of
 #: 5 cm is far beyond any real rail or wheel (the bounds of the other sources: a sine's
@@ -50,8 +56,17 @@ def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
         The file cannot be read or is malformed; the message names the file and the line.
     """
     path = Path(path)
+    too_big = (f"profile file {str(path)!r} is larger than {MAX_PROFILE_FILE_BYTES // 2 ** 20} "
+               f"MiB (MAX_PROFILE_FILE_BYTES); resample it to fewer points (the roughness "
+               f"table is at most 32 points per shortest wavelength)")
     try:
-        text = path.read_text(encoding="utf-8")
+        if path.stat().st_size > MAX_PROFILE_FILE_BYTES:
+            raise ConfigError(too_big)
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_PROFILE_FILE_BYTES + 1)      # bounded: /dev/zero ends here
+        if len(data) > MAX_PROFILE_FILE_BYTES:
+            raise ConfigError(too_big)
+        text = data.decode("utf-8")
     except FileNotFoundError:
         raise ConfigError(f"profile file {str(path)!r} does not exist") from None
     except (OSError, UnicodeDecodeError) as exc:

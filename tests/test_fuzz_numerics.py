@@ -1,0 +1,37 @@
+"""Hostile inputs of issue 21 items 1, 4, 9: each exits with status 2 and one line, before
+any heavy work (no Green's functions, no roughness realised, no file read whole)."""
+
+import time
+
+import pytest
+
+from wheelrail.cli import main
+
+CASES = {
+    # item 9: the half-space's cost per step (0.5 mm elements over 60 m: took 580 s)
+    "halfspace-0.5mm-60m": (["run", "--contact", "halfspace", "--set",
+                             "contact.element_size=0.0005", "--distance", "60"],
+                            "Contact.element_size"),
+    # item 9: a 1 um rail defect (a table at 31 nm: took 355 s and 3.15 GB)
+    "defect-1um": (["run", "--flat", "none", "--rail-defect", "x=0.1,length=1e-6,height=-1e-5",
+                    "--max-time", "10", "--max-memory", "1"], "roughness table"),
+    # item 4: an endless roughness file
+    "dev-zero": (["run", "--flat", "none", "--rail-roughness", "/dev/zero"], "MiB"),
+    # item 4: a roughness file larger than the limit (sparse: no disk used)
+    "big-file": (["run", "--flat", "none", "--rail-roughness", "{tmp}/big.csv"], "MiB"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_hostile_numerics_input(name, tmp_path, capsys):
+    argv, needle = CASES[name]
+    with open(tmp_path / "big.csv", "wb") as fh:
+        fh.truncate(100 * 2 ** 20)
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    t0 = time.perf_counter()
+    code = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert code == 2, err
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err
+    assert needle in err, err
+    assert time.perf_counter() - t0 < 30          # refused before the work
