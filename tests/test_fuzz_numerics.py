@@ -1,4 +1,4 @@
-"""Hostile inputs of issue 21 items 1, 4, 9: each exits with status 2 and one line, before
+"""Hostile inputs of issue 21 items 1, 4, 9, 11: each exits with status 2 and one line, before
 any heavy work (no Green's functions, no roughness realised, no file read whole)."""
 
 import time
@@ -17,6 +17,9 @@ CASES = {
                     "--max-time", "10", "--max-memory", "1"], "roughness table"),
     # item 4: an endless roughness file
     "dev-zero": (["run", "--flat", "none", "--rail-roughness", "/dev/zero"], "MiB"),
+    # item 11: a lightly damped track too short for its damping (fast against direct +0.66 %)
+    "light-track-70-bays": (["verify", "--flat", "none", "--speed", "138", "--start", "static",
+                             "--set", "track.pad_damping=5e3"], "Track.n_bays = 70"),
     # item 4: a roughness file larger than the limit (sparse: no disk used)
     "big-file": (["run", "--flat", "none", "--rail-roughness", "{tmp}/big.csv"], "MiB"),
 }

@@ -106,8 +106,10 @@ def test_track_too_short_is_refused_before_any_work_with_a_bays_count_that_works
 def test_fewest_bays_accepted_by_the_model_can_run():
     """n_bays = 13, the lowest value Track accepts, works for a slow, short run (it used to
     be 10, which no run could use)."""
+    # 13 bays of the paper's track send a third of the waves back from the rail ends within
+    # 0.01 s (greens.check_ends refuses it); pads of 100 kN s/m damp them to 3 %
     m = Model().replace(n_bays=13, kind="none", run_in=0.3, run_out=0.1, speed=1.0,
-                        greens_duration=0.01)
+                        greens_duration=0.01, pad_damping=100e3)
     F = simulate(m, cache=False)["contact_force"].values
     assert abs(F.mean() / m.wheel.preload - 1) < 0.01
     with pytest.raises(ParameterError, match=r"valid range \[13, 1000\]"):

@@ -21,7 +21,7 @@ from .core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
 from .coverage import warn_irregularities_outside
 from .errors import NumericalInstabilityError, ParameterError
 from .flats import FlatKind
-from .greens import check_reach
+from .greens import check_ends, check_reach
 from .parameters import Model
 from .timeline import run_positions
 
@@ -317,7 +317,8 @@ def check_track_length(model: Model, solver: str = "fast") -> None:
     """Raise ParameterError if the finite-element track is too short for the run.
 
     Fast solver: the moving load of the Green's functions must stay in the model
-    (:func:`wheelrail.greens.check_reach`).  Direct solver: the whole run, with the contact
+    (:func:`wheelrail.greens.check_reach`), and the waves reflected at the rail ends must
+    have decayed (:func:`wheelrail.greens.check_ends`).  Direct solver: the whole run, with the contact
     window, must stay END_MARGIN_BAYS bays from either end of the model.
 
     Parameters
@@ -329,6 +330,7 @@ def check_track_length(model: Model, solver: str = "fast") -> None:
     tr = model.track
     if solver != "direct":
         check_reach(tr, model.run.speed, model.run.greens_duration)
+        check_ends(tr, model.run.speed, model.run.greens_duration)
         return
     _, x = run_positions(model)
     L = tr.sleeper_spacing
