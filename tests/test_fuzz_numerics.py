@@ -17,6 +17,12 @@ CASES = {
                     "--max-time", "10", "--max-memory", "1"], "roughness table"),
     # item 4: an endless roughness file
     "dev-zero": (["run", "--flat", "none", "--rail-roughness", "/dev/zero"], "MiB"),
+    # item 4: every spring's force over 100 m, written to NetCDF (1.37 GiB of forces; the
+    # write's buffers come on top while the result is in memory)
+    "springs-100m": (["run", "--springs", "--out", "{tmp}/f.nc", "--distance", "100",
+                      "--max-memory", "1.6"], "--springs"),
+    "springs-run-out": (["run", "--springs", "--out", "{tmp}/f.nc", "--set", "run.run_out=98",
+                         "--max-memory", "1.6"], "--max-memory"),
     # item 11: a lightly damped track too short for its damping (fast against direct +0.66 %)
     "light-track-70-bays": (["verify", "--flat", "none", "--speed", "138", "--start", "static",
                              "--set", "track.pad_damping=5e3"], "Track.n_bays = 70"),
@@ -38,3 +44,16 @@ def test_hostile_numerics_input(name, tmp_path, capsys):
     assert "Traceback" not in err and len(err.splitlines()) == 1, err
     assert needle in err, err
     assert time.perf_counter() - t0 < 30          # refused before the work
+
+
+def test_out_of_memory_is_one_line(monkeypatch, capsys):
+    """A MemoryError that the estimate did not foresee ends in one line, not a traceback."""
+    import wheelrail.solver
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(wheelrail.solver, "simulate", no_memory)
+    assert main(["run", "--flat", "none"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "out of memory" in err and "--max-memory" in err, err

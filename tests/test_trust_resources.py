@@ -70,3 +70,25 @@ def test_profile_files_are_read_in_a_bounded_way(tmp_path):
     ok.write_text("0.0,0.0\n0.1,1e-6\n")
     x, v = read_profile_csv(ok)
     assert list(x) == [0.0, 0.1] and math.isclose(v[1], 1e-6)
+
+
+def test_spring_forces_and_their_netcdf_write_are_counted():
+    """100 m with every spring's force: n_steps x n_springs x 8 bytes, once for the run and
+    a quarter more while the NetCDF write holds its buffers (measured: 1.37 GiB for the run,
+    0.11 GiB more for the write)."""
+    from wheelrail.checks import _NETCDF_SPRING_COPIES, _SPRING_COPIES
+
+    m = Model().replace(run_out=98.0)
+    r = m.run
+    n_steps = (r.run_in + r.run_out) / (r.speed * r.time_step)
+    forces = 8.0 * n_steps * m.contact.n_springs
+    plain = estimate(m, spring_forces=True).memory
+    written = estimate(m, spring_forces=True, netcdf=True).memory
+    assert plain >= forces * _SPRING_COPIES
+    assert written >= forces * (_SPRING_COPIES + _NETCDF_SPRING_COPIES) >= 1.25 * forces
+    assert written - plain == pytest.approx(_NETCDF_SPRING_COPIES * forces, rel=1e-3)
+    limit = Limits(memory=0.5 * (plain + written))            # the run fits, the write not
+    check_resources(m, limit, spring_forces=True)
+    with pytest.raises(ParameterError, match=r"--springs") as exc:
+        check_resources(m, limit, spring_forces=True, netcdf=True)
+    assert "--max-memory" in str(exc.value) and "NetCDF" in str(exc.value)

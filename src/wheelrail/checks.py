@@ -185,6 +185,10 @@ _BYTES_PER_ROUGHNESS_POINT = 40.0
 #: copies of the spring forces a run holds at once (the kernel's output; tests/test_resources.py
 #: measures the fast solver's peak within 25 % of this)
 _SPRING_COPIES = 1
+#: the spring forces' share more that writing the result to NetCDF-4 holds at once (zlib
+#: chunks and HDF5 buffers; measured above the run's own peak: 0.10 GiB for 0.56 GiB of
+#: spring forces at 42 m)
+_NETCDF_SPRING_COPIES = 0.25
 
 
 def _roughness_cost(model: Model) -> tuple[float, float]:
@@ -211,7 +215,8 @@ def _roughness_cost(model: Model) -> tuple[float, float]:
     return memory, _SECONDS_PER_ROUGHNESS_POINT * n_table * n_sources
 
 
-def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False) -> Estimate:
+def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False,
+             netcdf: bool = False) -> Estimate:
     """Steps, memory [bytes] and time [s] that one run of ``model`` needs (no heavy work).
 
     Parameters
@@ -221,13 +226,17 @@ def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False)
         ``"fast"`` or ``"direct"``.
     spring_forces : bool
         Whether the force of every spring at every step is stored.
+    netcdf : bool
+        Whether the result is then written to NetCDF (``wheelrail run --out``), which holds
+        buffers of its own while the result is still in memory.
     """
     r, tr = model.run, model.track
     # bounded, so that a speed or time step of 1e-320 gives an estimate, not an OverflowError
     n_steps = int(math.ceil(min((r.run_in + r.run_out) / r.speed / r.time_step, 1e18))) + 1
     n_lags = int(round(min(r.greens_duration / r.time_step, 1e18))) + 1
     n_springs = model.contact.n_springs
-    outputs = 8.0 * n_steps * (8 + (_SPRING_COPIES * n_springs if spring_forces else 0))
+    copies = _SPRING_COPIES + (_NETCDF_SPRING_COPIES if netcdf else 0.0)
+    outputs = 8.0 * n_steps * (8 + (copies * n_springs if spring_forces else 0))
     n_elements = tr.n_bays * tr.elements_per_bay
     rough_memory, rough_seconds = _roughness_cost(model)
     contact_seconds = 0.0
@@ -258,7 +267,7 @@ def _gb(x: float) -> str:
 
 
 def check_resources(model: Model, limits: Limits | None = None, *, solver: str = "fast",
-                    spring_forces: bool = False) -> Estimate:
+                    spring_forces: bool = False, netcdf: bool = False) -> Estimate:
     """Raise ParameterError if one run of ``model`` needs more than ``limits`` allow.
 
     The message gives the estimate, the limit and what to change.
@@ -272,13 +281,15 @@ def check_resources(model: Model, limits: Limits | None = None, *, solver: str =
         ``"fast"`` or ``"direct"``.
     spring_forces : bool
         Whether the spring forces are stored.
+    netcdf : bool
+        Whether the result is then written to NetCDF (see :func:`estimate`).
 
     Returns
     -------
     Estimate
     """
     limits = Limits() if limits is None else limits
-    est = estimate(model, solver=solver, spring_forces=spring_forces)
+    est = estimate(model, solver=solver, spring_forces=spring_forces, netcdf=netcdf)
     r = model.run
     what = (f"{est.n_steps} time steps (run_in + run_out = {r.run_in + r.run_out:g} m at "
             f"{r.speed:g} m/s with dt = {r.time_step:g} s)")
@@ -287,6 +298,8 @@ def check_resources(model: Model, limits: Limits | None = None, *, solver: str =
     fixes = ("shorten the run (Run.run_in, Run.run_out), raise the speed or the time step "
              "(Run.time_step, --dt), shorten the Green's functions (Run.greens_duration)")
     if spring_forces:
+        what += (f", the force of each of {model.contact.n_springs} contact springs at every "
+                 f"step" + (" and its NetCDF write" if netcdf else ""))
         fixes += " or do not store the spring forces (--springs)"
     if model.contact.model.value == "halfspace":
         ct = model.contact

@@ -112,6 +112,11 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"wheelrail: error: {_os_error(exc)}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print("wheelrail: error: out of memory although the estimate before the run was "
+              "within the limit (--max-memory); lower --max-memory to what this machine has "
+              "free, shorten the run or drop --springs", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("wheelrail: interrupted", file=sys.stderr)
         return 130

@@ -108,6 +108,11 @@ def cmd_run(args) -> int:
     limits = limits_from_args(args)
     model = model_from_args(args)
     loads = track_loads_from_args(args, model)
+    if args.out:                  # the NetCDF write's buffers, while the result is in memory
+        from ..checks import check_resources
+
+        check_resources(model, limits, solver=args.solver, spring_forces=args.springs,
+                        netcdf=True)
     if args.solver == "direct":
         from ..direct import simulate_direct
 
