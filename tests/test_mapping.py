@@ -210,3 +210,26 @@ def test_titles_and_the_paper_figures_name_the_model(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert "figure fig7 reproduces the paper: it runs --preset paper" in err
     assert "204.9" in out and "191.6" in out
+
+
+def test_the_command_line_hits_an_extra_flat_half_a_turn_on_pi_R_later(tmp_path, capsys):
+    """`wheelrail run --extra-flat angle=3.14159265` with the default model: the run-in is
+    shortened (the extra flat's previous impact lies pi R = 1.41 m before the main one, inside
+    the default 2 m) and the run-out raised over the second impact, each with a note; the
+    second impact comes pi R after the first (the issue asks within 2 %)."""
+    import xarray as xr
+
+    out = tmp_path / "two.nc"
+    assert main(["run", "--extra-flat", "angle=3.14159265", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "run-in shortened to 0.9 m (from 2 m)" in err and "run-out raised" in err
+    ds = xr.load_dataset(out)
+    x, F = ds.x.values, ds.contact_force.values
+    half = ds.attrs["x_impact"] + math.pi * R / 2
+    first = x[np.argmax(np.where(x < half, F, -np.inf))]
+    second = x[np.argmax(np.where(x >= half, F, -np.inf))]
+    assert second - first == pytest.approx(math.pi * R, rel=0.02)
+    # a run-in the user chose is kept, and refused when an impact falls into it
+    assert main(["run", "--extra-flat", "angle=3.14159265", "--run-in", "1.5"]) == 2
+    assert ("--run-in 1.5: no flat impact may fall into the run-in" in
+            capsys.readouterr().err)

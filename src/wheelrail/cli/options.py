@@ -921,6 +921,32 @@ def _cover_run(model, extend, positions):
         f"the rail joints, defects and flat impacts after its end; --distance sets it")
 
 
+def _fit_run_in(config, over, user_run_in):
+    """The model of ``config`` and ``over``, with its run-in shortened (unless the user set
+    it) when an extra flat's earlier impact would fall into it
+    (:func:`wheelrail.parameters.run_in_limit`: an extra flat half a turn on hits pi R =
+    1.41 m before the main impact); and the note that says so (None otherwise)."""
+    from ..parameters import Model, run_in_limit
+
+    try:
+        return Model.from_layers(config, over), None
+    except ParameterError as exc:
+        if user_run_in or getattr(exc, "field", None) != "Run.run_in":
+            raise
+        try:
+            probe = Model.from_layers(config, {**over, "run.run_in": 0.1})
+        except WheelrailError:
+            raise exc from None
+        run_in = math.floor(run_in_limit(probe) * 10 + 1e-9) / 10
+        if run_in < 0.1:
+            raise
+        default = Model().run.run_in
+        over["run.run_in"] = run_in
+        return Model.from_layers(config, over), (
+            f"run-in shortened to {run_in:g} m (from {default:g} m) so that no earlier impact "
+            f"of the extra flats falls into it; --run-in sets it")
+
+
 def _with_preset(config: dict, preset):
     """``config`` with ``--preset`` at its top (the config's own ``preset`` must agree)."""
     if preset is None:
@@ -998,11 +1024,13 @@ def build_model(args, *, new_flat_depths=(), positions=None):
             origins["run.run_out"] = Origin("--distance", _typed(distance), 1.0, "m", float(run_in))
         irr_over, took = _irregularity_overrides(args, merged)
         over.update(irr_over)
-        model = Model.from_layers(config, over)
+        user_run_in = ("run.run_in" in over or "run_in" in _section(config, "run")
+                       or distance is not None)
+        model, run_in_note = _fit_run_in(config, over, user_run_in)
     except (ParameterError, ConfigError) as exc:
         raise restate(exc, origins) from None
     _check_no_ops(args, model, took)
-    notes = []
+    notes = [run_in_note] if run_in_note else []
     if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):
         model, note = _auto_window(model, new_flat_depths)
         notes += [note] if note else []
