@@ -4,13 +4,15 @@ Both solvers call :func:`check_model` before they compute anything: the contact 
 time step, the length of the track model and the memory and time a run needs
 (:func:`estimate`, :func:`check_resources`, with the :class:`Limits` of one run).  After a
 kernel ran, :func:`raise_for_status` turns its status code into an error that says what went
-wrong and what to change.
+wrong and what to change.  Values far outside their field's plausibility band (most likely
+unit slips) give a warning (:func:`check_plausible`).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,13 +21,14 @@ from .contact import (WINDOW_CLEARANCE, WINDOW_MARGIN, hertz_approach, linear_co
                       suggested_half_window, window_needed)
 from .core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
 from .coverage import warn_irregularities_outside
-from .errors import NumericalInstabilityError, ParameterError
+from .errors import ImplausibleValueWarning, NumericalInstabilityError, ParameterError
 from .flats import FlatKind
 from .greens import check_reach
 from .parameters import Model
 from .timeline import run_positions
+from .validation import implausible, slip_message
 
-__all__ = ["check_model", "check_time_step", "check_window", "max_time_step", "Limits", "Estimate", "estimate", "check_resources", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
+__all__ = ["check_model", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "Limits", "Estimate", "estimate", "check_resources", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
 
 #: time steps per period of the contact resonance required by :func:`check_time_step`
 STEPS_PER_CONTACT_PERIOD = 4
@@ -320,7 +323,8 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
     length, size.
 
     Discrete irregularities that the run misses give a warning
-    (:func:`warn_irregularities_outside`), not an error.
+    (:func:`warn_irregularities_outside`), not an error, and so do values far outside their
+    fields' plausibility bands (:func:`check_plausible`).
 
     Parameters
     ----------
@@ -337,11 +341,91 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
             f"spring forces (spring_forces=True, --springs) are the forces of the Winkler "
             f"bedding's springs; Contact.model = {model.contact.model.value!r} has none (the "
             f"half-space's result holds its contact area and peak pressure)")
+    check_plausible(model)               # values far outside the usual (unit slips): warnings
     check_time_step(model)
     check_window(model)
     check_track_length(model, solver)
     check_resources(model, limits, solver=solver, spring_forces=spring_forces)
     warn_irregularities_outside(model)   # discrete irregularities the run misses: a warning
+
+
+#: the plausibility band of a roughness amplitude (as the field metadata's ``band``): rail and
+#: wheel roughness of a few um up to the 0.1 mm of corrugation; a measured file with more
+#: than 0.5 mm is most likely in mm or um, not m
+ROUGHNESS_BAND = dict(band=(0.0, 0.5e-3, "mm"), unit="m", doc="roughness amplitude")
+
+#: the fields each contact model uses (the others have no effect and are not checked)
+_CONTACT_FIELDS = {
+    "winkler": {"youngs_modulus", "poisson_ratio", "half_window", "spring_spacing"},
+    "hertz": {"youngs_modulus", "poisson_ratio"},
+    "hertz-profile": {"youngs_modulus", "poisson_ratio"},
+    "halfspace": {"youngs_modulus", "poisson_ratio", "half_window", "element_size",
+                  "half_width", "rail_transverse_radius", "wheel_transverse_radius"},
+}
+
+
+def plausibility(model: Model) -> list:
+    """The values of ``model`` outside their fields' plausibility bands (most likely unit
+    slips), as warnings ready to be issued.
+
+    The fields of the five sections that the model uses (not the length of a new flat, nor
+    the half-space's grid under the Winkler bedding), the irregularities' items, and the
+    largest amplitude of each measured roughness file (:data:`ROUGHNESS_BAND`).
+
+    Parameters
+    ----------
+    model : Model
+
+    Returns
+    -------
+    list of ImplausibleValueWarning
+        Each names the field, the value, the usual band and the likely slip
+        (:func:`wheelrail.validation.slip_message`).
+    """
+    found = []
+    for name in ("wheel", "track", "contact", "flat", "run"):
+        found += implausible(getattr(model, name))
+    used = _CONTACT_FIELDS.get(model.contact.model.value, set())
+    kind = model.flat.kind
+    found = [f for f in found if not (
+        (f[0].startswith("Contact.") and f[0].split(".")[1] not in used)
+        or (f[0] == "Flat.length" and kind is not FlatKind.ROUNDED)
+        or (f[0] == "Flat.depth" and kind is FlatKind.NONE))]
+    irr = model.irregularities
+    for name in ("rail_roughness", "wheel_roughness", "rail_joints", "rail_defects",
+                 "extra_flats"):
+        for i, item in enumerate(getattr(irr, name)):
+            where = f"Irregularities.{name}[{i}]"
+            if hasattr(item, "__dataclass_fields__"):
+                found += implausible(item, where)
+            values = getattr(item, "values", None)
+            if values is not None and len(values):
+                peak = float(np.max(np.abs(values)))
+                if peak > ROUGHNESS_BAND["band"][1]:
+                    found.append((f"{where} (file {item.path!r}, largest |value|)", peak,
+                                  dict(ROUGHNESS_BAND, doc=f"roughness file in "
+                                                           f"{getattr(item, 'units', 'm')}")))
+    out = []
+    for where, value, md in found:
+        text, _ = slip_message(where, value, md)
+        if where.endswith("largest |value|)"):
+            text += (" (a measured file in mm or um: give its unit, units = \"mm\" in its "
+                     "[irregularities] table or --roughness-units mm)")
+        out.append(ImplausibleValueWarning(text, field=where, value=value, metadata=md))
+    return out
+
+
+def check_plausible(model: Model) -> None:
+    """Warn (:class:`~wheelrail.errors.ImplausibleValueWarning`) of every value of ``model``
+    outside its field's plausibility band (:func:`plausibility`): a valid value, but most
+    likely a unit slip.
+
+    Parameters
+    ----------
+    model : Model
+    """
+    for w in plausibility(model):
+        warnings.warn(w, stacklevel=3)
 
 
 def roughness_half_window(values, dx: float, reduced_radius: float, approach: float,

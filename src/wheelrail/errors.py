@@ -1,7 +1,7 @@
 """Exceptions raised by wheelrail."""
 
 __all__ = ["WheelrailError", "ParameterError", "NumericalInstabilityError", "ConfigError", "StudyError",
-           "WheelrailWarning"]
+           "WheelrailWarning", "ImplausibleValueWarning"]
 
 
 class WheelrailError(Exception):
@@ -64,3 +64,33 @@ class StudyError(WheelrailError, RuntimeError):
 class WheelrailWarning(UserWarning):
     """Something in the input has no effect or was adjusted, e.g. a rail joint outside the
     stretch of track that the run goes over."""
+
+
+class ImplausibleValueWarning(WheelrailWarning):
+    """A value inside its valid range but far outside what rail vehicles and tracks have (its
+    field's plausibility band): most likely a unit slip, which the message names ("did you
+    mean 120 MN/m?").
+
+    Parameters
+    ----------
+    message : str
+    field : str, optional
+        The field, ``Class.field``.
+    value : number, optional
+        Its value in the field's SI unit.
+    metadata : mapping, optional
+        The field's metadata (with its ``band``), so that a caller that knows how the value
+        was typed can restate the slip in those units
+        (:func:`wheelrail.validation.slip_message`).
+
+    Attributes
+    ----------
+    field, value, metadata
+        As given.
+    """
+
+    def __init__(self, message="", *, field=None, value=None, metadata=None):
+        super().__init__(message)
+        self.field = field
+        self.value = value
+        self.metadata = metadata

@@ -121,8 +121,11 @@ class Flat:
     """
 
     kind: FlatKind = FlatKind.ROUNDED
-    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", symbol="d", lo_open=False)
-    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l")
+    # band=: flats of 0.05-5 mm (wheels are re-turned at 1-2 mm, EN 15313; 5 mm is extreme)
+    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", symbol="d", lo_open=False,
+                         band=(0.05e-3, 5e-3, "mm"))
+    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l",
+                          band=(0.01, 0.5, "mm"))
     mapping: FlatMapping = FlatMapping.PAPER
 
     def __post_init__(self):

@@ -93,14 +93,28 @@ class Wheel:
         vehicle's; a load of 1e-300 N underflows the contact's Hertz approach).
     """
 
-    mass: float = param(592.5, "kg", 1.0, 1e5, "wheel mass", symbol="M_W", lo_open=False)
-    contact_mass: float = param(3.0, "kg", 1e-3, 1e4, "contact mass", symbol="m_W", lo_open=False)
-    suspension_stiffness: float = param(1.12e6, "N/m", 0.0, 1e10, "primary suspension stiffness", symbol="k_S")
-    suspension_damping: float = param(13.2e3, "N s/m", 0.0, 1e8, "primary suspension damping", symbol="c_S", lo_open=False)
-    stiffness: float = param(2.4e9, "N/m", 0.0, 1e12, "wheel stiffness", symbol="k_W")
-    damping: float = param(155e3, "N s/m", 0.0, 1e9, "wheel damping", symbol="c_W", lo_open=False)
-    radius: float = param(0.45, "m", 0.05, 2.0, "wheel radius", symbol="R")
-    preload: float = param(117.7e3, "N", 1e3, 1e7, "static wheel load", symbol="P", lo_open=False)
+    # band= (plausibility): what rail vehicles have, so that a value outside is most likely a
+    # unit slip and a run warns (wheelrail.validation.implausible). Wheel masses of trams to
+    # heavy haul (half a wheelset 300-1500 kg), primary suspensions per wheel 0.5-5 MN/m,
+    # wheel loads of 2.5 t to 40 t axles (12-200 kN), wheel radii 0.3-0.63 m (Knothe &
+    # Grassie 1993; EN 13979-1; Pieringer et al. 2014); each band is wider by a factor of
+    # 2-10 than that experience.
+    mass: float = param(592.5, "kg", 1.0, 1e5, "wheel mass", symbol="M_W", lo_open=False,
+                        band=(100.0, 3000.0, "kg"))
+    contact_mass: float = param(3.0, "kg", 1e-3, 1e4, "contact mass", symbol="m_W", lo_open=False,
+                                band=(0.1, 100.0, "kg"))
+    suspension_stiffness: float = param(1.12e6, "N/m", 0.0, 1e10, "primary suspension stiffness", symbol="k_S",
+                                        band=(0.05e6, 50e6, "MN/m"))
+    suspension_damping: float = param(13.2e3, "N s/m", 0.0, 1e8, "primary suspension damping", symbol="c_S", lo_open=False,
+                                      band=(0.5e3, 500e3, "kN s/m"))
+    stiffness: float = param(2.4e9, "N/m", 0.0, 1e12, "wheel stiffness", symbol="k_W",
+                             band=(0.1e9, 50e9, "GN/m"))
+    damping: float = param(155e3, "N s/m", 0.0, 1e9, "wheel damping", symbol="c_W", lo_open=False,
+                           band=(5e3, 5000e3, "kN s/m"))
+    radius: float = param(0.45, "m", 0.05, 2.0, "wheel radius", symbol="R",
+                          band=(0.15, 0.8, "mm"))
+    preload: float = param(117.7e3, "N", 1e3, 1e7, "static wheel load", symbol="P", lo_open=False,
+                           band=(10e3, 250e3, "kN"))
 
     def __post_init__(self):
         validate(self)
@@ -151,16 +165,29 @@ class Track:
         Rail beam elements per sleeper bay (an even number puts a node at midspan).
     """
 
-    bending_stiffness: float = param(6.4e6, "N m2", 1e5, 1e10, "rail bending stiffness", symbol="EI", lo_open=False)
-    shear_stiffness: float = param(250e6, "N", 1e7, 1e13, "rail shear stiffness", symbol="kGA", lo_open=False)
-    mass_per_length: float = param(60.0, "kg/m", 1.0, 1e4, "rail mass per length", symbol="m'", lo_open=False)
-    rotary_inertia: float = param(7850.0 * 6.4e6 / 210e9, "kg m", 0.0, 1e3, "rail rotary inertia per length", symbol="rho I", lo_open=False)
-    pad_stiffness: float = param(120e6, "N/m", 0.0, 1e12, "rail pad stiffness", symbol="k_P")
-    pad_damping: float = param(16e3, "N s/m", 0.0, 1e9, "rail pad damping", symbol="c_P", lo_open=False)
-    sleeper_mass: float = param(125.0, "kg", 1.0, 1e5, "half-sleeper mass", symbol="m_SL", lo_open=False)
-    ballast_stiffness: float = param(140e6, "N/m", 0.0, 1e12, "ballast stiffness", symbol="k_B")
-    ballast_damping: float = param(165e3, "N s/m", 0.0, 1e9, "ballast damping", symbol="c_B", lo_open=False)
-    sleeper_spacing: float = param(0.65, "m", 0.05, 5.0, "sleeper spacing", symbol="L_S")
+    # band=: rails from 40 kg/m (EI 1.9 MN m2) to 75 kg/m, pads 20-1000 MN/m (soft to stiff,
+    # Thompson 2009), ballast 20-300 MN/m per half sleeper, timber to concrete half
+    # sleepers 30-160 kg, spacings 0.5-0.8 m; each band wider than that experience.
+    bending_stiffness: float = param(6.4e6, "N m2", 1e5, 1e10, "rail bending stiffness", symbol="EI", lo_open=False,
+                                     band=(0.5e6, 20e6, "MN m2"))
+    shear_stiffness: float = param(250e6, "N", 1e7, 1e13, "rail shear stiffness", symbol="kGA", lo_open=False,
+                                   band=(30e6, 3000e6, "MN"))
+    mass_per_length: float = param(60.0, "kg/m", 1.0, 1e4, "rail mass per length", symbol="m'", lo_open=False,
+                                   band=(15.0, 150.0, "kg/m"))
+    rotary_inertia: float = param(7850.0 * 6.4e6 / 210e9, "kg m", 0.0, 1e3, "rail rotary inertia per length", symbol="rho I", lo_open=False,
+                                  band=(0.01, 2.0, "kg m"))
+    pad_stiffness: float = param(120e6, "N/m", 0.0, 1e12, "rail pad stiffness", symbol="k_P",
+                                 band=(10e6, 2000e6, "MN/m"))
+    pad_damping: float = param(16e3, "N s/m", 0.0, 1e9, "rail pad damping", symbol="c_P", lo_open=False,
+                               band=(1e3, 1000e3, "kN s/m"))
+    sleeper_mass: float = param(125.0, "kg", 1.0, 1e5, "half-sleeper mass", symbol="m_SL", lo_open=False,
+                                band=(10.0, 500.0, "kg"))
+    ballast_stiffness: float = param(140e6, "N/m", 0.0, 1e12, "ballast stiffness", symbol="k_B",
+                                     band=(5e6, 2000e6, "MN/m"))
+    ballast_damping: float = param(165e3, "N s/m", 0.0, 1e9, "ballast damping", symbol="c_B", lo_open=False,
+                                   band=(5e3, 2000e3, "kN s/m"))
+    sleeper_spacing: float = param(0.65, "m", 0.05, 5.0, "sleeper spacing", symbol="L_S",
+                                   band=(0.3, 1.2, "mm"))
     n_bays: int = param(70, "-", 13, 1000, "sleeper bays in the model", lo_open=False, integer=True)
     elements_per_bay: int = param(8, "-", 1, 128, "beam elements per bay", lo_open=False, integer=True)
 
@@ -239,16 +266,26 @@ class Contact:
     """
 
     model: ContactModel = ContactModel.WINKLER
-    youngs_modulus: float = param(210e9, "Pa", 1e6, 1e13, "Young's modulus", symbol="E")
+    # band=: steels 190-215 GPa; windows of a few to 100 mm, springs of 0.05-0.5 mm and
+    # half-space elements of 0.25-2 mm as the contact literature uses them (Kalker 1990;
+    # Pieringer et al. 2014); rail crowns 0.08-0.5 m.
+    youngs_modulus: float = param(210e9, "Pa", 1e6, 1e13, "Young's modulus", symbol="E",
+                                  band=(50e9, 400e9, "GPa"))
     poisson_ratio: float = param(0.3, "-", 0.0, 0.5, "Poisson's ratio", symbol="nu", lo_open=False, hi_open=True)
-    half_window: float = param(0.025, "m", 1e-3, 0.2, "contact window half-length", symbol="a'")
-    spring_spacing: float = param(1e-4, "m", 1e-6, 5e-3, "contact spring spacing", symbol="dx'")
+    half_window: float = param(0.025, "m", 1e-3, 0.2, "contact window half-length", symbol="a'",
+                               band=(5e-3, 0.15, "mm"))
+    spring_spacing: float = param(1e-4, "m", 1e-6, 5e-3, "contact spring spacing", symbol="dx'",
+                                  band=(1e-5, 2e-3, "mm"))
     rail_transverse_radius: float = param(0.45, "m", 0.0, 1e6, "rail head transverse radius "
-                                          "(0: flat)", symbol="R_ry", lo_open=False)
+                                          "(0: flat)", symbol="R_ry", lo_open=False,
+                                          band=(0.05, 10.0, "mm"))
     wheel_transverse_radius: float = param(0.0, "m", 0.0, 1e6, "wheel tread transverse radius "
-                                           "(0: flat)", symbol="R_wy", lo_open=False)
-    element_size: float = param(1e-3, "m", 1e-5, 5e-3, "half-space element size", symbol="h")
-    half_width: float = param(0.015, "m", 1e-3, 0.1, "half-space area half-width", symbol="b'")
+                                           "(0: flat)", symbol="R_wy", lo_open=False,
+                                           band=(0.05, 10.0, "mm"))
+    element_size: float = param(1e-3, "m", 1e-5, 5e-3, "half-space element size", symbol="h",
+                                band=(1e-4, 3e-3, "mm"))
+    half_width: float = param(0.015, "m", 1e-3, 0.1, "half-space area half-width", symbol="b'",
+                              band=(3e-3, 0.05, "mm"))
 
     def __post_init__(self):
         coerce_enum(self, "model", ContactModel)
@@ -387,12 +424,19 @@ class Run:
         ``time_step``.
     """
 
-    speed: float = param(50.0 / 3.6, "m/s", 0.0, 150.0, "train speed", symbol="v")
-    time_step: float = param(2e-5, "s", 0.0, 1e-3, "time step", symbol="dt")
+    # band=: train speeds 5-400 km/h (a shunting move to a high-speed line), time steps of
+    # 0.1-200 us, run lengths of 1 cm to 50 m, Green's functions of 10-500 ms.
+    speed: float = param(50.0 / 3.6, "m/s", 0.0, 150.0, "train speed", symbol="v",
+                         band=(5 / 3.6, 400 / 3.6, "km/h"))
+    time_step: float = param(2e-5, "s", 0.0, 1e-3, "time step", symbol="dt",
+                             band=(1e-7, 2e-4, "us"))
     impact_position: float = param(0.2, "-", 0.0, 1.0, "impact position in a bay", lo_open=False, hi_open=True)
-    run_in: float = param(2.0, "m", 0.0, 100.0, "run-in distance")
-    run_out: float = param(0.3, "m", 0.0, 100.0, "run-out distance")
-    greens_duration: float = param(0.04, "s", 0.01, 2.0, "Green's function length", lo_open=False)
+    run_in: float = param(2.0, "m", 0.0, 100.0, "run-in distance",
+                          band=(0.1, 50.0, "m"))
+    run_out: float = param(0.3, "m", 0.0, 100.0, "run-out distance",
+                           band=(0.01, 50.0, "m"))
+    greens_duration: float = param(0.04, "s", 0.01, 2.0, "Green's function length", lo_open=False,
+                                   band=(0.01, 0.5, "s"))
     n_positions: int = param(32, "-", 2, 1024, "excitation positions per bay", lo_open=False, integer=True)
     start: Start = Start.STEADY
 

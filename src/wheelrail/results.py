@@ -9,6 +9,7 @@ variables with ``units`` and ``long_name``, and the model parameters in ``attrs`
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import xarray as xr
@@ -16,7 +17,8 @@ import xarray as xr
 from ._version import __version__
 
 __all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
-           "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
+           "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "experience_notes",
+           "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
@@ -231,9 +233,11 @@ def summary(ds: xr.Dataset) -> dict:
     the dynamic factors (peak over static: ``pad_force_factor``, ``ballast_force_factor``,
     ``bending_moment_factor``) and ``track_loads_time_s``; ``contact_model`` and
     ``flat_mapping``, and with the half-space ``max_peak_pressure_MPa`` and
-    ``max_contact_area_mm2``.
+    ``max_contact_area_mm2``; ``notes`` (a list of texts) only where the result lies far
+    outside the field's experience (:func:`experience_notes`).
     """
     f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
+    notes = experience_notes(ds, f_max)
     return dict(
         max_force_kN=f_max / 1e3,
         min_force_kN=f_min / 1e3,
@@ -245,7 +249,60 @@ def summary(ds: xr.Dataset) -> dict:
         wall_time_s=float(ds.attrs["wall_time_s"]),
         **_contact_summary(ds),
         **_track_load_summary(ds),
+        **({"notes": notes} if notes else {}),
     )
+
+
+#: the largest rail deflection [m] under the static wheel load that a track has: 0.5-3 mm on
+#: ballasted track (the default track: 0.9 mm), 5 mm on the softest; more is a model far
+#: outside the field's experience (a pad or ballast stiffness typed in the wrong unit)
+MAX_STATIC_RAIL_DEFLECTION = 5e-3
+
+#: the smallest ratio of the largest contact force to the static load of a wheel with a flat:
+#: the mean force is the static load, so the peak of an impact exceeds it (dynamic factors of
+#: 1.2-4 on the paper's tracks); below one half the result is nonsense
+MIN_FLAT_FORCE_RATIO = 0.5
+
+
+def experience_notes(ds: xr.Dataset, max_force: float | None = None) -> list:
+    """Notes on a result far outside the field's experience: a rail deflection at the start
+    of the run (under the static load) above :data:`MAX_STATIC_RAIL_DEFLECTION`, or, with a
+    flat, a largest force below :data:`MIN_FLAT_FORCE_RATIO` times the static load.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.simulate` or :func:`wheelrail.simulate_direct`.
+    max_force : float, N, optional
+        The largest contact force (default: computed from ``ds``).
+
+    Returns
+    -------
+    list of str
+        Empty for a result within experience.
+    """
+    notes = []
+    rail = ds["rail_displacement"].values
+    static = float(ds.attrs.get("static_force", 0.0))
+    if rail.size and abs(float(rail[0])) > MAX_STATIC_RAIL_DEFLECTION:
+        notes.append(f"the rail deflects {abs(float(rail[0])) * 1e3:.3g} mm under the static "
+                     f"load at the start of the run, far more than the "
+                     f"{MAX_STATIC_RAIL_DEFLECTION * 1e3:g} mm of the softest real track: check "
+                     f"the track's stiffnesses (track_pad_stiffness = "
+                     f"{float(ds.attrs.get('track_pad_stiffness', math.nan)):g} N/m, "
+                     f"track_ballast_stiffness = "
+                     f"{float(ds.attrs.get('track_ballast_stiffness', math.nan)):g} N/m) and "
+                     f"their units")
+    if max_force is None and rail.size:
+        max_force = float(np.max(ds["contact_force"].values))
+    flat = str(ds.attrs.get("flat_kind", "none"))
+    if flat != "none" and static > 0 and max_force is not None \
+            and max_force / static < MIN_FLAT_FORCE_RATIO:
+        notes.append(f"the largest contact force is {max_force / static:.2g} times the static "
+                     f"load with a {flat} flat, where an impact exceeds the static load (the "
+                     f"mean force): the model lies far outside experience; check its values "
+                     f"and their units")
+    return notes
 
 
 def _contact_summary(ds: xr.Dataset) -> dict:

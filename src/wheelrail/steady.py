@@ -51,7 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from .assembly import Assembly, assemble_fast, check_greens, extra_flat_arrays, fast_track_wheel, static_history
-from .checks import raise_for_status
+from .checks import plausibility, raise_for_status
 from .timeline import run_positions, steps_per_bay
 from .core.jit import ensure_compiled
 from .core.profile import KIND_NONE, window_half_angle
@@ -393,11 +393,20 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
         hist = hist._replace(pre_force=past, wheel_state=out.state[:4].copy(),
                              wheel_input=float(out.state[4]), xi_wheel0=xi_w0)
     else:
+        slips = plausibility(rm)
+        if slips:
+            # a static start of such a model runs, and its result is nonsense (a rail that
+            # sinks by centimetres): the values are what to change, not the start
+            advice = (f"the model has values far outside the usual, most likely unit slips: "
+                      f"{'; '.join(str(w) for w in slips)}; correct them first (a static start "
+                      f"would run the same implausible track)")
+        else:
+            advice = ("start from static equilibrium (Run.start = \"static\") or check the "
+                      "damping of track and wheel")
         raise NumericalInstabilityError(
             f"the round wheel's response did not settle into a periodic steady state "
             f"within {MAX_BAYS} sleeper bays (the last bay repeats the one before within "
-            f"{residual:.3g} N, tolerance {tolerance:g} N); start from static equilibrium "
-            f"(Run.start = \"static\") or check the damping of track and wheel")
+            f"{residual:.3g} N, tolerance {tolerance:g} N); {advice}")
     return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, st.contact_force,
                        st.wheel_displacement, st.rail_displacement, st.contact_length,
                        st.rail_history, st.wheel_history, st.xi_wheel0, st.residual,

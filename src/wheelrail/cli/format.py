@@ -67,6 +67,7 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
             f"{s['static_bending_moment_kNm']:7.1f} kN m  dynamic factor "
             f"{s['bending_moment_factor']:.2f}",
         ]
+    lines += [f"  note: {note}" for note in s.get("notes", ())]
     if out:
         lines.append(f"  result written to {out}")
     if plot:

@@ -66,8 +66,9 @@ class RailJoint:
     """
 
     position: float = param(0.0, "m", -1e4, 1e4, "joint position", lo_open=False)
-    length: float = param(0.5, "m", 0.0, 20.0, "dip length")
-    depth: float = param(0.0, "m", 0.0, 0.05, "dip depth", lo_open=False)
+    length: float = param(0.5, "m", 0.0, 20.0, "dip length", band=(0.05, 3.0, "mm"))
+    depth: float = param(0.0, "m", 0.0, 0.05, "dip depth", lo_open=False,
+                         band=(0.0, 5e-3, "mm"))
     dip_angle: float = param(0.0, "rad", 0.0, 0.5, "total dip angle", lo_open=False)
 
     def __post_init__(self):
@@ -108,8 +109,9 @@ class RailDefect:
     """
 
     position: float = param(0.0, "m", -1e4, 1e4, "defect position", lo_open=False)
-    length: float = param(0.05, "m", 0.0, 20.0, "defect length")
-    height: float = param(-1e-4, "m", -0.05, 0.05, "defect height", lo_open=False)
+    length: float = param(0.05, "m", 0.0, 20.0, "defect length", band=(1e-3, 2.0, "mm"))
+    height: float = param(-1e-4, "m", -0.05, 0.05, "defect height", lo_open=False,
+                          band=(0.0, 5e-3, "mm"))
     shape: DefectShape = DefectShape.COSINE
 
     def __post_init__(self):

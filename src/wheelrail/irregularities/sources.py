@@ -205,8 +205,12 @@ class SineRoughness:
         Phase at X = 0 (rail) or s = 0 (wheel).
     """
 
-    wavelength: float = param(0.05, "m", 1e-3, 100.0, "wavelength", lo_open=False)
-    amplitude: float = param(1e-6, "m", 0.0, 0.01, "amplitude", lo_open=False)
+    wavelength: float = param(0.05, "m", 1e-3, 100.0, "wavelength", lo_open=False,
+                              band=(1e-3, 5.0, "mm"))
+    # band=: rail and wheel roughness of a few um to the 0.1 mm of corrugation; an amplitude
+    # over 0.5 mm is most likely a slip of mm for m
+    amplitude: float = param(1e-6, "m", 0.0, 0.01, "amplitude", lo_open=False,
+                             band=(0.0, 0.5e-3, "mm"))
     phase: float = param(0.0, "rad", -100.0, 100.0, "phase", lo_open=False)
 
     type: ClassVar[SourceType] = SourceType.SINE

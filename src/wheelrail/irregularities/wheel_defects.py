@@ -54,8 +54,9 @@ class ExtraFlat:
 
     angle: float = param(math.pi, "rad", -_TWO_PI, _TWO_PI, "flat angle", lo_open=False)
     kind: FlatKind = FlatKind.ROUNDED
-    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", lo_open=False)
-    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length")
+    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", lo_open=False,
+                         band=(0.05e-3, 5e-3, "mm"))
+    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", band=(0.01, 0.5, "mm"))
 
     def __post_init__(self):
         validate(self)
