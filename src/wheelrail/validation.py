@@ -199,7 +199,7 @@ def slip_message(where: str, value: float, md, typed=None):
     ----------
     where : str
         The field, ``Class.field``.
-    value : float
+    value : number
         The value in the field's SI unit.
     md : mapping
         The field's metadata (with a ``band``).
