@@ -57,6 +57,7 @@ __all__ = [
     "read_config",
     "merge_layers",
     "field_key",
+    "field_metadata",
 ]
 
 _INF = math.inf
@@ -570,6 +571,29 @@ def merge_layers(config=None, overrides=None) -> dict:
             raise ConfigError(f"[{'.'.join(parts[:-1])}] must be a table to set {key!r}", field=key)
         node[parts[-1]] = value
     return data
+
+
+def field_metadata(key: str):
+    """The metadata (unit, valid range, plausibility band) of the field ``section.field``
+    of one of the five sections, and its name ``Class.field``; None for another key.
+
+    Parameters
+    ----------
+    key : str
+        A dotted key, e.g. ``"track.pad_stiffness"``.
+
+    Returns
+    -------
+    (str, mapping) or None
+    """
+    section, _, name = str(key).partition(".")
+    cls = _SECTIONS.get(section)
+    if cls is None:
+        return None
+    for f in dataclasses.fields(cls):
+        if f.name == name:
+            return f"{cls.__name__}.{name}", f.metadata
+    return None
 
 
 def field_key(field: str) -> str | None:

@@ -99,8 +99,11 @@ def main(argv=None) -> int:
         return 2
     import warnings
 
+    from .options import restate_warning
+
     def show(message, category, filename, lineno, file=None, line=None):
-        print(f"wheelrail: warning: {_one_line(message)}", file=sys.stderr)
+        text = restate_warning(message, getattr(args, "origins", None))
+        print(f"wheelrail: warning: {_one_line(text)}", file=sys.stderr)
 
     try:
         with warnings.catch_warnings():

@@ -33,8 +33,8 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
-import tomllib
 from pathlib import Path
 from typing import NamedTuple
 
@@ -66,6 +66,7 @@ __all__ = [
     "check_output",
     "check_input",
     "restate",
+    "restate_warning",
     "MAX_VALUES",
     "NETCDF",
     "FIGURE",
@@ -659,9 +660,21 @@ FIELD_OPTIONS = [
 ]
 
 
+#: the one value of ``--set``: a decimal number (``70e6``, ``-5``, ``1_000``), a number with a
+#: unit (``120 MN/m``, ``50 km/h``), a boolean or a plain word (an enum: ``new``,
+#: ``time-preserving``); optionally in quotes
+_SET_NUMBER = re.compile(r"[+-]?(?:\d[\d_]*\.?[\d_]*|\.\d[\d_]*)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan)")
+_SET_TEXT = re.compile(r"[A-Za-z0-9 ._/*^+\-]+")
+
+
 def parse_set(text: str):
-    """``SECTION.FIELD=VALUE`` of ``--set`` as (key, value); VALUE is read as a TOML value
-    (numbers, ``"text"``, ``[..]``), a bare word as a string (``flat.kind=new``).
+    """``SECTION.FIELD=VALUE`` of ``--set`` as (key, value): one field, one value.
+
+    VALUE is a decimal number (SI), a number with a unit (``120 MN/m``: the field's metadata
+    converts it, :func:`wheelrail.units.to_si`), ``true``/``false``, or a plain word for a
+    field of choices (``flat.kind=new``), each optionally in quotes.  Anything else, which
+    TOML would take (a second line with another key, hex or octal integers, escapes, arrays,
+    tables), is refused.
 
     Parameters
     ----------
@@ -670,18 +683,29 @@ def parse_set(text: str):
     Raises
     ------
     ParameterError
-        No ``=`` or no key.
+        No ``=``, no key, or a value that is not one of those forms.
     """
     key, eq, raw = str(text).partition("=")
     key, raw = key.strip(), raw.strip()
     if not eq or not key:
         raise ParameterError(f"--set {text!r}: give SECTION.FIELD=VALUE in SI units, e.g. "
                              f"--set track.pad_stiffness=60e6")
-    try:
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = raw
-    return key, value
+    form = ("one value: a number (SI), a number with a unit ('120 MN/m'), true/false or a "
+            "word for a choice (flat.kind=new)")
+    if not re.fullmatch(r"[A-Za-z0-9_.\[\]]+", key):
+        raise ParameterError(f"--set {text!r}: {key!r} is not a key SECTION.FIELD; one --set sets "
+                             f"one field to {form}")
+    if len(raw) >= 2 and raw[0] == raw[-1] and raw[0] in "'\"":
+        raw = raw[1:-1].strip()
+    if raw in ("true", "false"):
+        return key, raw == "true"
+    if _SET_NUMBER.fullmatch(raw):
+        if re.fullmatch(r"[+-]?\d[\d_]*", raw):
+            return key, int(raw)
+        return key, float(raw)
+    if not raw or not _SET_TEXT.fullmatch(raw) or re.match(r"[+-]?0[xob]", raw, re.IGNORECASE):
+        raise ParameterError(f"--set {text!r}: one --set sets one field to {form}")
+    return key, raw
 
 
 def _typed(value) -> str:
@@ -774,6 +798,44 @@ def restate(exc, origins):
     if origin.option != "--set" and "." in field and field != key:
         body += f" ({field})"
     return type(exc)(f"{origin.text()}: {body}", field=field, reason=reason, valid=valid)
+
+
+def restate_warning(warning, origins) -> str:
+    """The text of a library warning in the user's terms: an
+    :class:`~wheelrail.errors.ImplausibleValueWarning` about a field that an option set
+    quotes the option as typed and gives the likely slip in the option's units (``--depth
+    0.001: Flat.depth = 0.001 mm is far below the usual 0.05-5 mm: did you mean 1 mm?
+    (--depth 1)``); any other warning keeps its text.
+
+    Parameters
+    ----------
+    warning : Warning
+    origins : dict or None
+        ``{"section.field": Origin}`` of the fields that options set (:func:`build_model`).
+    """
+    from ..errors import ImplausibleValueWarning
+    from ..parameters import field_key
+    from ..units import factor
+    from ..validation import slip_message
+
+    field = getattr(warning, "field", None)
+    origin = (origins or {}).get(field_key(field) or "") if field else None
+    if not isinstance(warning, ImplausibleValueWarning) or origin is None:
+        return str(warning)
+    md = warning.metadata
+    if origin.unit is None:                       # --set: SI, or a value with its unit
+        text, suggested = slip_message(field, warning.value, md)
+        if suggested is not None:
+            band_unit = md["band"][2]
+            text += (f" (--set \"{field_key(field)}={suggested / factor(band_unit):g} "
+                     f"{band_unit}\")")
+    else:
+        number = warning.value / origin.factor + origin.offset
+        text, suggested = slip_message(field, warning.value, md,
+                                       typed=(number, origin.unit, origin.factor))
+        if suggested is not None:
+            text += f" ({origin.option} {suggested / origin.factor + origin.offset:g})"
+    return f"{origin.text()}: {text}"
 
 
 def _section(data, name) -> dict:
@@ -872,6 +934,17 @@ def _check_no_ops(args, model, took) -> None:
     if depth is not None and kind is FlatKind.NONE and not took["depth"]:
         raise ParameterError(f"--depth {_typed(depth)}: a round wheel (--flat none) has no flat; "
                              f"give --flat new or rounded")
+
+
+def _config_speed_note(args, config, over) -> list:
+    """The note that says in km/h the speed a config file gives as a bare number (SI: m/s,
+    where the command line speaks km/h: ``speed = 50`` is 180 km/h)."""
+    speed = _section(config, "run").get("speed")
+    if ("run.speed" in over or hasattr(args, "speeds") or isinstance(speed, bool)
+            or not isinstance(speed, (int, float))):
+        return []                     # set by an option, by a study's grid, or not a number
+    return [f"--config {args.config}: [run] speed = {speed:g} is in m/s (the file is SI): "
+            f"{speed / KMH:.4g} km/h; write speed = \"{speed:g} km/h\" if km/h was meant"]
 
 
 def _auto_window(model, new_flat_depths):
@@ -1011,7 +1084,9 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     except (ParameterError, ConfigError) as exc:
         raise restate(exc, origins) from None
     _check_no_ops(args, model, took)
+    args.origins = origins            # the CLI restates the library's warnings with them
     notes = [run_in_note] if run_in_note else []
+    notes += _config_speed_note(args, config, over)
     if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):
         model, note = _auto_window(model, new_flat_depths)
         notes += [note] if note else []
