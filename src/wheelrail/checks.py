@@ -352,7 +352,8 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
 #: the plausibility band of a roughness amplitude (as the field metadata's ``band``): rail and
 #: wheel roughness of a few um up to the 0.1 mm of corrugation; a measured file with more
 #: than 0.5 mm is most likely in mm or um, not m
-ROUGHNESS_BAND = dict(band=(0.0, 0.5e-3, "mm"), unit="m", doc="roughness amplitude")
+ROUGHNESS_BAND = dict(band=(0.0, 0.5e-3, "mm"), unit="m", doc="roughness amplitude",
+                      slips=("m", "mm", "um"))
 
 #: the fields each contact model uses (the others have no effect and are not checked)
 _CONTACT_FIELDS = {

@@ -220,7 +220,7 @@ def slip_message(where: str, value: float, md, typed=None):
     shown = f"{number:g}" + ("" if typed_unit in ("", "-") else f" {typed_unit}")
     message = f"{where} = {shown} is far {side} the usual {band_text(md)}"
     best = None
-    for candidate in SLIP_UNITS.get(md["unit"], ()):
+    for candidate in md.get("slips") or SLIP_UNITS.get(md["unit"], ()):
         si = number * factor(candidate)
         if not lo <= abs(si) <= hi:
             continue

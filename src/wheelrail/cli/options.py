@@ -419,6 +419,10 @@ def add_irregularity_options(p) -> None:
                    help="wheel roughness, forms as --rail-roughness: a file holds one revolution "
                         "(arc length [m] from the reference point, 0 .. 2 pi R); a sine's "
                         "wavelength is rounded to a whole number per revolution")
+    g.add_argument("--roughness-units", choices=["um", "mm", "m"],
+                   help="unit of the roughness column of the FILE.csv sources of "
+                        "--rail-roughness and --wheel-roughness (default m; measured files are "
+                        "often in um); in a config file: units = \"um\" in the file's table")
     g.add_argument("--seed", type=int, metavar="N",
                    help="seed of the spectrum realisations on the command line: the k-th "
                         "spectrum:NAME source (rail first, then wheel; k = 0, 1, ...) uses seed "
@@ -862,15 +866,22 @@ def _irregularity_overrides(args, merged):
     if not 0 <= seed < 2 ** 63:
         raise ParameterError(f"--seed {seed}: outside the valid range [0, {2 ** 63 - 1}]")
     k = 0
+    units = getattr(args, "roughness_units", None)
+    files = 0
     for name in ("rail_roughness", "wheel_roughness"):
         texts = getattr(args, name, None) or []
         if texts:
             new = []
             for text in texts:
-                src = source_from_text(text, seed=seed + k)
+                src = source_from_text(text, seed=seed + k, units=units or "m")
+                files += hasattr(src, "path")
                 k += isinstance(src, SpectrumRoughness)
                 new.append(src.to_dict())
             over[f"irregularities.{name}"] = items(name) + new
+    if units is not None and files == 0:
+        raise ParameterError(f"--roughness-units {units}: no roughness file on the command line "
+                             f"uses it (--rail-roughness or --wheel-roughness FILE.csv; a file "
+                             f"in --config has its own units key)")
     if getattr(args, "seed", None) is not None and k == 0:
         raise ParameterError(f"--seed {args.seed}: no spectrum:NAME source on the command line "
                              f"uses it (--rail-roughness or --wheel-roughness spectrum:NAME; a "

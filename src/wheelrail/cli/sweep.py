@@ -55,7 +55,8 @@ def add_parser(sub):
     p.add_argument("--vary", action="append", metavar="SECTION.FIELD=VALUES",
                    help="also vary a model field, in SI units (unlike --speeds and --depths): "
                         "VALUES a comma list or START:STOP:STEP (STOP included), e.g. "
-                        "--vary track.pad_stiffness=60e6,120e6,240e6 [N/m] or --vary "
+                        "--vary track.pad_stiffness=60e6,120e6,240e6 [N/m], with a unit after "
+                        "them: --vary 'track.pad_stiffness=60,120,240 MN/m', or --vary "
                         "wheel.preload=80e3:120e3:20e3 [N]; any field of the sections wheel, "
                         "track, contact, run (the field names of a --config file); repeat it to "
                         "vary several fields (each a dimension of the study). The track's "
@@ -84,6 +85,11 @@ def vary_from_args(texts) -> dict:
     ParameterError
         An option without ``=``, a key given twice or values that are not numbers (keys and
         values are checked against the model by :func:`wheelrail.studies.sweep`).
+
+    Notes
+    -----
+    Bare numbers are SI; a unit after the values applies to all of them and is converted to
+    the field's SI unit: ``track.pad_stiffness=60,120,240 MN/m``.
     """
     vary = {}
     for text in texts or []:
@@ -94,8 +100,38 @@ def vary_from_args(texts) -> dict:
                                  f"--vary track.pad_stiffness=60e6,120e6,240e6")
         if key in vary:
             raise ParameterError(f"--vary {key}: given twice; give all its values in one option")
+        values, unit = _split_unit(values)
         vary[key] = parse_values(values, f"--vary {key}")
+        if unit:
+            vary[key] = _to_field_unit(key, vary[key], unit)
     return vary
+
+
+def _split_unit(text):
+    """``"60,120,240 MN/m"`` as (``"60,120,240"``, ``"MN/m"``); no unit: (text, "")."""
+    import re
+
+    match = re.fullmatch(r"\s*(.*[\d.])\s*([A-Za-z\u00b5][A-Za-z0-9\u00b5/ *^.]*?)\s*", str(text))
+    if not match or match.group(2).lower() in ("inf", "nan"):
+        return str(text), ""
+    return match.group(1), match.group(2)
+
+
+def _to_field_unit(key, values, unit):
+    """``values`` in ``unit`` converted to the SI unit of the field ``key``
+    (:func:`wheelrail.units.to_si`); ParameterError for a unit of the wrong dimension."""
+    from ..parameters import field_metadata
+    from ..units import to_si
+
+    found = field_metadata(key)
+    if found is None or "unit" not in found[1]:
+        raise ParameterError(f"--vary {key}=... {unit}: {key} is not a field with a unit "
+                             f"(one of the sections wheel, track, contact, run)")
+    where, md = found
+    try:
+        return [to_si(f"{v!r} {unit}", md["unit"], where) for v in values]
+    except ParameterError as exc:
+        raise ParameterError(f"--vary {key}: {exc}", field=where) from None
 
 
 def flats_from_text(text) -> list:

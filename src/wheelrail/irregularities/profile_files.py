@@ -23,7 +23,7 @@ __all__ = ["read_profile_csv", "MAX_PROFILE_VALUE"]
 MAX_PROFILE_VALUE = 0.05
 
 
-def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
+def read_profile_csv(path, columns=("position [m]", "roughness [m]"), scale=1.0, unit="m"):
     """Read a measured profile: two comma-separated columns of numbers.
 
     Format: UTF-8 text, one sample per line, ``position,value`` in SI units (for rail and
@@ -39,6 +39,11 @@ def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
     path : str or Path
     columns : pair of str
         Names of the two columns for the error messages.
+    scale : float, m per unit
+        The values are in ``unit`` and multiplied by ``scale`` to m as read (a roughness
+        file in mm: 1e-3).
+    unit : str
+        The unit of the values, for the messages.
 
     Returns
     -------
@@ -80,10 +85,12 @@ def read_profile_csv(path, columns=("position [m]", "roughness [m]")):
         x, y = numbers
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ConfigError(f"{where}: values must be finite, got {raw.strip()!r}")
-        if abs(y) > MAX_PROFILE_VALUE:
+        if abs(y * scale) > MAX_PROFILE_VALUE:
             raise ConfigError(
                 f"{where}: {columns[1]} = {y!r} is outside the valid range "
-                f"[-{MAX_PROFILE_VALUE:g}, {MAX_PROFILE_VALUE:g}] m (values are in metres)")
+                f"[-{MAX_PROFILE_VALUE / scale:g}, {MAX_PROFILE_VALUE / scale:g}] {unit} (values "
+                f"are in {'metres' if unit == 'm' else unit})")
+        y = y * scale
         if pos and not x > pos[-1]:
             raise ConfigError(
                 f"{where}: {columns[0]} must increase strictly, got {x!r} after {pos[-1]!r}")

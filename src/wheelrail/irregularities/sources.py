@@ -34,6 +34,7 @@ from .profile_files import read_profile_csv
 __all__ = [
     "SourceType",
     "SineRoughness",
+    "ROUGHNESS_UNITS",
     "SpectrumRoughness",
     "FileRoughness",
     "Realisation",
@@ -389,6 +390,10 @@ class SpectrumRoughness:
         return {"type": self.type.value, **d}
 
 
+#: the units a measured roughness file may be in (:attr:`FileRoughness.units`), as m per unit
+ROUGHNESS_UNITS = {"m": 1.0, "mm": 1e-3, "um": 1e-6}
+
+
 @dataclass(frozen=True)
 class FileRoughness:
     """A measured roughness profile read from a CSV file (:func:`~.read_profile_csv`).
@@ -407,9 +412,13 @@ class FileRoughness:
     ----------
     path : str
         The CSV file.
+    units : str
+        The unit of the file's roughness column: ``"m"`` (default, SI), ``"mm"`` or ``"um"``
+        (measured files are often in um or mm); the values are converted to m as read.
     """
 
     path: str = ""
+    units: str = "m"
     positions: np.ndarray = field(init=False, compare=False, repr=False)
     values: np.ndarray = field(init=False, compare=False, repr=False)
 
@@ -419,7 +428,12 @@ class FileRoughness:
         if not isinstance(self.path, (str, Path)) or not str(self.path):
             raise ParameterError(f"FileRoughness.path = {self.path!r} must name a CSV file")
         object.__setattr__(self, "path", str(self.path))
-        x, r = read_profile_csv(self.path)
+        if self.units not in ROUGHNESS_UNITS:
+            raise ParameterError(f"FileRoughness.units = {self.units!r} is not one of "
+                                 f"{list(ROUGHNESS_UNITS)} (the unit of the file's roughness "
+                                 f"column)", field="FileRoughness.units",
+                                 reason=f"not one of {list(ROUGHNESS_UNITS)}")
+        x, r = read_profile_csv(self.path, scale=ROUGHNESS_UNITS[self.units], unit=self.units)
         x.setflags(write=False)
         r.setflags(write=False)
         object.__setattr__(self, "positions", x)
@@ -442,7 +456,10 @@ class FileRoughness:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict with ``type = "file"`` (TOML)."""
-        return {"type": self.type.value, "path": self.path}
+        d = {"type": self.type.value, "path": self.path}
+        if self.units != "m":
+            d["units"] = self.units
+        return d
 
 
 #: the source classes by their ``type`` key; the tuple of them for isinstance checks

@@ -29,7 +29,7 @@ def _numbers(text: str, n: int, what: str, form: str):
     return vals
 
 
-def source_from_text(text: str, seed: int = 0):
+def source_from_text(text: str, seed: int = 0, units: str = "m"):
     """A roughness source from its command-line form.
 
     Parameters
@@ -39,13 +39,15 @@ def source_from_text(text: str, seed: int = 0):
         or ``sine:WAVELENGTH_M,AMPLITUDE_M`` (SI units).
     seed : int, -
         Seed of a spectrum realisation.
+    units : str
+        The unit of a file's roughness column (:attr:`FileRoughness.units`: m, mm or um).
     """
     if text.startswith("spectrum:"):
         return SpectrumRoughness(name=text[len("spectrum:"):].strip(), seed=int(seed))
     if text.startswith("sine:"):
         lam, amp = _numbers(text[len("sine:"):], 2, "roughness", "sine:WAVELENGTH_M,AMPLITUDE_M")
         return SineRoughness(wavelength=lam, amplitude=amp)
-    return FileRoughness(path=text)
+    return FileRoughness(path=text, units=units)
 
 
 def _keyvals(text: str, valid: dict, what: str, required=()) -> dict:
