@@ -53,6 +53,7 @@ from .units import KMH, MM
 
 __all__ = [
     "FigureName",
+    "FIGURE_SETS",
     "FIG6_SPEEDS",
     "FIG9_DEPTHS",
     "FIG9_LENGTH_RATIO",
@@ -106,6 +107,29 @@ class FigureName(str, enum.Enum):
     MAP = "map"
     TRACK_LOADS = "track-loads"
     CONTACT_MODELS = "contact-models"
+
+
+#: the model fields each figure sets itself, whatever its base model holds, with what sets
+#: them: a value the user gives for one of them has no effect (the command line refuses it)
+_SPEEDS = ("run.speed", "the figure's speeds (--speeds)")
+_POSITIONS = ("run.impact_position", "the study's impact positions (--positions)")
+_POSITION = ("run.impact_position", "the figure's impact position (--impact-position)")
+_KIND = ("flat.kind", "the figure's flat types")
+FIGURE_SETS = {
+    FigureName.GREENS: dict([_SPEEDS]),
+    FigureName.RECEPTANCE: {},
+    FigureName.FIG6: dict([_SPEEDS, _POSITIONS, _KIND]),
+    FigureName.FIG7: dict([_SPEEDS, _POSITION, ("flat.kind", "the figure's rounded flat")]),
+    FigureName.FIG8: dict([_SPEEDS, _POSITION, ("flat.kind", "the figure's rounded flat")]),
+    FigureName.FIG9: dict([_SPEEDS, _POSITIONS, _KIND,
+                           ("flat.depth", "the study's depths (--depths)"),
+                           ("flat.length", "the ratio 1.76 to the new flat's length")]),
+    FigureName.MAP: {},
+    FigureName.TRACK_LOADS: dict([_SPEEDS, _POSITION]),
+    FigureName.CONTACT_MODELS: dict([_SPEEDS, _POSITIONS, _KIND,
+                                     ("contact.model", "the figure's series of contact models"),
+                                     ("flat.mapping", "the figure's series of mappings")]),
+}
 
 
 def _model(model):

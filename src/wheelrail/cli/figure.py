@@ -88,6 +88,18 @@ def add_parser(sub):
     return p
 
 
+def _refuse_what_the_figure_sets(args) -> None:
+    """A model option for a field that the figure sets itself (its speeds, flats, contact
+    models: :data:`wheelrail.figures.FIGURE_SETS`) would have no effect: an error."""
+    from ..figures import FIGURE_SETS, FigureName
+
+    sets = FIGURE_SETS[FigureName(args.name)]
+    for key, origin in (getattr(args, "origins", None) or {}).items():
+        if key in sets and origin.option != "--impact-position":
+            raise ParameterError(f"{origin.text()}: figure {args.name} sets {key} itself "
+                                 f"({sets[key]}); it would have no effect")
+
+
 def cmd_figure(args) -> int:
     """Draw the figure of ``args``, write it and print its findings. Returns 0."""
     check_outputs((args.out, "--out", FIGURE), (args.save, "--save", NETCDF))
@@ -129,6 +141,7 @@ def cmd_figure(args) -> int:
                              f"{', '.join(usable) or 'none'}")
     if "model" in takes:
         opts["model"] = model_from_args(args)
+        _refuse_what_the_figure_sets(args)
     elif args.config or overrides_from_args(args)[0]:
         raise ParameterError(f"figure {args.name} draws a finished study, whose model is its "
                              f"own: the model options (--config, --set, --dt, ...) would have "

@@ -926,7 +926,7 @@ def _irregularity_overrides(args, merged):
     return over, took
 
 
-def _check_no_ops(args, model, took) -> None:
+def _check_no_ops(args, model, took, origins=None) -> None:
     """Options that would have no effect on ``model`` are errors (exit status 2)."""
     from ..flats import FlatKind, new_flat_length
 
@@ -945,6 +945,43 @@ def _check_no_ops(args, model, took) -> None:
     if depth is not None and kind is FlatKind.NONE and not took["depth"]:
         raise ParameterError(f"--depth {_typed(depth)}: a round wheel (--flat none) has no flat; "
                              f"give --flat new or rounded")
+    _check_set_no_ops(model, origins or {})
+
+
+#: the contact fields each contact model uses; a --set of another has no effect
+_CONTACT_USES = {
+    "winkler": {"half_window", "spring_spacing"},
+    "hertz": set(), "hertz-profile": set(),
+    "halfspace": {"half_window", "element_size", "half_width", "rail_transverse_radius",
+                  "wheel_transverse_radius"},
+}
+
+
+def _check_set_no_ops(model, origins) -> None:
+    """A ``--set`` of a field that ``model`` does not use is an error, as ``--length`` is: the
+    length of a flat that is not rounded, the depth of a round wheel, the contact window
+    and grid of a contact model without them."""
+    from ..flats import FlatKind
+
+    kind = model.flat.kind
+    for key, origin in origins.items():
+        if origin.option != "--set":
+            continue
+        why = None
+        if key == "flat.length" and kind is not FlatKind.ROUNDED:
+            why = ("a new flat's length follows from its depth" if kind is FlatKind.NEW
+                   else "a round wheel has no flat")
+            why += "; flat.length is the true length of a rounded flat (flat.kind = rounded)"
+        elif key == "flat.depth" and kind is FlatKind.NONE:
+            why = "a round wheel (flat.kind = none) has no flat; give flat.kind new or rounded"
+        elif key.startswith("contact.") and key.split(".")[1] in set().union(*_CONTACT_USES.values()):
+            contact = model.contact.model.value
+            if key.split(".")[1] not in _CONTACT_USES[contact]:
+                users = sorted(m for m, uses in _CONTACT_USES.items() if key.split(".")[1] in uses)
+                why = (f"the contact model {contact!r} does not use it (it belongs to "
+                       f"{' and '.join(users)}; --contact chooses the model)")
+        if why:
+            raise ParameterError(f"{origin.text()}: would have no effect: {why}")
 
 
 def _config_speed_note(args, config, over) -> list:
@@ -1094,7 +1131,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
         model = Model.from_layers(config, over)
     except (ParameterError, ConfigError) as exc:
         raise restate(exc, origins) from None
-    _check_no_ops(args, model, took)
+    _check_no_ops(args, model, took, origins)
     args.origins = origins            # the CLI restates the library's warnings with them
     notes = [run_in_note] if run_in_note else []
     notes += _config_speed_note(args, config, over)

@@ -111,9 +111,12 @@ def _split_unit(text):
     """``"60,120,240 MN/m"`` as (``"60,120,240"``, ``"MN/m"``); no unit: (text, "")."""
     import re
 
-    match = re.fullmatch(r"\s*(.*[\d.])\s*([A-Za-z\u00b5][A-Za-z0-9\u00b5/ *^.]*?)\s*", str(text))
-    if not match or match.group(2).lower() in ("inf", "nan"):
-        return str(text), ""
+    text = str(text)
+    if re.fullmatch(r"[\s\d.,:eE+\-_]*|.*(?i:inf|nan)\s*", text):
+        return text, ""               # numbers only (1e8,2e8; -inf): no unit
+    match = re.fullmatch(r"\s*(.*[\d.])\s*([A-Za-z\u00b5][A-Za-z0-9\u00b5/ *^.]*?)\s*", text)
+    if not match:
+        return text, ""
     return match.group(1), match.group(2)
 
 
@@ -162,6 +165,23 @@ def _typed(value) -> str:
     return getattr(value, "text", None) or f"{value:g}"
 
 
+def _refuse_what_the_study_sets(args, vary) -> None:
+    """A model option for a field that the study sets itself (its speeds, impact positions
+    and flat types, and the depths, lengths and --vary fields given) would have no effect:
+    an error."""
+    sets = {"run.speed": "--speeds", "run.impact_position": "--positions", "flat.kind": "--flat"}
+    if args.depths is not None:
+        sets["flat.depth"] = "--depths"
+    for dest, option in (("length_mm", "--length"), ("length_ratio", "--length-ratio")):
+        if getattr(args, dest, None) is not None:
+            sets["flat.length"] = option
+    sets.update({key: f"--vary {key}" for key in vary})
+    for key, origin in (getattr(args, "origins", None) or {}).items():
+        if key in sets:
+            raise ParameterError(f"{origin.text()}: the study sets {key} itself ({sets[key]}); "
+                                 f"it would have no effect")
+
+
 def cmd_sweep(args) -> int:
     """Run the study of ``args`` and print its envelopes. Returns 0."""
     from ..studies import envelope_table, envelopes, sweep
@@ -176,6 +196,7 @@ def cmd_sweep(args) -> int:
     limits = limits_from_args(args, study=True)
     model = model_from_args(args, **study_model_options(grid, flats))
     vary = vary_from_args(args.vary)
+    _refuse_what_the_study_sets(args, vary)
     origins = {}
     if args.length_mm is not None:
         origins["flat.length"] = Origin("--length", _typed(args.length_mm), MM, "mm")
