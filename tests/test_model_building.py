@@ -92,7 +92,12 @@ def test_user_set_short_window_still_fails(how, capsys, tmp_path):
              "config": ["--config", str(cfg)]}[how]
     assert main(["run", "--speed", "150", "--flat", "new", "--depth", "1.2", *extra]) == 2
     line = _one_error_line(_err(capsys))
-    assert "Contact.half_window = 0.025 m is too short" in line and "--half-window" in line
+    # in the terms it was given: the option in mm, --set and the file in the field's SI
+    start = {"option": "--half-window 25: is too short",
+             "set": "--set contact.half_window=0.025: is too short",
+             "config": "Contact.half_window = 0.025 m is too short"}[how]
+    assert line.startswith(f"wheelrail: error: {start} for a new flat 1.2 mm deep"), line
+    assert ("valid range [25.2" in line) if how == "option" else ("[0.0252" in line)
 
 
 def test_sweep_sizes_the_window_and_takes_half_window_and_run_in(capsys, tmp_path):

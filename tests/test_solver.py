@@ -160,10 +160,11 @@ def test_greens_for_another_model_are_rejected():
 
 
 def test_new_flat_too_long_for_the_window_is_rejected_before_any_work():
-    # a 3 mm new flat has its corners 36.6 mm from its centre on the reduced wheel
-    m = Model().replace(kind="new", depth=3e-3)
+    # a 3 mm new flat has its corners 36.6 mm from its centre on the reduced wheel; a window
+    # the user chose (not the default, which is sized automatically) is checked
+    m = Model().replace(kind="new", depth=3e-3, half_window=0.030)
     t0 = time.perf_counter()
-    with pytest.raises(ParameterError, match=r"half_window = 0.025 .*new flat 3 mm.*36.6 mm"):
+    with pytest.raises(ParameterError, match=r"half_window = 0.03 m .*new flat 3 mm.*36.6 mm"):
         simulate(m, cache=False)
     assert time.perf_counter() - t0 < 0.5
     # with the window it suggests the run goes through, and (paper Fig. 9) the deeper new

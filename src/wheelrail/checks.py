@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .contact import (WINDOW_CLEARANCE, WINDOW_MARGIN, hertz_approach, linear_contact_stiffness,
+from .contact import (WINDOW_CLEARANCE, WINDOW_MARGIN, auto_window, hertz_approach, linear_contact_stiffness,
                       suggested_half_window, window_needed)
 from .core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
 from .coverage import warn_irregularities_outside
@@ -28,7 +28,7 @@ from .parameters import Model
 from .timeline import run_positions
 from .validation import implausible, slip_message
 
-__all__ = ["check_model", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "Limits", "Estimate", "estimate", "check_resources", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
+__all__ = ["check_model", "sized_window", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "Limits", "Estimate", "estimate", "check_resources", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
 
 #: time steps per period of the contact resonance required by :func:`check_time_step`
 STEPS_PER_CONTACT_PERIOD = 4
@@ -56,6 +56,28 @@ def max_time_step(model: Model) -> float:
     return 2 * math.pi / omega / STEPS_PER_CONTACT_PERIOD
 
 
+def sized_window(model: Model, depths=()) -> Model:
+    """``model`` with a default contact window widened for its deepest new flat
+    (:func:`wheelrail.contact.auto_window`, the policy of the command line too), with a
+    :class:`~wheelrail.errors.WheelrailWarning` that says so; what the solvers and the
+    studies run.
+
+    Parameters
+    ----------
+    model : Model
+    depths : sequence of float, m
+        Depths of further new flats (a study's grid).
+    """
+    import warnings
+
+    from .errors import WheelrailWarning
+
+    wider, note = auto_window(model, depths)
+    if note:
+        warnings.warn(f"{note}; Contact.half_window sets it", WheelrailWarning, stacklevel=3)
+    return wider
+
+
 def check_window(model: Model) -> None:
     """Raise ParameterError if a new flat's corners do not fit in the contact window.
 
@@ -72,12 +94,14 @@ def check_window(model: Model) -> None:
     if required > a:
         deepest = max(fl.depth for fl in flats if fl.kind is FlatKind.NEW)
         wheel = "reduced wheel" if model.contact.reduced_wheel else "true wheel"
+        reason = (f"is too short for a new flat {deepest * 1e3:g} mm deep: its corners lie "
+                  f"{(required - WINDOW_CLEARANCE) * 1e3:.1f} mm either side of its centre on "
+                  f"the {wheel} (Contact.model = {model.contact.model.value!r})")
         raise ParameterError(
-            f"Contact.half_window = {a!r} m is too short for a new flat {deepest * 1e3:g} mm "
-            f"deep: its corners lie {(required - WINDOW_CLEARANCE) * 1e3:.1f} mm either side of its centre "
-            f"on the {wheel} (Contact.model = {model.contact.model.value!r}); valid range "
-            f"[{required * 1e3:.1f} mm, R/2); use e.g. "
-            f"{suggested:g} m (--half-window {suggested * 1e3:g})")
+            f"Contact.half_window = {a!r} m {reason}; valid range [{required:.4g}, "
+            f"{model.wheel.radius / 2:g}) m; use e.g. Contact.half_window = {suggested:g} m",
+            field="Contact.half_window", reason=reason,
+            valid=(required, model.wheel.radius / 2, False, True, "m"))
 
 
 def check_time_step(model: Model) -> None:

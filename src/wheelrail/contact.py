@@ -43,7 +43,8 @@ from .parameters import Contact, ContactModel
 
 __all__ = ["hertz_approach", "hertz_constant", "spring_forces", "normal_force", "static_approach",
            "linear_contact_stiffness", "round_gap", "WINDOW_CLEARANCE", "WINDOW_MARGIN",
-           "suggested_half_window", "window_needed", "widen_window", "kernel_record",
+           "suggested_half_window", "window_needed", "widen_window", "auto_window",
+           "DEFAULT_HALF_WINDOW", "kernel_record",
            "contact_wheel_radius", "window_half_length", "transverse_gap", "halfspace_pressure", "HalfspacePressure"]
 
 #: clearance [m] that a new flat's corner must keep from the end of the contact window
@@ -129,6 +130,54 @@ def widen_window(contact: Contact, depths, wheel_radius: float, *,
     if suggested > contact.half_window:
         return dataclasses.replace(contact, half_window=suggested)
     return contact
+
+
+#: the default contact window a' [m] (:attr:`wheelrail.parameters.Contact.half_window`): a
+#: window left at it is sized automatically for a deeper new flat (:func:`auto_window`)
+DEFAULT_HALF_WINDOW = Contact.__dataclass_fields__["half_window"].default
+
+
+def auto_window(model, depths=()):
+    """``model`` with its contact window widened for its deepest new flat where the window is
+    too short, and the note that says so (None when nothing changed).
+
+    The policy of the library and the command line alike: a window left at its default
+    (:data:`DEFAULT_HALF_WINDOW`, 25 mm) is widened to the suggestion of
+    :func:`window_needed` when a new flat needs more (:func:`widen_window` with
+    ``only_if_too_short``), so that a window that holds the flat already, and the runs made
+    with it, stay as they are; a window chosen otherwise is the user's, and one too short
+    stays an error (:func:`wheelrail.checks.check_window`).
+
+    Parameters
+    ----------
+    model : wheelrail.parameters.Model
+    depths : sequence of float, m
+        Depths of further new flats the window must hold (a study's grid).
+
+    Returns
+    -------
+    model : wheelrail.parameters.Model
+    note : str or None
+        ``contact window widened to a' = 34 mm (from 25 mm) for the new flat 1.2 mm deep``.
+    """
+    from .errors import WheelrailError
+
+    if model.contact.half_window != DEFAULT_HALF_WINDOW:
+        return model, None
+    flats = [model.flat] + [ef.flat for ef in model.irregularities.extra_flats]
+    found = [fl.depth for fl in flats if fl.kind is FlatKind.NEW] + list(depths)
+    if not found:
+        return model, None
+    try:
+        contact = widen_window(model.contact, found, model.wheel.radius, only_if_too_short=True)
+        if contact == model.contact:
+            return model, None
+        wider = model.replace(contact=contact)
+    except WheelrailError:
+        return model, None            # no valid wider window: check_window says what is wrong
+    return wider, (f"contact window widened to a' = {contact.half_window * 1e3:g} mm (from "
+                   f"{model.contact.half_window * 1e3:g} mm) for the new flat "
+                   f"{max(found) * 1e3:g} mm deep")
 
 
 def hertz_approach(contact: Contact, wheel_radius: float, force: float) -> float:

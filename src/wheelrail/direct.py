@@ -39,7 +39,7 @@ import time
 import numpy as np
 
 from .assembly import assemble_direct, continue_direct
-from .checks import Limits, check_model, direct_start_range, raise_for_status
+from .checks import Limits, check_model, sized_window, direct_start_range, raise_for_status
 from .timeline import run_positions, steps_per_bay, uses_steady_start
 from .core.direct import run_direct
 from .core.jit import ensure_compiled
@@ -118,6 +118,7 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
         model = Model()
     elif not isinstance(model, Model):
         raise TypeError(f"simulate_direct() takes a wheelrail.Model, got {type(model).__name__}")
+    model = sized_window(model)
     check_model(model, limits, solver="direct", spring_forces=spring_forces)
     spec = track_load_spec(track_loads, model, solver="direct")
     readout = None if spec is None else direct_readout(model, spec)

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass
 
 from .assembly import assemble_fast
-from .checks import Limits, check_model, raise_for_status
+from .checks import Limits, check_model, sized_window, raise_for_status
 from .errors import ParameterError
 from .timeline import run_time_step, uses_steady_start
 from .core.jit import ensure_compiled
@@ -160,6 +160,7 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         model = Model()
     elif not isinstance(model, Model):
         raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
+    model = sized_window(model)
     check_model(model, limits, solver="fast", spring_forces=spring_forces)
     spec = track_load_spec(track_loads, model, limits=limits)
     if spec is not None:

@@ -985,37 +985,26 @@ def _check_set_no_ops(model, origins) -> None:
 
 
 def _config_speed_note(args, config, over) -> list:
-    """The note that says in km/h the speed a config file gives as a bare number (SI: m/s,
-    where the command line speaks km/h: ``speed = 50`` is 180 km/h)."""
+    """The note that says in km/h the speed a config file gives as a bare whole number (SI:
+    m/s, where the command line speaks km/h: ``speed = 50`` is 180 km/h; a file written by
+    ``wheelrail config`` holds 13.88888888888889, which needs no note)."""
     speed = _section(config, "run").get("speed")
     if ("run.speed" in over or hasattr(args, "speeds") or isinstance(speed, bool)
-            or not isinstance(speed, (int, float))):
-        return []                     # set by an option, by a study's grid, or not a number
+            or not isinstance(speed, (int, float)) or not float(speed).is_integer()):
+        return []                     # set by an option or a study's grid, or not typed whole
     return [f"--config {args.config}: [run] speed = {speed:g} is in m/s (the file is SI): "
             f"{speed / KMH:.4g} km/h; write speed = \"{speed:g} km/h\" if km/h was meant"]
 
 
 def _auto_window(model, new_flat_depths):
     """``model`` with the contact window widened for its deepest new flat when it is too
-    short (:func:`wheelrail.contact.widen_window`), and the note that says so."""
-    from ..contact import widen_window
-    from ..flats import FlatKind
+    short (:func:`wheelrail.contact.auto_window`, the library's policy), and the note that
+    says so."""
+    from ..contact import auto_window
 
-    flats = [model.flat] + [ef.flat for ef in model.irregularities.extra_flats]
-    depths = [fl.depth for fl in flats if fl.kind is FlatKind.NEW]
-    depths += [model.flat.depth if d is None else d for d in new_flat_depths]
-    if not depths:
-        return model, None
-    try:
-        contact = widen_window(model.contact, depths, model.wheel.radius, only_if_too_short=True)
-        if contact == model.contact:
-            return model, None
-        wider = model.replace(contact=contact)
-    except WheelrailError:
-        return model, None            # no valid wider window: check_window says what is wrong
-    return wider, (f"contact window widened to a' = {contact.half_window / MM:g} mm (from "
-                   f"{model.contact.half_window / MM:g} mm) for the new flat "
-                   f"{max(depths) / MM:g} mm deep; --half-window sets it")
+    depths = [model.flat.depth if d is None else d for d in new_flat_depths]
+    wider, note = auto_window(model, depths)
+    return wider, (f"{note}; --half-window sets it" if note else None)
 
 
 def _time_preserving_run_in(merged, config, over):
@@ -1138,6 +1127,19 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):
         model, note = _auto_window(model, new_flat_depths)
         notes += [note] if note else []
+    else:                             # the user's window: one too short is an error
+        from ..checks import check_window
+        from ..flats import Flat
+
+        depths = [model.flat.depth if d is None else d for d in new_flat_depths]
+        cases = [model] + ([model.replace(flat=Flat(kind="new", depth=max(depths),
+                                                    mapping=model.flat.mapping))]
+                           if depths else [])
+        try:
+            for case in cases:        # the model, and the deepest new flat of a study's grid
+                check_window(case)
+        except ParameterError as exc:
+            raise restate(exc, origins) from None
     user_run_out = "run.run_out" in over or "run_out" in _section(config, "run")
     model, note = _cover_run(model, not user_run_out, positions)
     notes += [note] if note else []

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..checks import Limits, check_model, estimate
+from ..checks import Limits, check_model, estimate, sized_window
 from ..timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
 from ..greens import cache_dir, greens_key, moving_greens, table_memory
@@ -548,6 +548,10 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         scheduler = check_scheduler_address(scheduler)
     remote = client is not None or scheduler is not None
     n_local = 1 if remote else _n_workers(workers)
+    if "new" in [str(getattr(f, "value", f)) for f in np.atleast_1d(flats)]:
+        # a default window is sized for the deepest new flat, as in a single run
+        model = sized_window(model, [float(d) for d in np.atleast_1d(depths)]
+                             if depths is not None else ())
     grid = make_grid(model, speeds=speeds, positions=positions, flats=flats, depths=depths,
                      length=length, length_ratio=length_ratio, vary=vary,
                      track_loads=track_loads)
