@@ -365,12 +365,12 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
             f"spring forces (spring_forces=True, --springs) are the forces of the Winkler "
             f"bedding's springs; Contact.model = {model.contact.model.value!r} has none (the "
             f"half-space's result holds its contact area and peak pressure)")
-    check_plausible(model)               # values far outside the usual (unit slips): warnings
     check_time_step(model)
     check_window(model)
     check_track_length(model, solver)
     check_resources(model, limits, solver=solver, spring_forces=spring_forces)
     warn_irregularities_outside(model)   # discrete irregularities the run misses: a warning
+    check_plausible(model)               # values far outside the usual (unit slips): warnings
 
 
 #: the plausibility band of a roughness amplitude (as the field metadata's ``band``): rail and

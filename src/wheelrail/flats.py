@@ -28,7 +28,7 @@ from .core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
 from .errors import ParameterError
 from .validation import coerce_enum, param, validate
 
-__all__ = ["FlatKind", "FlatMapping", "angle_rate", "Flat", "MIN_FLAT_DEPTH", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
+__all__ = ["FlatKind", "FlatMapping", "angle_rate", "Flat", "MIN_FLAT_DEPTH", "PAPER_LENGTH_RATIO", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
            "profile"]
 
 
@@ -93,6 +93,10 @@ def rounded_flat_max_length(depth: float, wheel_radius: float) -> float:
     l0_red = new_flat_length(depth, wheel_radius / 2)
     return min(2 * wheel_radius, wheel_radius * l0 / l0_red)
 
+
+#: the ratio of a rounded flat's length to the new flat of the same depth in the paper
+#: (section 4.3, Figure 9: l = 1.76 l0; its 0.9 mm x 100 mm flat has 100 / 56.9 = 1.758)
+PAPER_LENGTH_RATIO = 1.76
 
 #: the shallowest flat depth [m] accepted: 1 um, below the roughness of a new wheel (a flat
 #: shallower than that has no effect, and at 1e-300 m its length underflows to zero)

@@ -425,12 +425,12 @@ class Run:
         ``time_step``.
     """
 
-    # band=: train speeds 5-400 km/h (a shunting move to a high-speed line), time steps of
-    # 0.1-200 us, run lengths of 1 cm to 50 m, Green's functions of 10-500 ms.
+    # band=: train speeds 5-400 km/h (a shunting move to a high-speed line), run lengths of
+    # 1 cm to 50 m, Green's functions of 10-500 ms (the time step has none: the check of
+    # its contact resonance and the estimate of the run's time bound it).
     speed: float = param(50.0 / 3.6, "m/s", 0.0, 150.0, "train speed", symbol="v",
                          band=(5 / 3.6, 400 / 3.6, "km/h"))
-    time_step: float = param(2e-5, "s", 0.0, 1e-3, "time step", symbol="dt",
-                             band=(1e-7, 2e-4, "us"))
+    time_step: float = param(2e-5, "s", 0.0, 1e-3, "time step", symbol="dt")
     impact_position: float = param(0.2, "-", 0.0, 1.0, "impact position in a bay", lo_open=False, hi_open=True)
     run_in: float = param(2.0, "m", 0.0, 100.0, "run-in distance",
                           band=(0.1, 50.0, "m"))

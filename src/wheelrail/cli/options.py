@@ -383,9 +383,15 @@ def add_model_options(p) -> None:
     p.add_argument("--speed", type=number, metavar="KMH", help="train speed [km/h] (default 50)")
     p.add_argument("--flat", choices=["none", "new", "rounded"], help="wheel flat type (default rounded)")
     p.add_argument("--depth", type=number, metavar="MM", help="flat depth [mm] (default 0.9)")
-    p.add_argument("--length", type=number, metavar="MM",
-                   help="true length of a rounded flat [mm] (default 100; an error with a new "
-                        "flat, whose length follows from its depth)")
+    lengths = p.add_mutually_exclusive_group()
+    lengths.add_argument("--length", type=number, metavar="MM",
+                         help="true length of a rounded flat [mm] (default 100, the paper's "
+                              "0.9 mm flat; with another --depth 1.76 times the new flat's "
+                              "length of that depth, the paper's ratio; an error with a new "
+                              "flat, whose length follows from its depth)")
+    lengths.add_argument("--length-ratio", type=number, metavar="R",
+                         help="rounded flat length = R times the length of the new flat of the "
+                              "same depth (the paper's Figure 9: 1.76)")
     add_impact_position_option(
         p, "fraction of a sleeper bay, measured from a sleeper, at which the wheel centre stands "
            "when phi = 0, i.e. when the flat's centre is at the bottom (default 0.2)")
@@ -1007,6 +1013,57 @@ def _auto_window(model, new_flat_depths):
     return wider, (f"{note}; --half-window sets it" if note else None)
 
 
+def _rounded_length(args, merged, config, over, origins):
+    """The length of a rounded flat from ``--length-ratio``, or from the paper's ratio 1.76
+    when only its depth was given (``--depth 1.2``: the paper's 0.9 mm x 100 mm flat scaled,
+    not 100 mm whatever the depth); ``over`` gets it, and the note that says so (None
+    otherwise: a length given, a depth not given or the default one, a flat not rounded)."""
+    from ..flats import Flat, PAPER_LENGTH_RATIO, new_flat_length
+    from ..parameters import Wheel
+
+    if hasattr(args, "speeds"):
+        return None                   # a study: its --length and --length-ratio are its own
+    flat, wheel = _section(merged, "flat"), _section(merged, "wheel")
+    default = Flat()
+    depth = flat.get("depth", default.depth)
+    radius = wheel.get("radius", Wheel.__dataclass_fields__["radius"].default)
+    ratio = getattr(args, "length_ratio", None)
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0
+           for v in (depth, radius)):
+        return None                   # the validation says what is wrong with them
+    if ratio is not None:
+        if flat.get("kind", default.kind.value) != "rounded":
+            raise ParameterError(f"--length-ratio {_typed(ratio)}: the flat is not rounded; "
+                                 f"--length-ratio sets the length of a rounded flat, a new "
+                                 f"flat's length follows from its depth")
+        if "flat.length" in over:
+            raise ParameterError(f"{origins['flat.length'].text()} and --length-ratio "
+                                 f"{_typed(ratio)} both set flat.length; give one")
+        if not (math.isfinite(ratio) and ratio > 0):
+            raise ParameterError(f"--length-ratio {_typed(ratio)}: outside the valid range "
+                                 f"(1, inf)")
+        l0 = new_flat_length(depth, radius)
+        over["flat.length"] = float(ratio) * l0
+        origins["flat.length"] = Origin("--length-ratio", _typed(ratio), l0, "")
+        return None
+    if (flat.get("kind", default.kind.value) != "rounded" or "flat.length" in over
+            or "length" in _section(config, "flat")
+            or math.isclose(depth, default.depth, rel_tol=1e-9)):
+        return None
+    if "flat.depth" not in over and "depth" not in _section(config, "flat"):
+        return None
+    length = PAPER_LENGTH_RATIO * new_flat_length(depth, radius)
+    over["flat.length"] = length
+    given = origins.get("flat.depth")
+    origins["flat.length"] = Origin(
+        given.option if given else f"--config {getattr(args, 'config', '')}",
+        f"{given.typed if given else ''} (a rounded flat {PAPER_LENGTH_RATIO:g} l0 = "
+        f"{length / MM:.4g} mm long)".strip(), MM, "mm")
+    return (f"rounded flat {depth / MM:g} mm deep: length {length / MM:.4g} mm, the paper's "
+            f"ratio {PAPER_LENGTH_RATIO:g} to the new flat of that depth ({new_flat_length(depth, radius) / MM:.4g} "
+            f"mm; the 0.9 mm flat is 100 mm long); --length or --length-ratio sets it")
+
+
 def _time_preserving_run_in(merged, config, over):
     """With the time-preserving mapping the wheel turns once in 2 pi R / sqrt(2) (1.999 m for
     R = 0.45 m), less than the default run-in of 2 m allows: unless the run-in was given,
@@ -1115,6 +1172,9 @@ def build_model(args, *, new_flat_depths=(), positions=None):
                                      f"{_typed(distance)} both set run.run_out; give one")
             over["run.run_out"] = float(distance) - float(run_in)
             origins["run.run_out"] = Origin("--distance", _typed(distance), 1.0, "m", float(run_in))
+        length_note = _rounded_length(args, merged, config, over, origins)
+        if length_note:
+            merged = merge_layers(config, over)
         irr_over, took = _irregularity_overrides(args, merged)
         over.update(irr_over)
         model = Model.from_layers(config, over)
@@ -1122,7 +1182,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
         raise restate(exc, origins) from None
     _check_no_ops(args, model, took, origins)
     args.origins = origins            # the CLI restates the library's warnings with them
-    notes = [run_in_note] if run_in_note else []
+    notes = [n for n in (run_in_note, length_note) if n]
     notes += _config_speed_note(args, config, over)
     if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):
         model, note = _auto_window(model, new_flat_depths)
