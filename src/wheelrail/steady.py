@@ -344,6 +344,19 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
     NumericalInstabilityError
         The march diverged or did not settle within MAX_BAYS bays.
     """
+    try:
+        return _compute_steady_state(model, greens, tolerance)
+    except NumericalInstabilityError as exc:
+        slips = plausibility(model)
+        if not slips or "unit slips" in str(exc):
+            raise
+        raise NumericalInstabilityError(
+            f"{exc}; but first: the model has values far outside the usual, most likely unit "
+            f"slips: {'; '.join(str(w) for w in slips)}; correct them") from None
+
+
+def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float) -> SteadyState:
+    """The march of :func:`compute_steady_state`."""
     t0 = time.perf_counter()
     rm = round_model(model)
     check_greens(rm, greens)
