@@ -309,8 +309,9 @@ def test_the_window_rule_follows_the_contact_models_wheel():
         need, _ = window_needed(fl, R, Model().replace(model=model).contact)
         assert need - 2e-3 == pytest.approx(half, abs=1e-4)
     assert window_needed(fl, R, Model().replace(model="hertz").contact) == (0.0, 0.0)
+    # a window the user chose (the default is sized automatically, issue 21 item 14)
     with pytest.raises(ParameterError, match="true wheel"):
-        simulate(Model().replace(model="halfspace", kind="new"))
+        simulate(Model().replace(model="halfspace", kind="new", half_window=0.026))
 
 
 # ---------------------------------------------------------------- the figure and the command line

@@ -39,9 +39,9 @@ def read_profile_csv(path, columns=("position [m]", "roughness [m]"), scale=1.0,
     path : str or Path
     columns : pair of str
         Names of the two columns for the error messages.
-    scale : float, m per unit
-        The values are in ``unit`` and multiplied by ``scale`` to m as read (a roughness
-        file in mm: 1e-3).
+    scale : float, -
+        The values are in ``unit`` and multiplied by ``scale`` (m per ``unit``) as read (a
+        roughness file in mm: 1e-3).
     unit : str
         The unit of the values, for the messages.
 
