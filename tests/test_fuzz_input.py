@@ -25,6 +25,8 @@ HOSTILE_SET = [
     "run.speed=10=20",
     "run.speed=",
     "run.speed=\"\"",
+    "run.speed='1'",
+    "run.speed=\"0x10\"",
     "run.speed=\x00",
     "run.speed=1e400 km/h",
     "flat.kind=new; rm -rf /",
@@ -70,7 +72,7 @@ def test_hostile_vary_units_are_refused_in_one_line(argv, capsys):
     assert len(lines) == 1 and lines[0].startswith("wheelrail: error: "), err
 
 
-@pytest.mark.parametrize("text", ['"50 kg"', '"fast"', '"0x10 m/s"', '"50 km/h/h"', '"-inf km/h"'])
+@pytest.mark.parametrize("text", ['"50"', '"50 kg"', '"fast"', '"0x10 m/s"', '"50 km/h/h"', '"-inf km/h"'])
 def test_hostile_config_quantities_are_refused_in_one_line(text, tmp_path, capsys):
     cfg = tmp_path / "m.toml"
     cfg.write_text(f"[run]\nspeed = {text}\n")

@@ -411,10 +411,11 @@ def test_error_not_of_the_variant_reads_as_without_vary(monkeypatch):
     window) gives the message of the same study without vary, not one blaming a variant."""
     monkeypatch.setattr(sweep_mod, "moving_greens", boom)
     kw = dict(speeds=[V100], positions=2, flats="new", depths=[1.2e-3], progress=False)
+    short = coarse_model().replace(half_window=0.024)   # chosen: not sized automatically
     with pytest.raises(ParameterError) as plain:
-        studies.sweep(coarse_model(), **kw)
+        studies.sweep(short, **kw)
     with pytest.raises(ParameterError) as varied:
-        studies.sweep(coarse_model(), **kw, vary={"wheel.preload": [100e3, 120e3]})
+        studies.sweep(short, **kw, vary={"wheel.preload": [100e3, 120e3]})
     assert "Contact.half_window" in str(plain.value)
     assert str(varied.value) == str(plain.value)
 

@@ -82,7 +82,8 @@ def factor(unit: str) -> float:
 def to_si(text: str, unit: str, where: str) -> float:
     """The value of the text ``"120 MN/m"`` in the SI unit ``unit`` (N/m: 1.2e8).
 
-    A bare number is taken as SI already.  The dimension must be that of ``unit``.
+    The text must carry a unit (a bare number is written as a number, not a text, and is
+    SI); its dimension must be that of ``unit``.
 
     Parameters
     ----------
@@ -109,7 +110,10 @@ def to_si(text: str, unit: str, where: str) -> float:
                              field=where, reason=f"is not a number with a unit; give {expected}")
     number, unit_text = float(match.group(1)), match.group(2)
     if not unit_text:
-        return number
+        raise ParameterError(f"{where} = {text!r} is a text without a unit; give a number "
+                             f"(in {unit if unit not in ('', '-') else 'no unit'}) without "
+                             f"quotes or {expected}", field=where,
+                             reason="is a text without a unit")
     import pint
 
     ureg = _registry()

@@ -705,8 +705,12 @@ def parse_set(text: str):
     if not re.fullmatch(r"[A-Za-z0-9_.\[\]]+", key):
         raise ParameterError(f"--set {text!r}: {key!r} is not a key SECTION.FIELD; one --set sets "
                              f"one field to {form}")
-    if len(raw) >= 2 and raw[0] == raw[-1] and raw[0] in "'\"":
+    quoted = len(raw) >= 2 and raw[0] == raw[-1] and raw[0] in "'\""
+    if quoted:                        # a text, as in TOML: a word or a value with its unit
         raw = raw[1:-1].strip()
+        if raw and _SET_TEXT.fullmatch(raw) and not re.match(r"[+-]?0[xob]", raw, re.I):
+            return key, raw
+        raise ParameterError(f"--set {text!r}: one --set sets one field to {form}")
     if raw in ("true", "false"):
         return key, raw == "true"
     if _SET_NUMBER.fullmatch(raw):
@@ -1028,8 +1032,8 @@ def _rounded_length(args, merged, config, over, origins):
     depth = flat.get("depth", default.depth)
     radius = wheel.get("radius", Wheel.__dataclass_fields__["radius"].default)
     ratio = getattr(args, "length_ratio", None)
-    if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0
-           for v in (depth, radius)):
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf
+           for v in (depth, radius)) or not depth < radius / 2:
         return None                   # the validation says what is wrong with them
     if ratio is not None:
         if flat.get("kind", default.kind.value) != "rounded":
