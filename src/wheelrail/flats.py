@@ -38,7 +38,7 @@ from .core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
 from .errors import ParameterError
 from .validation import coerce_enum, param, validate
 
-__all__ = ["FlatKind", "FlatMapping", "angle_scale", "Flat", "MIN_FLAT_DEPTH", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
+__all__ = ["FlatKind", "FlatMapping", "angle_scale", "Flat", "MIN_FLAT_DEPTH", "PAPER_LENGTH_RATIO", "new_flat_length", "rounded_flat_max_length", "FlatGeometry", "flat_geometry", "contour",
            "profile"]
 
 
@@ -110,6 +110,10 @@ def rounded_flat_max_length(depth: float, wheel_radius: float) -> float:
     return min(2 * wheel_radius, wheel_radius * l0 / l0_red)
 
 
+#: the ratio of a rounded flat's length to the new flat of the same depth in the paper
+#: (section 4.3, Figure 9: l = 1.76 l0; its 0.9 mm x 100 mm flat has 100 / 56.9 = 1.758)
+PAPER_LENGTH_RATIO = 1.76
+
 #: the shallowest flat depth [m] accepted: 1 um, below the roughness of a new wheel (a flat
 #: shallower than that has no effect, and at 1e-300 m its length underflows to zero)
 MIN_FLAT_DEPTH = 1e-6
@@ -140,8 +144,11 @@ class Flat:
     """
 
     kind: FlatKind = FlatKind.ROUNDED
-    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", symbol="d", lo_open=False)
-    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l")
+    # band=: flats of 0.05-5 mm (wheels are re-turned at 1-2 mm, EN 15313; 5 mm is extreme)
+    depth: float = param(0.9e-3, "m", MIN_FLAT_DEPTH, 0.01, "flat depth", symbol="d", lo_open=False,
+                         band=(0.05e-3, 5e-3, "mm"))
+    length: float = param(0.1, "m", 0.0, 1.0, "rounded flat length", symbol="l",
+                          band=(0.01, 0.5, "mm"))
     mapping: FlatMapping = FlatMapping.TIME_PRESERVING
 
     def __post_init__(self):

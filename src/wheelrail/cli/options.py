@@ -33,8 +33,8 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
-import tomllib
 from pathlib import Path
 from typing import NamedTuple
 
@@ -66,6 +66,7 @@ __all__ = [
     "check_output",
     "check_input",
     "restate",
+    "restate_warning",
     "MAX_VALUES",
     "NETCDF",
     "FIGURE",
@@ -389,9 +390,15 @@ def add_model_options(p) -> None:
     p.add_argument("--speed", type=number, metavar="KMH", help="train speed [km/h] (default 50)")
     p.add_argument("--flat", choices=["none", "new", "rounded"], help="wheel flat type (default rounded)")
     p.add_argument("--depth", type=number, metavar="MM", help="flat depth [mm] (default 0.9)")
-    p.add_argument("--length", type=number, metavar="MM",
-                   help="true length of a rounded flat [mm] (default 100; an error with a new "
-                        "flat, whose length follows from its depth)")
+    lengths = p.add_mutually_exclusive_group()
+    lengths.add_argument("--length", type=number, metavar="MM",
+                         help="true length of a rounded flat [mm] (default 100, the paper's "
+                              "0.9 mm flat; with another --depth 1.76 times the new flat's "
+                              "length of that depth, the paper's ratio; an error with a new "
+                              "flat, whose length follows from its depth)")
+    lengths.add_argument("--length-ratio", type=number, metavar="R",
+                         help="rounded flat length = R times the length of the new flat of the "
+                              "same depth (the paper's Figure 9: 1.76)")
     add_impact_position_option(
         p, "fraction of a sleeper bay, measured from a sleeper, at which the wheel centre stands "
            "when phi = 0, i.e. when the flat's centre is at the bottom (default 0.2)")
@@ -425,6 +432,10 @@ def add_irregularity_options(p) -> None:
                    help="wheel roughness, forms as --rail-roughness: a file holds one revolution "
                         "(arc length [m] from the reference point, 0 .. 2 pi R); a sine's "
                         "wavelength is rounded to a whole number per revolution")
+    g.add_argument("--roughness-units", choices=["um", "mm", "m"],
+                   help="unit of the roughness column of the FILE.csv sources of "
+                        "--rail-roughness and --wheel-roughness (default m; measured files are "
+                        "often in um); in a config file: units = \"um\" in the file's table")
     g.add_argument("--seed", type=int, metavar="N",
                    help="seed of the spectrum realisations on the command line: the k-th "
                         "spectrum:NAME source (rail first, then wheel; k = 0, 1, ...) uses seed "
@@ -666,9 +677,21 @@ FIELD_OPTIONS = [
 ]
 
 
+#: the one value of ``--set``: a decimal number (``70e6``, ``-5``, ``1_000``), a number with a
+#: unit (``120 MN/m``, ``50 km/h``), a boolean or a plain word (an enum: ``new``,
+#: ``time-preserving``); optionally in quotes
+_SET_NUMBER = re.compile(r"[+-]?(?:\d[\d_]*\.?[\d_]*|\.\d[\d_]*)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan)")
+_SET_TEXT = re.compile(r"[A-Za-z0-9 ._/*^+\-]+")
+
+
 def parse_set(text: str):
-    """``SECTION.FIELD=VALUE`` of ``--set`` as (key, value); VALUE is read as a TOML value
-    (numbers, ``"text"``, ``[..]``), a bare word as a string (``flat.kind=new``).
+    """``SECTION.FIELD=VALUE`` of ``--set`` as (key, value): one field, one value.
+
+    VALUE is a decimal number (SI), a number with a unit (``120 MN/m``: the field's metadata
+    converts it, :func:`wheelrail.units.to_si`), ``true``/``false``, or a plain word for a
+    field of choices (``flat.kind=new``), each optionally in quotes.  Anything else, which
+    TOML would take (a second line with another key, hex or octal integers, escapes, arrays,
+    tables), is refused.
 
     Parameters
     ----------
@@ -677,18 +700,33 @@ def parse_set(text: str):
     Raises
     ------
     ParameterError
-        No ``=`` or no key.
+        No ``=``, no key, or a value that is not one of those forms.
     """
     key, eq, raw = str(text).partition("=")
     key, raw = key.strip(), raw.strip()
     if not eq or not key:
         raise ParameterError(f"--set {text!r}: give SECTION.FIELD=VALUE in SI units, e.g. "
                              f"--set track.pad_stiffness=60e6")
-    try:
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = raw
-    return key, value
+    form = ("one value: a number (SI), a number with a unit ('120 MN/m'), true/false or a "
+            "word for a choice (flat.kind=new)")
+    if not re.fullmatch(r"[A-Za-z0-9_.\[\]]+", key):
+        raise ParameterError(f"--set {text!r}: {key!r} is not a key SECTION.FIELD; one --set sets "
+                             f"one field to {form}")
+    quoted = len(raw) >= 2 and raw[0] == raw[-1] and raw[0] in "'\""
+    if quoted:                        # a text, as in TOML: a word or a value with its unit
+        raw = raw[1:-1].strip()
+        if raw and _SET_TEXT.fullmatch(raw) and not re.match(r"[+-]?0[xob]", raw, re.I):
+            return key, raw
+        raise ParameterError(f"--set {text!r}: one --set sets one field to {form}")
+    if raw in ("true", "false"):
+        return key, raw == "true"
+    if _SET_NUMBER.fullmatch(raw):
+        if re.fullmatch(r"[+-]?\d[\d_]*", raw):
+            return key, int(raw)
+        return key, float(raw)
+    if not raw or not _SET_TEXT.fullmatch(raw) or re.match(r"[+-]?0[xob]", raw, re.IGNORECASE):
+        raise ParameterError(f"--set {text!r}: one --set sets one field to {form}")
+    return key, raw
 
 
 def _typed(value) -> str:
@@ -783,6 +821,44 @@ def restate(exc, origins):
     return type(exc)(f"{origin.text()}: {body}", field=field, reason=reason, valid=valid)
 
 
+def restate_warning(warning, origins) -> str:
+    """The text of a library warning in the user's terms: an
+    :class:`~wheelrail.errors.ImplausibleValueWarning` about a field that an option set
+    quotes the option as typed and gives the likely slip in the option's units (``--depth
+    0.001: Flat.depth = 0.001 mm is far below the usual 0.05-5 mm: did you mean 1 mm?
+    (--depth 1)``); any other warning keeps its text.
+
+    Parameters
+    ----------
+    warning : Warning
+    origins : dict or None
+        ``{"section.field": Origin}`` of the fields that options set (:func:`build_model`).
+    """
+    from ..errors import ImplausibleValueWarning
+    from ..parameters import field_key
+    from ..units import factor
+    from ..validation import slip_message
+
+    field = getattr(warning, "field", None)
+    origin = (origins or {}).get(field_key(field) or "") if field else None
+    if not isinstance(warning, ImplausibleValueWarning) or origin is None:
+        return str(warning)
+    md = warning.metadata
+    if origin.unit is None:                       # --set: SI, or a value with its unit
+        text, suggested = slip_message(field, warning.value, md)
+        if suggested is not None:
+            band_unit = md["band"][2]
+            text += (f" (--set \"{field_key(field)}={suggested / factor(band_unit):g} "
+                     f"{band_unit}\")")
+    else:
+        number = warning.value / origin.factor + origin.offset
+        text, suggested = slip_message(field, warning.value, md,
+                                       typed=(number, origin.unit, origin.factor))
+        if suggested is not None:
+            text += f" ({origin.option} {suggested / origin.factor + origin.offset:g})"
+    return f"{origin.text()}: {text}"
+
+
 def _section(data, name) -> dict:
     sec = data.get(name, {})
     return sec if isinstance(sec, dict) else {}
@@ -807,15 +883,22 @@ def _irregularity_overrides(args, merged):
     if not 0 <= seed < 2 ** 63:
         raise ParameterError(f"--seed {seed}: outside the valid range [0, {2 ** 63 - 1}]")
     k = 0
+    units = getattr(args, "roughness_units", None)
+    files = 0
     for name in ("rail_roughness", "wheel_roughness"):
         texts = getattr(args, name, None) or []
         if texts:
             new = []
             for text in texts:
-                src = source_from_text(text, seed=seed + k)
+                src = source_from_text(text, seed=seed + k, units=units or "m")
+                files += hasattr(src, "path")
                 k += isinstance(src, SpectrumRoughness)
                 new.append(src.to_dict())
             over[f"irregularities.{name}"] = items(name) + new
+    if units is not None and files == 0:
+        raise ParameterError(f"--roughness-units {units}: no roughness file on the command line "
+                             f"uses it (--rail-roughness or --wheel-roughness FILE.csv; a file "
+                             f"in --config has its own units key)")
     if getattr(args, "seed", None) is not None and k == 0:
         raise ParameterError(f"--seed {args.seed}: no spectrum:NAME source on the command line "
                              f"uses it (--rail-roughness or --wheel-roughness spectrum:NAME; a "
@@ -860,7 +943,7 @@ def _irregularity_overrides(args, merged):
     return over, took
 
 
-def _check_no_ops(args, model, took) -> None:
+def _check_no_ops(args, model, took, origins=None) -> None:
     """Options that would have no effect on ``model`` are errors (exit status 2)."""
     from ..flats import FlatKind, new_flat_length
 
@@ -879,29 +962,117 @@ def _check_no_ops(args, model, took) -> None:
     if depth is not None and kind is FlatKind.NONE and not took["depth"]:
         raise ParameterError(f"--depth {_typed(depth)}: a round wheel (--flat none) has no flat; "
                              f"give --flat new or rounded")
+    _check_set_no_ops(model, origins or {})
+
+
+#: the contact fields each contact model uses; a --set of another has no effect
+_CONTACT_USES = {
+    "winkler": {"half_window", "spring_spacing"},
+    "hertz": set(), "hertz-profile": set(),
+    "halfspace": {"half_window", "element_size", "half_width", "rail_transverse_radius",
+                  "wheel_transverse_radius"},
+}
+
+
+def _check_set_no_ops(model, origins) -> None:
+    """A ``--set`` of a field that ``model`` does not use is an error, as ``--length`` is: the
+    length of a flat that is not rounded, the depth of a round wheel, the contact window
+    and grid of a contact model without them."""
+    from ..flats import FlatKind
+
+    kind = model.flat.kind
+    for key, origin in origins.items():
+        if origin.option != "--set":
+            continue
+        why = None
+        if key == "flat.length" and kind is not FlatKind.ROUNDED:
+            why = ("a new flat's length follows from its depth" if kind is FlatKind.NEW
+                   else "a round wheel has no flat")
+            why += "; flat.length is the true length of a rounded flat (flat.kind = rounded)"
+        elif key == "flat.depth" and kind is FlatKind.NONE:
+            why = "a round wheel (flat.kind = none) has no flat; give flat.kind new or rounded"
+        elif key.startswith("contact.") and key.split(".")[1] in set().union(*_CONTACT_USES.values()):
+            contact = model.contact.model.value
+            if key.split(".")[1] not in _CONTACT_USES[contact]:
+                users = sorted(m for m, uses in _CONTACT_USES.items() if key.split(".")[1] in uses)
+                why = (f"the contact model {contact!r} does not use it (it belongs to "
+                       f"{' and '.join(users)}; --contact chooses the model)")
+        if why:
+            raise ParameterError(f"{origin.text()}: would have no effect: {why}")
+
+
+def _config_speed_note(args, config, over) -> list:
+    """The note that says in km/h the speed a config file gives as a bare whole number (SI:
+    m/s, where the command line speaks km/h: ``speed = 50`` is 180 km/h; a file written by
+    ``wheelrail config`` holds 13.88888888888889, which needs no note)."""
+    speed = _section(config, "run").get("speed")
+    if ("run.speed" in over or hasattr(args, "speeds") or isinstance(speed, bool)
+            or not isinstance(speed, (int, float)) or not float(speed).is_integer()):
+        return []                     # set by an option or a study's grid, or not typed whole
+    return [f"--config {args.config}: [run] speed = {speed:g} is in m/s (the file is SI): "
+            f"{speed / KMH:.4g} km/h; write speed = \"{speed:g} km/h\" if km/h was meant"]
 
 
 def _auto_window(model, new_flat_depths):
     """``model`` with the contact window widened for its deepest new flat when it is too
-    short (:func:`wheelrail.contact.widen_window`), and the note that says so."""
-    from ..contact import widen_window
-    from ..flats import FlatKind
+    short (:func:`wheelrail.contact.auto_window`, the library's policy), and the note that
+    says so."""
+    from ..contact import auto_window
 
-    flats = [model.flat] + [ef.flat for ef in model.irregularities.extra_flats]
-    depths = [fl.depth for fl in flats if fl.kind is FlatKind.NEW]
-    depths += [model.flat.depth if d is None else d for d in new_flat_depths]
-    if not depths:
-        return model, None
-    try:
-        contact = widen_window(model.contact, depths, model.wheel.radius, only_if_too_short=True)
-        if contact == model.contact:
-            return model, None
-        wider = model.replace(contact=contact)
-    except WheelrailError:
-        return model, None            # no valid wider window: check_window says what is wrong
-    return wider, (f"contact window widened to a' = {contact.half_window / MM:g} mm (from "
-                   f"{model.contact.half_window / MM:g} mm) for the new flat "
-                   f"{max(depths) / MM:g} mm deep; --half-window sets it")
+    depths = [model.flat.depth if d is None else d for d in new_flat_depths]
+    wider, note = auto_window(model, depths)
+    return wider, (f"{note}; --half-window sets it" if note else None)
+
+
+def _rounded_length(args, merged, config, over, origins):
+    """The length of a rounded flat from ``--length-ratio``, or from the paper's ratio 1.76
+    when only its depth was given (``--depth 1.2``: the paper's 0.9 mm x 100 mm flat scaled,
+    not 100 mm whatever the depth); ``over`` gets it, and the note that says so (None
+    otherwise: a length given, a depth not given or the default one, a flat not rounded)."""
+    from ..flats import Flat, PAPER_LENGTH_RATIO, new_flat_length
+    from ..parameters import Wheel
+
+    if hasattr(args, "speeds"):
+        return None                   # a study: its --length and --length-ratio are its own
+    flat, wheel = _section(merged, "flat"), _section(merged, "wheel")
+    default = Flat()
+    depth = flat.get("depth", default.depth)
+    radius = wheel.get("radius", Wheel.__dataclass_fields__["radius"].default)
+    ratio = getattr(args, "length_ratio", None)
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf
+           for v in (depth, radius)) or not depth < radius / 2:
+        return None                   # the validation says what is wrong with them
+    if ratio is not None:
+        if flat.get("kind", default.kind.value) != "rounded":
+            raise ParameterError(f"--length-ratio {_typed(ratio)}: the flat is not rounded; "
+                                 f"--length-ratio sets the length of a rounded flat, a new "
+                                 f"flat's length follows from its depth")
+        if "flat.length" in over:
+            raise ParameterError(f"{origins['flat.length'].text()} and --length-ratio "
+                                 f"{_typed(ratio)} both set flat.length; give one")
+        if not (math.isfinite(ratio) and ratio > 0):
+            raise ParameterError(f"--length-ratio {_typed(ratio)}: outside the valid range "
+                                 f"(1, inf)")
+        l0 = new_flat_length(depth, radius)
+        over["flat.length"] = float(ratio) * l0
+        origins["flat.length"] = Origin("--length-ratio", _typed(ratio), l0, "")
+        return None
+    if (flat.get("kind", default.kind.value) != "rounded" or "flat.length" in over
+            or "length" in _section(config, "flat")
+            or math.isclose(depth, default.depth, rel_tol=1e-9)):
+        return None
+    if "flat.depth" not in over and "depth" not in _section(config, "flat"):
+        return None
+    length = PAPER_LENGTH_RATIO * new_flat_length(depth, radius)
+    over["flat.length"] = length
+    given = origins.get("flat.depth")
+    origins["flat.length"] = Origin(
+        given.option if given else f"--config {getattr(args, 'config', '')}",
+        f"{given.typed if given else ''} (a rounded flat {PAPER_LENGTH_RATIO:g} l0 = "
+        f"{length / MM:.4g} mm long)".strip(), MM, "mm")
+    return (f"rounded flat {depth / MM:g} mm deep: length {length / MM:.4g} mm, the paper's "
+            f"ratio {PAPER_LENGTH_RATIO:g} to the new flat of that depth ({new_flat_length(depth, radius) / MM:.4g} "
+            f"mm; the 0.9 mm flat is 100 mm long); --length or --length-ratio sets it")
 
 
 def _cover_run(model, extend, positions):
@@ -1022,6 +1193,9 @@ def build_model(args, *, new_flat_depths=(), positions=None):
                                      f"{_typed(distance)} both set run.run_out; give one")
             over["run.run_out"] = float(distance) - float(run_in)
             origins["run.run_out"] = Origin("--distance", _typed(distance), 1.0, "m", float(run_in))
+        length_note = _rounded_length(args, merged, config, over, origins)
+        if length_note:
+            merged = merge_layers(config, over)
         irr_over, took = _irregularity_overrides(args, merged)
         over.update(irr_over)
         user_run_in = ("run.run_in" in over or "run_in" in _section(config, "run")
@@ -1029,11 +1203,26 @@ def build_model(args, *, new_flat_depths=(), positions=None):
         model, run_in_note = _fit_run_in(config, over, user_run_in)
     except (ParameterError, ConfigError) as exc:
         raise restate(exc, origins) from None
-    _check_no_ops(args, model, took)
-    notes = [run_in_note] if run_in_note else []
+    _check_no_ops(args, model, took, origins)
+    args.origins = origins            # the CLI restates the library's warnings with them
+    notes = [n for n in (run_in_note, length_note) if n]
+    notes += _config_speed_note(args, config, over)
     if "contact.half_window" not in over and "half_window" not in _section(config, "contact"):
         model, note = _auto_window(model, new_flat_depths)
         notes += [note] if note else []
+    else:                             # the user's window: one too short is an error
+        from ..checks import check_window
+        from ..flats import Flat
+
+        depths = [model.flat.depth if d is None else d for d in new_flat_depths]
+        cases = [model] + ([model.replace(flat=Flat(kind="new", depth=max(depths),
+                                                    mapping=model.flat.mapping))]
+                           if depths else [])
+        try:
+            for case in cases:        # the model, and the deepest new flat of a study's grid
+                check_window(case)
+        except ParameterError as exc:
+            raise restate(exc, origins) from None
     user_run_out = "run.run_out" in over or "run_out" in _section(config, "run")
     model, note = _cover_run(model, not user_run_out, positions)
     notes += [note] if note else []
