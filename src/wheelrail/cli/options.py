@@ -1108,10 +1108,13 @@ def _fit_run_in(config, over, user_run_in):
             probe = Model.from_layers(config, {**over, "run.run_in": 0.1})
         except WheelrailError:
             raise exc from None
+        default = Model().run.run_in
+        one_turn = run_in_limit(probe.flat, probe.wheel.radius)
+        if not probe.irregularities.extra_flats or one_turn < default:
+            raise                     # not the extra flats: the wheel itself is too small
         run_in = math.floor(run_in_limit(probe) * 10 + 1e-9) / 10
         if run_in < 0.1:
             raise
-        default = Model().run.run_in
         over["run.run_in"] = run_in
         return Model.from_layers(config, over), (
             f"run-in shortened to {run_in:g} m (from {default:g} m) so that no earlier impact "
