@@ -17,7 +17,7 @@ PACKAGE = SRC / "wheelrail"
 
 #: (layer, module prefixes), lowest first
 LAYERS = [
-    ("foundation", ["wheelrail.errors", "wheelrail.validation", "wheelrail.units",
+    ("foundation", ["wheelrail.errors", "wheelrail.validation", "wheelrail.units", "wheelrail.html",
                     "wheelrail.kernel_cache",
                     "wheelrail._version"]),
     ("kernels", ["wheelrail.core"]),

@@ -36,6 +36,7 @@ from typing import Any
 
 from .errors import ConfigError, ParameterError, WheelrailWarning
 from .flats import Flat, FlatKind, FlatMapping, angle_rate, new_flat_length, rounded_flat_max_length
+from .html import model_table
 from .irregularities import Irregularities
 from .validation import coerce_enum, param, range_text, validate
 
@@ -900,6 +901,11 @@ class Model:
         """Write the model to a TOML file that :meth:`from_toml` reads back unchanged (the
         text of :meth:`to_toml_text`, with units and valid ranges as comments)."""
         Path(path).write_text(self.to_toml_text(), encoding="utf-8")
+
+    def _repr_html_(self) -> str:
+        """The parameters as an HTML table for Jupyter: each field with its symbol, value,
+        unit and valid range (:func:`wheelrail.html.model_table`)."""
+        return model_table(self)
 
     def attrs(self) -> dict[str, Any]:
         """Flat {section_field: value} dict for NetCDF attributes (numbers and strings only).

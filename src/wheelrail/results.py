@@ -14,9 +14,10 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
+from .html import figures_table, format_value
 
 __all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
-           "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
+           "netcdf_encoding", "is_study", "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
@@ -282,6 +283,56 @@ def _track_load_summary(ds: xr.Dataset) -> dict:
     return out
 
 
+def is_study(ds: xr.Dataset) -> bool:
+    """Whether a Dataset is a parameter study of :func:`wheelrail.sweep` (one ``max_force``
+    per run) rather than one result of :func:`wheelrail.simulate` (a ``contact_force`` over
+    time).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    """
+    return "max_force" in ds and "contact_force" not in ds
+
+
+def study_figures(ds: xr.Dataset) -> dict:
+    """Key figures of a parameter study: forces in kN.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.sweep`.
+
+    Returns
+    -------
+    dict with ``n_runs``, ``max_force_kN`` (the highest maximum force of all runs), ``at``
+    (the coordinates of that run, a dict: flat, depth [m], speed [km/h], position and any
+    varied field), ``min_force_kN`` (the lowest minimum force), ``runs_with_loss_of_contact``
+    and, with track loads, ``max_pad_force_kN``, ``max_ballast_force_kN`` and
+    ``max_bending_moment_kNm``.
+    """
+    peak = ds["max_force"]
+    index = np.unravel_index(int(np.nanargmax(peak.values)), peak.shape)
+    at = {}
+    for dim, i in zip(peak.dims, index):
+        value = ds[dim].values[i]
+        if dim == "speed":
+            at["speed_kmh"] = round(float(value) * 3.6, 9)
+        elif isinstance(value, (float, np.floating)):
+            at[dim] = float(value)
+        else:
+            at[dim] = str(value)
+    out = dict(n_runs=int(peak.size), max_force_kN=float(peak.values[index]) / 1e3, at=at,
+               min_force_kN=float(np.nanmin(ds["min_force"].values)) / 1e3,
+               runs_with_loss_of_contact=int(np.asarray(ds["loss_of_contact"].values).sum()))
+    for name, key, scale in (("max_pad_force", "max_pad_force_kN", 1e3),
+                             ("max_ballast_force", "max_ballast_force_kN", 1e3),
+                             ("max_bending_moment", "max_bending_moment_kNm", 1e3)):
+        if name in ds:
+            out[key] = float(np.nanmax(ds[name].values)) / scale
+    return out
+
+
 def netcdf_encoding(ds: xr.Dataset, complevel: int = 4) -> dict:
     """NetCDF encoding that compresses every numeric array (zlib, lossless).
 
@@ -313,6 +364,21 @@ class WheelrailAccessor:
     def summary(self) -> dict:
         """See :func:`summary`."""
         return summary(self._ds)
+
+    def _repr_html_(self) -> str:
+        """The summary as an HTML table for Jupyter (the Dataset's own repr stays xarray's):
+        a result's :func:`summary`, or a study's :func:`study_figures`, with the peak force
+        [kN] in the caption."""
+        if is_study(self._ds):
+            figures = study_figures(self._ds)
+            where = ", ".join(f"{k} = {v}" for k, v in figures.pop("at").items())
+            caption = (f"wheelrail parameter study, {figures['n_runs']} runs: peak "
+                       f"{format_value(figures['max_force_kN'])} kN ({where})")
+        else:
+            figures = summary(self._ds)
+            caption = (f"wheelrail result: peak {format_value(figures['max_force_kN'])} kN "
+                       f"at x = {format_value(figures['x_max_force_m'])} m")
+        return figures_table(figures, caption)
 
     def plot(self, path=None, **kwargs):
         """Displacements and contact force over x (like the paper's Figure 7).
