@@ -1,6 +1,11 @@
 # Two commands do everything on a fresh machine with Python >= 3.11 and pip:
 #   make demo   set up .venv with pinned dependencies, run the paper's default case, write its figure
 #   make test   the same set-up, then the test suite
+# and the documentation:
+#   make docs        the same set-up and the pinned docs tools (requirements/docs.txt), then the
+#                    HTML site into build/docs/html (offline; examples run, warnings are errors)
+#   make docs-check  the site opened in headless Chromium (installed from Debian's packages if
+#                    missing): screenshots into build/docs/screenshots, broken links fail
 # the first interpreter that runs and is >= 3.11 (a pyenv shim of a version that is not
 # installed is found by `command -v` but does not run); 3.11 first, the version the lock is
 # tested with
@@ -14,6 +19,8 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    := out
+DOCS_STAMP := $(VENV)/.docs-installed
+DOCS_HTML  := build/docs/html
 # exits 0 on Python >= 3.11 (pyproject's requires-python), 1 on an older one
 IS_311 := -c "import sys; sys.exit(sys.version_info < (3, 11))"
 
@@ -23,7 +30,7 @@ ifneq ($(shell $(PY) $(IS_311) >/dev/null 2>&1 && echo ok),ok)
 $(STAMP): FORCE
 endif
 
-.PHONY: demo test bench setup clean FORCE
+.PHONY: demo test bench setup docs docs-check chromium clean FORCE
 
 setup: $(STAMP)
 
@@ -47,10 +54,27 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -n 2 -q
 
+$(DOCS_STAMP): $(STAMP) requirements/docs.txt
+	$(PY) -m pip install --quiet -r requirements/docs.txt
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	$(PY) -m sphinx -b html -W --keep-going -q docs $(DOCS_HTML)
+	@echo "make: the site is in $(DOCS_HTML)/index.html"
+
+# Chromium from Debian's packages, for docs-check (root, or run it yourself with sudo)
+chromium:
+	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+
+docs-check: docs chromium
+	$(PY) tests/docs_check.py $(DOCS_HTML) build/docs/screenshots
+
 bench: $(STAMP)
 	$(PY) benchmarks/bench_single.py
 
 clean:
-	rm -rf $(VENV) $(OUT) .wheelrail-cache
+	rm -rf $(VENV) $(OUT) .wheelrail-cache build/docs docs/api/generated docs/auto_examples \
+	    docs/sg_execution_times.rst
 
 FORCE:

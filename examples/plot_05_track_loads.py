@@ -31,7 +31,8 @@ for i, x_s in enumerate(ds.sleeper_x.values):
     ax.plot(ds.x, ds.pad_force.isel(sleeper=i) / 1e3, label=f"sleeper at x = {x_s:.2f} m")
 ax.plot(ds.x, ds.contact_force / 1e3, "k", lw=0.8, label="contact force")
 ax.axvline(ds.attrs["x_impact"], color="0.5", lw=0.8)
-ax.set(xlabel="wheel centre position x [m]", ylabel="force [kN]", xlim=(-0.7, 1.3),
+ax.set(xlabel="wheel centre position x [m]", ylabel="force [kN]",
+       xlim=(float(ds.x[0]), float(ds.x[-1])),
        title="rounded flat 0.9 mm, 50 km/h: pad forces")
 ax.legend(fontsize=8)
 ax.grid(True, lw=0.3)

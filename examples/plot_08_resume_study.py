@@ -13,6 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 import wheelrail as wr
@@ -52,3 +53,16 @@ print(f"read back in {time.perf_counter() - t0:.2f} s, "
 # The highest force over the impact positions [kN], per flat and speed [km/h]:
 env = wr.envelopes(study).squeeze()
 print((env.max_force / 1e3).assign_coords(speed=env.speed * 3.6).round(1).to_pandas())
+
+# %%
+# The study drawn: the highest and lowest force over the impact positions, over speed.
+fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
+for flat in env.flat.values:
+    e = env.sel(flat=flat)
+    ax.fill_between(e.speed * 3.6, e.max_force_lowest / 1e3, e.max_force / 1e3, alpha=0.3)
+    ax.plot(e.speed * 3.6, e.max_force / 1e3, "o-", label=f"{flat}: highest maximum")
+ax.set(xlabel="train speed [km/h]", ylabel="contact force [kN]",
+       title="the resumed study: maximum force over the impact positions")
+ax.legend(fontsize=8)
+ax.grid(True, lw=0.3)
+plt.show()

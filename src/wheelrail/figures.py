@@ -1,24 +1,24 @@
 """The paper's figures: data from the public API, drawing in :mod:`wheelrail.plotting`.
 
-=============  =================================================================================
-name           content
-=============  =================================================================================
-``greens``     wheel Green's function and the track's moving Green's functions at 50, 100 and
-               150 km/h for excitation at midspan (paper Fig. 4)
-``receptance`` track point receptance at midspan and above a sleeper
-``fig6``       maximum and minimum force over speed, 20-200 km/h, 40 impact positions, rounded
-               flat 0.9 mm x 100 mm and new flat 0.9 mm (paper Fig. 6)
-``fig7``       displacements and contact force over x at 50 and 150 km/h, rounded flat, impact
-               position 0.2 (paper Fig. 7)
-``fig8``       force distribution in the contact zone over x and x' at 50 and 150 km/h (Fig. 8)
-``fig9``       maximum and minimum force over depth at 100 km/h, new and rounded flats with
-               l = 1.76 l0 (paper Fig. 9)
-``map``        highest force over the impact positions as contours over speed and depth, one
-               panel per flat type, with the contour line of a force limit (a finished study)
-``contact-     Figure 6 for each contact model (:data:`CONTACT_SERIES`: the Winkler bedding
-models``       with both mappings of the flat, the two Hertz springs, the half-space), one
-               panel per flat type
-=============  =================================================================================
+==================  =================================================================================
+name                content
+==================  =================================================================================
+``greens``          wheel Green's function and the track's moving Green's functions at 50, 100 and
+                    150 km/h for excitation at midspan (paper Fig. 4)
+``receptance``      track point receptance at midspan and above a sleeper
+``fig6``            maximum and minimum force over speed, 20-200 km/h, 40 impact positions, rounded
+                    flat 0.9 mm x 100 mm and new flat 0.9 mm (paper Fig. 6)
+``fig7``            displacements and contact force over x at 50 and 150 km/h, rounded flat, impact
+                    position 0.2 (paper Fig. 7)
+``fig8``            force distribution in the contact zone over x and x' at 50 and 150 km/h (Fig. 8)
+``fig9``            maximum and minimum force over depth at 100 km/h, new and rounded flats with
+                    l = 1.76 l0 (paper Fig. 9)
+``map``             highest force over the impact positions as contours over speed and depth, one
+                    panel per flat type, with the contour line of a force limit (a finished study)
+``contact-models``  Figure 6 for each contact model (:data:`CONTACT_SERIES`: the Winkler bedding
+                    with both mappings of the flat, the two Hertz springs, the half-space), one
+                    panel per flat type
+==================  =================================================================================
 
 ``track-loads`` draws the pad and ballast forces of the sleepers around the impact over x for
 one run (default Figure 7(a)'s: rounded flat, 50 km/h, impact position 0.2); ``fig6``
