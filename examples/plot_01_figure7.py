@@ -14,7 +14,11 @@ import matplotlib.pyplot as plt
 import wheelrail as wr
 
 model = wr.Model().replace(mapping="paper")          # the paper's flat mapping
-print(model.flat)
+
+# %%
+# In Jupyter, and here, a model shows its parameters as a table: each field with the
+# paper's symbol, its value and unit (SI) and its valid range.
+model
 
 # %%
 # One simulation per speed.  The first one in a fresh environment compiles the kernels
@@ -26,6 +30,11 @@ for kmh in (50, 150):
     s = wr.summary(ds)
     print(f"{kmh:3d} km/h: peak {s['max_force_kN']:.1f} kN at x = {s['x_max_force_m']:.3f} m, "
           f"lowest {s['min_force_kN']:.1f} kN, loss of contact: {s['loss_of_contact']}")
+
+# %%
+# A result's accessor shows its summary, the peak in kN first (the Dataset itself shows as
+# xarray shows it).
+results[50].wheelrail
 
 # %%
 # The result is an xarray Dataset over time, with the wheel position ``x`` [m] as a

@@ -7,8 +7,10 @@ here that opens a page in Chromium is skipped where Chromium is not installed.
 """
 
 import importlib.util
+import os
 import re
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -125,3 +127,41 @@ def test_the_cli_reference_is_the_parsers_help():
     for text in texts.values():      # 80 columns, but for a usage item argparse cannot break
         assert all(len(line) <= 80 or len(re.split(r"\s+(?=\[)", line.strip())) == 1
                    for line in text.splitlines())
+
+
+def _make_tree(tmp_path):
+    for name in ("Makefile", "pyproject.toml", "requirements/lock.txt", "requirements/docs.txt"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / name, tmp_path / name)
+    (tmp_path / ".venv" / "bin").mkdir(parents=True)
+    (tmp_path / ".venv" / "bin" / "python").symlink_to(sys.executable)
+    later = (tmp_path / "requirements" / "docs.txt").stat().st_mtime + 10
+    for stamp in (".installed", ".docs-installed"):
+        (tmp_path / ".venv" / stamp).touch()
+        os.utime(tmp_path / ".venv" / stamp, (later, later))
+    return later
+
+
+def _plan(tmp_path, target):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    r = subprocess.run(["make", "--no-print-directory", "-n", target], cwd=tmp_path, env=env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="make is not installed")
+def test_make_docs_installs_the_pinned_tools_once_and_builds_strictly(tmp_path):
+    later = _make_tree(tmp_path)
+    plan = _plan(tmp_path, "docs")
+    assert "pip install" not in plan                            # installed: only the build
+    assert "-m sphinx -b html -W" in plan and "docs build/docs/html" in plan
+    os.utime(tmp_path / "requirements" / "docs.txt", (later + 10, later + 10))
+    plan = _plan(tmp_path, "docs").splitlines()
+    install = [i for i, line in enumerate(plan)
+               if "pip install --quiet -r requirements/docs.txt" in line]
+    build = [i for i, line in enumerate(plan) if "-m sphinx" in line]
+    assert install and build and install[0] < build[0]         # a changed pin reinstalls first
+    check = _plan(tmp_path, "docs-check")
+    assert "tests/docs_check.py build/docs/html build/docs/screenshots" in check
+    assert check.index("-m sphinx") < check.index("docs_check.py")   # built before checked
