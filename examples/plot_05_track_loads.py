@@ -20,7 +20,8 @@ for kmh in (50, 150):
           f"pad {s['max_pad_force_kN']:.1f} kN (static {s['static_pad_force_kN']:.1f} kN, "
           f"factor {s['pad_force_factor']:.2f}); "
           f"ballast {s['max_ballast_force_kN']:.1f} kN (factor {s['ballast_force_factor']:.2f}); "
-          f"moment {s['max_bending_moment_kNm']:.1f} kN m (factor {s['bending_moment_factor']:.2f})")
+          f"moment {s['max_bending_moment_kNm']:.1f} kN m "
+          f"(factor {s['bending_moment_factor']:.2f})")
 
 # %%
 # The pad force of each sleeper over the wheel position, at 50 km/h.  The sleepers are

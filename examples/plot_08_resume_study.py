@@ -40,7 +40,8 @@ counts = []
 t0 = time.perf_counter()
 study = wr.sweep(model, **grid, out=out, workers=1,
                  progress=lambda done, total: counts.append(done))
-print(f"the count went on from {counts[0] - 1} to {counts[-1]} runs; resumed and finished in {time.perf_counter() - t0:.2f} s; in the folder:",
+print(f"the count went on from {counts[0] - 1} to {counts[-1]} runs, "
+      f"finished in {time.perf_counter() - t0:.2f} s; in the folder:",
       sorted(p.name for p in out.parent.iterdir()))
 
 # %%

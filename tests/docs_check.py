@@ -187,7 +187,7 @@ def chromium_command(profile: str) -> list[str]:
     return [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
             "--no-first-run", "--disable-background-networking", "--disable-component-update",
             "--disable-sync", "--hide-scrollbars", f"--user-data-dir={profile}",
-            "--window-size=1280,1400"]
+            "--window-size=1440,1400"]
 
 
 def render_problems(root: Path, shots: Path, pages=MAIN_PAGES) -> list[str]:

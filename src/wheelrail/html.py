@@ -96,7 +96,8 @@ def model_table(model, sections=("wheel", "track", "contact", "flat", "run")) ->
                              md["doc"]))
             elif isinstance(value, enum.Enum):
                 choices = ", ".join(str(k.value) for k in type(value))
-                rows.append((name, f.name, "", value, "-", f"one of {choices}", ""))
+                rows.append((name, f.name, "", value, "-", f"one of {choices}",
+                             f"a choice ({type(value).__name__})"))
             else:
                 rows.append((name, f.name, "", value, "-", "", ""))
     irr = getattr(model, "irregularities", None)
