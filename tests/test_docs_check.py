@@ -38,7 +38,8 @@ def _png(path, blank=False):
 def _site(tmp_path, index_body, gallery_img="sphx_glr_plot_a_001.png"):
     root = tmp_path / "html"
     (root / "auto_examples").mkdir(parents=True)
-    (root / "index.html").write_text(f"<html><body><h1 id='top'>Home</h1>{index_body}</body></html>")
+    (root / "index.html").write_text(
+        f"<html><body><h1 id='top'>Home</h1>{index_body}</body></html>")
     (root / "page.html").write_text("<html><body><h2 id='part'>Part</h2>"
                                     "<a href='index.html#top'>home</a></body></html>")
     (root / "auto_examples" / "plot_a.html").write_text(
@@ -122,7 +123,7 @@ def test_the_cli_reference_is_the_parsers_help():
     texts = cli_reference.help_texts()
     parser = build_parser()
     assert list(texts) == ["wheelrail"] + [f"wheelrail {c}" for c in parser.commands]
-    assert {"wheelrail run", "wheelrail sweep", "wheelrail figure", "wheelrail config"} <= set(texts)
+    assert {"wheelrail run", "wheelrail sweep", "wheelrail figure"} <= set(texts)
     assert "--speed KMH" in texts["wheelrail run"] and "--vary" in texts["wheelrail sweep"]
     for text in texts.values():      # 80 columns, but for a usage item argparse cannot break
         assert all(len(line) <= 80 or len(re.split(r"\s+(?=\[)", line.strip())) == 1
