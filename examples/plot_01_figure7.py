@@ -4,16 +4,17 @@ The paper's Figure 7: one impact of a rounded flat
 
 A rounded wheel flat 0.9 mm deep and 100 mm long hits the rail at 50 and 150 km/h, the wheel
 centre 0.2 sleeper bays after a sleeper when the flat's centre is at the bottom: the case of
-Figure 7 of Pieringer, Kropp and Nielsen.  The flat is mapped onto the reduced wheel as the
-paper does (``Flat.mapping = "paper"``), so the peaks compare with the paper's 207 kN and
-192 kN.
+Figure 7 of Pieringer, Kropp and Nielsen.  ``Model.paper()`` is the paper's model exactly
+(its mapping of the flat onto the reduced wheel, ``Flat.mapping = "paper"``), so the peaks
+compare with the paper's 207 kN and 192 kN; the default ``Model()`` lets the flat pass the
+contact in its true time, which matters at speed.
 """
 
 import matplotlib.pyplot as plt
 
 import wheelrail as wr
 
-model = wr.Model().replace(mapping="paper")          # the paper's flat mapping
+model = wr.Model.paper()                            # the paper's settings exactly
 
 # %%
 # In Jupyter, and here, a model shows its parameters as a table: each field with the

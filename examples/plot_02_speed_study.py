@@ -20,7 +20,7 @@ QUICK = os.environ.get("WHEELRAIL_EXAMPLES_QUICK") == "1"      # the test suite'
 speeds_kmh = np.arange(20, 201, 90 if QUICK else 20)
 positions = 2 if QUICK else 8
 
-model = wr.Model().replace(mapping="paper")
+model = wr.Model()
 study = wr.sweep(model, speeds=speeds_kmh / 3.6, positions=positions,
                  flats=("new", "rounded"), workers=1, progress=False)
 print(study)

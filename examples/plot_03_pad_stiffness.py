@@ -18,7 +18,7 @@ import wheelrail as wr
 QUICK = os.environ.get("WHEELRAIL_EXAMPLES_QUICK") == "1"
 pads = np.array([60e6, 240e6] if QUICK else [60e6, 90e6, 120e6, 180e6, 240e6, 360e6])   # N/m
 
-model = wr.Model().replace(mapping="paper")
+model = wr.Model()
 study = wr.sweep(model, speeds=100 / 3.6, positions=2 if QUICK else 4,
                  vary={"track.pad_stiffness": pads}, workers=1, progress=False)
 

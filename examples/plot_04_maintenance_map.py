@@ -23,7 +23,7 @@ LIMIT = 250e3                                        # N, the force a flat may c
 
 # a new flat 2 mm deep has its corners 30 mm either side of its centre on the reduced wheel:
 # the contact window (half-length, m) must reach beyond them (the command line widens it itself)
-model = wr.Model().replace(mapping="paper", half_window=0.04)
+model = wr.Model().replace(half_window=0.04)
 study = wr.sweep(model, speeds=speeds_kmh / 3.6, depths=depths_mm / 1e3,
                  positions=2 if QUICK else 4, flats=("new", "rounded"), length_ratio=1.76,
                  workers=1, progress=False)

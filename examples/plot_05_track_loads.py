@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 
 import wheelrail as wr
 
-model = wr.Model().replace(mapping="paper")
+model = wr.Model()
 for kmh in (50, 150):
     s = wr.summary(wr.simulate(model.replace(speed=kmh / 3.6), track_loads=True))
     print(f"{kmh} km/h: contact {s['max_force_kN']:.1f} kN; "

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 
 import wheelrail as wr
 
-base = wr.Model().replace(mapping="paper", speed=100 / 3.6)
+base = wr.Model().replace(speed=100 / 3.6)
 results = {}
 for name in ("winkler", "hertz", "hertz-profile", "halfspace"):
     results[name] = ds = wr.simulate(base.replace(model=name))

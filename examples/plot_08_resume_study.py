@@ -20,7 +20,7 @@ import wheelrail as wr
 
 out = Path(tempfile.mkdtemp()) / "speeds.nc"
 grid = dict(speeds=np.array([40, 80, 120, 160]) / 3.6, positions=4, flats=("new", "rounded"))
-model = wr.Model().replace(mapping="paper")
+model = wr.Model()
 
 
 def stop_after_10_runs(done, total):

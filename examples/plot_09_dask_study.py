@@ -15,7 +15,7 @@ from dask.distributed import Client, LocalCluster
 
 import wheelrail as wr
 
-model = wr.Model().replace(mapping="paper")
+model = wr.Model()
 grid = dict(speeds=np.array([60, 120, 180]) / 3.6, positions=4, flats=("new",))
 
 with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
