@@ -47,7 +47,7 @@ from .greens import moving_greens
 from .parameters import Model
 from .results import summary
 from .solver import simulate
-from .studies import envelopes, sweep
+from .studies import check_study, envelopes, sweep
 from .track_loads import TrackLoads
 from .units import KMH, MM
 
@@ -116,6 +116,17 @@ def _model(model):
 _STUDY_DIMS = ("flat", "depth", "speed", "position")
 
 
+def _check_stored(ds, where: str) -> None:
+    """ParameterError when a study read from ``where`` fails its checksums
+    (:func:`wheelrail.studies.check_study`): altered numbers or attributes are not drawn."""
+    if "max_force" not in ds.data_vars or "study_key" not in ds.attrs:
+        return                               # not a study: the caller says what it holds
+    why = check_study(ds)
+    if why is not None:
+        raise ParameterError(f"{where} holds a study, but {why}: it is not drawn; run the study "
+                             f"again (wheelrail sweep --out FILE.nc)")
+
+
 def _load_study(study, name: str):
     """A finished study for the figure ``name`` (fig6: over speed; fig9: over depth at one
     speed): the Dataset itself, or read from a NetCDF file; ParameterError naming the file
@@ -134,6 +145,7 @@ def _load_study(study, name: str):
             raise ParameterError(f"{where} is not a NetCDF file that wheelrail can read "
                                  f"({type(exc).__name__}); give the study of 'wheelrail sweep "
                                  f"--out'{alt}") from None
+        _check_stored(study, where)
     missing = [d for d in _STUDY_DIMS if d not in study.dims]
     if missing or "max_force" not in study.data_vars:
         if "contact_force" in study.data_vars:
@@ -832,9 +844,16 @@ def _load_contact_models(study):
     if isinstance(study, (str, Path)):
         import xarray as xr
 
-        with xr.open_dataset(study) as f:
-            ds = f.load()
         where = str(study)
+        try:
+            with xr.open_dataset(study) as f:
+                ds = f.load()
+        except (ValueError, OSError) as exc:
+            if isinstance(exc, (FileNotFoundError, PermissionError, IsADirectoryError)):
+                raise                        # missing or unreadable: the file system's error
+            raise ParameterError(f"{where} is not a NetCDF file that wheelrail can read "
+                                 f"({type(exc).__name__}); give the study of 'wheelrail figure "
+                                 f"contact-models --save FILE.nc'") from None
     else:
         ds, where = study, "the study"
     if "contact" not in ds.dims or "max_force" not in ds or "speed" not in ds.dims:

@@ -69,8 +69,12 @@ loss of contact exactly where min_force = 0); the records of a sidecar whose hea
 damaged are still recovered one by one.  A sidecar that is not intact gives a
 ``WheelrailWarning``, is rewritten with its verified records and, when some of its lines
 were not used, first moved aside (``NAME.damaged``): no finished run is dropped silently.
-A finished study in ``out`` is used only if its key, its checksum (:func:`study_checksum`),
-its coordinates and its numbers check; else it is computed again, with a warning.
+A finished study in ``out`` is used only if its key, its checksums (:func:`study_checksum`
+of its numbers and coordinates, :func:`attrs_checksum` of its attributes), its coordinates
+and its numbers check; else it is computed again, with a warning.  The figures refuse a
+study file that fails its checksums (:func:`check_study`).  One study at a time writes to
+``out``: a second one started on it is refused while the first runs (a lock file
+``.NAME.lock`` beside it holds the first's process id).
 
 The study's hash covers the varied keys and values too (the base model's values of the
 varied fields do not count: the grid sets them).
@@ -101,7 +105,7 @@ Modules (each imports only from those above it)
 
 from .grid import MAX_RUNS, STUDY_SCHEMA, StudyGrid, make_grid, vary_keys
 from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, check_results,
-                    read_sidecar, sidecar_path, study_checksum)
+                    attrs_checksum, check_study, read_sidecar, sidecar_path, study_checksum)
 from .progress import ProgressBar
 from .backends import Backend
 from .sweep import sweep
@@ -120,6 +124,8 @@ __all__ = [
     "read_sidecar",
     "check_results",
     "study_checksum",
+    "attrs_checksum",
+    "check_study",
     "STUDY_SCHEMA",
     "MAX_RUNS",
     "RESULT_VARIABLES",

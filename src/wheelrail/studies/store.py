@@ -16,8 +16,11 @@ points, each over the whole run.  Such a study also holds the static values of t
 * ``_Recorder``: collects finished runs into the result arrays of shape (flat, depth, speed,
   position, *vary), the sidecar and the progress bar;
 * ``_dataset``: the study's xarray Dataset from the result arrays, with a checksum of its
-  variables and coordinates (``study_checksum``, :func:`study_checksum`); ``_write_netcdf``
-  and ``_load_finished`` write a finished study to NetCDF and read it back, verified.
+  variables and coordinates (``study_checksum``, :func:`study_checksum`) and one of its
+  other attributes (``attrs_checksum``, :func:`attrs_checksum`), both verified by
+  :func:`check_study`; ``_write_netcdf`` and ``_load_finished`` write a finished study to
+  NetCDF and read it back, verified;
+* :func:`study_lock`: one study at a time writes to an output file (a lock file beside it).
 
 Nothing stored is trusted: a sidecar record or a finished study that fails its checksum or
 the checks of :func:`check_results`, or that was stored for another grid, is not used (the
@@ -40,13 +43,14 @@ import xarray as xr
 
 from .._version import __version__
 from ..assembly import FORCE_LIMIT_FACTOR
+from ..errors import ParameterError
 from ..flats import FlatKind
 from ..parameters import Model
 from ..results import netcdf_encoding
 from .grid import _SWEPT, STUDY_SCHEMA, StudyGrid, vary_metadata
 
 __all__ = ["sidecar_path", "read_sidecar", "check_results", "study_checksum",
-           "RESULT_VARIABLES", "TRACK_LOAD_RESULTS", "STATIC_LOAD_VARIABLES"]
+           "attrs_checksum", "check_study", "study_lock", "lock_path", "RESULT_VARIABLES", "TRACK_LOAD_RESULTS", "STATIC_LOAD_VARIABLES"]
 
 #: the per-run results, in the order of a sidecar line's ``r`` field
 RESULT_VARIABLES = ("max_force", "min_force", "loss_of_contact", "x_max_force")
@@ -600,6 +604,66 @@ def study_checksum(ds: xr.Dataset) -> str:
     return h.hexdigest()
 
 
+#: the attributes that :func:`attrs_checksum` leaves out (the checksums themselves)
+_CHECKSUM_ATTRS = ("study_checksum", "attrs_checksum")
+
+
+def _attr_bytes(value) -> bytes:
+    """The bytes of an attribute as :func:`attrs_checksum` hashes them (NetCDF round trips
+    keep them: a list comes back as an array, one of length 1 as a scalar)."""
+    if isinstance(value, str):
+        return b"s" + value.encode()
+    a = np.atleast_1d(np.asarray(value)).ravel()
+    if a.dtype.kind in "US":
+        return b"s" + _canonical([str(x) for x in a.tolist()]).encode()
+    return b"n" + _canonical_bytes(a.astype(float) if a.dtype.kind in "iub" else a)
+
+
+def attrs_checksum(ds: xr.Dataset) -> str:
+    """Checksum [hex] of a study's attributes but its two checksums: the model's parameters,
+    the static force, the track-load points, the timings (``attrs_checksum`` attribute).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.studies.sweep`.
+    """
+    h = hashlib.sha256()
+    for name in sorted(str(k) for k in ds.attrs):
+        if name not in _CHECKSUM_ATTRS:
+            h.update(f"|{name}:".encode())
+            h.update(_attr_bytes(ds.attrs[name]))
+    return h.hexdigest()
+
+
+def check_study(ds: xr.Dataset) -> str | None:
+    """What is wrong with a stored study's checksums, or None when its numbers, coordinates
+    and attributes are those it was written with (:func:`study_checksum`,
+    :func:`attrs_checksum`).
+
+    A study without ``attrs_checksum`` (written by wheelrail 0.1.0 before its attributes
+    were covered) is refused: its attributes (the static force drawn as the static line,
+    the model) cannot be trusted.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study read from a file.
+    """
+    stored = ds.attrs.get("study_checksum")
+    if stored is None:
+        return "it carries no checksum (study_checksum)"
+    if stored != study_checksum(ds):
+        return "its numbers do not match their checksum"
+    stored = ds.attrs.get("attrs_checksum")
+    if stored is None:
+        return ("it carries no checksum of its attributes (attrs_checksum: written by an "
+                "older wheelrail); run the study again")
+    if stored != attrs_checksum(ds):
+        return "its attributes (model, static force) do not match their checksum"
+    return None
+
+
 def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict,
              static=None) -> xr.Dataset:
     """The study's Dataset; ``static``: with track loads, {name of
@@ -654,6 +718,7 @@ def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict,
     attrs.update(extra)
     ds.attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
     ds.attrs["study_checksum"] = study_checksum(ds)
+    ds.attrs["attrs_checksum"] = attrs_checksum(ds)
     return ds
 
 
@@ -685,6 +750,88 @@ def _remove_stale_tmp(out: Path, alive) -> None:
                 p.unlink()
             except OSError:
                 pass
+
+
+def lock_path(out) -> Path:
+    """The lock file [path] of a study writing to ``out``: ``.NAME.lock`` beside it."""
+    out = Path(out)
+    return out.with_name(f".{out.name}.lock")
+
+
+class study_lock:
+    """The lock of the output file ``out``: one study at a time writes to it.
+
+    Taken when made (the lock file ``.NAME.lock`` beside ``out``, created with ``O_CREAT |
+    O_EXCL``, holds the process id); :meth:`release` removes it.  A lock whose process no
+    longer runs (``alive(pid)`` false: a killed study) is taken over; one of a running
+    process is refused in one line.  No lock is taken where the folder of ``out`` does not
+    exist yet (the study creates it when it writes).
+
+    Parameters
+    ----------
+    out : Path
+    alive : callable
+        ``alive(pid)``: whether the process ``pid`` runs.
+
+    Raises
+    ------
+    ParameterError
+        Another running process holds the lock.
+    """
+
+    def __init__(self, out: Path, alive):
+        self.path = lock_path(out)
+        self.held = False
+        if not self.path.parent.is_dir():
+            return
+        for _ in range(3):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                pid = self._holder()
+                if pid is None or (pid > 0 and alive(pid)):
+                    who = "another process" if pid is None else f"process {pid}"
+                    raise ParameterError(
+                        f"out = {str(out)!r}: another study ({who}) is writing to this file "
+                        f"now; wait until it ends or give another file (if no study runs, "
+                        f"remove the lock file {str(self.path)!r})") from None
+                try:                       # the lock of a study that was killed
+                    self.path.unlink()
+                except FileNotFoundError:
+                    pass
+                continue
+            except OSError:                # a folder without write access: reported later
+                return
+            with os.fdopen(fd, "w") as fh:
+                fh.write(f"{os.getpid()}\n")
+            self.held = True
+            return
+        raise ParameterError(f"out = {str(out)!r}: the lock file {str(self.path)!r} could not "
+                             f"be taken (other studies start on this file at the same time)")
+
+    def _holder(self):
+        """The process id in the lock file; None while it is being written (a fresh lock)."""
+        try:
+            text = self.path.read_text().strip()
+            age = time.time() - self.path.stat().st_mtime
+        except FileNotFoundError:
+            return 0                       # removed meanwhile: not held
+        except OSError:
+            return None
+        if not text.isdigit():
+            return None if age < 10.0 else 0
+        return int(text)
+
+    def release(self) -> None:
+        """Remove the lock file (once; only this process's own)."""
+        if not self.held:
+            return
+        self.held = False
+        try:
+            if self.path.read_text().strip() == str(os.getpid()):
+                self.path.unlink()
+        except OSError:
+            pass
 
 
 def _write_netcdf(ds: xr.Dataset, out: Path) -> None:
@@ -750,11 +897,9 @@ def _load_finished(out: Path, key: str, grid: StudyGrid | None = None,
             ds = lazy.load()
         except Exception as exc:            # a damaged chunk of this study's data
             return _Finished("damaged", why=f"its data cannot be read ({first_line(exc)})")
-    stored = ds.attrs.get("study_checksum")
-    if stored is None:
-        return _Finished("damaged", why="it carries no checksum (study_checksum)")
-    if stored != study_checksum(ds):
-        return _Finished("damaged", why="its numbers do not match their checksum")
+    why = check_study(ds)
+    if why is not None:
+        return _Finished("damaged", why=why)
     if grid is not None:
         why = _same_grid(ds, grid)
         if why is not None:

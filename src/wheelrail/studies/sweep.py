@@ -53,7 +53,7 @@ from .progress import ProgressBar, _CallbackProgress, _greens_progress, _Quiet
 from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, _aside_path,
                     _count_lines, _dataset, _load_finished, _other_sidecars, _Recorder,
                     _remove_stale_tmp, _scan_sidecar, _Sidecar, _write_netcdf, force_limits,
-                    sidecar_path)
+                    sidecar_path, study_lock)
 
 __all__ = ["sweep"]
 
@@ -575,21 +575,28 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         make_bar = lambda done: _Quiet()  # noqa: E731
         greens_progress = lambda: None  # noqa: E731
 
-    sidecar = None
+    sidecar = lock = None
     done = {}
     if out is not None:
         out = Path(out)
-        finished = _load_finished(out, key, grid, limit)
-        _check_out(out, finished, overwrite)
-        if finished.status == "ok":
-            if progress is True:
-                sys.stderr.write(f"sweep: {out} holds this study already ({grid.n_runs} runs)\n")
-            return finished.ds
-        if finished.status == "damaged":
-            warnings.warn(f"{out} holds this study, but {finished.why}: it is computed again "
-                          f"and replaced", WheelrailWarning, stacklevel=2)
-        _remove_stale_tmp(out, _process_alive)
-        done, sidecar = _open_sidecar(sidecar_path(out, key), key, grid, limit)
+        lock = study_lock(out, _process_alive)     # a second study on out: refused
+        try:
+            finished = _load_finished(out, key, grid, limit)
+            _check_out(out, finished, overwrite)
+            if finished.status == "ok":
+                lock.release()
+                if progress is True:
+                    sys.stderr.write(f"sweep: {out} holds this study already "
+                                     f"({grid.n_runs} runs)\n")
+                return finished.ds
+            if finished.status == "damaged":
+                warnings.warn(f"{out} holds this study, but {finished.why}: it is computed "
+                              f"again and replaced", WheelrailWarning, stacklevel=2)
+            _remove_stale_tmp(out, _process_alive)
+            done, sidecar = _open_sidecar(sidecar_path(out, key), key, grid, limit)
+        except BaseException:
+            lock.release()
+            raise
 
     bar = make_bar(len(done))
     rec = _Recorder(grid.shape, sidecar, bar, _result_names(grid))
@@ -656,6 +663,10 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                 _run_serial(greens, model, batches, rec, loads)
             extra["backend"] = backend.value
             extra["runs_time_s"] = time.perf_counter() - t1
+    except BaseException:
+        if lock is not None:
+            lock.release()
+        raise
     finally:
         if pool is not None:
             pool.shutdown()
@@ -666,17 +677,21 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
             sidecar.close()
         if own_client is not None:
             own_client.close()
-    extra["runs_computed"] = rec.computed
-    rec.broadcast_round(grid)
-    if not rec.have.all():
-        raise StudyError(f"{int((~rec.have).sum())} runs of the study are missing")
-    static = None if grid.track_loads is None else _static_loads(grid, model)
-    ds = _dataset(grid, model, rec.arrays, key, extra, static)
-    if out is not None:
-        _write_netcdf(ds, out)
-        try:
-            sidecar_path(out, key).unlink()
-        except FileNotFoundError:
-            pass
-        _remove_other_sidecars(out, key)
+    try:
+        extra["runs_computed"] = rec.computed
+        rec.broadcast_round(grid)
+        if not rec.have.all():
+            raise StudyError(f"{int((~rec.have).sum())} runs of the study are missing")
+        static = None if grid.track_loads is None else _static_loads(grid, model)
+        ds = _dataset(grid, model, rec.arrays, key, extra, static)
+        if out is not None:
+            _write_netcdf(ds, out)
+            try:
+                sidecar_path(out, key).unlink()
+            except FileNotFoundError:
+                pass
+            _remove_other_sidecars(out, key)
+    finally:
+        if lock is not None:
+            lock.release()
     return ds

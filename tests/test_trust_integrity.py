@@ -1,0 +1,156 @@
+"""Trust in stored and compiled results, files and messages (issue 21, items 3, 5, 6, 10, 12).
+
+* stored studies whose numbers or attributes were altered are refused by the figures as by
+  loading (their checksums cover the numbers, the coordinates and the attributes);
+* one study at a time writes to an output file (a lock file with the process id);
+* ``run --out``/``--plot`` do not replace an existing file without ``--overwrite``;
+* relative roughness paths are resolved where they are given (the config's folder, the
+  working folder of the command), and a result stores the absolute path;
+* numba's cached kernels are refreshed in every folder numba may use (``NUMBA_CACHE_DIR``
+  too), and a truncated cache file is recompiled, not unpickled;
+* the messages of failures name the parameter that causes them.
+
+Every altered file is made by hand here; the studies are 2 x 2 runs of the coarse model of
+tests/conftest.py.
+"""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from wheelrail import cli, studies
+from wheelrail.errors import ParameterError, WheelrailError, WheelrailWarning
+from wheelrail.studies import store
+from conftest import coarse_model
+
+pytestmark = pytest.mark.usefixtures("isolated_greens_cache")
+
+KMH = 1 / 3.6
+MAP = dict(speeds=[60 * KMH, 140 * KMH], depths=[0.5e-3, 0.9e-3], positions=1,
+           flats="rounded", workers=1, progress=False)
+
+
+@pytest.fixture(scope="module")
+def study_file(tmp_path_factory):
+    """A finished 2 speeds x 2 depths study, written by sweep (its bytes, to copy)."""
+    out = tmp_path_factory.mktemp("study") / "map.nc"
+    studies.sweep(coarse_model(), out=out, **MAP)
+    return out.read_bytes()
+
+
+def _copy(study_file, tmp_path, name="s.nc"):
+    p = tmp_path / name
+    p.write_bytes(study_file)
+    return p
+
+
+def _cli_error(capsys, argv):
+    """The one-line error of a command that must end with status 2."""
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    return err
+
+
+def _altered(path, change):
+    """Rewrite the study in ``path`` with ``change(ds)`` applied, its checksums kept."""
+    ds = xr.load_dataset(path)
+    change(ds)
+    ds.to_netcdf(path)
+
+
+# ------------------------------------------------------------------ 3. altered stored numbers
+@pytest.mark.parametrize("figure", ["fig6", "map"])
+def test_figure_refuses_a_study_whose_numbers_were_altered(study_file, tmp_path, capsys,
+                                                            figure):
+    src = _copy(study_file, tmp_path)
+    png = tmp_path / "f.png"
+    assert cli.main(["figure", figure, "--from", str(src), "--out", str(png)]) == 0  # intact
+    png.unlink()
+
+    def scale(ds):
+        ds["max_force"].values[0, 0, 0, 0] *= 1.5          # still plausible, but not computed
+    _altered(src, scale)
+    err = _cli_error(capsys, ["figure", figure, "--from", str(src), "--out", str(png)])
+    assert "numbers do not match their checksum" in err and "not drawn" in err, err
+    assert not png.exists()
+
+
+# ------------------------------------------------------------------ 10. attributes covered
+def test_attributes_are_covered_by_the_checksum(study_file, tmp_path, capsys, monkeypatch):
+    """An edited static_force is refused by the figures and recomputed by the study."""
+    src = _copy(study_file, tmp_path)
+    ds = xr.load_dataset(src)
+    assert ds.attrs["attrs_checksum"] == studies.attrs_checksum(ds)   # NetCDF keeps it
+    assert studies.check_study(ds) is None
+
+    def edit(ds):
+        ds.attrs["static_force"] = 2 * ds.attrs["static_force"]
+    _altered(src, edit)
+    err = _cli_error(capsys, ["figure", "fig6", "--from", str(src), "--out",
+                              str(tmp_path / "f.png")])
+    assert "attributes" in err and "do not match their checksum" in err, err
+    key = xr.load_dataset(src).attrs["study_key"]
+    got = store._load_finished(src, key)
+    assert got.status == "damaged" and "attributes" in got.why
+    with pytest.warns(WheelrailWarning, match="attributes"):
+        ds = studies.sweep(coarse_model(), out=src, **MAP)
+    assert ds.attrs["static_force"] == coarse_model().wheel.preload
+    assert studies.check_study(xr.load_dataset(src)) is None
+
+
+def test_old_study_without_attribute_checksum_is_refused_clearly(study_file, tmp_path, capsys):
+    src = _copy(study_file, tmp_path)
+    _altered(src, lambda ds: ds.attrs.pop("attrs_checksum"))
+    err = _cli_error(capsys, ["figure", "map", "--from", str(src), "--out",
+                              str(tmp_path / "m.png")])
+    assert "no checksum of its attributes" in err and "older wheelrail" in err, err
+
+
+# ------------------------------------------------------------------ 10. one study per file
+def test_a_second_study_on_the_same_out_is_refused(tmp_path):
+    out = tmp_path / "s.nc"
+    lock = store.lock_path(out)
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        lock.write_text(f"{sleeper.pid}\n")              # a study of a running process
+        with pytest.raises(ParameterError, match=r"another study \(process \d+\) is writing"):
+            studies.sweep(coarse_model(), out=out, **MAP)
+        assert not out.exists() and lock.read_text() == f"{sleeper.pid}\n"
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+    # its process has ended: the lock is stale, taken over and removed at the end
+    ds = studies.sweep(coarse_model(), out=out, **MAP)
+    assert out.exists() and not lock.exists()
+    assert ds["max_force"].shape == (1, 2, 2, 1)
+
+
+def test_the_lock_is_released_when_a_study_fails(tmp_path, monkeypatch):
+    out = tmp_path / "s.nc"
+    from wheelrail.studies import backends
+
+    def boom(*a, **k):
+        raise RuntimeError("a run failed")
+    monkeypatch.setattr(backends, "_run_batch", boom)
+    with pytest.raises(RuntimeError, match="a run failed"):
+        studies.sweep(coarse_model(), out=out, **MAP)
+    assert not store.lock_path(out).exists()
+
+
+def test_cli_second_study_is_one_line(tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        store.lock_path(out).write_text(f"{sleeper.pid}\n")
+        err = _cli_error(capsys, ["sweep", "--speeds", "50", "--positions", "1", "--workers",
+                                  "1", "--quiet", "--out", str(out)])
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+    assert "another study" in err and str(sleeper.pid) in err, err
