@@ -42,7 +42,7 @@ $(STAMP): pyproject.toml requirements/lock.txt
 
 demo: $(STAMP)
 	mkdir -p $(OUT)
-	$(VENV)/bin/wheelrail run --out $(OUT)/figure7a.nc --plot $(OUT)/figure7a.png
+	$(VENV)/bin/wheelrail run --out $(OUT)/figure7a.nc --plot $(OUT)/figure7a.png --overwrite
 
 test: $(STAMP)
 	$(PY) -m pytest -n 2 -q

@@ -154,3 +154,69 @@ def test_cli_second_study_is_one_line(tmp_path, capsys):
         sleeper.kill()
         sleeper.wait()
     assert "another study" in err and str(sleeper.pid) in err, err
+
+
+# ------------------------------------------------------------------ 10. run does not overwrite
+CHEAP_RUN = ["--flat", "none", "--run-in", "0.3", "--distance", "0.5"]
+
+
+@pytest.mark.parametrize("option, name", [("--out", "r.nc"), ("--plot", "r.png"),
+                                          ("--spectrum", "r.pdf")])
+def test_run_refuses_an_existing_output_without_overwrite(tmp_path, capsys, option, name):
+    target = tmp_path / name
+    target.write_bytes(b"a finished study, or a figure the user keeps")
+    err = _cli_error(capsys, ["run", *CHEAP_RUN, option, str(target)])
+    assert f"{option} {target}: the file exists; give --overwrite" in err, err
+    assert target.read_bytes() == b"a finished study, or a figure the user keeps"
+    assert cli.main(["run", *CHEAP_RUN, option, str(target), "--overwrite"]) == 0
+    assert target.read_bytes() != b"a finished study, or a figure the user keeps"
+
+
+def test_run_overwrite_without_an_output_is_refused(capsys):
+    err = _cli_error(capsys, ["run", *CHEAP_RUN, "--overwrite"])
+    assert "--overwrite" in err and "none is given" in err, err
+
+
+# ------------------------------------------------------------------ 10. relative file paths
+def _profile(path):
+    path.write_text("-50,0\n50,1e-6\n")
+    return path
+
+
+def test_config_written_with_a_relative_path_reads_the_same_file(tmp_path, monkeypatch, capsys):
+    """``wheelrail config`` in folder A with ``--rail-roughness rough.csv``: the config names
+    A/rough.csv, read from another folder and from the config's own."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    _profile(a / "rough.csv")
+    monkeypatch.chdir(a)
+    (a / "cfg").mkdir()
+    assert cli.main(["config", "cfg/c.toml", "--flat", "none",
+                     "--rail-roughness", "rough.csv"]) == 0
+    monkeypatch.chdir(b)
+    from wheelrail import Model
+
+    m = Model.from_toml(a / "cfg" / "c.toml")
+    assert m.irregularities.rail_roughness[0].path == str(a / "rough.csv")
+    capsys.readouterr()
+    assert cli.main(["run", "--config", str(a / "cfg" / "c.toml"), "--run-in", "0.3",
+                     "--distance", "0.5", "--json"]) == 0
+
+
+def test_from_dataset_in_another_folder_reads_the_same_file(tmp_path, monkeypatch):
+    from wheelrail import Model
+    from wheelrail.irregularities import FileRoughness, Irregularities
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    _profile(a / "rough.csv")
+    _profile(b / "rough.csv").write_text("-50,0\n50,3e-6\n")     # another file, same name
+    monkeypatch.chdir(a)
+    m = Model().replace(irregularities=Irregularities(rail_roughness=(FileRoughness("rough.csv"),)))
+    attrs = m.attrs()
+    monkeypatch.chdir(b)
+    back = Model.from_dataset(attrs)
+    assert back.irregularities.rail_roughness[0].path == str(a / "rough.csv")
+    assert back.irregularities.rail_roughness[0].values[-1] == 1e-6

@@ -277,7 +277,7 @@ def limits_from_args(args, study: bool = False):
     return Limits(**kwargs)
 
 
-def check_output(path, option: str, suffixes, *, force=None):
+def check_output(path, option: str, suffixes, *, force=None, overwrite=None):
     """Check an output path before any work; returns it as a Path (None stays None).
 
     The folder must exist and be writable, the path must not be a folder and its extension
@@ -293,6 +293,8 @@ def check_output(path, option: str, suffixes, *, force=None):
         The extensions the writer supports (:data:`NETCDF`, :data:`FIGURE`, :data:`TOML`).
     force : bool, optional
         When not None: an existing file is an error unless ``force`` (``--force``).
+    overwrite : bool, optional
+        When not None: an existing file is an error unless ``overwrite`` (``--overwrite``).
 
     Raises
     ------
@@ -322,19 +324,24 @@ def check_output(path, option: str, suffixes, *, force=None):
         raise ParameterError(f"{option} {text}: the file exists and is not writable")
     if force is not None and p.exists() and not force:
         raise ParameterError(f"{option} {text}: the file exists; give --force to overwrite it")
+    if overwrite is not None and os.path.lexists(p) and not overwrite:
+        raise ParameterError(f"{option} {text}: the file exists; give --overwrite to replace "
+                             f"it, or another file")
     return p
 
 
-def check_outputs(*specs) -> None:
+def check_outputs(*specs, overwrite=None) -> None:
     """:func:`check_output` of every ``(path, option, suffixes)``, and no file given twice.
 
     Parameters
     ----------
     *specs : tuple (path or None, option, suffixes)
+    overwrite : bool, optional
+        When not None: an existing file is an error unless ``overwrite`` (``--overwrite``).
     """
     seen = {}
     for path, option, suffixes in specs:
-        p = check_output(path, option, suffixes)
+        p = check_output(path, option, suffixes, overwrite=overwrite)
         if p is None:
             continue
         key = os.path.abspath(p)

@@ -84,6 +84,9 @@ def add_parser(sub):
                    help="rail sections for the bending moment and shear force of "
                         "--track-loads [m] (default: above the sleepers and at the midspans "
                         "between them); implies --track-loads")
+    p.add_argument("--overwrite", action="store_true",
+                   help="let --out, --plot and --spectrum replace files that exist (without it "
+                        "an existing file is an error, before any work)")
     add_json_option(p, "the summary")
     add_no_cache_option(p)
     add_limit_options(p)
@@ -101,7 +104,10 @@ def cmd_run(args) -> int:
     from ..solver import simulate
 
     check_outputs((args.out, "--out", NETCDF), (args.plot, "--plot", FIGURE),
-                  (args.spectrum, "--spectrum", FIGURE))
+                  (args.spectrum, "--spectrum", FIGURE), overwrite=args.overwrite)
+    if args.overwrite and not (args.out or args.plot or args.spectrum):
+        raise ParameterError("--overwrite lets --out, --plot or --spectrum replace a file, and "
+                             "none is given")
     if args.springs and not args.out:
         raise ParameterError("--springs stores the force of every contact spring in the result "
                              "file, and there is none: give --out FILE.nc as well")

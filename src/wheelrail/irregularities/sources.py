@@ -21,6 +21,7 @@ from __future__ import annotations
 import enum
 import functools
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -397,7 +398,8 @@ class FileRoughness:
     larger wheel radius.  Linear interpolation in between.
 
     The file is read (and checked) when the source is created.  A relative path is taken
-    relative to the current directory (from a TOML model: relative to the TOML file).
+    relative to the current directory (from a TOML model: relative to the TOML file) and
+    kept as an absolute path (in a result's attributes and a written TOML model).
 
     Attributes
     ----------
@@ -414,7 +416,8 @@ class FileRoughness:
     def __post_init__(self):
         if not isinstance(self.path, (str, Path)) or not str(self.path):
             raise ParameterError(f"FileRoughness.path = {self.path!r} must name a CSV file")
-        object.__setattr__(self, "path", str(self.path))
+        # absolute: a result, a written config and another working folder name the same file
+        object.__setattr__(self, "path", os.path.abspath(str(self.path)))
         x, r = read_profile_csv(self.path)
         x.setflags(write=False)
         r.setflags(write=False)

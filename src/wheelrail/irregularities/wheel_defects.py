@@ -12,6 +12,7 @@ out-of-roundness as wheel roughness).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -93,7 +94,8 @@ class OutOfRoundness:
     path : str
         Optional CSV file of one revolution
         (:func:`~wheelrail.irregularities.read_profile_csv`): angle theta [rad] in
-        [0, 2 pi], radius deviation [m]; "" for none.
+        [0, 2 pi], radius deviation [m]; "" for none.  A relative path is taken relative
+        to the current directory (from a TOML model: to the TOML file) and kept absolute.
     """
 
     harmonics: tuple = ()
@@ -127,7 +129,8 @@ class OutOfRoundness:
         object.__setattr__(self, "harmonics", tuple(rows))
         if not isinstance(self.path, (str, Path)):
             raise ParameterError(f"OutOfRoundness.path = {self.path!r} must be a string")
-        object.__setattr__(self, "path", str(self.path))
+        # absolute: a result, a written config and another working folder name the same file
+        object.__setattr__(self, "path", os.path.abspath(self.path) if self.path else "")
         if self.path:
             th, dr = read_profile_csv(self.path, columns=("angle [rad]", "radius deviation [m]"))
             th.setflags(write=False)
