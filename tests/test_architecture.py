@@ -8,6 +8,7 @@ exception is the result accessor's ``.plot``, which delegates to the plotting la
 """
 
 import ast
+import pickle
 from pathlib import Path
 
 import pytest
@@ -260,8 +261,9 @@ def test_cached_kernels_are_removed_when_a_kernel_source_changes(tmp_path):
     (core / "stepping.py").write_text("x = 1\n")
     (core / "hertz.py").write_text("y = 1\n")
     assert kernel_cache.refresh(core) is False          # nothing cached yet: stamp written
-    for name in ("stepping.run_fast-1.py311.nbi", "stepping.run_fast-1.py311.1.nbc"):
-        (cache / name).write_text("compiled")
+    for name, data in (("stepping.run_fast-1.py311.nbi", pickle.dumps(1) + pickle.dumps("i")),
+                       ("stepping.run_fast-1.py311.1.nbc", pickle.dumps("compiled"))):
+        (cache / name).write_bytes(data)          # whole pickles (a damaged file is removed)
     (cache / "stepping.cpython-311.pyc").write_text("bytecode")
     assert kernel_cache.refresh(core) is False           # same sources: kept
     assert len(list(cache.glob("*.nb*"))) == 2

@@ -220,3 +220,90 @@ def test_from_dataset_in_another_folder_reads_the_same_file(tmp_path, monkeypatc
     back = Model.from_dataset(attrs)
     assert back.irregularities.rail_roughness[0].path == str(a / "rough.csv")
     assert back.irregularities.rail_roughness[0].values[-1] == 1e-6
+
+
+# ------------------------------------------------------------------ 6. every cache location
+def _fake_core(tmp_path):
+    core = tmp_path / "core"
+    core.mkdir()
+    (core / "stepping.py").write_text("x = 1\n")
+    (core / "hertz.py").write_text("y = 1\n")
+    return core
+
+
+def _cache_files(folder):
+    import pickle
+
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "stepping.run_fast-1.py311.nbi").write_bytes(pickle.dumps(1) + pickle.dumps("ix"))
+    (folder / "stepping.run_fast-1.py311.1.nbc").write_bytes(pickle.dumps(b"compiled" * 50))
+
+
+def test_cache_in_numba_cache_dir_is_refreshed_after_an_edit(tmp_path, monkeypatch):
+    """With NUMBA_CACHE_DIR set numba caches in $NUMBA_CACHE_DIR/<folder>_<sha1 of the
+    folder's path>: an edited kernel source (a contact model the stepping inlines) removes
+    the compilations there as in the package's own cache."""
+    import hashlib
+
+    from wheelrail import kernel_cache
+
+    core = _fake_core(tmp_path)
+    root = tmp_path / "numba-cache"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(root))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    user = root / f"core_{hashlib.sha1(str(core).encode()).hexdigest()}"  # numba's own rule
+    user_wide = tmp_path / "xdg" / "numba" / user.name
+    assert kernel_cache.cache_dirs(core) == [user, core / "__pycache__", user_wide]
+    user_wide.mkdir(parents=True)                   # a user-wide cache of earlier runs
+    assert kernel_cache.refresh(core) is False                 # nothing cached yet: stamps
+    for folder in (user, core / "__pycache__", user_wide):
+        _cache_files(folder)
+    assert kernel_cache.refresh(core) is False                 # the same sources: all kept
+    assert len(list(user.glob("*.nb*"))) == 2 and len(list(user_wide.glob("*.nb*"))) == 2
+    (core / "hertz.py").write_text("y = 2\n")                  # a model edited, stepping not
+    assert kernel_cache.refresh(core) is True
+    for folder in (user, core / "__pycache__", user_wide):
+        assert not list(folder.glob("*.nb*")), folder
+
+
+def test_a_truncated_cache_file_is_removed(tmp_path):
+    from wheelrail import kernel_cache
+
+    core = _fake_core(tmp_path)
+    cache = core / "__pycache__"
+    kernel_cache.refresh(core)
+    _cache_files(cache)
+    assert kernel_cache.refresh(core) is False
+    nbc = cache / "stepping.run_fast-1.py311.1.nbc"
+    nbc.write_bytes(nbc.read_bytes()[:200])                    # cut short
+    assert kernel_cache.damaged(nbc) and not kernel_cache.damaged(
+        cache / "stepping.run_fast-1.py311.nbi")
+    assert kernel_cache.refresh(core) is True
+    assert [p.name for p in cache.glob("*.nb*")] == ["stepping.run_fast-1.py311.nbi"]
+
+
+def test_run_with_a_truncated_numba_cache_file_recompiles(tmp_path):
+    """The package's compiled kernels copied to a NUMBA_CACHE_DIR (numba's cache is keyed by
+    the source's content, not its place), one cut in half: ``wheelrail run`` recompiles
+    that kernel instead of failing with an UnpicklingError."""
+    import shutil
+
+    import wheelrail
+    from wheelrail import kernel_cache
+
+    core = os.path.join(os.path.dirname(os.path.abspath(wheelrail.__file__)), "core")
+    root = tmp_path / "numba-cache"
+    folder = root / kernel_cache._subpath(core)
+    folder.mkdir(parents=True)
+    for p in (kernel_cache.cache_dirs(core)[-2]).glob("*.nb*"):   # the package's own cache
+        shutil.copy(p, folder / p.name)
+    victims = sorted(folder.glob("roughness.sample_roughness-*.nbc"))
+    if not victims:
+        pytest.skip("the package's kernels are not compiled into its cache yet")
+    victims[0].write_bytes(victims[0].read_bytes()[: victims[0].stat().st_size // 2])
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(root))
+    r = subprocess.run([sys.executable, "-m", "wheelrail", "run", "--json", *CHEAP_RUN,
+                        "--rail-roughness", "spectrum:iso3095"], capture_output=True,
+                       text=True, timeout=600, env=env)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr[-2000:]
+    assert not kernel_cache.damaged(victims[0])                # compiled and written anew
