@@ -307,3 +307,170 @@ def test_run_with_a_truncated_numba_cache_file_recompiles(tmp_path):
                        text=True, timeout=600, env=env)
     assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr[-2000:]
     assert not kernel_cache.damaged(victims[0])                # compiled and written anew
+
+
+# ------------------------------------------------------------------ 5. tracebacks left
+def test_track_loads_on_a_rail_without_pads_is_one_line():
+    """Pads of 1e-300 N/m leave the rail unsupported: the static loads (and a static start)
+    have no equilibrium, said in one line naming the pads (it was a LinAlgError)."""
+    from wheelrail import simulate
+
+    m = coarse_model().replace(pad_stiffness=1e-300, start="static", n_positions=24)
+    with pytest.raises(ParameterError, match=r"no static equilibrium.*Track.pad_stiffness = "
+                                             r"1e-300 N/m") as info:
+        simulate(m, track_loads=True, cache=False)
+    assert info.value.field == "Track.pad_stiffness"
+
+
+def test_unguarded_script_runs_serially_with_one_warning(tmp_path):
+    """A script that calls sweep with 2 workers outside ``if __name__ == "__main__":``
+    finishes (serially) and says what to do in one warning (it was 160 lines of
+    tracebacks and a StudyError); the same call under the guard uses the workers."""
+    body = textwrap.dedent("""\
+        import sys
+        sys.path.insert(0, {tests!r})
+        import warnings
+        import wheelrail as wr
+        from conftest import coarse_model
+        {call}
+        """)
+    call = ("ds = wr.sweep(coarse_model(), speeds=[15.0, 30.0], positions=1, flats='rounded', "
+            "workers=2, progress=False)\nprint('backend', ds.attrs['backend'])")
+    tests = os.path.dirname(os.path.abspath(__file__))
+    script = tmp_path / "study.py"
+    script.write_text(body.format(tests=tests, call=call))
+    env = dict(os.environ, WHEELRAIL_CACHE=str(tmp_path / "cache"))
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       timeout=600, env=env, cwd=tmp_path)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr[-3000:]
+    assert "backend serial" in r.stdout
+    warned = [line for line in r.stderr.splitlines() if "WheelrailWarning" in line]
+    assert len(warned) == 1 and "if __name__ ==" in warned[0] and "2 workers" in warned[0]
+    guarded = call.replace("ds = ", "    ds = ").replace("\nprint", "\n    print")
+    script.write_text(body.format(tests=tests, call=f"if __name__ == '__main__':\n{guarded}"))
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       timeout=600, env=env, cwd=tmp_path)
+    assert r.returncode == 0 and "backend processes" in r.stdout, r.stderr[-3000:]
+    assert "WheelrailWarning" not in r.stderr
+
+
+# ------------------------------------------------------------------ 12. messages that mislead
+@pytest.mark.parametrize("fields, named", [
+    (dict(pad_damping=0.0, ballast_damping=0.0),
+     ["Track.pad_damping = 0 N s/m (no damping", "Track.ballast_damping = 0 N s/m",
+      "give the track some damping"]),
+    (dict(mass_per_length=1e4), ["Track.mass_per_length = 10000 kg/m (167 x the default 60)",
+                                 "check the unit"]),
+])
+def test_steady_start_failure_names_the_parameter(fields, named):
+    from wheelrail import simulate
+    from wheelrail.errors import NumericalInstabilityError
+
+    with pytest.raises(NumericalInstabilityError, match="did not settle") as info:
+        simulate(coarse_model().replace(**fields), cache=False)
+    for words in named:
+        assert words in str(info.value), str(info.value)
+    assert "--start static" in str(info.value)
+
+
+def test_likely_causes_of_stiff_pads():
+    from wheelrail import Model
+    from wheelrail.steady import likely_causes
+
+    assert likely_causes(Model()) == ""
+    text = likely_causes(Model().replace(pad_stiffness=1e12))
+    assert "Track.pad_stiffness = 1e+12 N/m (8.33e+03 x the default 1.2e+08)" in text, text
+
+
+def test_preload_without_roughness_blames_the_preload():
+    """A 10^4 kN preload on a round wheel without roughness: the patch under the preload
+    alone is longer than the window; the message says so (it blamed the roughness)."""
+    import math
+
+    from wheelrail import simulate
+    from wheelrail.contact import hertz_approach
+
+    m = coarse_model().replace(preload=1e7)
+    with pytest.raises(ParameterError) as info:
+        simulate(m, cache=False)
+    msg = str(info.value)
+    R_red = m.wheel.radius / 2
+    a_p = math.sqrt(2 * R_red * hertz_approach(m.contact, m.wheel.radius, 1e7))
+    assert "roughness or irregularities rise" not in msg, msg
+    assert "meets no roughness" in msg and "Wheel.preload = 1e+07 N (10000 kN)" in msg, msg
+    assert f"is {2 * a_p * 1e3:.3g} mm long" in msg
+
+
+def test_map_limit_beyond_the_largest_force_speaks_kn(study_file, tmp_path, capsys):
+    src = _copy(study_file, tmp_path)
+    err = _cli_error(capsys, ["figure", "map", "--from", str(src), "--limit", "1e308",
+                              "--out", str(tmp_path / "m.png")])
+    assert err.endswith("--limit 1e308: outside the valid range (0, 1.798e+305] kN"), err
+
+
+def test_extra_flat_angle_is_blamed_not_the_radius():
+    from wheelrail import Model
+    from wheelrail.irregularities import ExtraFlat, Irregularities
+
+    with pytest.raises(ParameterError) as info:
+        Model().replace(irregularities=Irregularities(extra_flats=(ExtraFlat(angle=-1.0),)))
+    msg = str(info.value)
+    assert info.value.field == "Irregularities.extra_flats[0].angle", msg
+    assert "Wheel.radius" not in msg
+    # the range given is the one that works: its ends are accepted, beyond is refused
+    th_max = 2 * np.pi - (2.0 + 0.5) / 0.45
+    assert f"valid range (0, {th_max:.4g}]" in msg
+    Model().replace(irregularities=Irregularities(extra_flats=(ExtraFlat(angle=th_max - 1e-9),)))
+    Model().replace(irregularities=Irregularities(extra_flats=(ExtraFlat(angle=-2 * np.pi + th_max - 1e-9),)))
+
+
+def test_scheduler_at_a_web_server_stops_after_the_timeout(monkeypatch):
+    """A local web server (127.0.0.1) accepts the connection and waits for a request line:
+    the study stops after the scheduler time-out (1 s here), in one line."""
+    import http.server
+    import threading
+    import time
+
+    from wheelrail.errors import StudyError
+    from wheelrail.studies import backends
+
+    sweep_mod = __import__("importlib").import_module("wheelrail.studies.sweep")
+    monkeypatch.setattr(backends, "SCHEDULER_TIMEOUT", 1.0)
+    monkeypatch.setattr(sweep_mod, "moving_greens", lambda *a, **k: pytest.fail("worked"))
+    class Handler(http.server.SimpleHTTPRequestHandler):
+        timeout = 8.0                      # the server drops a silent client after 8 s
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        address = f"tcp://127.0.0.1:{server.server_address[1]}"
+        t0 = time.perf_counter()
+        with pytest.raises(StudyError) as info:
+            studies.sweep(coarse_model(), speeds=[15.0], positions=1, progress=False,
+                          scheduler=address)
+        assert time.perf_counter() - t0 < 4.0
+    finally:
+        server.shutdown()
+        server.server_close()
+    msg = str(info.value)
+    assert f"cannot connect to the Dask scheduler at {address}" in msg and "\n" not in msg
+    assert "did not answer as a Dask scheduler" in msg and "waited at most 1 s" in msg
+
+
+def test_simulate_with_limits_not_a_limits_names_the_argument():
+    from wheelrail import simulate
+
+    with pytest.raises(ParameterError, match="limits = 'big' must be a wheelrail.checks.Limits"):
+        simulate(coarse_model(), limits="big")
+
+
+def test_from_dataset_with_a_broken_irregularities_attribute_names_it():
+    from wheelrail import Model
+    from wheelrail.errors import ConfigError
+
+    attrs = Model().attrs()
+    attrs["irregularities_rail_joints"] = '[{"position": 1.0'         # cut short
+    with pytest.raises(ConfigError, match="the attribute irregularities_rail_joints is not "
+                                          "the JSON text"):
+        Model.from_dataset(attrs)

@@ -460,7 +460,7 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     wheel = NewmarkWheel(M=Mw, C=Cw, K_eff_inv=np.ascontiguousarray(np.linalg.inv(Kw + a0 * Mw + a1 * Cw)))
     # static equilibrium under P at the start position
     f0 = tm.load_vector([tm.origin + x[0]])[:, 0] * model.wheel.preload
-    Ks = scipy.linalg.cholesky_banded(tm.banded(tm.K, bw))
+    Ks = tm.static_factor()
     u = np.ascontiguousarray(scipy.linalg.cho_solve_banded((Ks, False), f0))
     state = DirectState(u=u, ud=np.zeros_like(u), udd=np.zeros_like(u), z=np.zeros(2),
                         zd=np.zeros(2), zdd=np.zeros(2), work=np.zeros((4, len(u))))

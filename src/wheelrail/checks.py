@@ -332,6 +332,10 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
     spring_forces : bool
         Whether the spring forces are stored.
     """
+    if limits is not None and not isinstance(limits, Limits):
+        raise ParameterError(f"limits = {limits!r} must be a wheelrail.checks.Limits, e.g. "
+                             f"Limits(memory=4 * 2**30, seconds=120), got "
+                             f"{type(limits).__name__}", field="limits")
     if spring_forces and not model.contact.reduced_wheel:
         raise ParameterError(
             f"spring forces (spring_forces=True, --springs) are the forces of the Winkler "
@@ -387,8 +391,27 @@ def roughness_half_window(values, dx: float, reduced_radius: float, approach: fl
     return None
 
 
+def _load_spread(contact, reduced_radius: float, force_limit: float, preload) -> str:
+    """Why a round wheel without roughness reached the window's edge, and the fix: its
+    patch on the bedding is 2 sqrt(2 R* delta) long under the approach delta of the load."""
+    if preload is not None:
+        a_p = math.sqrt(2 * reduced_radius * hertz_approach(contact, 2 * reduced_radius, preload))
+        if a_p + WINDOW_CLEARANCE > contact.half_window:
+            need = math.ceil((a_p + WINDOW_CLEARANCE) * 1e3) / 1e3
+            fix = (f"use half_window = {need:g} m (--half-window {need * 1e3:g})"
+                   if need < reduced_radius else "no window shorter than R* holds it")
+            return (f"the round wheel meets no roughness here, and under the preload alone, "
+                    f"Wheel.preload = {preload:g} N ({preload / 1e3:g} kN), its contact patch "
+                    f"is {2 * a_p * 1e3:.3g} mm long, longer than the window "
+                    f"({2 * contact.half_window * 1e3:g} mm); check the preload (a wheel's "
+                    f"static load is typically 50 to 150 kN; --preload is in kN) or {fix}")
+    return (f"the round wheel meets no roughness here, so its load alone spread the contact "
+            f"patch (a dynamic force up to the limit {force_limit:.3g} N); check the preload "
+            f"and the track's stiffness, or use a larger half_window")
+
+
 def raise_for_status(status, step, x, dt, force_limit, contact, geom, what,
-                     roughness=None) -> None:
+                     roughness=None, preload=None) -> None:
     """Turn a kernel's status code into the error that tells the user what to change.
 
     Parameters
@@ -411,6 +434,9 @@ def raise_for_status(status, step, x, dt, force_limit, contact, geom, what,
     roughness : RoughnessRecord, optional
         The run's combined roughness table; with it, a window that reaches the edge gets a
         suggestion that the wheel clears over the roughness (:func:`roughness_half_window`).
+    preload : float, N, optional
+        The wheel's static load; with it, a round wheel without roughness whose patch
+        reaches the window's edge is told whether the preload alone does it.
     """
     if status == STATUS_UNSTABLE:
         raise NumericalInstabilityError(
@@ -441,6 +467,10 @@ def raise_for_status(status, step, x, dt, force_limit, contact, geom, what,
                                           start=a + 1e-3)
         where = (f"Contact.half_window = {a!r} m is too short: the contact patch spread to the "
                  f"edge of the contact window at x = {x[step]:.4g} m")
+        smooth = roughness is None or not np.any(np.asarray(roughness.values))
+        if geom.kind is FlatKind.NONE and smooth:
+            raise ParameterError(f"{where}: {_load_spread(contact, R_red, force_limit, preload)}",
+                                 field="Contact.half_window")
         if geom.kind is FlatKind.NONE:
             why = ("the roughness or irregularities rise more steeply or deeply within the "
                    "window than the round wheel clears at its edges (or the window is too "
@@ -458,8 +488,16 @@ def raise_for_status(status, step, x, dt, force_limit, contact, geom, what,
                        f"within 2 a' plus the approach, or a smoother or shallower roughness")
             raise ParameterError(f"{where}: {why}; {fix}", field="Contact.half_window")
         need = max(a + WINDOW_MARGIN, suggested_half_window(geom.length / 2), rough or 0.0)
+        load = ""
+        if preload is not None and smooth:
+            a_p = math.sqrt(2 * R_red * hertz_approach(contact, 2 * R_red, preload))
+            if a_p + WINDOW_CLEARANCE > a:
+                load = (f"; under the preload alone, Wheel.preload = {preload:g} N "
+                        f"({preload / 1e3:g} kN), the round wheel's patch is "
+                        f"{2 * a_p * 1e3:.3g} mm long: check the preload (a wheel's static "
+                        f"load is typically 50 to 150 kN; --preload is in kN)")
         raise ParameterError(
             f"{where}; the window must hold the whole flat (reduced length "
             f"{geom.length * 1e3:.3g} mm), the contact patch and the roughness under it; use a "
-            f"larger half_window, e.g. {need:g} m (--half-window {need * 1e3:g})",
+            f"larger half_window, e.g. {need:g} m (--half-window {need * 1e3:g}){load}",
             field="Contact.half_window")

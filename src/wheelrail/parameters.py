@@ -668,6 +668,24 @@ class Model:
         if limit <= 0:
             # no run-in fits: every one would hold an impact of the flat(s)
             gap = limit + _RUN_IN_MARGIN       # from the last impact before x_impact to it
+            rate = angle_rate(fl, R, self.contact.reduced_wheel)
+            for i, ef in enumerate(self.irregularities.extra_flats):
+                th = ef.wrapped_angle
+                if 0.0 < th and (2 * math.pi - th) / rate <= gap * (1 + 1e-12):
+                    # this flat hits just before the main impact: its angle is the cause
+                    th_max = 2 * math.pi - (self.run.run_in + _RUN_IN_MARGIN) * rate
+                    where = f"Irregularities.extra_flats[{i}].angle"
+                    reason = (f"the flat's centre is {2 * math.pi - th:.4g} rad before the main "
+                              f"flat's, so it hits {gap:.4g} m before the impact at x_impact, "
+                              f"where the run-in must start {_RUN_IN_MARGIN:g} m after the "
+                              f"previous impact and then run Run.run_in = "
+                              f"{self.run.run_in:g} m")
+                    rng = (f"(0, {th_max:.4g}] rad or [{-2 * math.pi:.4g}, "
+                           f"{th_max - 2 * math.pi:.4g}] rad counted backwards (a shorter "
+                           f"Run.run_in allows more)" if th_max > 0 else
+                           "none with this run-in: shorten Run.run_in")
+                    raise ParameterError(f"{where} = {ef.angle!r} rad: {reason}; valid range "
+                                         f"{rng}", field=where, reason=reason)
             r_min = R * _RUN_IN_MARGIN / gap
             one = not self.irregularities.extra_flats
             why = ("one turn of the wheel, 2 pi R" if one else "the last impact of the flats "
@@ -837,7 +855,8 @@ class Model:
         Raises
         ------
         ConfigError
-            An attribute of the model is missing (not a wheelrail result).
+            An attribute of the model is missing (not a wheelrail result), or an
+            ``irregularities_<field>`` attribute is not JSON.
         """
         import json
 
@@ -854,8 +873,16 @@ class Model:
         if missing:
             raise ConfigError(f"the attributes hold no whole model (not a wheelrail result?): "
                               f"missing {missing}")
-        irr = {f.name: json.loads(str(attrs[f"irregularities_{f.name}"]))
-               for f in dataclasses.fields(Irregularities) if f"irregularities_{f.name}" in attrs}
+        irr = {}
+        for f in dataclasses.fields(Irregularities):
+            key = f"irregularities_{f.name}"
+            if key in attrs:
+                try:
+                    irr[f.name] = json.loads(str(attrs[key]))
+                except ValueError as exc:    # json.JSONDecodeError: an edited attribute
+                    raise ConfigError(f"the attribute {key} is not the JSON text a result "
+                                      f"stores ({exc}); the result's irregularities cannot be "
+                                      f"rebuilt", field=key) from None
         if irr:
             data["irregularities"] = irr
         return cls.from_dict(data)

@@ -239,7 +239,8 @@ def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_fo
     status, step = run_fast(*args) if asm.run.n_steps > 0 else (0, 0)
     wall = time.perf_counter() - t1
     raise_for_status(status, step, asm.x[asm.first:], asm.run.dt, asm.run.force_limit,
-                     model.contact, asm.geometry, "time stepping", roughness=asm.roughness)
+                     model.contact, asm.geometry, "time stepping", roughness=asm.roughness,
+                     preload=float(model.wheel.preload))
     if steady is not None:
         fill_steady(asm, steady, step)
     return _Run(model, asm, steady, note, int(step), wall, compile_time)

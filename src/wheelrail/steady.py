@@ -320,6 +320,46 @@ def _sweep(asm: Assembly, st: SteadyState, contact) -> SteadyState:
                        **area)
 
 
+#: a track or wheel value this many times its default (or below 1/this) is named as a
+#: likely cause when the steady start does not settle
+_FAR_FROM_DEFAULT = 10.0
+
+
+def likely_causes(model: Model) -> str:
+    """The track and wheel values that most likely keep the round wheel's response from
+    settling, with the fix: a damping of 0 (nothing takes the energy out) and values more
+    than 10 times (or under a tenth of) their default; "" when none stands out.
+
+    Parameters
+    ----------
+    model : Model
+    """
+    import dataclasses
+
+    zero, far = [], []
+    for section in ("track", "wheel"):
+        sec = getattr(model, section)
+        for f in dataclasses.fields(sec):
+            md, v, d = f.metadata, getattr(sec, f.name), f.default
+            if "unit" not in md or not isinstance(d, (int, float)) or not d > 0:
+                continue
+            name = f"{type(sec).__name__}.{f.name} = {v:g} {md['unit']}"
+            if "damping" in f.name and v == 0:
+                zero.append(f"{name} (no damping; default {d:g})")
+            elif v > _FAR_FROM_DEFAULT * d or v < d / _FAR_FROM_DEFAULT:
+                far.append((abs(math.log(v / d)) if v > 0 else math.inf,
+                            f"{name} ({v / d:.3g} x the default {d:g})"))
+    named = zero + [t for _, t in sorted(far, reverse=True)]
+    if not named:
+        return ""
+    fix = []
+    if zero:
+        fix.append("give the track some damping")
+    if far:
+        fix.append("check the unit and bring the value(s) towards the default")
+    return f"likely cause: {'; '.join(named)}: {' and '.join(fix)}"
+
+
 def compute_steady_state(model: Model, greens: MovingGreens, *,
                          tolerance: float = STEADY_TOLERANCE) -> SteadyState:
     """The periodic steady state of the round wheel of ``model`` (see the module docstring).
@@ -371,7 +411,7 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
         status, step = run_fast(run, asm.track, asm.wheel, asm.contact, asm.profile,
                                 asm.roughness, hist, out)
         raise_for_status(status, step, asm.x + b * L, run.dt, run.force_limit, rm.contact,
-                         asm.geometry, "steady-state computation")
+                         asm.geometry, "steady-state computation", preload=P)
         F = out.force
         if b == 0:
             xi_w0 = float(out.xi_wheel0[0])
@@ -393,11 +433,15 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
         hist = hist._replace(pre_force=past, wheel_state=out.state[:4].copy(),
                              wheel_input=float(out.state[4]), xi_wheel0=xi_w0)
     else:
+        causes = likely_causes(rm)
         raise NumericalInstabilityError(
             f"the round wheel's response did not settle into a periodic steady state "
             f"within {MAX_BAYS} sleeper bays (the last bay repeats the one before within "
-            f"{residual:.3g} N, tolerance {tolerance:g} N); start from static equilibrium "
-            f"(Run.start = \"static\") or check the damping of track and wheel")
+            f"{residual:.3g} N, tolerance {tolerance:g} N); "
+            + (f"{causes}; or start from static equilibrium (Run.start = \"static\", "
+               f"--start static)" if causes else
+               "start from static equilibrium (Run.start = \"static\", --start static) or "
+               "check the damping of track and wheel"))
     return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, st.contact_force,
                        st.wheel_displacement, st.rail_displacement, st.contact_length,
                        st.rail_history, st.wheel_history, st.xi_wheel0, st.residual,

@@ -431,13 +431,34 @@ class TrackModel:
         A = (self.K + self.M + self.C).tocoo()
         return int(np.max(np.abs(A.col - A.row)))
 
+    def static_factor(self):
+        """Upper banded Cholesky factor of the static stiffness K (``cho_solve_banded``).
+
+        Raises
+        ------
+        ParameterError
+            K is not positive definite: the rail or the sleepers have (practically) no
+            support, so the track has no static equilibrium.
+        """
+        try:
+            return scipy.linalg.cholesky_banded(self.banded(self.K, self.bandwidth))
+        except np.linalg.LinAlgError:
+            t = self.track
+            raise ParameterError(
+                f"the track has no static equilibrium: its stiffness matrix is singular "
+                f"(Track.pad_stiffness = {t.pad_stiffness:g} N/m, Track.ballast_stiffness = "
+                f"{t.ballast_stiffness:g} N/m: the rail or the sleepers practically without "
+                f"support); the static loads and a static start need pads and ballast that "
+                f"carry the load, e.g. the defaults 120 MN/m and 140 MN/m (--pad-stiffness, "
+                f"--set track.ballast_stiffness)", field="Track.pad_stiffness") from None
+
     def static_deflection(self, x_load, x_read=None):
         """Static deflection [m/N] under a unit load at model position ``x_load`` [m].
 
         Read at ``x_read`` (default: under the load, including the interior compliance).
         """
         f = self.load_vector([x_load])[:, 0]
-        cb = scipy.linalg.cholesky_banded(self.banded(self.K, self.bandwidth))
+        cb = self.static_factor()
         u = scipy.linalg.cho_solve_banded((cb, False), f)
         if x_read is None:
             return float(f @ u + self.interior_compliance(x_load))

@@ -719,7 +719,7 @@ def static_loads(model: Model, spec: TrackLoads) -> dict:
         return {k: v.copy() for k, v in _STATIC[memo].items()}
     tm = TrackModel(model.track)
     P = model.wheel.preload
-    cb = scipy.linalg.cholesky_banded(tm.banded(tm.K, tm.bandwidth))
+    cb = tm.static_factor()
     out = {}
     for q, pts in [(q, s) for q in SLEEPER_QUANTITIES] + [(q, r) for q in RAIL_QUANTITIES]:
         xs = tm.origin + pts

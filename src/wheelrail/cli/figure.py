@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 
 from ..errors import ParameterError
 from ..units import KN
@@ -105,10 +106,10 @@ def cmd_figure(args) -> int:
                              "sweep --out over at least 2 speeds and 2 depths)")
     limit = None
     if args.limit is not None:
-        if not (math.isfinite(args.limit) and args.limit > 0):
-            raise ParameterError(f"--limit {getattr(args.limit, 'text', args.limit)}: outside "
-                                 f"the valid range (0, inf) kN")
         limit = float(args.limit) * KN
+        if not (math.isfinite(limit) and args.limit > 0):     # in N too (1e308 kN is inf N)
+            raise ParameterError(f"--limit {getattr(args.limit, 'text', args.limit)}: outside "
+                                 f"the valid range (0, {sys.float_info.max / KN:.4g}] kN")
     limits = limits_from_args(args, study=True)
     from ..figures import figure_options, make_figure
 

@@ -801,7 +801,15 @@ def _irregularity_overrides(args, merged):
 
     def items(name):
         found = irr.get(name, [])
-        return list(found) if isinstance(found, list) else found
+        if not isinstance(found, list):        # --set irregularities.NAME.FIELD=... made a table
+            option = {"rail_roughness": "--rail-roughness spectrum:iso3095,level_offset=-5",
+                      "wheel_roughness": "--wheel-roughness spectrum:NAME,level_offset=-5"
+                      }.get(name, f"--{name.replace('_', '-').rstrip('s')} ...")
+            raise ParameterError(f"irregularities.{name} is a list of items, so --set "
+                                 f"irregularities.{name}.FIELD cannot set a field of one; give "
+                                 f"the field with the item ({option}) or in a "
+                                 f"[[irregularities.{name}]] table of --config")
+        return list(found)
 
     seed = getattr(args, "seed", None) or 0
     if not 0 <= seed < 2 ** 63:

@@ -240,6 +240,54 @@ def _worker_init(main_pid: int) -> None:
     threading.Thread(target=watch, daemon=True, name="wheelrail-parent-watch").start()
 
 
+def _is_main_guard(node) -> bool:
+    """Whether the ast node is ``if __name__ == "__main__":`` (either side)."""
+    import ast
+
+    t = getattr(node, "test", None)
+    if not (isinstance(node, ast.If) and isinstance(t, ast.Compare) and len(t.ops) == 1
+            and isinstance(t.ops[0], ast.Eq)):
+        return False
+    sides = [t.left, t.comparators[0]]
+    names = [x.id for x in sides if isinstance(x, ast.Name)]
+    consts = [x.value for x in sides if isinstance(x, ast.Constant)]
+    return names == ["__name__"] and consts == ["__main__"]
+
+
+def unguarded_script() -> str | None:
+    """The main script [path] when this call comes from its top-level code outside an
+    ``if __name__ == "__main__":`` block, else None.
+
+    Worker processes (spawn, forkserver) import the main script again; such a call would run
+    there again and fail, so the study runs serially instead (:func:`wheelrail.sweep`).  The
+    script's source is parsed (:mod:`ast`) to find its guard blocks; a script that cannot be
+    read counts as guarded.
+    """
+    import ast
+    import sys
+
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if main is None or not path:
+        return None                        # python -c, an interactive session, a notebook
+    frame = sys._getframe(1)
+    line = None
+    while frame is not None:
+        if frame.f_globals is vars(main) and frame.f_code.co_name == "<module>":
+            line = frame.f_lineno
+        frame = frame.f_back
+    if line is None:
+        return None
+    try:
+        tree = ast.parse(Path(path).read_text(), filename=str(path))
+    except (OSError, SyntaxError, ValueError, UnicodeDecodeError):
+        return None
+    for node in tree.body:
+        if _is_main_guard(node) and node.lineno <= line <= (node.end_lineno or node.lineno):
+            return None
+    return str(path)
+
+
 def _mp_context():
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
@@ -367,6 +415,48 @@ def check_scheduler_address(address) -> str:
     return address.strip()
 
 
+def _probe(address: str, timeout: float) -> None:
+    """StudyError unless a Dask scheduler at ``address`` completes the comm handshake within
+    ``timeout`` [s].
+
+    ``distributed.Client`` bounds the connection but not the handshake after it: a server
+    that accepts and then stays silent (a web server) would hold it for ever.  The probe
+    runs distributed's own ``comm.connect`` under ``asyncio.wait_for``, in a thread with
+    its own event loop (a notebook's running loop is not touched), and is cancelled at the
+    time-out.
+    """
+    import asyncio
+
+    from distributed.comm import connect as comm_connect
+
+    async def handshake():
+        # distributed's own time-out (refused, unreachable) first; ours for the handshake
+        comm = await asyncio.wait_for(comm_connect(address, timeout=0.8 * timeout), timeout)
+        await comm.close()
+
+    failure = []
+
+    def run():
+        try:
+            asyncio.run(handshake())
+        except BaseException as exc:       # reported in the calling thread
+            failure.append(exc)
+
+    t = threading.Thread(target=run, daemon=True, name="wheelrail-scheduler-probe")
+    t.start()
+    t.join(timeout + 2.0)
+    if t.is_alive() or failure:
+        exc = failure[0] if failure else None
+        if exc is None or isinstance(exc, asyncio.TimeoutError):
+            text = (f"something at that address accepts connections but did not answer as "
+                    f"a Dask scheduler (a web server?)")
+        else:
+            text = (str(exc).splitlines() or [type(exc).__name__])[0]
+        raise StudyError(f"cannot connect to the Dask scheduler at {address} ({text}; "
+                         f"waited at most {timeout:g} s): start it (dask scheduler) or check "
+                         f"the address")
+
+
 def connect(address: str, timeout: float | None = None):
     """A ``distributed.Client`` of the scheduler at ``address``; StudyError when none
     answers within ``timeout`` [s].
@@ -381,9 +471,11 @@ def connect(address: str, timeout: float | None = None):
     from distributed import Client
 
     timeout = SCHEDULER_TIMEOUT if timeout is None else timeout
-
+    t0 = time.monotonic()
+    _probe(address, timeout)
     try:
-        return Client(address, set_as_default=False, timeout=timeout)
+        return Client(address, set_as_default=False,
+                      timeout=max(0.5, timeout - (time.monotonic() - t0)))
     except Exception as exc:     # OSError (time-out, refused), or a comm backend's own error
         text = (str(exc).splitlines() or [type(exc).__name__])[0]
         raise StudyError(f"cannot connect to the Dask scheduler at {address} ({text}; "

@@ -47,7 +47,7 @@ from ..track_loads import check_track_loads, points_memory, static_loads
 from .backends import (_WORKER_GREENS_MAX, Backend, _cpu_count, _greens_folder, _PoolStarter,
                        _process_alive, _remove_folder, _remove_stale_folders, _run_dask,
                        _run_processes, _run_serial, check_scheduler_address, connect,
-                       point_tables)
+                       point_tables, unguarded_script)
 from .grid import StudyGrid, apply_overrides, make_grid
 from .progress import ProgressBar, _CallbackProgress, _greens_progress, _Quiet
 from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, _aside_path,
@@ -621,6 +621,13 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
             else:
                 batches = _make_batches(grid, todo, n_local, group_of)
                 n = min(n_local, len(batches))
+                script = unguarded_script() if n > 1 else None
+                if script is not None:           # workers would run the script again
+                    warnings.warn(f"sweep runs serially: {script} calls it outside `if "
+                                  f"__name__ == \"__main__\":`, and each worker process would "
+                                  f"run the script again; put the call under that guard to "
+                                  f"use {n} workers", WheelrailWarning, stacklevel=2)
+                    n = 1
                 backend = Backend.SERIAL if n <= 1 else Backend.PROCESSES
                 if backend is Backend.PROCESSES:
                     pool = _PoolStarter(n)
