@@ -753,7 +753,13 @@ def _remove_stale_tmp(out: Path, alive) -> None:
 
 
 def lock_path(out) -> Path:
-    """The lock file [path] of a study writing to ``out``: ``.NAME.lock`` beside it."""
+    """The lock file [path] of a study writing to ``out``: ``.NAME.lock`` beside it.
+
+    Parameters
+    ----------
+    out : str or Path
+        The study's output file.
+    """
     out = Path(out)
     return out.with_name(f".{out.name}.lock")
 
