@@ -175,7 +175,7 @@ def test_config_paths_stay_relative_to_the_file_and_options_to_the_cwd(tmp_path,
     monkeypatch.chdir(tmp_path)
     model, _ = _build("--config", str(cfg), "--rail-roughness", "b.csv")
     paths = [src.path for src in model.irregularities.rail_roughness]
-    assert paths == [str(tmp_path / "cfg" / "a.csv"), "b.csv"]
+    assert paths == [str(tmp_path / "cfg" / "a.csv"), str(tmp_path / "b.csv")]   # kept absolute
 
 
 # ------------------------------------------------------------------ messages in the user's units

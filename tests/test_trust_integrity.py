@@ -135,11 +135,15 @@ def test_the_lock_is_released_when_a_study_fails(tmp_path, monkeypatch):
     out = tmp_path / "s.nc"
     from wheelrail.studies import backends
 
+    held = []
+
     def boom(*a, **k):
+        held.append(store.lock_path(out).read_text())      # while the study runs
         raise RuntimeError("a run failed")
     monkeypatch.setattr(backends, "_run_batch", boom)
     with pytest.raises(RuntimeError, match="a run failed"):
         studies.sweep(coarse_model(), out=out, **MAP)
+    assert held == [f"{os.getpid()}\n"]
     assert not store.lock_path(out).exists()
 
 

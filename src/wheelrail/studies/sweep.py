@@ -515,8 +515,9 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     ------
     ParameterError
         An argument, a varied key or value or a model of the grid is invalid, a run or the
-        whole study needs more than ``limits`` allow, or ``out`` holds another study or
-        file (all before any heavy work).
+        whole study needs more than ``limits`` allow, ``out`` holds another study or
+        file, or another running study writes to ``out`` (its lock file ``.NAME.lock``; all
+        before any heavy work).
     NumericalInstabilityError
         A run diverged (the finished runs are kept in the sidecar).
     StudyError
@@ -526,7 +527,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     Warns
     -----
     WheelrailWarning
-        ``workers`` above the cores (capped); a damaged sidecar (its verified records are
+        ``workers`` above the cores (capped); a call from a script's top level outside
+        ``if __name__ == "__main__":`` (run serially); a damaged sidecar (its verified records are
         resumed) or a damaged finished study in ``out`` (recomputed); the sidecar of another
         unfinished study of ``out`` removed.
     """
