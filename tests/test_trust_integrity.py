@@ -24,7 +24,7 @@ import pytest
 import xarray as xr
 
 from wheelrail import cli, studies
-from wheelrail.errors import ParameterError, WheelrailError, WheelrailWarning
+from wheelrail.errors import ParameterError, WheelrailWarning
 from wheelrail.studies import store
 from conftest import coarse_model
 

@@ -448,8 +448,8 @@ def _probe(address: str, timeout: float) -> None:
     if t.is_alive() or failure:
         exc = failure[0] if failure else None
         if exc is None or isinstance(exc, asyncio.TimeoutError):
-            text = (f"something at that address accepts connections but did not answer as "
-                    f"a Dask scheduler (a web server?)")
+            text = ("something at that address accepts connections but did not answer as "
+                    "a Dask scheduler (a web server?)")
         else:
             text = (str(exc).splitlines() or [type(exc).__name__])[0]
         raise StudyError(f"cannot connect to the Dask scheduler at {address} ({text}; "
