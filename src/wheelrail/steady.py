@@ -320,6 +320,46 @@ def _sweep(asm: Assembly, st: SteadyState, contact) -> SteadyState:
                        **area)
 
 
+#: a track or wheel value this many times its default (or below 1/this) is named as a
+#: likely cause when the steady start does not settle
+_FAR_FROM_DEFAULT = 10.0
+
+
+def likely_causes(model: Model) -> str:
+    """The track and wheel values that most likely keep the round wheel's response from
+    settling, with the fix: a damping of 0 (nothing takes the energy out) and values more
+    than 10 times (or under a tenth of) their default; "" when none stands out.
+
+    Parameters
+    ----------
+    model : Model
+    """
+    import dataclasses
+
+    zero, far = [], []
+    for section in ("track", "wheel"):
+        sec = getattr(model, section)
+        for f in dataclasses.fields(sec):
+            md, v, d = f.metadata, getattr(sec, f.name), f.default
+            if "unit" not in md or not isinstance(d, (int, float)) or not d > 0:
+                continue
+            name = f"{type(sec).__name__}.{f.name} = {v:g} {md['unit']}"
+            if "damping" in f.name and v == 0:
+                zero.append(f"{name} (no damping; default {d:g})")
+            elif v > _FAR_FROM_DEFAULT * d or v < d / _FAR_FROM_DEFAULT:
+                far.append((abs(math.log(v / d)) if v > 0 else math.inf,
+                            f"{name} ({v / d:.3g} x the default {d:g})"))
+    named = zero + [t for _, t in sorted(far, reverse=True)]
+    if not named:
+        return ""
+    fix = []
+    if zero:
+        fix.append("give the track some damping")
+    if far:
+        fix.append("check the unit and bring the value(s) towards the default")
+    return f"likely cause: {'; '.join(named)}: {' and '.join(fix)}"
+
+
 def compute_steady_state(model: Model, greens: MovingGreens, *,
                          tolerance: float = STEADY_TOLERANCE) -> SteadyState:
     """The periodic steady state of the round wheel of ``model`` (see the module docstring).
@@ -384,7 +424,7 @@ def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float) 
         status, step = run_fast(run, asm.track, asm.wheel, asm.contact, asm.profile,
                                 asm.roughness, hist, out)
         raise_for_status(status, step, asm.x + b * L, run.dt, run.force_limit, rm.contact,
-                         asm.geometry, "steady-state computation")
+                         asm.geometry, "steady-state computation", preload=P)
         F = out.force
         if b == 0:
             xi_w0 = float(out.xi_wheel0[0])
@@ -407,15 +447,19 @@ def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float) 
                              wheel_input=float(out.state[4]), xi_wheel0=xi_w0)
     else:
         slips = plausibility(rm)
+        causes = None if slips else likely_causes(rm)
         if slips:
             # a static start of such a model runs, and its result is nonsense (a rail that
             # sinks by centimetres): the values are what to change, not the start
             advice = (f"the model has values far outside the usual, most likely unit slips: "
                       f"{'; '.join(str(w) for w in slips)}; correct them first (a static start "
                       f"would run the same implausible track)")
+        elif causes:
+            advice = (f"{causes}; or start from static equilibrium (Run.start = \"static\", "
+                      f"--start static)")
         else:
-            advice = ("start from static equilibrium (Run.start = \"static\") or check the "
-                      "damping of track and wheel")
+            advice = ("start from static equilibrium (Run.start = \"static\", --start static) "
+                      "or check the damping of track and wheel")
         raise NumericalInstabilityError(
             f"the round wheel's response did not settle into a periodic steady state "
             f"within {MAX_BAYS} sleeper bays (the last bay repeats the one before within "

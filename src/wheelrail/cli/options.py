@@ -285,7 +285,7 @@ def limits_from_args(args, study: bool = False):
     return Limits(**kwargs)
 
 
-def check_output(path, option: str, suffixes, *, force=None):
+def check_output(path, option: str, suffixes, *, force=None, overwrite=None):
     """Check an output path before any work; returns it as a Path (None stays None).
 
     The folder must exist and be writable, the path must not be a folder and its extension
@@ -301,6 +301,8 @@ def check_output(path, option: str, suffixes, *, force=None):
         The extensions the writer supports (:data:`NETCDF`, :data:`FIGURE`, :data:`TOML`).
     force : bool, optional
         When not None: an existing file is an error unless ``force`` (``--force``).
+    overwrite : bool, optional
+        When not None: an existing file is an error unless ``overwrite`` (``--overwrite``).
 
     Raises
     ------
@@ -330,19 +332,24 @@ def check_output(path, option: str, suffixes, *, force=None):
         raise ParameterError(f"{option} {text}: the file exists and is not writable")
     if force is not None and p.exists() and not force:
         raise ParameterError(f"{option} {text}: the file exists; give --force to overwrite it")
+    if overwrite is not None and os.path.lexists(p) and not overwrite:
+        raise ParameterError(f"{option} {text}: the file exists; give --overwrite to replace "
+                             f"it, or another file")
     return p
 
 
-def check_outputs(*specs) -> None:
+def check_outputs(*specs, overwrite=None) -> None:
     """:func:`check_output` of every ``(path, option, suffixes)``, and no file given twice.
 
     Parameters
     ----------
     *specs : tuple (path or None, option, suffixes)
+    overwrite : bool, optional
+        When not None: an existing file is an error unless ``overwrite`` (``--overwrite``).
     """
     seen = {}
     for path, option, suffixes in specs:
-        p = check_output(path, option, suffixes)
+        p = check_output(path, option, suffixes, overwrite=overwrite)
         if p is None:
             continue
         key = os.path.abspath(p)
@@ -877,7 +884,15 @@ def _irregularity_overrides(args, merged):
 
     def items(name):
         found = irr.get(name, [])
-        return list(found) if isinstance(found, list) else found
+        if not isinstance(found, list):        # --set irregularities.NAME.FIELD=... made a table
+            option = {"rail_roughness": "--rail-roughness spectrum:iso3095,level_offset=-5",
+                      "wheel_roughness": "--wheel-roughness spectrum:NAME,level_offset=-5"
+                      }.get(name, f"--{name.replace('_', '-').rstrip('s')} ...")
+            raise ParameterError(f"irregularities.{name} is a list of items, so --set "
+                                 f"irregularities.{name}.FIELD cannot set a field of one; give "
+                                 f"the field with the item ({option}) or in a "
+                                 f"[[irregularities.{name}]] table of --config")
+        return list(found)
 
     seed = getattr(args, "seed", None) or 0
     if not 0 <= seed < 2 ** 63:

@@ -47,13 +47,13 @@ from ..track_loads import check_track_loads, points_memory, static_loads
 from .backends import (_WORKER_GREENS_MAX, Backend, _cpu_count, _greens_folder, _PoolStarter,
                        _process_alive, _remove_folder, _remove_stale_folders, _run_dask,
                        _run_processes, _run_serial, check_scheduler_address, connect,
-                       point_tables)
+                       point_tables, unguarded_script)
 from .grid import StudyGrid, apply_overrides, make_grid
 from .progress import ProgressBar, _CallbackProgress, _greens_progress, _Quiet
 from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, _aside_path,
                     _count_lines, _dataset, _load_finished, _other_sidecars, _Recorder,
                     _remove_stale_tmp, _scan_sidecar, _Sidecar, _write_netcdf, force_limits,
-                    sidecar_path)
+                    sidecar_path, study_lock)
 
 __all__ = ["sweep"]
 
@@ -515,8 +515,9 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     ------
     ParameterError
         An argument, a varied key or value or a model of the grid is invalid, a run or the
-        whole study needs more than ``limits`` allow, or ``out`` holds another study or
-        file (all before any heavy work).
+        whole study needs more than ``limits`` allow, ``out`` holds another study or
+        file, or another running study writes to ``out`` (its lock file ``.NAME.lock``; all
+        before any heavy work).
     NumericalInstabilityError
         A run diverged (the finished runs are kept in the sidecar).
     StudyError
@@ -526,7 +527,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     Warns
     -----
     WheelrailWarning
-        ``workers`` above the cores (capped); a damaged sidecar (its verified records are
+        ``workers`` above the cores (capped); a call from a script's top level outside
+        ``if __name__ == "__main__":`` (run serially); a damaged sidecar (its verified records are
         resumed) or a damaged finished study in ``out`` (recomputed); the sidecar of another
         unfinished study of ``out`` removed.
     """
@@ -579,21 +581,28 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         make_bar = lambda done: _Quiet()  # noqa: E731
         greens_progress = lambda: None  # noqa: E731
 
-    sidecar = None
+    sidecar = lock = None
     done = {}
     if out is not None:
         out = Path(out)
-        finished = _load_finished(out, key, grid, limit)
-        _check_out(out, finished, overwrite)
-        if finished.status == "ok":
-            if progress is True:
-                sys.stderr.write(f"sweep: {out} holds this study already ({grid.n_runs} runs)\n")
-            return finished.ds
-        if finished.status == "damaged":
-            warnings.warn(f"{out} holds this study, but {finished.why}: it is computed again "
-                          f"and replaced", WheelrailWarning, stacklevel=2)
-        _remove_stale_tmp(out, _process_alive)
-        done, sidecar = _open_sidecar(sidecar_path(out, key), key, grid, limit)
+        lock = study_lock(out, _process_alive)     # a second study on out: refused
+        try:
+            finished = _load_finished(out, key, grid, limit)
+            _check_out(out, finished, overwrite)
+            if finished.status == "ok":
+                lock.release()
+                if progress is True:
+                    sys.stderr.write(f"sweep: {out} holds this study already "
+                                     f"({grid.n_runs} runs)\n")
+                return finished.ds
+            if finished.status == "damaged":
+                warnings.warn(f"{out} holds this study, but {finished.why}: it is computed "
+                              f"again and replaced", WheelrailWarning, stacklevel=2)
+            _remove_stale_tmp(out, _process_alive)
+            done, sidecar = _open_sidecar(sidecar_path(out, key), key, grid, limit)
+        except BaseException:
+            lock.release()
+            raise
 
     bar = make_bar(len(done))
     rec = _Recorder(grid.shape, sidecar, bar, _result_names(grid))
@@ -618,6 +627,13 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
             else:
                 batches = _make_batches(grid, todo, n_local, group_of)
                 n = min(n_local, len(batches))
+                script = unguarded_script() if n > 1 else None
+                if script is not None:           # workers would run the script again
+                    warnings.warn(f"sweep runs serially: {script} calls it outside `if "
+                                  f"__name__ == \"__main__\":`, and each worker process would "
+                                  f"run the script again; put the call under that guard to "
+                                  f"use {n} workers", WheelrailWarning, stacklevel=2)
+                    n = 1
                 backend = Backend.SERIAL if n <= 1 else Backend.PROCESSES
                 if backend is Backend.PROCESSES:
                     pool = _PoolStarter(n)
@@ -660,6 +676,10 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                 _run_serial(greens, model, batches, rec, loads)
             extra["backend"] = backend.value
             extra["runs_time_s"] = time.perf_counter() - t1
+    except BaseException:
+        if lock is not None:
+            lock.release()
+        raise
     finally:
         if pool is not None:
             pool.shutdown()
@@ -670,17 +690,21 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
             sidecar.close()
         if own_client is not None:
             own_client.close()
-    extra["runs_computed"] = rec.computed
-    rec.broadcast_round(grid)
-    if not rec.have.all():
-        raise StudyError(f"{int((~rec.have).sum())} runs of the study are missing")
-    static = None if grid.track_loads is None else _static_loads(grid, model)
-    ds = _dataset(grid, model, rec.arrays, key, extra, static)
-    if out is not None:
-        _write_netcdf(ds, out)
-        try:
-            sidecar_path(out, key).unlink()
-        except FileNotFoundError:
-            pass
-        _remove_other_sidecars(out, key)
+    try:
+        extra["runs_computed"] = rec.computed
+        rec.broadcast_round(grid)
+        if not rec.have.all():
+            raise StudyError(f"{int((~rec.have).sum())} runs of the study are missing")
+        static = None if grid.track_loads is None else _static_loads(grid, model)
+        ds = _dataset(grid, model, rec.arrays, key, extra, static)
+        if out is not None:
+            _write_netcdf(ds, out)
+            try:
+                sidecar_path(out, key).unlink()
+            except FileNotFoundError:
+                pass
+            _remove_other_sidecars(out, key)
+    finally:
+        if lock is not None:
+            lock.release()
     return ds
