@@ -66,8 +66,10 @@ def test_hostile_input_is_one_line(argv, words, inputs, tmp_path, capsys):
     before = {p.name: p.read_bytes() for p in inputs.iterdir()}
     assert main(argv) == 2
     captured = capsys.readouterr()
-    err = captured.err.strip()
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    # a warning about a likely unit slip may come before the error, each on one line
+    err = "\n".join(line for line in captured.err.strip().splitlines()
+                    if not line.startswith("wheelrail: warning: "))
+    assert len(err.splitlines()) == 1 and "Traceback" not in captured.err, captured.err
     assert err.startswith("wheelrail: error: ") and words in err, err
     assert not list(out.iterdir())
     assert {p.name: p.read_bytes() for p in inputs.iterdir()} == before

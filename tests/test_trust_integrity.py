@@ -359,14 +359,16 @@ def test_unguarded_script_runs_serially_with_one_warning(tmp_path):
 
 
 # ------------------------------------------------------------------ 12. messages that mislead
-@pytest.mark.parametrize("fields, named", [
+@pytest.mark.parametrize("fields, named, static", [
     (dict(pad_damping=0.0, ballast_damping=0.0),
      ["Track.pad_damping = 0 N s/m (no damping", "Track.ballast_damping = 0 N s/m",
-      "give the track some damping"]),
-    (dict(mass_per_length=1e4), ["Track.mass_per_length = 10000 kg/m (167 x the default 60)",
-                                 "check the unit"]),
+      "give the track some damping"], True),
+    # a value outside its plausibility band is named as the likely unit slip, and a static
+    # start (which would run the same implausible track) is not offered
+    (dict(mass_per_length=1e4), ["Track.mass_per_length = 10000 kg/m is far above the usual "
+                                 "15-150 kg/m", "check its unit"], False),
 ])
-def test_steady_start_failure_names_the_parameter(fields, named):
+def test_steady_start_failure_names_the_parameter(fields, named, static):
     from wheelrail import simulate
     from wheelrail.errors import NumericalInstabilityError
 
@@ -374,7 +376,7 @@ def test_steady_start_failure_names_the_parameter(fields, named):
         simulate(coarse_model().replace(**fields), cache=False)
     for words in named:
         assert words in str(info.value), str(info.value)
-    assert "--start static" in str(info.value)
+    assert ("--start static" in str(info.value)) == static
 
 
 def test_likely_causes_of_stiff_pads():

@@ -238,7 +238,10 @@ def check_ends(track: Track, speed: float, duration: float) -> None:
         return
     need = _bays_needed(track, speed, duration)
     decay = float(np.median(_end_waves(replace(track, n_bays=70))[0]))
-    what = (f"Track.n_bays = {track.n_bays!r} is too few for this track's damping: the waves "
+    undamped = ("the track has no damping (Track.pad_damping = 0 N s/m, Track.ballast_damping "
+                "= 0 N s/m): " if track.pad_damping == 0 and track.ballast_damping == 0 else "")
+    what = (f"{undamped}Track.n_bays = {track.n_bays!r} is too few for this track's damping: "
+            f"the waves "
             f"reflected at the free rail ends come back into the Green's functions with "
             f"{got:.2g} of their amplitude (mean over {END_BAND[0]:g}-{END_BAND[1]:g} Hz, at "
             f"most {MAX_END_RETURN:g} is accepted; they decay by only {decay:.3g} Np per bay)")

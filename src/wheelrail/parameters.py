@@ -778,7 +778,7 @@ class Model:
         if limit <= 0:
             # no run-in fits: every one would hold an impact of the flat(s)
             gap = limit + _RUN_IN_MARGIN       # from the last impact before x_impact to it
-            rate = angle_rate(fl, R, self.contact.reduced_wheel)
+            rate = 1.0 / R                     # the wheel angle per distance (either mapping)
             for i, ef in enumerate(self.irregularities.extra_flats):
                 th = ef.wrapped_angle
                 if 0.0 < th and (2 * math.pi - th) / rate <= gap * (1 + 1e-12):
