@@ -47,7 +47,7 @@ from .greens import moving_greens
 from .parameters import Model
 from .results import summary
 from .solver import simulate
-from .studies import envelopes, sweep
+from .studies import envelopes, limit_depths, select_variant, study_variants, sweep
 from .track_loads import TrackLoads
 from .units import KMH, MM
 
@@ -71,6 +71,7 @@ __all__ = [
     "fig9",
     "fig9_findings",
     "map_figure",
+    "map_findings",
     "track_loads_figure",
     "track_loads_findings",
     "CONTACT_SERIES",
@@ -269,17 +270,37 @@ def fig6_study(model=None, *, speeds=FIG6_SPEEDS, positions=40, workers=None, cl
                  overwrite=overwrite, track_loads=track_loads)
 
 
-def _study_or_run(study, runner, grid_given, name):
+def _study_or_run(study, runner, grid_given, name, select=None):
     if study is not None:
         if grid_given:
             raise ParameterError("give either a finished study or grid options, not both")
-        return _load_study(study, name)
+        return _selected(_load_study(study, name), select, name)
+    if select:
+        raise ParameterError(f"select picks a variant of a finished study that varies model "
+                             f"fields: give the study as well (study=, --from) or leave "
+                             f"select out")
     return runner()
+
+
+def _selected(ds, select, name, overlay=True):
+    """The study ``ds`` with the variant ``select`` (:func:`wheelrail.studies.select_variant`);
+    a figure that cannot overlay variants (``overlay`` False) refuses a study that still varies
+    a field, naming its values."""
+    if select:
+        ds = select_variant(ds, select)
+    left = [d for d in ds["max_force"].dims if d not in _STUDY_DIMS]
+    if left and not overlay:
+        key = left[0]
+        values = ", ".join(f"{float(x):g}" for x in ds[key].values)
+        raise ParameterError(f"the study varies {', '.join(left)}: figure {name} draws one "
+                             f"variant; choose it with select={{{key!r}: value}} (--select "
+                             f"{key}=VALUE, SI), VALUE one of {values}")
+    return ds
 
 
 def fig6(path=None, *, model=None, study=None, speeds=None, positions=None, workers=None,
          client=None, scheduler=None, save=None, progress=True, cache=True, limits=None,
-         overwrite=False, quantity="contact_force"):
+         overwrite=False, quantity="contact_force", select=None):
     """Maximum and minimum contact force over speed (paper Fig. 6), or of a track load.
 
     Parameters
@@ -301,6 +322,12 @@ def fig6(path=None, *, model=None, study=None, speeds=None, positions=None, work
         [N, drawn in kN] or ``"bending_moment"`` (the highest rail bending moment [N m,
         drawn in kN m]) of every impact position; the last three run the study with track
         loads (a finished ``study`` must hold them: ``wheelrail sweep --track-loads``).
+    select : mapping of str to float, SI, optional
+        Of a finished ``study`` that varies model fields (``sweep(vary=...)``): draw only
+        the variant of these values, ``{"track.pad_stiffness": 200e6}``
+        (:func:`wheelrail.studies.select_variant`).  Without it the variants are overlaid:
+        per flat type and variant the highest (and lowest) value over the positions at each
+        speed, one line each, labelled with the variant's values.
     """
     if quantity not in FIG6_QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r}: not one of "
@@ -310,8 +337,10 @@ def fig6(path=None, *, model=None, study=None, speeds=None, positions=None, work
         model, speeds=FIG6_SPEEDS if speeds is None else speeds,
         positions=40 if positions is None else positions, workers=workers, client=client,
         scheduler=scheduler, save=save, progress=progress, cache=cache, limits=limits,
-        overwrite=overwrite, track_loads=quantity != "contact_force"), grid, "fig6")
-    fig = plotting.plot_study_speed(ds, path=path, quantity=quantity)
+        overwrite=overwrite, track_loads=quantity != "contact_force"), grid, "fig6", select)
+    variants = study_variants(ds)
+    fig = plotting.plot_study_speed(ds, path=path, quantity=quantity,
+                                    variants=variants if variants[0][0] else None)
     fig.findings = fig6_findings(ds, quantity)
     return fig
 
@@ -338,49 +367,74 @@ def _crossings(x, d):
     return out
 
 
+def _curve_key(var) -> str:
+    """The findings' key of a study variable's curve in field units: ``max_force_kN``,
+    ``max_bending_moment_kNm``."""
+    return f"{var}_{'kNm' if var.endswith('bending_moment') else 'kN'}"
+
+
 def fig6_findings(ds, quantity="contact_force") -> dict:
-    """The numbers that the paper reports for Figure 6, from a speed study.
+    """The numbers that the paper reports for Figure 6, from a speed study, of ``quantity``.
 
     Parameters
     ----------
     ds : xarray.Dataset
         A :func:`wheelrail.studies.sweep` result over speed.
     quantity : str
-        One of :data:`FIG6_QUANTITIES`; a track load adds, per flat type, its highest value
-        over the positions per speed (``max_pad_force_kN``, ``min_pad_force_kN``,
-        ``max_ballast_force_kN`` or ``max_bending_moment_kNm``).
+        One of :data:`FIG6_QUANTITIES`: the findings are those of its highest value over the
+        impact positions (of the contact force: its maximum; of the pad force: its highest
+        rail-seat force over the sleepers; of the ballast force and the bending moment: their
+        highest values).
 
     Returns
     -------
     dict
-        Per flat type: ``local_max_kmh`` and ``local_min_kmh`` (speeds [km/h] of the interior
-        local maxima and minima of the highest maximum force over the positions),
-        ``first_loss_kmh`` (lowest speed with loss of contact, None if never),
-        ``spread_kN`` (highest minus lowest maximum force over positions at each speed [kN]).
-        With both types: ``new_below_rounded_kmh``, the speeds where the new flat's highest
-        maximum force is below the rounded flat's, and ``crossings_kmh``, where the two cross
-        (interpolated).  ``speeds_kmh``: the grid.
+        ``quantity``, ``speeds_kmh`` (the grid) and per flat type: ``local_max_kmh`` and
+        ``local_min_kmh`` (speeds [km/h] of the interior local maxima and minima of the
+        quantity's highest value over the positions), the curve itself (``max_force_kN``,
+        ``max_pad_force_kN``, ``max_ballast_force_kN`` or ``max_bending_moment_kNm``; the pad
+        force adds ``min_pad_force_kN``, its lowest over the positions), ``spread_kN`` (or
+        ``spread_kNm``: the highest minus the lowest of the positions' values at each speed)
+        and ``first_loss_kmh`` (lowest speed with loss of contact, None if never).  With both
+        types: ``new_below_rounded_kmh``, the speeds where the new flat's curve is below the
+        rounded flat's, and ``crossings_kmh``, where the two cross (interpolated).  A study
+        that varies model fields gives these per variant, under the variant's label
+        (``"track.pad_stiffness = 2e+08 N/m"``).
     """
-    env = envelopes(ds).isel(depth=0)
+    names = plotting._study_quantity(ds, quantity)[0] if quantity in FIG6_QUANTITIES else None
+    if names is None:
+        raise ParameterError(f"quantity = {quantity!r}: not one of "
+                             f"{', '.join(FIG6_QUANTITIES)}")
     v = np.round(ds["speed"].values * 3.6, 9)
-    out = dict(speeds_kmh=[float(x) for x in v])
+    out = dict(quantity=quantity, speeds_kmh=[float(x) for x in v])
+    variants = study_variants(ds)
+    if variants[0][0]:
+        for label, sub in variants:
+            one = fig6_findings(sub, quantity)
+            del one["quantity"], one["speeds_kmh"]
+            out[label] = one
+        return out
+    primary = names[0]
+    env = envelopes(ds).isel(depth=0)
+    per_position = ds.isel(depth=0)
+    curves = {}
     for flat in env["flat"].values:
-        e = env.sel(flat=flat)
-        y = e["max_force"].values
+        p = per_position[primary].sel(flat=flat)
+        y = p.max("position").values
         mx, mn = _local_extrema(v, y)
-        fl = float(e["first_loss_speed"])
-        out[str(flat)] = dict(
-            local_max_kmh=mx, local_min_kmh=mn,
-            first_loss_kmh=None if math.isnan(fl) else round(fl * 3.6, 9),
-            max_force_kN=[float(f) / 1e3 for f in y],
-            spread_kN=[float(a - b) / 1e3 for a, b in zip(y, e["max_force_lowest"].values)])
-        loads = () if quantity == "contact_force" else plotting.STUDY_QUANTITIES[quantity][0]
-        for var in loads:
-            unit = "kNm" if var == "max_bending_moment" else "kN"
-            out[str(flat)][f"{var}_{unit}"] = [float(f) / 1e3 for f in e[var].values]
-    flats = [str(f) for f in env["flat"].values]
-    if "new" in flats and "rounded" in flats:
-        d = env["max_force"].sel(flat="new").values - env["max_force"].sel(flat="rounded").values
+        fl = float(env["first_loss_speed"].sel(flat=flat))
+        unit = _curve_key(primary).rsplit("_", 1)[1]
+        found = dict(local_max_kmh=mx, local_min_kmh=mn,
+                     first_loss_kmh=None if math.isnan(fl) else round(fl * 3.6, 9))
+        found[_curve_key(primary)] = [float(f) / 1e3 for f in y]
+        for var in names[1:]:                  # the lowest of a two-sided quantity
+            found[_curve_key(var)] = [float(f) / 1e3 for f in
+                                      per_position[var].sel(flat=flat).min("position").values]
+        found[f"spread_{unit}"] = [float(a - b) / 1e3 for a, b in zip(y, p.min("position").values)]
+        out[str(flat)] = found
+        curves[str(flat)] = y
+    if "new" in curves and "rounded" in curves:
+        d = curves["new"] - curves["rounded"]
         out["new_below_rounded_kmh"] = [float(x) for x in v[d < 0]]
         out["crossings_kmh"] = _crossings(v, d)
     return out
@@ -549,7 +603,7 @@ def fig9_study(model=None, *, depths=FIG9_DEPTHS, speeds=(100 * KMH,), positions
 
 def fig9(path=None, *, model=None, study=None, depths=None, speeds=None, positions=None,
          workers=None, client=None, scheduler=None, save=None, progress=True, cache=True,
-         limits=None, overwrite=False):
+         limits=None, overwrite=False, select=None):
     """Maximum and minimum contact force over flat depth at 100 km/h (paper Fig. 9).
 
     Parameters
@@ -566,6 +620,9 @@ def fig9(path=None, *, model=None, study=None, depths=None, speeds=None, positio
         Default 40.
     workers, client, scheduler, save, progress, cache, limits, overwrite
         See :func:`fig6_study`.
+    select : mapping of str to float, SI, optional
+        Of a finished ``study`` that varies model fields: the variant to draw
+        (:func:`wheelrail.studies.select_variant`; needed when it varies any).
     """
     grid = depths is not None or speeds is not None or positions is not None
     ds = _study_or_run(study, lambda: fig9_study(
@@ -573,7 +630,8 @@ def fig9(path=None, *, model=None, study=None, depths=None, speeds=None, positio
         speeds=(100 * KMH,) if speeds is None else speeds,
         positions=40 if positions is None else positions, workers=workers, client=client,
         scheduler=scheduler, save=save, progress=progress, cache=cache, limits=limits,
-        overwrite=overwrite), grid, "fig9")
+        overwrite=overwrite), grid, "fig9", select)
+    ds = _selected(ds, None, "fig9", overlay=False)
     fig = plotting.plot_study_depth(ds, path=path)
     fig.findings = fig9_findings(ds)
     return fig
@@ -612,7 +670,7 @@ def fig9_findings(ds) -> dict:
 
 
 # ---------------------------------------------------------------------------------- map
-def map_figure(path=None, *, study, limit=None):
+def map_figure(path=None, *, study, limit=None, select=None):
     """Highest contact force over the impact positions over speed and depth, per flat type.
 
     Filled contours of ``envelopes(study)["max_force"]`` over speed [km/h] (x) and depth [mm]
@@ -625,10 +683,52 @@ def map_figure(path=None, *, study, limit=None):
     study : xarray.Dataset or path
         A finished study over at least 2 speeds and 2 depths (``wheelrail sweep --out``).
     limit : float, N, optional
-        Force whose contour line is drawn and labelled (e.g. 250e3).
+        Force whose contour line is drawn and labelled (e.g. 250e3); the figure's
+        ``findings`` then give the depth at which it is reached per speed
+        (:func:`map_findings`).
+    select : mapping of str to float, SI, optional
+        Of a study that varies model fields: the variant to draw
+        (:func:`wheelrail.studies.select_variant`; needed when it varies any).
     """
-    ds = _load_study(study, "map")
-    return plotting.plot_study_map(ds, path=path, limit=limit)
+    ds = _selected(_load_study(study, "map"), select, "map", overlay=False)
+    fig = plotting.plot_study_map(ds, path=path, limit=limit)
+    if limit is not None:
+        fig.findings = map_findings(ds, limit)
+    return fig
+
+
+def map_findings(ds, limit) -> dict:
+    """Per flat type and speed, the flat depth at which the highest contact force reaches
+    ``limit`` (:func:`wheelrail.studies.limit_depths`: linear interpolation in depth).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study over at least 2 speeds and 2 depths (:func:`wheelrail.studies.sweep`).
+    limit : float, N
+
+    Returns
+    -------
+    dict
+        ``limit_kN``, ``n_positions``, ``depth_range_mm`` ([shallowest, deepest] of the
+        study), ``speeds_kmh`` and per flat type ``limit_depth_mm`` (per speed; None unless
+        the status is ``"reached"``) and ``status`` (per speed: ``"reached"``, ``"not
+        reached"``: below the limit at the deepest depth, ``"exceeded"``: at or above it at
+        the shallowest; a round wheel: whether its force is below the limit).
+    """
+    lim = limit_depths(ds, limit)
+    v = np.round(lim["speed"].values * 3.6, 9)
+    out = dict(limit_kN=float(limit) / 1e3, n_positions=int(ds.sizes["position"]),
+               depth_range_mm=[round(lim.attrs["depth_min"] * 1e3, 9),
+                               round(lim.attrs["depth_max"] * 1e3, 9)],
+               speeds_kmh=[float(x) for x in v])
+    for flat in lim["flat"].values:
+        e = lim.sel(flat=flat)
+        out[str(flat)] = dict(
+            limit_depth_mm=[None if math.isnan(x) else round(float(x) * 1e3, 9)
+                            for x in e["limit_depth"].values],
+            status=[str(x) for x in e["limit_status"].values])
+    return out
 
 
 # ---------------------------------------------------------------------------------- loads

@@ -521,7 +521,7 @@ _QUANTITY_TITLES = {
 }
 
 
-def plot_study_speed(ds, path=None, title=None, quantity="contact_force"):
+def plot_study_speed(ds, path=None, title=None, quantity="contact_force", variants=None):
     """Maximum and minimum contact force of every impact position over speed (paper Fig. 6).
 
     Parameters
@@ -535,20 +535,71 @@ def plot_study_speed(ds, path=None, title=None, quantity="contact_force"):
         minimum [kN]), ``"pad_force"`` (the highest and the lowest over the sleepers [kN]),
         ``"ballast_force"`` [kN] or ``"bending_moment"`` [kN m] (the highest over the
         sleepers or rail points) of a study with track loads, with its static value dashed.
+    variants : list of (str, xarray.Dataset), optional
+        Of a study that varies model fields, its variants with their labels
+        (:func:`wheelrail.studies.study_variants`): drawn overlaid, per flat type and variant
+        the highest value over the positions at each speed (and the lowest of a two-sided
+        quantity, dotted), one line each, labelled.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     _study_quantity(ds, quantity)
-    series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
+    variants = [("", ds)] if variants is None else list(variants)
     if title is None:
         title = (f"{_QUANTITY_TITLES[quantity]} over speed\n"
                  f"{ds.sizes['position']} impact positions per speed"
-                 f"{_points_words(ds, quantity)}")
+                 f"{_points_words(ds, quantity)}{_selected_words(ds)}")
+        if variants[0][0]:
+            title = title.replace(" per speed", " per speed, highest (and lowest) of each "
+                                                 "variant", 1)
+    if variants[0][0]:
+        return _plot_variants(variants, quantity, title, path)
+    series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
     return _plot_study(ds, "speed", 3.6, "train speed v [km/h]", series, title, path,
-                       title_size=10 if quantity != "contact_force" else None,
-                       quantity=quantity)
+                       title_size=10 if quantity != "contact_force" or _selected_words(ds)
+                       else None, quantity=quantity)
+
+
+def _selected_words(ds) -> str:
+    """The variant a study was reduced to (its varied fields left as scalar coordinates,
+    :func:`wheelrail.studies.select_variant`): "; track.pad_stiffness = 2e+08 N/m"."""
+    words = []
+    for name, c in ds.coords.items():
+        if "." in str(name) and c.ndim == 0:
+            unit = c.attrs.get("units", "")
+            unit = "" if unit in ("", "1", "-") else f" {unit}"
+            words.append(f"{name} = {float(c):g}{unit}")
+    return "; " + ", ".join(words) if words else ""
+
+
+def _plot_variants(variants, quantity, title, path):
+    """A study over speed that varies model fields: per flat type and variant the highest
+    value over the positions at each speed (solid), and of a two-sided quantity the lowest
+    (dotted), one colour per variant, one marker per flat type, labelled."""
+    names, ylabel, static, static_label = STUDY_QUANTITIES[quantity]
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8.0, 5.8), layout="constrained")
+    colours = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["k"])
+    for i, (label, sub) in enumerate(variants):
+        colour = colours[i % len(colours)]
+        for flat, depth, suffix in _series(sub):
+            one = sub.sel(flat=flat, depth=depth)
+            st = FLAT_STYLES.get(flat, dict(marker="x", label=flat))
+            v = one["speed"].values * 3.6
+            for k, var in enumerate(names):
+                y = one[var].max("position") if k == 0 else one[var].min("position")
+                ax.plot(v, y.values / 1e3, color=colour, marker=st["marker"], ms=4, mfc="none",
+                        ls="-" if k == 0 else ":", lw=1.2,
+                        label=f"{st['label']}{suffix}, {label}" if k == 0 else None)
+    ax.set_xlabel("train speed v [km/h]")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize=7)
+    ax.set_title(title, fontsize=9)
+    return _finish(fig, path)
 
 
 def plot_study_depth(ds, path=None, title=None):
@@ -572,7 +623,8 @@ def plot_study_depth(ds, path=None, title=None):
         extra = (f"; rounded flats {ratio:g} times as long as a new flat of their depth"
                  if ratio is not None else "")
         title = (f"maximum and minimum contact force over flat depth at {v:g} km/h\n"
-                 f"{ds.sizes['position']} impact positions per depth{extra}")
+                 f"{ds.sizes['position']} impact positions per depth{extra}"
+                 f"{_selected_words(ds)}")
     return _plot_study(ds, "depth", 1e3, "flat depth d [mm]", series, title, path, title_size=10)
 
 
@@ -679,7 +731,7 @@ def plot_study_map(ds, path=None, limit=None, title=None):
     fig.colorbar(filled[flats[0]], ax=axes, label="highest contact force [kN]")
     if title is None:
         title = (f"highest contact force over {ds.sizes['position']} impact positions, "
-                 f"by speed and flat depth")
+                 f"by speed and flat depth{_selected_words(ds)}")
     fig.suptitle(title, fontsize=11)
     fig.map_data = dict(speed_kmh=speed, depth_mm=depth, max_force_kN=forces, limit_kN=limit_kn,
                         filled=filled, limit_lines=lines)

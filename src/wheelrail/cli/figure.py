@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 from ..errors import ParameterError
 from ..units import KN
-from .format import format_findings
-from .options import (FIGURE, NETCDF, add_impact_position_option, add_study_options, check_input,
+from .format import format_findings, format_limit_depths
+from .options import (FIGURE, NETCDF, add_impact_position_option, add_json_option,
+                      add_study_options, check_input,
                       check_outputs, grid_from_args, limits_from_args, model_from_args, number,
                       overrides_from_args, parse_values)
 
-__all__ = ["FIGURE_NAMES", "QUANTITIES", "add_parser", "cmd_figure"]
+__all__ = ["FIGURE_NAMES", "QUANTITIES", "add_parser", "cmd_figure", "select_from_args"]
 
 #: the option of each keyword of :func:`wheelrail.figures.make_figure` that the command passes
 _OPTION = {"study": "--from", "save": "--save", "workers": "--workers",
@@ -19,7 +21,7 @@ _OPTION = {"study": "--from", "save": "--save", "workers": "--workers",
            "frequencies": "--frequencies", "limits": "--max-memory/--max-time",
            "overwrite": "--overwrite", "limit": "--limit",
            "speeds": "--speeds", "positions": "--positions", "depths": "--depths",
-           "quantity": "--quantity", "sleepers": "--sleepers"}
+           "quantity": "--quantity", "sleepers": "--sleepers", "select": "--select"}
 
 #: the figures of ``wheelrail figure`` (wheelrail.figures.FigureName; not imported for --help)
 FIGURE_NAMES = ["greens", "receptance", "fig6", "fig7", "fig8", "fig9", "map", "track-loads",
@@ -61,6 +63,12 @@ def add_parser(sub):
                         "--save); map needs it")
     p.add_argument("--limit", type=number, metavar="KN",
                    help="map: draw and label the contour line of this contact force [kN], e.g. 250")
+    p.add_argument("--select", action="append", metavar="SECTION.FIELD=VALUE",
+                   help="fig6, fig9, map with --from a study of wheelrail sweep --vary: draw "
+                        "the variant of this value of a varied field, in SI as in --vary, e.g. "
+                        "--select track.pad_stiffness=200e6 [N/m]; repeat it for each varied "
+                        "field. Without it fig6 overlays the variants (one line each, "
+                        "labelled); fig9 and map need it")
     p.add_argument("--save", metavar="FILE.nc",
                    help="fig6, fig9: write the study to NetCDF (an interrupted study resumes)")
     p.add_argument("--overwrite", action="store_true",
@@ -84,6 +92,7 @@ def add_parser(sub):
                         "-0.65,0,0.65,1.3")
     p.add_argument("--frequencies", type=int, metavar="N",
                    help="receptance: number of frequencies from 20 Hz to 3 kHz (default 400)")
+    add_json_option(p, "the findings (map --limit: the limit depth per speed)")
     p.set_defaults(func=cmd_figure)
     return p
 
@@ -109,6 +118,7 @@ def cmd_figure(args) -> int:
             raise ParameterError(f"--limit {getattr(args.limit, 'text', args.limit)}: outside "
                                  f"the valid range (0, inf) kN")
         limit = float(args.limit) * KN
+    select = select_from_args(args.select)
     limits = limits_from_args(args, study=True)
     from ..figures import figure_options, make_figure
 
@@ -118,7 +128,7 @@ def cmd_figure(args) -> int:
     opts = dict(study=args.study, save=args.save, workers=args.workers,
                 scheduler=args.scheduler, impact_position=args.impact_position,
                 frequencies=args.frequencies, limits=limits, overwrite=args.overwrite or None,
-                limit=limit, quantity=args.quantity, sleepers=sleepers)
+                limit=limit, quantity=args.quantity, sleepers=sleepers, select=select)
     opts.update(grid)
     takes = figure_options(args.name)
     unused = [_OPTION[k] for k, v in opts.items() if v is not None and k not in takes]
@@ -147,7 +157,50 @@ def cmd_figure(args) -> int:
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+    if args.json:
+        print(json.dumps(dict(figure=args.name, out=str(args.out), findings=findings or {})))
+        return 0
     print(f"wheelrail figure {args.name} written to {args.out}")
-    if findings:
+    if findings and args.name == "map":
+        print(format_limit_depths(findings))
+    elif findings:
         print("\n".join(format_findings(findings)))
     return 0
+
+
+def select_from_args(texts) -> dict | None:
+    """The ``--select SECTION.FIELD=VALUE`` options as ``{key: value}`` (SI), or None.
+
+    Parameters
+    ----------
+    texts : list of str or None
+        The options as typed.
+
+    Raises
+    ------
+    ParameterError
+        An option without ``=``, a key given twice or a value that is not one finite number
+        (keys and values are checked against the study by
+        :func:`wheelrail.studies.select_variant`).
+    """
+    if not texts:
+        return None
+    select = {}
+    for text in texts:
+        key, eq, value = str(text).partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise ParameterError(f"--select {text!r}: give SECTION.FIELD=VALUE, e.g. --select "
+                                 f"track.pad_stiffness=200e6")
+        if key in select:
+            raise ParameterError(f"--select {key}: given twice; a figure draws one value of "
+                                 f"each varied field")
+        try:
+            v = float(value)
+        except ValueError:
+            v = math.nan
+        if not math.isfinite(v) or "," in value or ":" in value:
+            raise ParameterError(f"--select {key}={value.strip()}: not one finite number "
+                                 f"(SI, as in --vary), e.g. --select {key}=200e6")
+        select[key] = v
+    return select

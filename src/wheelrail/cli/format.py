@@ -10,7 +10,8 @@ import sys
 
 from ..units import KMH, MM
 
-__all__ = ["format_summary", "format_verify", "format_findings", "progress_printer"]
+__all__ = ["format_summary", "format_verify", "format_findings", "format_limit_depths",
+           "progress_printer"]
 
 
 def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=None) -> str:
@@ -103,7 +104,7 @@ def format_verify(r) -> str:
 
 
 #: keys of figure findings that are the plotted curves themselves, not printed
-_CURVES = ("max_force_kN", "spread_kN", "speeds_kmh", "depths_mm")
+_CURVES = ("max_force_kN", "spread_kN", "spread_kNm", "speeds_kmh", "depths_mm")
 
 
 def format_findings(findings, indent="  ") -> list:
@@ -133,6 +134,41 @@ def format_findings(findings, indent="  ") -> list:
         else:
             lines.append(f"{indent}{key}: {value}")
     return lines
+
+
+def format_limit_depths(f) -> str:
+    """The table of ``figure map --limit``: per speed and flat type the flat depth [mm] at
+    which the highest contact force reaches the limit, or where it lies outside the study.
+
+    Parameters
+    ----------
+    f : dict
+        :func:`wheelrail.figures.map_findings`.
+    """
+    lo, hi = f["depth_range_mm"]
+    flats = [k for k in f if isinstance(f[k], dict)]
+    names = {"none": "round wheel", "new": "new flat", "rounded": "rounded flat"}
+    lines = [f"  depth [mm] at which the highest contact force over the {f['n_positions']} "
+             f"impact positions reaches {f['limit_kN']:g} kN (linear in depth between the "
+             f"study's depths, {lo:g} .. {hi:g} mm):",
+             f"  {'speed [km/h]':>12s}" + "".join(f"  {names.get(k, k):>19s}" for k in flats)]
+    for i, v in enumerate(f["speeds_kmh"]):
+        cells = []
+        for k in flats:
+            state, d = f[k]["status"][i], f[k]["limit_depth_mm"][i]
+            if k == "none":
+                cells.append("above the limit" if state == "exceeded" else "below the limit")
+            elif state == "reached":
+                cells.append(f"{d:.3f}")
+            elif state == "not reached":
+                cells.append(f"> {hi:g} (not reached)")
+            else:
+                cells.append(f"< {lo:g} (exceeded)")
+        lines.append(f"  {v:12g}" + "".join(f"  {c:>19s}" for c in cells))
+    lines.append(f"  not reached: the force stays below the limit up to the deepest flat of the "
+                 f"study ({hi:g} mm); exceeded: it is reached already at the shallowest "
+                 f"({lo:g} mm)")
+    return "\n".join(lines)
 
 
 def progress_printer(label):

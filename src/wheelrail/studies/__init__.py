@@ -105,7 +105,8 @@ from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS,
 from .progress import ProgressBar
 from .backends import Backend
 from .sweep import sweep
-from .envelopes import envelope_table, envelopes
+from .envelopes import (LIMIT_STATUS, envelope_table, envelopes, limit_depths, select_variant,
+                        study_variants)
 
 __all__ = [
     "Backend",
@@ -114,6 +115,10 @@ __all__ = [
     "sweep",
     "envelopes",
     "envelope_table",
+    "limit_depths",
+    "LIMIT_STATUS",
+    "study_variants",
+    "select_variant",
     "make_grid",
     "vary_keys",
     "sidecar_path",

@@ -8,7 +8,8 @@ highest and lowest pad force, the highest ballast force [N] and the highest rail
 moment [N m] over the positions, and the static values.  The dimensions of varied model fields
 (``vary``) are kept.  :func:`envelope_table` prints it (speeds in km/h, forces in kN, moments
 in kN m, lengths in mm; the values of varied fields in SI with their units, one block per
-variant).
+variant).  :func:`limit_depths` finds, per speed, the flat depth at which the highest force
+reaches a limit (linear interpolation in depth between the study's depths).
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ _LOAD_ENVELOPES = {
                                                         "impact positions and the rail points"),
 }
 
-__all__ = ["envelopes", "envelope_table"]
+__all__ = ["envelopes", "envelope_table", "limit_depths", "LIMIT_STATUS", "study_variants",
+           "select_variant"]
 
 
 def _vary_dims(ds) -> list:
@@ -100,6 +102,75 @@ def envelopes(ds: xr.Dataset) -> xr.Dataset:
     return env
 
 
+#: the states of :func:`limit_depths`: where the limit lies within the study's depths, where
+#: the force stays below it at the deepest depth, and where it is reached at the shallowest
+LIMIT_STATUS = ("reached", "not reached", "exceeded")
+
+
+def limit_depths(ds: xr.Dataset, limit: float) -> xr.Dataset:
+    """The flat depth at which the highest contact force over the positions reaches ``limit``.
+
+    Per (flat, speed, *vary), the force ``envelopes(ds)["max_force"]`` over the study's depths
+    (sorted) is scanned from the shallowest depth: the limit depth is the first depth at which
+    it reaches ``limit``, linearly interpolated between the two depths of the grid around the
+    crossing (the same linear interpolation that the map figure's contour line makes along
+    a speed of the grid).  Where the force stays below the limit at every depth the limit is
+    ``"not reached"`` (the limit depth lies deeper than the study's deepest, if anywhere);
+    where it is reached already at the shallowest depth it is ``"exceeded"`` (shallower than
+    the study's shallowest).  A round wheel (flat ``none``) has no depth: its status says
+    whether its force is below the limit (``"not reached"``) or not (``"exceeded"``).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`sweep` (over the impact positions) or of :func:`envelopes`.
+    limit : float, N
+        The force limit (> 0).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over (flat, speed, *vary): ``limit_depth`` [m] (NaN unless ``"reached"``) and
+        ``limit_status`` (str, one of :data:`LIMIT_STATUS`); attributes ``limit`` [N],
+        ``depth_min`` and ``depth_max`` [m] (the study's range).
+    """
+    from ..errors import ParameterError
+
+    limit = float(limit)
+    if not (math.isfinite(limit) and limit > 0):
+        raise ParameterError(f"limit = {limit!r} N: outside the valid range (0, inf) N")
+    top = ds["max_force"].max("position") if "position" in ds["max_force"].dims else ds["max_force"]
+    top = top.sortby("depth")
+    vdims = _vary_dims(ds)
+    F = top.transpose("flat", "speed", *vdims, "depth").values
+    d = top["depth"].values.astype(float)
+    above = F >= limit
+    depth = np.full(F.shape[:-1], np.nan)
+    status = np.full(F.shape[:-1], "not reached", dtype=object)
+    status[above.any(axis=-1)] = "reached"
+    status[above[..., 0]] = "exceeded"
+    first = np.argmax(above, axis=-1)             # first depth at or above the limit
+    for idx in zip(*np.nonzero(status == "reached")):
+        i = int(first[idx])
+        f0, f1 = F[idx][i - 1], F[idx][i]
+        depth[idx] = d[i - 1] + (d[i] - d[i - 1]) * (limit - f0) / (f1 - f0)
+    flats = [str(f) for f in top["flat"].values]
+    if "none" in flats:
+        j = flats.index("none")
+        depth[j] = np.nan
+        status[j] = np.where(above[j].any(axis=-1), "exceeded", "not reached")
+    dims = ("flat", "speed", *vdims)
+    coords = {k: (k, top[k].values, dict(top[k].attrs)) for k in dims}
+    return xr.Dataset(
+        dict(limit_depth=(dims, depth, dict(
+                 units="m", long_name=f"flat depth at which the highest contact force reaches "
+                                      f"{limit:g} N (linear in depth)")),
+             limit_status=(dims, status.astype(str), dict(
+                 long_name="where the limit lies: " + ", ".join(LIMIT_STATUS)))),
+        coords=coords,
+        attrs=dict(limit=limit, depth_min=float(d.min()), depth_max=float(d.max())))
+
+
 def _block(env: xr.Dataset) -> list:
     """The table lines of one variant: a row per (flat, depth, speed), then first losses."""
     n_pos = env.attrs.get("n_positions", "?")
@@ -139,6 +210,67 @@ def _value_text(env, dim, value) -> str:
     return f"{dim} = {value:g}{unit}"
 
 
+def study_variants(ds: xr.Dataset) -> list:
+    """The variants of a study that varies model fields, one per combination of their values.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`sweep` or of :func:`envelopes`.
+
+    Returns
+    -------
+    list of (str, xarray.Dataset)
+        The variant's label (``"track.pad_stiffness = 2e+08 N/m"``, SI with the field's
+        units; several fields joined by ", ") and the study of that variant alone;
+        ``[("", ds)]`` for a study that varies nothing.
+    """
+    vdims = _vary_dims(ds)
+    if not vdims:
+        return [("", ds)]
+    out = []
+    for values in itertools.product(*(ds[d].values for d in vdims)):
+        sel = dict(zip(vdims, values))
+        out.append((", ".join(_value_text(ds, d, v) for d, v in sel.items()), ds.sel(sel)))
+    return out
+
+
+def select_variant(ds: xr.Dataset, select) -> xr.Dataset:
+    """The study of one value of each of the varied fields ``select`` names.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`sweep` that varies model fields (``vary``).
+    select : mapping of str to float, SI
+        ``{"SECTION.FIELD": value}``: a varied field and one of its values in the study
+        (equal within a relative 1e-9); the field is left as a scalar coordinate.
+
+    Raises
+    ------
+    ParameterError
+        A field the study does not vary, or a value that is not one of the study's.
+    """
+    from ..errors import ParameterError
+
+    vdims = _vary_dims(ds)
+    for key, value in dict(select).items():
+        if key not in vdims:
+            held = (f"it varies {', '.join(vdims)}" if vdims else "it varies no model field")
+            raise ParameterError(f"select {key}: the study does not vary {key}; {held}")
+        values = ds[key].values.astype(float)
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"select {key} = {value!r}: not a number") from None
+        hit = np.nonzero(np.isclose(values, value, rtol=1e-9, atol=0.0))[0]
+        if not hit.size:
+            raise ParameterError(f"select {key} = {value:g}: not a value of the study; its "
+                                 f"values: {', '.join(f'{x:g}' for x in values)}")
+        ds = ds.isel({key: int(hit[0])})
+    return ds
+
+
 def envelope_table(env: xr.Dataset) -> str:
     """Text table of :func:`envelopes` (speeds in km/h, forces in kN, lengths in mm; with
     track loads the highest and lowest pad force, the highest ballast force [kN] and the
@@ -152,12 +284,7 @@ def envelope_table(env: xr.Dataset) -> str:
     env : xarray.Dataset
         A result of :func:`envelopes`.
     """
-    vdims = _vary_dims(env)
-    if not vdims:
+    variants = study_variants(env)
+    if not variants[0][0]:
         return "\n".join(_block(env))
-    blocks = []
-    for values in itertools.product(*(env[d].values for d in vdims)):
-        sel = dict(zip(vdims, values))
-        head = ", ".join(_value_text(env, d, v) for d, v in sel.items())
-        blocks.append("\n".join([head] + _block(env.sel(sel))))
-    return "\n\n".join(blocks)
+    return "\n\n".join("\n".join([head] + _block(sub)) for head, sub in variants)

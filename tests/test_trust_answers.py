@@ -1,0 +1,207 @@
+"""Issue 21, items 13, 15 and 17: answers a user expects, the input in the output, small things.
+
+Numbers come from independent computations: a synthetic study whose highest force is a known
+function of depth (its limit depth is solved by hand), the realisation's own harmonics (the
+band levels and the RMS that the spectrum prescribes), direct summation of the cosines.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from wheelrail import figures
+from wheelrail.cli import main
+from wheelrail.errors import ParameterError
+from wheelrail.studies import limit_depths, study_checksum
+
+KMH = 1 / 3.6
+DEPTHS = np.round(np.arange(0.2, 2.01, 0.1), 10) * 1e-3
+SPEEDS = np.array([20.0, 50.0, 100.0, 150.0, 200.0]) * KMH
+SLOPE = {"rounded": 1.0, "new": 1.3}        # kN per mm of depth per 100 km/h
+
+
+def _force(flat, d, v, power=1.0):
+    """The highest contact force [N] of the synthetic study: 100 kN + a (d/mm)^p (v/100 km/h)."""
+    return 100e3 + SLOPE[flat] * 100e3 * (d / 1e-3) ** power * (v / (100 * KMH))
+
+
+def _study(power=1.0, flats=("rounded", "new"), vary=None):
+    """A synthetic study over (flat, depth, speed, position[, vary]): position 0 holds the
+    highest force, position 1 5 % less; a varied field scales the forces by value / 1e8."""
+    dims = ("flat", "depth", "speed", "position")
+    mx = np.array([[[[_force(f, d, v, power) * (1 - 0.05 * p) for p in range(2)]
+                     for v in SPEEDS] for d in DEPTHS] for f in flats])
+    coords = dict(flat=list(flats), depth=DEPTHS, speed=SPEEDS, position=[0.0, 0.5])
+    if vary is not None:
+        key, values = vary
+        mx = mx[..., None] * (np.asarray(values) / 1e8)
+        dims = dims + (key,)
+        coords[key] = (key, np.asarray(values, dtype=float), dict(units="N/m"))
+    ds = xr.Dataset(dict(max_force=(dims, mx), min_force=(dims, mx / 4),
+                         loss_of_contact=(dims, np.zeros(mx.shape, bool))), coords=coords)
+    ds.attrs["study_checksum"] = study_checksum(ds)
+    return ds
+
+
+# ------------------------------------------------------------------------------ item 13
+def test_limit_depth_of_a_force_linear_in_depth_is_solved_exactly():
+    """F = 100 kN + a d v: the limit depth is (L - 100 kN) / (a v), exact under linear
+    interpolation; below the limit at 2 mm: "not reached"; above it at 0.2 mm: "exceeded"."""
+    ds = _study()
+    lim = limit_depths(ds, 250e3)
+    for flat, a in SLOPE.items():
+        for v in SPEEDS:
+            want = (250e3 - 100e3) / (a * 100e3 * v / (100 * KMH)) * 1e-3
+            got = lim.sel(flat=flat, speed=v)
+            if want > DEPTHS[-1]:
+                assert str(got["limit_status"].values) == "not reached"
+                assert np.isnan(float(got["limit_depth"]))
+            else:
+                assert str(got["limit_status"].values) == "reached"
+                assert float(got["limit_depth"]) == pytest.approx(want, rel=1e-12)
+    # 120 kN is reached at 0.2 mm already at 200 km/h (100 + 1.3 * 0.2 * 2 * 100 = 152 kN)
+    low = limit_depths(ds, 120e3)
+    assert str(low["limit_status"].sel(flat="new", speed=SPEEDS[-1]).values) == "exceeded"
+    assert np.isnan(float(low["limit_depth"].sel(flat="new", speed=SPEEDS[-1])))
+    assert lim.attrs["depth_min"] == pytest.approx(0.2e-3)
+    assert lim.attrs["depth_max"] == pytest.approx(2.0e-3)
+
+
+def test_limit_depth_of_a_curved_force_is_within_the_interpolation_error():
+    """F = 100 kN + a (d/mm)^2 v: the exact limit depth sqrt((L - 100 kN) / (a v)); linear
+    interpolation between depths h = 0.1 mm apart errs by at most F'' h^2 / 8 / F'."""
+    ds = _study(power=2.0)
+    lim = limit_depths(ds, 250e3)
+    h = 0.1e-3
+    for flat, a in SLOPE.items():
+        for v in SPEEDS[2:]:
+            c = a * 100e3 * (v / (100 * KMH)) / 1e-6             # F = 100 kN + c d^2
+            want = math.sqrt(150e3 / c)
+            bound = (2 * c) * h ** 2 / 8 / (2 * c * (want - h))
+            got = float(lim["limit_depth"].sel(flat=flat, speed=v))
+            assert abs(got - want) <= bound
+            assert got <= want + 1e-15           # the chord of a convex curve lies above it
+
+
+def test_the_map_contour_passes_through_the_limit_depths(tmp_path):
+    """The figure's contour line, at each speed of the grid, is at the printed depth."""
+    import matplotlib.pyplot as plt
+
+    ds = _study(power=2.0)
+    fig = figures.map_figure(study=ds, limit=250e3)
+    f = fig.findings
+    for flat in ("rounded", "new"):
+        segs = np.concatenate(fig.map_data["limit_lines"][flat].allsegs[0])
+        for v, d, state in zip(f["speeds_kmh"], f[flat]["limit_depth_mm"], f[flat]["status"]):
+            on = segs[np.isclose(segs[:, 0], v)]
+            if state == "reached":
+                assert on[:, 1] == pytest.approx([d] * len(on), rel=1e-9)
+            else:
+                assert len(on) == 0
+    plt.close(fig)
+
+
+def test_figure_map_limit_prints_the_depth_per_speed_and_json(tmp_path, capsys):
+    path = tmp_path / "map.nc"
+    _study().to_netcdf(path)
+    out = str(tmp_path / "m.png")
+    assert main(["figure", "map", "--from", str(path), "--out", out, "--limit", "250"]) == 0
+    text = capsys.readouterr().out
+    rows = {line.split()[0]: line.split()[1:] for line in text.splitlines()
+            if line.strip() and line.split()[0] in ("20", "50", "100", "150", "200")}
+    assert rows["100"][:2] == ["1.500", f"{150 / 130:.3f}"]
+    assert rows["200"][:2] == ["0.750", f"{150 / 260:.3f}"]
+    assert rows["20"] == [">", "2", "(not", "reached)"] * 2
+    assert "reaches 250 kN" in text and "0.2 .. 2 mm" in text
+    assert main(["figure", "map", "--from", str(path), "--out", out, "--limit", "250",
+                 "--json"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    f = j["findings"]
+    assert f["limit_kN"] == 250 and f["speeds_kmh"] == [20, 50, 100, 150, 200]
+    assert f["rounded"]["limit_depth_mm"] == pytest.approx([None, None, 1.5, 1.0, 0.75])
+    assert f["new"]["status"] == ["not reached", "not reached", "reached", "reached", "reached"]
+    assert main(["figure", "map", "--from", str(path), "--out", out, "--limit", "120",
+                 "--json"]) == 0
+    f = json.loads(capsys.readouterr().out)["findings"]
+    assert f["new"]["status"][-1] == "exceeded" and f["new"]["limit_depth_mm"][-1] is None
+
+
+def test_a_varied_study_is_drawn_by_selecting_a_variant_or_overlaid(tmp_path, capsys):
+    import matplotlib.pyplot as plt
+
+    key = "track.pad_stiffness"
+    full = _study(vary=(key, [1e8, 2e8]))
+    full.to_netcdf(tmp_path / "map.nc")
+    ds = full.isel(depth=[7])                                  # the 0.9 mm flats of Figure 6
+    ds.attrs["study_checksum"] = study_checksum(ds)
+    path = tmp_path / "vary.nc"
+    ds.to_netcdf(path)
+    out = str(tmp_path / "f.png")
+    assert main(["figure", "fig6", "--from", str(path), "--out", out,
+                 "--select", f"{key}=200e6"]) == 0
+    capsys.readouterr()
+    one = ds.sel({key: 2e8})
+    fig = figures.fig6(study=path, select={key: 2e8})
+    assert fig.findings == figures.fig6_findings(one)
+    assert fig.findings["rounded"]["max_force_kN"] == pytest.approx(
+        list(one["max_force"].sel(flat="rounded").isel(depth=0).max("position").values / 1e3))
+    assert "track.pad_stiffness = 2e+08 N/m" in fig.axes[0].get_title()
+    plt.close(fig)
+    # overlaid: one labelled line per flat type and variant (and one of the minima each)
+    fig = figures.fig6(study=path)
+    lines = fig.axes[0].get_lines()
+    labels = [ln.get_label() for ln in lines if not ln.get_label().startswith("_")]
+    assert len(lines) == 2 * 2 * 2 and len(labels) == 4
+    assert any("rounded flat" in s and "1e+08 N/m" in s for s in labels)
+    assert set(fig.findings) >= {f"{key} = 1e+08 N/m", f"{key} = 2e+08 N/m"}
+    plt.close(fig)
+    assert main(["figure", "fig6", "--from", str(path), "--out", out]) == 0
+    capsys.readouterr()
+    # the map and fig9 draw one variant and say how to choose it; bad choices name the values
+    mpath = str(tmp_path / "map.nc")
+    cases = [(["figure", "map", "--from", mpath, "--out", out], "--select track.pad_stiffness=VALUE"),
+             (["figure", "fig6", "--from", str(path), "--out", out, "--select", f"{key}=3e8"],
+              "its values: 1e+08, 2e+08"),
+             (["figure", "fig6", "--from", str(path), "--out", out, "--select", "track.rail_mass=60"],
+              "does not vary track.rail_mass"),
+             (["figure", "fig6", "--from", str(path), "--out", out, "--select", f"{key}=1e8,2e8"],
+              "not one finite number"),
+             (["figure", "fig6", "--from", str(path), "--out", out, "--select", key],
+              "give SECTION.FIELD=VALUE"),
+             (["figure", "fig7", "--out", out, "--select", f"{key}=1e8"], "does not take --select")]
+    for argv, words in cases:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip()
+        assert words in err and len(err.splitlines()) == 1, (argv, err)
+    assert main(["figure", "map", "--from", mpath, "--out", out, "--select", f"{key}=1e8",
+                 "--limit", "250", "--json"]) == 0
+    f = json.loads(capsys.readouterr().out)["findings"]
+    # forces scaled by 1e8 / 1e8 = 1: the limit depths of the unvaried study
+    assert f["rounded"]["limit_depth_mm"] == pytest.approx([None, None, 1.5, 1.0, 0.75])
+
+
+def test_track_load_findings_are_those_of_the_quantity():
+    """The pad force peaks at another speed than the contact force: its findings follow it."""
+    v = np.array([20, 30, 40, 50, 60, 70]) * KMH
+    contact = np.array([100, 150, 200, 180, 170, 175]) * 1e3      # local max at 40 km/h
+    pad = np.array([60, 70, 65, 90, 80, 85]) * 1e3                # local max at 30 and 50
+    dims = ("flat", "depth", "speed", "position")
+    shape = (1, 1, len(v), 1)
+    ds = xr.Dataset(dict(max_force=(dims, contact.reshape(shape)),
+                         min_force=(dims, (contact / 4).reshape(shape)),
+                         loss_of_contact=(dims, np.zeros(shape, bool)),
+                         max_pad_force=(dims, pad.reshape(shape)),
+                         min_pad_force=(dims, (-pad / 10).reshape(shape))),
+                    coords=dict(flat=["rounded"], depth=[0.9e-3], speed=v, position=[0.0]))
+    f = figures.fig6_findings(ds, "pad_force")
+    assert f["quantity"] == "pad_force"
+    assert f["rounded"]["local_max_kmh"] == pytest.approx([30, 50])
+    assert f["rounded"]["local_min_kmh"] == pytest.approx([40, 60])
+    assert f["rounded"]["max_pad_force_kN"] == pytest.approx(pad / 1e3)
+    assert f["rounded"]["min_pad_force_kN"] == pytest.approx(-pad / 1e4)
+    assert "max_force_kN" not in f["rounded"]
+    c = figures.fig6_findings(ds)
+    assert c["rounded"]["local_max_kmh"] == pytest.approx([40])
