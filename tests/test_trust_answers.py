@@ -205,3 +205,93 @@ def test_track_load_findings_are_those_of_the_quantity():
     assert "max_force_kN" not in f["rounded"]
     c = figures.fig6_findings(ds)
     assert c["rounded"]["local_max_kmh"] == pytest.approx([40])
+
+
+# ------------------------------------------------------------------------------ item 15
+def _roughness_model():
+    import wheelrail as wr
+    from wheelrail.irregularities import Irregularities, SineRoughness
+
+    irr = Irregularities(rail_roughness=[SineRoughness(wavelength=0.08, amplitude=5e-6,
+                                                       phase=0.3)],
+                         wheel_roughness=[SineRoughness(wavelength=0.05, amplitude=2e-6)])
+    return wr.Model().replace(kind="none", irregularities=irr, run_out=0.6)
+
+
+@pytest.mark.parametrize("solver", ["fast", "direct"])
+def test_the_result_holds_the_roughness_the_wheel_met(solver):
+    """Rail and wheel sines: the parts are the sines themselves at x and s = x - x_impact
+    (the wheel's wavelength rounded to C / n); the combined roughness is their sum within
+    the table's linear interpolation error A k^2 dx^2 / 8."""
+    import wheelrail as wr
+    from wheelrail.irregularities import table_spacing
+
+    m = _roughness_model()
+    ds = (wr.simulate if solver == "fast" else wr.simulate_direct)(m)
+    x = ds["x"].values
+    rail = 5e-6 * np.sin(2 * np.pi * x / 0.08 + 0.3)
+    C = 2 * np.pi * m.wheel.radius
+    lam_w = C / round(C / 0.05)
+    x_ref = m.run.impact_position * m.track.sleeper_spacing
+    wheel = 2e-6 * np.sin(2 * np.pi * (x - x_ref) / lam_w)
+    assert ds["rail_roughness"].values == pytest.approx(rail, abs=1e-18)
+    assert ds["wheel_roughness"].values == pytest.approx(wheel, abs=1e-18)
+    dx = table_spacing(m)
+    bound = (5e-6 * (2 * np.pi / 0.08) ** 2 + 2e-6 * (2 * np.pi / lam_w) ** 2) * dx ** 2 / 8
+    assert np.abs(ds["roughness"].values - (rail + wheel)).max() <= bound
+    for name in ("roughness", "rail_roughness", "wheel_roughness"):
+        assert ds[name].dims == ("time",)
+        assert ds[name].attrs["units"] == "m" and "contact point" in ds[name].attrs["long_name"]
+
+
+def test_a_result_without_roughness_has_no_roughness_variables():
+    import wheelrail as wr
+
+    ds = wr.simulate(wr.Model().replace(run_out=0.3))
+    assert not {"roughness", "rail_roughness", "wheel_roughness"} & set(ds.data_vars)
+
+
+def test_rail_roughness_of_500k_points_takes_seconds_and_is_the_exact_sum():
+    """ISO 3095 over 100 m (35 000 cosines): 500 000 points by FFT (twenty minutes by direct
+    summation before: 25 s per 10 000 points) agree with the direct sum of the cosines."""
+    import time
+
+    from wheelrail.irregularities import Irregularities, SpectrumRoughness, rail_roughness
+
+    src = SpectrumRoughness(name="iso3095", seed=7)
+    irr = Irregularities(rail_roughness=[src])
+    X = np.linspace(-30.0, 170.0, 500_000)            # over more than one period of 100 m
+    t0 = time.perf_counter()
+    r = rail_roughness(irr, X)
+    seconds = time.perf_counter() - t0
+    assert seconds < 30.0, seconds
+    real = src.realisation()
+    pick = np.random.default_rng(0).choice(X.size, 400, replace=False)
+    direct = np.cos(2 * np.pi * np.outer(X[pick], real.wavenumber) + real.phase) @ real.amplitude
+    assert np.abs(r[pick] - direct).max() <= 1e-9 * direct.std()
+
+
+def test_the_realised_spectrum_is_the_target_and_its_rms_the_integral():
+    """Sampled over one period, the DFT of the realisation holds in each one-third-octave
+    band the band's mean square 10^(L/10) r0^2 (the spectrum's integral over the band), and
+    the RMS is the root of their sum; the roughness is Gaussian-like (the excess kurtosis of
+    a sum of 35 000 random-phase cosines is small)."""
+    from wheelrail.irregularities import Irregularities, SpectrumRoughness, rail_roughness
+    from wheelrail.irregularities.sources import R0, _HALF_BAND
+
+    src = SpectrumRoughness(name="iso3095", seed=11, length=100.0)
+    D, N = 100.0, 2 ** 20
+    r = rail_roughness(Irregularities(rail_roughness=[src]), np.arange(N) * (D / N))
+    c = np.fft.rfft(r) / N
+    power = 2 * np.abs(c) ** 2                           # mean square of each line n / D
+    n = np.arange(c.size)
+    ks, levels = src.bands()
+    for k, L in zip(ks, levels):
+        lo, hi = 10 ** (k / 10 - _HALF_BAND) * D, 10 ** (k / 10 + _HALF_BAND) * D
+        band = power[(n >= lo) & (n < hi)].sum()
+        assert 10 * np.log10(band / R0 ** 2) == pytest.approx(L, abs=1e-6)
+    assert power[(n < 10 ** (ks.min() / 10 - _HALF_BAND) * D)].sum() < 1e-20 * power.sum()
+    target = R0 * math.sqrt(np.sum(10 ** (levels / 10)))
+    assert r.std() == pytest.approx(target, rel=1e-6)
+    z = (r - r.mean()) / r.std()
+    assert abs(np.mean(z ** 4) - 3.0) < 0.3

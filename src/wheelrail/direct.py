@@ -150,7 +150,8 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
                       out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
                       greens_time=0.0, wall_time=wall, x_impact=asm.run.x_impact,
                       static_wheel=float(out.xi_wheel0[0]), compile_time=compile_time,
-                      contact_area=out.contact_area, peak_pressure=out.peak_pressure)
+                      contact_area=out.contact_area, peak_pressure=out.peak_pressure,
+                      roughness=asm.roughness)
     ds.attrs["solver"] = "direct"
     ds.attrs["setup_time_s"] = float(setup)
     ds.attrs.update(start="static", time_step=float(dt))

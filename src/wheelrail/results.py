@@ -15,13 +15,13 @@ import xarray as xr
 
 from ._version import __version__
 
-__all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
+__all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
            "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
                  x_impact, static_wheel, compile_time=0.0, contact_area=None,
-                 peak_pressure=None) -> xr.Dataset:
+                 peak_pressure=None, roughness=None) -> xr.Dataset:
     """Label the kernel's output arrays as a Dataset (see :func:`wheelrail.solver.simulate`).
 
     Parameters
@@ -50,6 +50,9 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         Where phi = 0.
     static_wheel : float, m
         Static wheel position xi_W0.
+    roughness : RoughnessRecord or tuple (values, x0, dx), optional
+        The combined roughness table the kernel read (values [m] at x0 + i dx [m]); when it
+        is not empty, the variables of :func:`roughness_variables`.
     """
     t = np.arange(len(F)) * dt
     ds = xr.Dataset(
@@ -71,6 +74,8 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
             ("peak_pressure", peak_pressure, "Pa", "largest contact pressure")):
         if values is not None and len(values):
             ds[name] = ("time", np.asarray(values), dict(units=unit, long_name=long_name))
+    for name, (values, attrs) in roughness_variables(model, x, roughness).items():
+        ds[name] = ("time", values, attrs)
     if springs is not None:
         ds = ds.assign_coords(x_prime=("x_prime", xp, dict(
             units="m", long_name="position in the contact window ahead of the wheel centre")))
@@ -91,6 +96,58 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         attrs["compile_time_s"] = float(compile_time)
     ds.attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
     return ds
+
+
+def roughness_variables(model, x, table) -> dict:
+    """The roughness the wheel met at the contact point (x' = 0, below the wheel centre).
+
+    Parameters
+    ----------
+    model : Model
+        Its ``irregularities`` give the rail and wheel parts.
+    x : ndarray (n,), m
+        Wheel-centre positions.
+    table : RoughnessRecord or tuple (values, x0, dx), optional
+        The combined roughness table of the run (values [m] at x0 + i dx [m]).
+
+    Returns
+    -------
+    dict
+        name -> (values (n,) [m], attrs): ``roughness``, the combined roughness
+        r(x) = r_R(x) + r_W(s) as the kernel read it (the table, linear in between, the
+        interpolation of :func:`wheelrail.core.roughness.sample_roughness`); with
+        irregularities in the model also ``rail_roughness`` r_R(x) (sources, joints and
+        defects) and ``wheel_roughness`` r_W(s) (sources and out-of-roundness at the arc
+        length s = x - x_impact of the wheel, periodic over 2 pi R), evaluated exactly at
+        the wheel's positions (a spectrum's cosines summed, :meth:`wheelrail.irregularities.
+        Realisation.evaluate`): their sum differs from ``roughness`` by the table's linear
+        interpolation.  Empty when the table is (no roughness).
+    """
+    if table is None:
+        return {}
+    values, x0, dx = table[0], float(table[1]), float(table[2])
+    values = np.asarray(values, dtype=float)
+    if values.shape[0] < 2:
+        return {}
+    x = np.asarray(x, dtype=float)
+    pos = (x - x0) / dx
+    i = np.clip(np.floor(pos).astype(np.int64), 0, values.shape[0] - 2)
+    a = pos - i
+    out = dict(roughness=((1.0 - a) * values[i] + a * values[i + 1], dict(
+        units="m", long_name="combined rail and wheel roughness at the contact point "
+                             "(positive: an asperity on the rail or a larger wheel radius)")))
+    irr = model.irregularities
+    if irr.has_roughness:
+        from .irregularities import rail_roughness, wheel_roughness
+
+        x_ref = model.run.impact_position * model.track.sleeper_spacing
+        out["rail_roughness"] = (rail_roughness(irr, x), dict(
+            units="m", long_name="rail roughness at the contact point (sources, joints and "
+                                 "defects; positive: an asperity)"))
+        out["wheel_roughness"] = (wheel_roughness(irr, x - x_ref, model.wheel.radius), dict(
+            units="m", long_name="wheel roughness at the contact point (sources and "
+                                 "out-of-roundness; positive: a larger radius)"))
+    return out
 
 
 #: the track loads of a result: name -> (dimension, units, long name)

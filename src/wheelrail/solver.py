@@ -185,7 +185,8 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
                       out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
                       greens_time=greens_time, wall_time=r.wall, x_impact=asm.run.x_impact,
                       static_wheel=float(out.xi_wheel0[0]), compile_time=r.compile_time,
-                      contact_area=out.contact_area, peak_pressure=out.peak_pressure)
+                      contact_area=out.contact_area, peak_pressure=out.peak_pressure,
+                      roughness=asm.roughness)
     ds.attrs.update(start_attrs(r.model, r.steady, r.note))
     if r.steady is not None:
         ds.attrs["stepped_steps"] = int(r.step)

@@ -51,6 +51,10 @@ R0 = 1e-6
 POINTS_PER_WAVELENGTH = 32
 #: half width of a base-ten one-third-octave band, as a power of ten (IEC 61260)
 _HALF_BAND = 0.05
+#: a realisation evaluated at more (points x components) than this is summed by FFT
+_DIRECT_WORK = 2_000_000
+#: the largest FFT grid of a realisation's evaluation [points] (2^25: 0.5 GB of work arrays)
+_FFT_MAX_GRID = 2 ** 25
 
 
 def _periodic_interp(s, positions, values, period, where):
@@ -142,9 +146,21 @@ class Realisation:
     amplitude: np.ndarray
     phase: np.ndarray
 
-    def evaluate(self, X, chunk: int = 4096) -> np.ndarray:
-        """r [m] at positions ``X`` [m] by direct summation (exact; for few points)."""
+    def evaluate(self, X, chunk: int = 256) -> np.ndarray:
+        """r [m] at positions ``X`` [m], exact to rounding (about 1e-15 of the sum of the
+        amplitudes).
+
+        Few points (fewer than :data:`_DIRECT_WORK` products of points and components):
+        direct summation of the cosines.  Many: :meth:`_evaluate_fft`, the same sum by FFT
+        on a grid and a Taylor series from the nearest grid point, O(N log N) instead of
+        O(points x components) (500 000 points of the ISO 3095 spectrum over 100 m, 35 000
+        components: about a second instead of twenty minutes).
+        """
         X = np.atleast_1d(np.asarray(X, dtype=float))
+        if X.size * self.harmonic.size > _DIRECT_WORK:
+            fast = self._evaluate_fft(X.ravel())
+            if fast is not None:
+                return fast.reshape(X.shape)
         out = np.empty(X.shape)
         flat = X.ravel()
         res = out.ravel()
@@ -152,6 +168,43 @@ class Realisation:
             arg = _TWO_PI * np.outer(flat[i:i + chunk], self.wavenumber) + self.phase
             res[i:i + chunk] = np.cos(arg) @ self.amplitude
         return res.reshape(X.shape)
+
+    def _evaluate_fft(self, X):
+        """r at ``X`` (1-D) by FFT: r(X_g + u h) = sum_p (u^p / p!) g_p(X_g), where X_g = m h
+        is the nearest of N grid points over the period (h = D / N, |u| <= 1/2) and
+        g_p(X_g) = Re sum_n a_n e^(i theta_n) (i 2 pi n h / D)^p e^(i 2 pi n m / N), an inverse
+        real FFT per p.  With N >= 4 n_max, |2 pi n h u / D| <= pi / 4 and the series is cut
+        where its next term is below 1e-17 (at most 19 terms).  None when the grid would
+        exceed :data:`_FFT_MAX_GRID` points (the caller sums directly)."""
+        import scipy.fft
+
+        if not self.harmonic.size:
+            return np.zeros(X.shape)
+        n_max = int(self.harmonic.max())
+        N = scipy.fft.next_fast_len(max(4 * n_max, 16), real=True)
+        if N > _FFT_MAX_GRID:
+            return None
+        h = self.period / N
+        pos = np.mod(X, self.period) / h
+        m = np.rint(pos)
+        u = pos - m
+        m = m.astype(np.int64) % N
+        w = _TWO_PI * self.harmonic / N                     # 2 pi n h / D <= pi / 2
+        bound = float(w.max()) / 2.0                        # |w u| <= pi / 4
+        coef = self.amplitude * np.exp(1j * self.phase) * (N / 2.0)
+        C = np.zeros(N // 2 + 1, dtype=complex)
+        out = np.zeros(X.shape)
+        term, p = 1.0, 0                                    # term: bound^p / p!
+        up = np.ones(X.shape)                               # u^p / p!
+        while True:
+            C[self.harmonic] = coef
+            out += up * scipy.fft.irfft(C, n=N)[m]
+            p += 1
+            term *= bound / p
+            if term < 1e-17:
+                return out
+            coef = coef * (1j * w)
+            up *= u / p
 
     def sample(self, spacing: float):
         """r on the grid X_m = m D / N, m = 0 .. N - 1, with D / N <= ``spacing`` [m] (FFT).
