@@ -32,8 +32,8 @@ $(STAMP): pyproject.toml requirements/lock.txt
 	    "python3.12, python3.13, python3); run e.g. make $(MAKECMDGOALS) PYTHON=/path/to/python3.11"; exit 1; }
 	@$(PYTHON) $(IS_311) 2>/dev/null || { echo "make: '$(PYTHON)' is not Python >= 3.11;" \
 	    "run e.g. make $(MAKECMDGOALS) PYTHON=python3.11"; exit 1; }
-	@$(PY) $(IS_311) 2>/dev/null || { echo "make: $(VENV) has no working Python >= 3.11: rebuilding it"; \
-	    rm -rf $(VENV); }
+	@if [ -e $(VENV) ] && ! $(PY) $(IS_311) 2>/dev/null; then \
+	    echo "make: $(VENV) has no working Python >= 3.11: rebuilding it"; rm -rf $(VENV); fi
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements/lock.txt

@@ -295,3 +295,174 @@ def test_the_realised_spectrum_is_the_target_and_its_rms_the_integral():
     assert r.std() == pytest.approx(target, rel=1e-6)
     z = (r - r.mean()) / r.std()
     assert abs(np.mean(z ** 4) - 3.0) < 0.3
+
+
+# ------------------------------------------------------------------------------ item 17
+def test_the_half_space_corner_pressure_of_a_new_flat_comes_with_its_caveat(capsys):
+    argv = ["run", "--contact", "halfspace", "--set", "run.run_out=0.1"]
+    assert main(argv + ["--flat", "new"]) == 0
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if "peak pressure" in x and "MPa" in x)
+    note = out.splitlines()[out.splitlines().index(line) + 1]
+    assert "not converged" in note and "singular" in note
+    assert main(argv + ["--flat", "new", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert "singular" in s["peak_pressure_note"]
+    # a rounded flat's peak pressure converges in the element size: no caveat
+    assert main(argv + ["--json"]) == 0
+    assert "peak_pressure_note" not in json.loads(capsys.readouterr().out)
+
+
+def _speed_depth_study(flats=("none", "new", "rounded")):
+    d = np.round(np.arange(0.2, 2.01, 0.1), 10) * 1e-3
+    v = np.arange(20, 201, 10) * KMH
+    dims = ("flat", "depth", "speed", "position")
+    mx = (150e3 + 1e8 * d[None, :, None, None] + 500 * v[None, None, :, None]
+          + np.zeros((len(flats), 1, 1, 2)))
+    mx[0] = mx[0, :1]                                   # a round wheel: no depth dependence
+    mn = np.where(v[None, None, :, None] > 40, 0.0, 30e3) + 0 * mx
+    return xr.Dataset(dict(max_force=(dims, mx), min_force=(dims, mn),
+                           loss_of_contact=(dims, mn <= 0)),
+                      coords=dict(flat=list(flats), depth=d, speed=v, position=[0.0, 0.5]))
+
+
+def test_the_map_study_prints_a_compact_matrix_and_round_wheel_rows_show_no_depth():
+    from wheelrail.studies import envelope_table, envelopes
+
+    ds = _speed_depth_study()
+    text = envelope_table(envelopes(ds))
+    lines = text.splitlines()
+    assert len(lines) < 60                              # 3 x 19 x 19 = 1083 rows before
+    new = lines[lines.index("new flat") + 2:lines.index("new flat") + 21]
+    assert new[0].split()[0] == "0.2" and new[-1].split()[0] == "2"
+    # the cell at 1.0 mm, 100 km/h: 150 + 100 + 13.9 kN, contact kept; at 150 km/h lost
+    row = new[8].split()
+    assert row[0] == "1" and row[1 + 8] == f"{(150e3 + 1e5 + 500 * 100 * KMH) / 1e3:.0f}"
+    assert row[1 + 13].endswith("*") and not row[1 + 2].endswith("*")
+    wheel = lines[lines.index("round wheel (no depth)") + 2]
+    assert wheel.split()[0] == "-" and lines[lines.index("round wheel (no depth)") + 3] == ""
+    # a small study keeps its table; the round wheel's rows, one per speed, show no depth
+    small = envelope_table(envelopes(ds.isel(depth=[0, 1], speed=[0, 1, 2])))
+    rows = [r.split() for r in small.splitlines() if r.startswith("none")]
+    assert len(rows) == 3 and all(r[1:3] == ["-", "-"] for r in rows)
+    assert "first loss of contact, round wheel: never" in small
+    assert "none flat" not in small
+
+
+def test_early_time_left_is_not_guessed(monkeypatch):
+    import io
+
+    from wheelrail.studies import ProgressBar, progress as progress_mod
+
+    class Clock:
+        now = 100.0
+
+        def monotonic(self):
+            return self.now
+
+    clock = Clock()
+    monkeypatch.setattr(progress_mod, "time", clock)
+    bar = ProgressBar(1000, stream=io.StringIO())
+    clock.now += 0.5
+    bar.done = 2                                        # 2 runs in 0.5 s: 4 runs/s
+    assert "left estimating" in bar.text()
+    clock.now += 10.0
+    bar.done = 20                                       # 2 % of the runs: still estimating
+    assert "left estimating" in bar.text()
+    bar.done = 42                                       # 4.2 %, 10.5 s: 4 runs/s
+    assert "left 04:00" in bar.text()                   # 958 runs at 4 runs/s = 239.5 s
+
+
+def test_ctrl_c_says_how_many_runs_are_saved_and_that_rerunning_resumes(tmp_path, monkeypatch,
+                                                                        capsys):
+    """The 17th run (serial: one a call) is interrupted: the 16 finished ones are in the
+    sidecar, and the same command again resumes from them."""
+    from wheelrail.studies import backends
+
+    real = backends._run_batch
+    calls = {"n": 0}
+
+    def interrupted(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 17:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(backends, "_run_batch", interrupted)
+    out = tmp_path / "s.nc"
+    argv = ["sweep", "--speeds", "50,100,150", "--positions", "8", "--workers", "1",
+            "--set", "run.run_out=0.3", "--out", str(out)]
+    assert main(argv) == 130
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    saved = int(err.split(": ", 2)[2].split(" of ")[0])
+    assert saved == 16 and "of 24 runs are saved" in err
+    assert "run the same study again" in err and "resume" in err
+    monkeypatch.setattr(backends, "_run_batch", real)
+    assert main(argv) == 0
+    assert "resuming, 16 of 24 runs already done" in capsys.readouterr().err
+
+
+def test_the_first_run_says_it_compiles(tmp_path):
+    """A fresh numba cache: the run says that it compiles, on stderr; the next one loads."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    argv = [sys.executable, "-m", "wheelrail", "run", "--flat", "none",
+            "--set", "run.run_out=0.1"]
+    first = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    assert "compiling the numba kernel run_fast" in first.stderr
+    assert "compiling" not in first.stdout
+    again = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0 and "compiling" not in again.stderr, again.stderr
+
+
+def test_a_first_make_does_not_claim_a_broken_venv(tmp_path):
+    """No .venv yet: the set-up makes one without saying that one is broken."""
+    import shutil
+
+    pytest.importorskip("test_makefile")
+    from test_makefile import BASE_PYTHON, ROOT, _script, make
+
+    if shutil.which("make") is None:
+        pytest.skip("make is not installed")
+    for name in ("Makefile", "pyproject.toml"):
+        shutil.copy(ROOT / name, tmp_path / name)
+    (tmp_path / "requirements").mkdir()
+    shutil.copy(ROOT / "requirements" / "lock.txt", tmp_path / "requirements" / "lock.txt")
+    base = _script(tmp_path / "bin" / "base-python", BASE_PYTHON)
+    r = make(tmp_path, "setup", f"PYTHON={base}")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "no working Python" not in r.stdout + r.stderr
+    assert (tmp_path / ".venv" / ".installed").exists()
+
+
+def test_dt_help_gives_the_default_of_the_model(capsys):
+    from wheelrail.parameters import Run
+
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    import re
+
+    m = re.search(r"--dt S time step \[s\] \(default ([0-9.e+-]+);", text)
+    assert m and float(m.group(1)) == Run().time_step, text
+
+
+def test_the_result_carries_its_speed_in_kmh():
+    import wheelrail as wr
+
+    ds = wr.simulate(wr.Model().replace(speed=150 * KMH, run_out=0.2))
+    assert ds.attrs["speed_kmh"] == 150.0
+    assert ds.attrs["speed_kmh"] == pytest.approx(ds.attrs["run_speed"] * 3.6, rel=1e-12)
+
+
+def test_readme_times_are_those_of_the_speed_table():
+    """The intro's time of one run is the speed table's (not 30-45 ms)."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    assert "30-45 ms" not in text
+    assert "1.5 minutes" not in text

@@ -16,7 +16,7 @@ import xarray as xr
 from ._version import __version__
 
 __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
-           "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES"]
+           "netcdf_encoding", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
@@ -87,6 +87,7 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         wheelrail_version=__version__,
         solver="fast",
         x_impact=float(x_impact),
+        speed_kmh=round(float(model.run.speed) * 3.6, 9),     # run_speed [m/s] in field units
         static_force=float(model.wheel.preload),
         static_wheel_position=float(static_wheel),
         greens_time_s=float(greens_time),
@@ -288,7 +289,8 @@ def summary(ds: xr.Dataset) -> dict:
     the dynamic factors (peak over static: ``pad_force_factor``, ``ballast_force_factor``,
     ``bending_moment_factor``) and ``track_loads_time_s``; ``contact_model`` and
     ``flat_mapping``, and with the half-space ``max_peak_pressure_MPa`` and
-    ``max_contact_area_mm2``.
+    ``max_contact_area_mm2`` (with a new flat, main or extra, also ``peak_pressure_note``,
+    :data:`PEAK_PRESSURE_CAVEAT`: the corner's pressure is an elastic singularity).
     """
     f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
     return dict(
@@ -316,7 +318,17 @@ def _contact_summary(ds: xr.Dataset) -> dict:
     if "peak_pressure" in ds:
         out["max_peak_pressure_MPa"] = float(ds["peak_pressure"].values.max()) / 1e6
         out["max_contact_area_mm2"] = float(ds["contact_area"].values.max()) * 1e6
+        extra = json.loads(str(ds.attrs.get("irregularities_extra_flats", "[]")))
+        if ds.attrs.get("flat_kind") == "new" or any(
+                isinstance(e, dict) and e.get("kind") == "new" for e in extra):
+            out["peak_pressure_note"] = PEAK_PRESSURE_CAVEAT
     return out
+
+
+#: the caveat of the half-space's peak pressure on a wheel with a new flat
+PEAK_PRESSURE_CAVEAT = ("not converged: a new flat's corner is a sharp edge, where the elastic "
+                        "pressure is singular; the peak is the mean over one element and grows "
+                        "as the elements shrink (docs/validation.md)")
 
 
 def _track_load_summary(ds: xr.Dataset) -> dict:

@@ -21,6 +21,7 @@ a command runs, so that ``--help`` is fast.
 from __future__ import annotations
 
 import argparse
+import logging
 import re
 import sys
 
@@ -99,6 +100,11 @@ def main(argv=None) -> int:
         return 2
     import warnings
 
+    log = logging.getLogger("wheelrail")       # notes of the library (a kernel compiling)
+    if not any(isinstance(h, _StderrNotes) for h in log.handlers):
+        log.addHandler(_StderrNotes())
+        log.setLevel(logging.INFO)
+
     def show(message, category, filename, lineno, file=None, line=None):
         print(f"wheelrail: warning: {_one_line(message)}", file=sys.stderr)
 
@@ -112,9 +118,17 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"wheelrail: error: {_os_error(exc)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("wheelrail: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        said = _one_line(exc)                 # a study says what it saved and how to resume
+        print(f"wheelrail: interrupted{': ' + said if said else ''}", file=sys.stderr)
         return 130
+
+
+class _StderrNotes(logging.Handler):
+    """The library's notes (logger "wheelrail") on the stderr of the moment, one line each."""
+
+    def emit(self, record):
+        print(f"wheelrail: {_one_line(record.getMessage())}", file=sys.stderr)
 
 
 def _one_line(message) -> str:

@@ -54,6 +54,8 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
             line += (f": peak pressure {s['max_peak_pressure_MPa']:.0f} MPa, largest contact "
                      f"area {s['max_contact_area_mm2']:.0f} mm2")
         lines.insert(4, line)
+        if "peak_pressure_note" in s:
+            lines.insert(5, f"    peak pressure {s['peak_pressure_note']}")
     if "max_pad_force_kN" in s:
         lines += [
             "  loads on the track (peak over the chosen points; static: the wheel at rest "

@@ -118,7 +118,9 @@ def _add_config_option(p, help) -> None:
 
 
 def _add_dt_option(p) -> None:
-    p.add_argument("--dt", type=number, metavar="S", help="time step [s]")
+    p.add_argument("--dt", type=number, metavar="S",
+                   help="time step [s] (default 2e-5; the steady start shortens it to make a "
+                        "sleeper bay a whole number of steps)")
 
 
 def _add_half_window_option(p) -> None:

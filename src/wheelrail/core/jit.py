@@ -3,14 +3,36 @@
 numba compiles a ``@njit`` function for the types of its arguments on the first call in a
 process (or loads that compilation from its disk cache, ``cache=True``).  The solvers call
 :func:`ensure_compiled` before they start the clock, so ``wall_time_s`` is the time stepping
-alone and the compilation is reported on its own (``compile_time_s``).
+alone and the compilation is reported on its own (``compile_time_s``).  A compilation that
+numba's disk cache does not hold is announced first on the ``logging`` logger "wheelrail"
+(level INFO; the command line shows it on stderr): the first run pauses for it.
 """
 
 from __future__ import annotations
 
+import logging
 import time
 
-__all__ = ["ensure_compiled"]
+__all__ = ["ensure_compiled", "in_disk_cache"]
+
+_LOG = logging.getLogger("wheelrail")
+
+
+def in_disk_cache(kernel, sig) -> bool | None:
+    """Whether numba's disk cache holds a compilation of ``kernel`` for the types ``sig``
+    that it would load (made from the same source file; None when that cannot be told).
+
+    Parameters
+    ----------
+    kernel : numba Dispatcher
+    sig : tuple of numba types
+    """
+    try:
+        cache = kernel._cache
+        key = cache._index_key(sig, kernel.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:                      # numba's internals moved, or no cache: unknown
+        return None
 
 
 def ensure_compiled(kernel, args) -> float:
@@ -34,6 +56,10 @@ def ensure_compiled(kernel, args) -> float:
     sig = tuple(kernel.typeof_pyval(a) for a in args)
     if sig in kernel.overloads:
         return 0.0
+    if in_disk_cache(kernel, sig) is False:
+        _LOG.info(f"compiling the numba kernel {getattr(kernel, '__name__', 'kernel')} for "
+                  f"this machine (the first run only, typically 20-60 s; later runs load it "
+                  f"from numba's cache)")
     t0 = time.perf_counter()
     kernel.compile(sig)
     return time.perf_counter() - t0

@@ -104,7 +104,7 @@ from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS,
                     read_sidecar, sidecar_path, study_checksum)
 from .progress import ProgressBar
 from .backends import Backend
-from .sweep import sweep
+from .sweep import StudyInterrupted, sweep
 from .envelopes import (LIMIT_STATUS, envelope_table, envelopes, limit_depths, select_variant,
                         study_variants)
 
@@ -113,6 +113,7 @@ __all__ = [
     "StudyGrid",
     "ProgressBar",
     "sweep",
+    "StudyInterrupted",
     "envelopes",
     "envelope_table",
     "limit_depths",

@@ -184,12 +184,16 @@ def _block(env: xr.Dataset) -> list:
     lines = [head]
     firsts = []
     for flat in env["flat"].values:
-        for depth in env["depth"].values:
+        round_wheel = str(flat) == "none"
+        # a round wheel has no depth: its runs are those of the first depth (sweep)
+        for depth in env["depth"].values[:1] if round_wheel else env["depth"].values:
             e = env.sel(flat=flat, depth=depth)
             length = float(e["length"]) if "length" in e.coords else math.nan
+            size = (f"{'-':>6s} {'-':>7s}" if round_wheel
+                    else f"{depth * 1e3:6.2f} {length * 1e3:7.1f}")
             for v in env["speed"].values:
                 s = e.sel(speed=v)
-                row = (f"{str(flat):8s} {depth * 1e3:6.2f} {length * 1e3:7.1f} {v * 3.6:7.1f} "
+                row = (f"{str(flat):8s} {size} {v * 3.6:7.1f} "
                        f"{float(s['max_force']) / 1e3:8.1f} "
                        f"{float(s['max_force_lowest']) / 1e3:8.1f} "
                        f"{float(s['min_force']) / 1e3:8.1f} {int(s['n_loss_of_contact']):6d}")
@@ -200,8 +204,43 @@ def _block(env: xr.Dataset) -> list:
                 lines.append(row)
             fl = float(e["first_loss_speed"])
             where = "never" if math.isnan(fl) else f"{fl * 3.6:g} km/h"
-            firsts.append(f"first loss of contact, {flat} flat {depth * 1e3:g} mm: {where}")
+            what = "round wheel" if round_wheel else f"{flat} flat {depth * 1e3:g} mm"
+            firsts.append(f"first loss of contact, {what}: {where}")
     return lines + [""] + firsts
+
+
+#: a study with more rows than this (flat x depth x speed) over several depths and speeds is
+#: printed as a speed-by-depth matrix per flat type (:func:`_matrix_block`)
+MAX_TABLE_ROWS = 100
+
+
+def _matrix_block(env: xr.Dataset) -> list:
+    """The compact form of a speed-by-depth study: per flat type a matrix of the highest
+    contact force over the positions [kN], a row per depth, a column per speed, marked where
+    contact is lost at some position."""
+    n_pos = env.attrs.get("n_positions", "?")
+    speeds = env["speed"].values
+    lines = [f"highest contact force over the {n_pos} impact positions [kN], a row per flat "
+             f"depth [mm], a column per speed [km/h]; *: contact lost at some position"]
+    for flat in env["flat"].values:
+        e = env.sel(flat=flat)
+        lines.append("")
+        if str(flat) == "none":
+            lines.append("round wheel (no depth)")
+            depths = e["depth"].values[:1]
+        else:
+            lines.append(f"{flat} flat")
+            depths = e["depth"].values
+        lines.append(f"{'d / v':>6s}" + "".join(f"{v * 3.6:>6g} " for v in speeds))
+        for depth in depths:
+            s = e.sel(depth=depth)
+            cells = "".join(
+                f"{float(F) / 1e3:6.0f}{'*' if lost else ' '}"
+                for F, lost in zip(s["max_force"].values, s["loss_of_contact"].values))
+            label = "-" if str(flat) == "none" else f"{depth * 1e3:.3g}"
+            lines.append(f"{label:>6s}" + cells)
+    return lines
+
 
 
 def _value_text(env, dim, value) -> str:
@@ -277,14 +316,20 @@ def envelope_table(env: xr.Dataset) -> str:
     highest rail bending moment [kN m] over the positions).
 
     A study with varied model fields gets one block per variant, headed by the variant's
-    values (SI, with their units).
+    values (SI, with their units).  A round wheel's rows show no depth (it does not depend on
+    it: one row per speed).  A speed-by-depth study of more than :data:`MAX_TABLE_ROWS` rows
+    (e.g. the map study's 722) is printed compactly instead: per flat type the highest force
+    [kN] as a matrix, a row per depth and a column per speed, marked where contact is lost.
 
     Parameters
     ----------
     env : xarray.Dataset
         A result of :func:`envelopes`.
     """
+    n_rows = env.sizes["flat"] * env.sizes["depth"] * env.sizes["speed"]
+    block = (_matrix_block if n_rows > MAX_TABLE_ROWS and env.sizes["depth"] > 1
+             and env.sizes["speed"] > 1 else _block)
     variants = study_variants(env)
     if not variants[0][0]:
-        return "\n".join(_block(env))
-    return "\n\n".join("\n".join([head] + _block(sub)) for head, sub in variants)
+        return "\n".join(block(env))
+    return "\n\n".join("\n".join([head] + block(sub)) for head, sub in variants)

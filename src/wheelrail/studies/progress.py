@@ -15,7 +15,14 @@ import math
 import sys
 import time
 
-__all__ = ["ProgressBar"]
+__all__ = ["ProgressBar", "ETA_MIN_RUNS", "ETA_MIN_FRACTION", "ETA_MIN_SECONDS"]
+
+#: the time left is shown once this many runs are done since the start ...
+ETA_MIN_RUNS = 3
+#: ... and this fraction of those to do ...
+ETA_MIN_FRACTION = 0.03
+#: ... over at least this long [s]
+ETA_MIN_SECONDS = 3.0
 
 
 def _hms(seconds: float) -> str:
@@ -60,19 +67,31 @@ class ProgressBar:
         self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
 
     def text(self) -> str:
-        """The current line: bar, runs done, rate [runs/s], time left."""
+        """The current line: bar, runs done, rate [runs/s], time left.
+
+        The time left is shown only once the rate means something: at least
+        :data:`ETA_MIN_RUNS` runs and :data:`ETA_MIN_FRACTION` of the runs to do finished
+        since the start, over at least :data:`ETA_MIN_SECONDS` (before: "left estimating";
+        the first batches carry the workers' start-up and the kernels' compilation).
+        """
         el = time.monotonic() - self.t0
         new = self.done - self.start_done
         rate = new / el if el > 0 and new > 0 else math.nan
-        left = (self.total - self.done) / rate if rate == rate and rate > 0 else math.inf
+        todo = self.total - self.start_done
+        known = (new >= max(ETA_MIN_RUNS, ETA_MIN_FRACTION * todo) and el >= ETA_MIN_SECONDS)
+        left = (self.total - self.done) / rate if known and rate > 0 else math.inf
         frac = self.done / self.total if self.total else 1.0
         n = 24
         full = int(frac * n)
         bar = "#" * full + "-" * (n - full)
         rate_s = f"{rate:6.1f} runs/s" if rate == rate else "   --- runs/s"
         resumed = f" ({self.start_done} resumed)" if self.start_done else ""
+        if self.done >= self.total:
+            left_s = "00:00"
+        else:
+            left_s = _hms(left) if math.isfinite(left) else "estimating"
         return (f"{self.label} [{bar}] {self.done}/{self.total} runs{resumed}  {rate_s}  "
-                f"elapsed {_hms(el)}  left {_hms(left) if self.done < self.total else '00:00'}")
+                f"elapsed {_hms(el)}  left {left_s}")
 
     def restart(self) -> None:
         """Start the clock of the rate and the time left now (when the runs begin)."""

@@ -625,7 +625,9 @@ def _dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict,
             flat=("flat", np.array([f.value for f in grid.flats], dtype=object),
                   dict(long_name="wheel flat type")),
             depth=("depth", np.array(grid.depths), dict(units="m", long_name="flat depth")),
-            speed=("speed", np.array(grid.speeds), dict(units="m/s", long_name="train speed")),
+            speed=("speed", np.array(grid.speeds), dict(
+                units="m/s", long_name="train speed",
+                speed_kmh=np.round(np.array(grid.speeds, dtype=float) * 3.6, 9))),
             position=("position", np.array(grid.positions), dict(
                 units="1", long_name="impact position, fraction of a sleeper bay from a sleeper")),
             length=(*length, dict(

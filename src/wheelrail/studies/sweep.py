@@ -55,7 +55,7 @@ from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS,
                     _remove_stale_tmp, _scan_sidecar, _Sidecar, _write_netcdf, force_limits,
                     sidecar_path)
 
-__all__ = ["sweep"]
+__all__ = ["sweep", "StudyInterrupted"]
 
 _MAX_BATCH = 8          # runs per task at most
 #: runs per task at most with track loads, whose tasks are larger: a process takes the point
@@ -410,6 +410,10 @@ def _remove_other_sidecars(out: Path, key: str) -> None:
                       f"this study", WheelrailWarning, stacklevel=3)
 
 
+class StudyInterrupted(KeyboardInterrupt):
+    """A study stopped by Ctrl-C: its message says how many runs are saved and how to resume."""
+
+
 def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), depths=None,
           length=None, length_ratio=None, vary=None, workers=None, client=None, scheduler=None,
           out=None, overwrite=False, limits=None, progress=True, cache=True,
@@ -656,6 +660,16 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                 _run_serial(greens, model, batches, rec, loads)
             extra["backend"] = backend.value
             extra["runs_time_s"] = time.perf_counter() - t1
+    except KeyboardInterrupt:
+        saved = len(done) + rec.computed
+        if sidecar is not None:
+            said = (f"{saved} of {total} runs are saved in {sidecar.path.name} beside {out}; "
+                    f"run the same study again (the same command or arguments) to resume "
+                    f"from them")
+        else:
+            said = (f"{rec.computed} of {total} runs were done and are not saved (no out, "
+                    f"--out); give one to make a study resumable")
+        raise StudyInterrupted(said) from None
     finally:
         if pool is not None:
             pool.shutdown()
