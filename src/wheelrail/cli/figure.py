@@ -199,7 +199,8 @@ def select_from_args(texts) -> dict | None:
             v = float(value)
         except ValueError:
             v = math.nan
-        if not math.isfinite(v) or "," in value or ":" in value:
+        plain = value.strip().isascii() and "_" not in value
+        if not (plain and math.isfinite(v)) or "," in value or ":" in value:
             raise ParameterError(f"--select {key}={value.strip()}: not one finite number "
                                  f"(SI, as in --vary), e.g. --select {key}=200e6")
         select[key] = v
