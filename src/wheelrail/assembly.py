@@ -39,7 +39,7 @@ from .parameters import Model
 from .timeline import run_positions, run_time_step
 from .track import TrackModel
 
-__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "excitation_arrays", "extra_flat_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS"]
+__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "excitation_arrays", "extra_flat_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
 
 #: a contact force above this many times the preload is taken as numerical divergence: no
 #: wheel/rail impact comes near it (the paper's largest is 2.7 P), and a run-away must be
@@ -49,6 +49,23 @@ FORCE_LIMIT_FACTOR = 20.0
 #: intervals of the contour table of a rounded flat (:func:`wheelrail.core.profile.
 #: rounded_profile_table`) for the steady start; interpolation error below 4e-13 m at 0.9 mm
 CONTOUR_INTERVALS = 256
+
+
+def compile_note(kernel_name: str) -> None:
+    """Say, on the ``logging`` logger "wheelrail" (INFO; the command line shows it on stderr),
+    that a numba kernel is being compiled, not loaded from numba's cache: the first run of a
+    machine pauses for it (the solvers' ``before_compile`` of
+    :func:`wheelrail.core.jit.ensure_compiled`).
+
+    Parameters
+    ----------
+    kernel_name : str
+    """
+    import logging
+
+    logging.getLogger("wheelrail").info(
+        f"compiling the numba kernel {kernel_name} for this machine (the first run only, "
+        f"typically 20-60 s; later runs load it from numba's cache)")
 
 
 

@@ -38,7 +38,7 @@ import time
 
 import numpy as np
 
-from .assembly import assemble_direct, continue_direct
+from .assembly import assemble_direct, compile_note, continue_direct
 from .checks import Limits, check_model, direct_start_range, raise_for_status
 from .timeline import run_positions, steps_per_bay, uses_steady_start
 from .core.direct import run_direct
@@ -135,7 +135,8 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
                           readout=None if readout is None else readout[0])
     setup = time.perf_counter() - t0
     n_steps, dt = asm.run.n_steps, asm.run.dt
-    compile_time = ensure_compiled(run_direct, (0, 0, *asm.kernel_args()))   # before the clock
+    # compiled before the clock
+    compile_time = ensure_compiled(run_direct, (0, 0, *asm.kernel_args()), compile_note)
     t1 = time.perf_counter()
     status, step = _integrate(asm, 0, n_steps, 0, progress)
     wall = time.perf_counter() - t1
@@ -187,7 +188,7 @@ def _simulate_direct_steady(model: Model, spring_forces: bool, progress, readout
     setup = time.perf_counter() - t0
     dt = roll.run.dt
     n_total = (k_sw - k_a) + (k_end - k_sw + 1)
-    compile_time = ensure_compiled(run_direct, (0, 0, *roll.kernel_args()))
+    compile_time = ensure_compiled(run_direct, (0, 0, *roll.kernel_args()), compile_note)
     t1 = time.perf_counter()
     status, step = _integrate(roll, 0, n_total, 0, progress)
     raise_for_status(status, step, roll.x, dt, roll.run.force_limit, model.contact,

@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from .assembly import assemble_fast
+from .assembly import assemble_fast, compile_note
 from .checks import Limits, check_model, raise_for_status
 from .errors import ParameterError
 from .timeline import run_time_step, uses_steady_start
@@ -235,7 +235,8 @@ def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_fo
     args = asm.kernel_args()
     compile_time = 0.0
     if compile_first or not getattr(run_fast, "overloads", True):
-        compile_time = ensure_compiled(run_fast, args)   # numba: compiled before the clock
+        # numba: compiled before the clock
+        compile_time = ensure_compiled(run_fast, args, compile_note)
     t1 = time.perf_counter()
     status, step = run_fast(*args) if asm.run.n_steps > 0 else (0, 0)
     wall = time.perf_counter() - t1

@@ -50,7 +50,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .assembly import Assembly, assemble_fast, check_greens, extra_flat_arrays, fast_track_wheel, static_history
+from .assembly import (Assembly, assemble_fast, check_greens, compile_note, extra_flat_arrays,
+                       fast_track_wheel, static_history)
 from .checks import raise_for_status
 from .timeline import run_positions, steps_per_bay
 from .core.jit import ensure_compiled
@@ -356,7 +357,7 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
     asm = assemble_fast(rm, greens, x=np.arange(n) * (L / n),
                         history=static_history(n_g, P))
     args = asm.kernel_args()
-    ensure_compiled(run_fast, args)
+    ensure_compiled(run_fast, args, compile_note)
     hist = asm.state
     past = np.full(n_g, P)
     prev = None

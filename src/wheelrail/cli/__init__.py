@@ -21,7 +21,6 @@ a command runs, so that ``--help`` is fast.
 from __future__ import annotations
 
 import argparse
-import logging
 import re
 import sys
 
@@ -100,10 +99,7 @@ def main(argv=None) -> int:
         return 2
     import warnings
 
-    log = logging.getLogger("wheelrail")       # notes of the library (a kernel compiling)
-    if not any(isinstance(h, _StderrNotes) for h in log.handlers):
-        log.addHandler(_StderrNotes())
-        log.setLevel(logging.INFO)
+    _show_library_notes()
 
     def show(message, category, filename, lineno, file=None, line=None):
         print(f"wheelrail: warning: {_one_line(message)}", file=sys.stderr)
@@ -124,11 +120,21 @@ def main(argv=None) -> int:
         return 130
 
 
-class _StderrNotes(logging.Handler):
-    """The library's notes (logger "wheelrail") on the stderr of the moment, one line each."""
+def _show_library_notes() -> None:
+    """Show the library's notes (the logger "wheelrail", INFO: a kernel being compiled) on
+    the stderr of the moment, one line each (once per process)."""
+    import logging
 
-    def emit(self, record):
-        print(f"wheelrail: {_one_line(record.getMessage())}", file=sys.stderr)
+    class _StderrNotes(logging.Handler):
+        wheelrail_cli = True
+
+        def emit(self, record):
+            print(f"wheelrail: {_one_line(record.getMessage())}", file=sys.stderr)
+
+    log = logging.getLogger("wheelrail")
+    if not any(getattr(h, "wheelrail_cli", False) for h in log.handlers):
+        log.addHandler(_StderrNotes())
+        log.setLevel(logging.INFO)
 
 
 def _one_line(message) -> str:

@@ -4,18 +4,15 @@ numba compiles a ``@njit`` function for the types of its arguments on the first 
 process (or loads that compilation from its disk cache, ``cache=True``).  The solvers call
 :func:`ensure_compiled` before they start the clock, so ``wall_time_s`` is the time stepping
 alone and the compilation is reported on its own (``compile_time_s``).  A compilation that
-numba's disk cache does not hold is announced first on the ``logging`` logger "wheelrail"
-(level INFO; the command line shows it on stderr): the first run pauses for it.
+numba's disk cache does not hold is announced first (``before_compile``): the first run
+pauses for it.
 """
 
 from __future__ import annotations
 
-import logging
 import time
 
 __all__ = ["ensure_compiled", "in_disk_cache"]
-
-_LOG = logging.getLogger("wheelrail")
 
 
 def in_disk_cache(kernel, sig) -> bool | None:
@@ -35,7 +32,7 @@ def in_disk_cache(kernel, sig) -> bool | None:
         return None
 
 
-def ensure_compiled(kernel, args) -> float:
+def ensure_compiled(kernel, args, before_compile=None) -> float:
     """Compile ``kernel`` for the types of ``args`` unless it is compiled for them already.
 
     Parameters
@@ -44,6 +41,9 @@ def ensure_compiled(kernel, args) -> float:
         An ``@njit`` function (with ``NUMBA_DISABLE_JIT=1`` a plain function: nothing to do).
     args : tuple
         The arguments of the call that follows (their types select the compilation).
+    before_compile : callable, optional
+        Called with the kernel's name before a compilation that numba's disk cache does not
+        hold (not before loading one from it).
 
     Returns
     -------
@@ -56,10 +56,8 @@ def ensure_compiled(kernel, args) -> float:
     sig = tuple(kernel.typeof_pyval(a) for a in args)
     if sig in kernel.overloads:
         return 0.0
-    if in_disk_cache(kernel, sig) is False:
-        _LOG.info(f"compiling the numba kernel {getattr(kernel, '__name__', 'kernel')} for "
-                  f"this machine (the first run only, typically 20-60 s; later runs load it "
-                  f"from numba's cache)")
+    if before_compile is not None and in_disk_cache(kernel, sig) is False:
+        before_compile(getattr(kernel, "__name__", "kernel"))
     t0 = time.perf_counter()
     kernel.compile(sig)
     return time.perf_counter() - t0
