@@ -102,6 +102,15 @@ def test_the_map_contour_passes_through_the_limit_depths(tmp_path):
             else:
                 assert len(on) == 0
     plt.close(fig)
+    # where the limit lies outside the depths, the speeds are marked at the edge it lies past
+    fig = figures.map_figure(study=_study(), limit=120e3)
+    f = fig.findings
+    for ax, flat in zip(fig.axes[:2], ("rounded", "new")):
+        marks = {ln.get_gid(): ln.get_xdata() for ln in ax.get_lines()}
+        want = [v for v, st in zip(f["speeds_kmh"], f[flat]["status"]) if st == "exceeded"]
+        assert list(marks["limit exceeded"]) == pytest.approx(want) and want
+        assert any("reached at 0.2 mm already" in t.get_text() for t in ax.texts)
+    plt.close(fig)
 
 
 def test_figure_map_limit_prints_the_depth_per_speed_and_json(tmp_path, capsys):

@@ -691,9 +691,12 @@ def map_figure(path=None, *, study, limit=None, select=None):
         (:func:`wheelrail.studies.select_variant`; needed when it varies any).
     """
     ds = _selected(_load_study(study, "map"), select, "map", overlay=False)
-    fig = plotting.plot_study_map(ds, path=path, limit=limit)
-    if limit is not None:
-        fig.findings = map_findings(ds, limit)
+    findings = None if limit is None else map_findings(ds, limit)
+    status = None if findings is None else {
+        k: v["status"] for k, v in findings.items() if isinstance(v, dict)}
+    fig = plotting.plot_study_map(ds, path=path, limit=limit, limit_status=status)
+    if findings is not None:
+        fig.findings = findings
     return fig
 
 

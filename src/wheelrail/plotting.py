@@ -644,7 +644,7 @@ def _map_lengths(ds, flat) -> str:
     return f"l = {lo:.3g} mm" if f"{lo:.3g}" == f"{hi:.3g}" else f"l = {lo:.3g}-{hi:.3g} mm"
 
 
-def plot_study_map(ds, path=None, limit=None, title=None):
+def plot_study_map(ds, path=None, limit=None, title=None, limit_status=None):
     """Highest contact force over the impact positions as filled contours over speed and depth.
 
     One panel per flat type of the study, x: train speed [km/h], y: flat depth [mm], one
@@ -659,6 +659,11 @@ def plot_study_map(ds, path=None, limit=None, title=None):
         Force whose contour line is drawn (e.g. 250e3).
     title : str, optional
         Figure title; default says what is drawn and over how many impact positions.
+    limit_status : dict, optional
+        With ``limit``: per flat type the status of the limit at each speed (in the study's
+        order; :func:`wheelrail.studies.limit_depths`): a speed where it is ``"not
+        reached"`` is marked at the deepest depth (a red triangle up), one where it is
+        ``"exceeded"`` at the shallowest depth already at the shallowest (down).
 
     Returns
     -------
@@ -723,6 +728,21 @@ def plot_study_map(ds, path=None, limit=None, title=None):
                 side = "below" if np.nanmax(z) <= limit_kn else "above"
                 ax.text(0.03, 0.97, f"{side} the limit {limit_kn:g} kN everywhere",
                         transform=ax.transAxes, va="top", fontsize=9, color="red",
+                        bbox=dict(fc="white", ec="none", alpha=0.8))
+        if limit_kn is not None and limit_status and flat in limit_status and flat != "none":
+            st = np.asarray(limit_status[flat])[order]
+            said = []
+            for state, y, marker, words in (
+                    ("not reached", depth[-1], "^", f"\u25b2 not reached by {depth[-1]:g} mm"),
+                    ("exceeded", depth[0], "v", f"\u25bc reached at {depth[0]:g} mm already")):
+                at = speed[st == state]
+                if at.size:
+                    ax.plot(at, np.full(at.size, y), ls="none", marker=marker, ms=7,
+                            color="red", clip_on=False, gid=f"limit {state}")
+                    said.append(words)
+            if said:
+                ax.text(0.97, 0.97, "\n".join(said), transform=ax.transAxes, ha="right",
+                        va="top", fontsize=8, color="red",
                         bbox=dict(fc="white", ec="none", alpha=0.8))
         label = FLAT_STYLES.get(flat, dict(label=flat))["label"]
         ax.set_title(f"{label}, {_map_lengths(ds, flat)}", fontsize=10)

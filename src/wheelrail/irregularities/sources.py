@@ -414,7 +414,8 @@ class SpectrumRoughness:
         """r [m] at ``X`` [m] (periodic with ``period`` or ``length``).
 
         ``spacing`` [m]: sample the realisation by FFT on a grid no coarser than this and
-        interpolate linearly (for long tables); None: exact direct summation.
+        interpolate linearly (for long tables); None: exact (:meth:`Realisation.evaluate`:
+        the cosines summed, by FFT for many points).
         """
         D = float(self.length if period is None else period)
         if spacing is None:
