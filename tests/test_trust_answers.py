@@ -475,3 +475,33 @@ def test_readme_times_are_those_of_the_speed_table():
     text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
     assert "30-45 ms" not in text
     assert "1.5 minutes" not in text
+
+
+def test_a_compilation_is_announced_only_when_numba_cache_lacks_it(tmp_path, monkeypatch):
+    """A small cached kernel in a fresh folder: the cache lacks it (announced), then holds it;
+    a second dispatcher of the same source loads it (not announced)."""
+    import importlib.util
+    import sys
+
+    from wheelrail.core.jit import ensure_compiled, in_disk_cache
+
+    src = tmp_path / "tiny_kernel.py"
+    src.write_text("from numba import njit\n\n@njit(cache=True)\ndef twice(x):\n"
+                   "    return 2.0 * x\n")
+
+    def load(name):
+        spec = importlib.util.spec_from_file_location(name, src)
+        mod = importlib.util.module_from_spec(spec)
+        monkeypatch.setitem(sys.modules, name, mod)
+        spec.loader.exec_module(mod)
+        return mod.twice
+
+    said = []
+    first = load("tiny_kernel")
+    assert in_disk_cache(first) is False
+    assert ensure_compiled(first, (1.0,), said.append) > 0 and said == ["twice"]
+    assert first(2.0) == 4.0 and in_disk_cache(first) is True
+    second = load("tiny_kernel_again")
+    assert in_disk_cache(second) is True
+    ensure_compiled(second, (1.0,), said.append)
+    assert said == ["twice"]

@@ -15,19 +15,22 @@ import time
 __all__ = ["ensure_compiled", "in_disk_cache"]
 
 
-def in_disk_cache(kernel, sig) -> bool | None:
+def in_disk_cache(kernel, sig=None) -> bool | None:
     """Whether numba's disk cache holds a compilation of ``kernel`` for the types ``sig``
-    that it would load (made from the same source file; None when that cannot be told).
+    (None: for any types) that it would load (made from the same source file; None when
+    that cannot be told).
 
     Parameters
     ----------
     kernel : numba Dispatcher
-    sig : tuple of numba types
+    sig : tuple of numba types, optional
     """
     try:
         cache = kernel._cache
-        key = cache._index_key(sig, kernel.targetctx.codegen())
-        return key in cache._cache_file._load_index()
+        index = cache._cache_file._load_index()
+        if sig is None:
+            return bool(index)
+        return cache._index_key(sig, kernel.targetctx.codegen()) in index
     except Exception:                      # numba's internals moved, or no cache: unknown
         return None
 

@@ -38,7 +38,10 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..assembly import compile_note
 from ..checks import Limits, check_model, estimate
+from ..core.jit import in_disk_cache
+from ..core.stepping import run_fast
 from ..timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
 from ..greens import cache_dir, greens_key, moving_greens, table_memory
@@ -650,6 +653,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                                  progress=greens_progress())
                 loads = (grid.track_loads, folder)
                 extra["track_load_tables_time_s"] = time.perf_counter() - t0
+            if backend is not Backend.DASK and in_disk_cache(run_fast) is False:
+                compile_note("run_fast")      # in each worker: the first runs wait for it
             t1 = time.perf_counter()
             bar.restart()
             if backend is Backend.DASK:
