@@ -553,7 +553,7 @@ _QUANTITY_TITLES = {
 }
 
 
-def plot_study_speed(ds, path=None, title=None, quantity="contact_force"):
+def plot_study_speed(ds, path=None, title=None, quantity="contact_force", variants=None):
     """Maximum and minimum contact force of every impact position over speed (paper Fig. 6).
 
     Parameters
@@ -567,20 +567,72 @@ def plot_study_speed(ds, path=None, title=None, quantity="contact_force"):
         minimum [kN]), ``"pad_force"`` (the highest and the lowest over the sleepers [kN]),
         ``"ballast_force"`` [kN] or ``"bending_moment"`` [kN m] (the highest over the
         sleepers or rail points) of a study with track loads, with its static value dashed.
+    variants : list of (str, xarray.Dataset), optional
+        Of a study that varies model fields, its variants with their labels
+        (:func:`wheelrail.studies.study_variants`): drawn overlaid, per flat type and variant
+        the highest value over the positions at each speed (and the lowest of a two-sided
+        quantity, dotted), one line each, labelled.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     _study_quantity(ds, quantity)
-    series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
+    variants = [("", ds)] if variants is None else list(variants)
     if title is None:
-        title = _with_model(f"{_QUANTITY_TITLES[quantity]} over speed\n"
-                            f"{ds.sizes['position']} impact positions per speed"
-                            f"{_points_words(ds, quantity)}", ds.attrs)
+        title = (f"{_QUANTITY_TITLES[quantity]} over speed\n"
+                 f"{ds.sizes['position']} impact positions per speed"
+                 f"{_points_words(ds, quantity)}{_selected_words(ds)}")
+        if variants[0][0]:
+            title = title.replace(" per speed", " per speed, highest (and lowest) of each "
+                                                 "variant", 1)
+        title = _with_model(title, ds.attrs)
+    if variants[0][0]:
+        return _plot_variants(variants, quantity, title, path)
+    series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
     return _plot_study(ds, "speed", 3.6, "train speed v [km/h]", series, title, path,
-                       title_size=10 if quantity != "contact_force" else None,
-                       quantity=quantity)
+                       title_size=10 if quantity != "contact_force" or _selected_words(ds)
+                       else None, quantity=quantity)
+
+
+def _selected_words(ds) -> str:
+    """The variant a study was reduced to (its varied fields left as scalar coordinates,
+    :func:`wheelrail.studies.select_variant`): "; track.pad_stiffness = 2e+08 N/m"."""
+    words = []
+    for name, c in ds.coords.items():
+        if "." in str(name) and c.ndim == 0:
+            unit = c.attrs.get("units", "")
+            unit = "" if unit in ("", "1", "-") else f" {unit}"
+            words.append(f"{name} = {float(c):g}{unit}")
+    return "; " + ", ".join(words) if words else ""
+
+
+def _plot_variants(variants, quantity, title, path):
+    """A study over speed that varies model fields: per flat type and variant the highest
+    value over the positions at each speed (solid), and of a two-sided quantity the lowest
+    (dotted), one colour per variant, one marker per flat type, labelled."""
+    names, ylabel, static, static_label = STUDY_QUANTITIES[quantity]
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8.0, 5.8), layout="constrained")
+    colours = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["k"])
+    for i, (label, sub) in enumerate(variants):
+        colour = colours[i % len(colours)]
+        for flat, depth, suffix in _series(sub):
+            one = sub.sel(flat=flat, depth=depth)
+            st = FLAT_STYLES.get(flat, dict(marker="x", label=flat))
+            v = one["speed"].values * 3.6
+            for k, var in enumerate(names):
+                y = one[var].max("position") if k == 0 else one[var].min("position")
+                ax.plot(v, y.values / 1e3, color=colour, marker=st["marker"], ms=4, mfc="none",
+                        ls="-" if k == 0 else ":", lw=1.2,
+                        label=f"{st['label']}{suffix}, {label}" if k == 0 else None)
+    ax.set_xlabel("train speed v [km/h]")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize=7)
+    ax.set_title(title, fontsize=9)
+    return _finish(fig, path)
 
 
 def plot_study_depth(ds, path=None, title=None):
@@ -604,8 +656,8 @@ def plot_study_depth(ds, path=None, title=None):
         extra = (f"; rounded flats {ratio:g} times as long as a new flat of their depth"
                  if ratio is not None else "")
         title = _with_model(f"maximum and minimum contact force over flat depth at {v:g} km/h\n"
-                            f"{ds.sizes['position']} impact positions per depth{extra}",
-                            ds.attrs)
+                            f"{ds.sizes['position']} impact positions per depth{extra}"
+                            f"{_selected_words(ds)}", ds.attrs)
     return _plot_study(ds, "depth", 1e3, "flat depth d [mm]", series, title, path, title_size=10)
 
 
@@ -625,7 +677,7 @@ def _map_lengths(ds, flat) -> str:
     return f"l = {lo:.3g} mm" if f"{lo:.3g}" == f"{hi:.3g}" else f"l = {lo:.3g}-{hi:.3g} mm"
 
 
-def plot_study_map(ds, path=None, limit=None, title=None):
+def plot_study_map(ds, path=None, limit=None, title=None, limit_status=None):
     """Highest contact force over the impact positions as filled contours over speed and depth.
 
     One panel per flat type of the study, x: train speed [km/h], y: flat depth [mm], one
@@ -640,6 +692,11 @@ def plot_study_map(ds, path=None, limit=None, title=None):
         Force whose contour line is drawn (e.g. 250e3).
     title : str, optional
         Figure title; default says what is drawn and over how many impact positions.
+    limit_status : dict, optional
+        With ``limit``: per flat type the status of the limit at each speed (in the study's
+        order; :func:`wheelrail.studies.limit_depths`): a speed where it is ``"not
+        reached"`` is marked at the deepest depth (a red triangle up), one where it is
+        ``"exceeded"`` at the shallowest depth already at the shallowest (down).
 
     Returns
     -------
@@ -705,6 +762,21 @@ def plot_study_map(ds, path=None, limit=None, title=None):
                 ax.text(0.03, 0.97, f"{side} the limit {limit_kn:g} kN everywhere",
                         transform=ax.transAxes, va="top", fontsize=9, color="red",
                         bbox=dict(fc="white", ec="none", alpha=0.8))
+        if limit_kn is not None and limit_status and flat in limit_status and flat != "none":
+            st = np.asarray(limit_status[flat])[order]
+            said = []
+            for state, y, marker, words in (
+                    ("not reached", depth[-1], "^", f"\u25b2 not reached by {depth[-1]:g} mm"),
+                    ("exceeded", depth[0], "v", f"\u25bc reached at {depth[0]:g} mm already")):
+                at = speed[st == state]
+                if at.size:
+                    ax.plot(at, np.full(at.size, y), ls="none", marker=marker, ms=7,
+                            color="red", clip_on=False, gid=f"limit {state}")
+                    said.append(words)
+            if said:
+                ax.text(0.97, 0.97, "\n".join(said), transform=ax.transAxes, ha="right",
+                        va="top", fontsize=8, color="red",
+                        bbox=dict(fc="white", ec="none", alpha=0.8))
         label = FLAT_STYLES.get(flat, dict(label=flat))["label"]
         ax.set_title(f"{label}, {_map_lengths(ds, flat)}", fontsize=10)
         ax.set_xlabel("train speed v [km/h]")
@@ -712,7 +784,7 @@ def plot_study_map(ds, path=None, limit=None, title=None):
     fig.colorbar(filled[flats[0]], ax=axes, label="highest contact force [kN]")
     if title is None:
         title = _with_model(f"highest contact force over {ds.sizes['position']} impact "
-                            f"positions, by speed and flat depth", ds.attrs)
+                            f"positions, by speed and flat depth{_selected_words(ds)}", ds.attrs)
     fig.suptitle(title, fontsize=11)
     fig.map_data = dict(speed_kmh=speed, depth_mm=depth, max_force_kN=forces, limit_kN=limit_kn,
                         filled=filled, limit_lines=lines)

@@ -18,14 +18,15 @@ from ._version import __version__
 from .contact import reach_note
 from .html import figures_table, format_value
 
-__all__ = ["make_dataset", "add_track_loads", "track_load_extrema", "track_load_peaks", "force_extrema", "summary",
-           "netcdf_encoding", "is_study", "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES",
+__all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load_extrema",
+           "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
+           "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT",
            "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO"]
 
 
 def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
                  x_impact, static_wheel, compile_time=0.0, contact_area=None,
-                 peak_pressure=None) -> xr.Dataset:
+                 peak_pressure=None, roughness=None) -> xr.Dataset:
     """Label the kernel's output arrays as a Dataset (see :func:`wheelrail.solver.simulate`).
 
     Parameters
@@ -54,6 +55,9 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         Where phi = 0.
     static_wheel : float, m
         Static wheel position xi_W0.
+    roughness : RoughnessRecord or tuple (values, x0, dx), optional
+        The combined roughness table the kernel read (values [m] at x0 + i dx [m]); when it
+        is not empty, the variables of :func:`roughness_variables`.
     """
     t = np.arange(len(F)) * dt
     ds = xr.Dataset(
@@ -75,6 +79,8 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
             ("peak_pressure", peak_pressure, "Pa", "largest contact pressure")):
         if values is not None and len(values):
             ds[name] = ("time", np.asarray(values), dict(units=unit, long_name=long_name))
+    for name, (values, attrs) in roughness_variables(model, x, roughness).items():
+        ds[name] = ("time", values, attrs)
     if springs is not None:
         ds = ds.assign_coords(x_prime=("x_prime", xp, dict(
             units="m", long_name="position in the contact window ahead of the wheel centre")))
@@ -86,6 +92,7 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         wheelrail_version=__version__,
         solver="fast",
         x_impact=float(x_impact),
+        speed_kmh=round(float(model.run.speed) * 3.6, 9),     # run_speed [m/s] in field units
         static_force=float(model.wheel.preload),
         static_wheel_position=float(static_wheel),
         greens_time_s=float(greens_time),
@@ -95,6 +102,58 @@ def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, w
         attrs["compile_time_s"] = float(compile_time)
     ds.attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
     return ds
+
+
+def roughness_variables(model, x, table) -> dict:
+    """The roughness the wheel met at the contact point (x' = 0, below the wheel centre).
+
+    Parameters
+    ----------
+    model : Model
+        Its ``irregularities`` give the rail and wheel parts.
+    x : ndarray (n,), m
+        Wheel-centre positions.
+    table : RoughnessRecord or tuple (values, x0, dx), optional
+        The combined roughness table of the run (values [m] at x0 + i dx [m]).
+
+    Returns
+    -------
+    dict
+        name -> (values (n,) [m], attrs): ``roughness``, the combined roughness
+        r(x) = r_R(x) + r_W(s) as the kernel read it (the table, linear in between, the
+        interpolation of :func:`wheelrail.core.roughness.sample_roughness`); with
+        irregularities in the model also ``rail_roughness`` r_R(x) (sources, joints and
+        defects) and ``wheel_roughness`` r_W(s) (sources and out-of-roundness at the arc
+        length s = x - x_impact of the wheel, periodic over 2 pi R), evaluated exactly at
+        the wheel's positions (a spectrum's cosines summed, :meth:`wheelrail.irregularities.
+        Realisation.evaluate`): their sum differs from ``roughness`` by the table's linear
+        interpolation.  Empty when the table is (no roughness).
+    """
+    if table is None:
+        return {}
+    values, x0, dx = table[0], float(table[1]), float(table[2])
+    values = np.asarray(values, dtype=float)
+    if values.shape[0] < 2:
+        return {}
+    x = np.asarray(x, dtype=float)
+    pos = (x - x0) / dx
+    i = np.clip(np.floor(pos).astype(np.int64), 0, values.shape[0] - 2)
+    a = pos - i
+    out = dict(roughness=((1.0 - a) * values[i] + a * values[i + 1], dict(
+        units="m", long_name="combined rail and wheel roughness at the contact point "
+                             "(positive: an asperity on the rail or a larger wheel radius)")))
+    irr = model.irregularities
+    if irr.has_roughness:
+        from .irregularities import rail_roughness, wheel_roughness
+
+        x_ref = model.run.impact_position * model.track.sleeper_spacing
+        out["rail_roughness"] = (rail_roughness(irr, x), dict(
+            units="m", long_name="rail roughness at the contact point (sources, joints and "
+                                 "defects; positive: an asperity)"))
+        out["wheel_roughness"] = (wheel_roughness(irr, x - x_ref, model.wheel.radius), dict(
+            units="m", long_name="wheel roughness at the contact point (sources and "
+                                 "out-of-roundness; positive: a larger radius)"))
+    return out
 
 
 #: the track loads of a result: name -> (dimension, units, long name)
@@ -235,10 +294,11 @@ def summary(ds: xr.Dataset) -> dict:
     the dynamic factors (peak over static: ``pad_force_factor``, ``ballast_force_factor``,
     ``bending_moment_factor``) and ``track_loads_time_s``; ``contact_model`` and
     ``flat_mapping``, and with the half-space ``max_peak_pressure_MPa`` and
-    ``max_contact_area_mm2``; ``reach_note`` when the run's speed or flat depth lies outside
-    the comparison with the half-space (:func:`wheelrail.contact.reach_note`); ``notes`` (a
-    list of texts) only where the result lies far outside the field's experience
-    (:func:`experience_notes`).
+    ``max_contact_area_mm2`` (with a new flat, main or extra, also ``peak_pressure_note``,
+    :data:`PEAK_PRESSURE_CAVEAT`: the corner's pressure is an elastic singularity);
+    ``reach_note`` when the run's speed or flat depth lies outside the comparison with the
+    half-space (:func:`wheelrail.contact.reach_note`); ``notes`` (a list of texts) only where
+    the result lies far outside the field's experience (:func:`experience_notes`).
     """
     f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
     notes = experience_notes(ds, f_max)
@@ -326,7 +386,17 @@ def _contact_summary(ds: xr.Dataset) -> dict:
     if "peak_pressure" in ds:
         out["max_peak_pressure_MPa"] = float(ds["peak_pressure"].values.max()) / 1e6
         out["max_contact_area_mm2"] = float(ds["contact_area"].values.max()) * 1e6
+        extra = json.loads(str(ds.attrs.get("irregularities_extra_flats", "[]")))
+        if ds.attrs.get("flat_kind") == "new" or any(
+                isinstance(e, dict) and e.get("kind") == "new" for e in extra):
+            out["peak_pressure_note"] = PEAK_PRESSURE_CAVEAT
     return out
+
+
+#: the caveat of the half-space's peak pressure on a wheel with a new flat
+PEAK_PRESSURE_CAVEAT = ("not converged: a new flat's corner is a sharp edge, where the elastic "
+                        "pressure is singular; the peak is the mean over one element and grows "
+                        "as the elements shrink (docs/validation.md)")
 
 
 def _track_load_summary(ds: xr.Dataset) -> dict:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from .assembly import assemble_fast
+from .assembly import assemble_fast, compile_note
 from .checks import Limits, check_model, sized_window, raise_for_status
 from .errors import ParameterError
 from .timeline import run_time_step, uses_steady_start
@@ -186,7 +186,8 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
                       out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
                       greens_time=greens_time, wall_time=r.wall, x_impact=asm.run.x_impact,
                       static_wheel=float(out.xi_wheel0[0]), compile_time=r.compile_time,
-                      contact_area=out.contact_area, peak_pressure=out.peak_pressure)
+                      contact_area=out.contact_area, peak_pressure=out.peak_pressure,
+                      roughness=asm.roughness)
     ds.attrs.update(start_attrs(r.model, r.steady, r.note))
     if r.steady is not None:
         ds.attrs["stepped_steps"] = int(r.step)
@@ -235,7 +236,8 @@ def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_fo
     args = asm.kernel_args()
     compile_time = 0.0
     if compile_first or not getattr(run_fast, "overloads", True):
-        compile_time = ensure_compiled(run_fast, args)   # numba: compiled before the clock
+        # numba: compiled before the clock
+        compile_time = ensure_compiled(run_fast, args, compile_note)
     t1 = time.perf_counter()
     status, step = run_fast(*args) if asm.run.n_steps > 0 else (0, 0)
     wall = time.perf_counter() - t1

@@ -100,6 +100,7 @@ def main(argv=None) -> int:
     import warnings
 
     from .options import restate_warning
+    _show_library_notes()
 
     def show(message, category, filename, lineno, file=None, line=None):
         text = restate_warning(message, getattr(args, "origins", None))
@@ -120,9 +121,27 @@ def main(argv=None) -> int:
               "within the limit (--max-memory); lower --max-memory to what this machine has "
               "free, shorten the run or drop --springs", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("wheelrail: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        said = _one_line(exc)                 # a study says what it saved and how to resume
+        print(f"wheelrail: interrupted{': ' + said if said else ''}", file=sys.stderr)
         return 130
+
+
+def _show_library_notes() -> None:
+    """Show the library's notes (the logger "wheelrail", INFO: a kernel being compiled) on
+    the stderr of the moment, one line each (once per process)."""
+    import logging
+
+    class _StderrNotes(logging.Handler):
+        wheelrail_cli = True
+
+        def emit(self, record):
+            print(f"wheelrail: {_one_line(record.getMessage())}", file=sys.stderr)
+
+    log = logging.getLogger("wheelrail")
+    if not any(getattr(h, "wheelrail_cli", False) for h in log.handlers):
+        log.addHandler(_StderrNotes())
+        log.setLevel(logging.INFO)
 
 
 def _one_line(message) -> str:

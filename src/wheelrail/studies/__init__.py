@@ -108,16 +108,22 @@ from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS,
                     attrs_checksum, check_study, read_sidecar, sidecar_path, study_checksum)
 from .progress import ProgressBar
 from .backends import Backend
-from .sweep import sweep
-from .envelopes import envelope_table, envelopes
+from .sweep import StudyInterrupted, sweep
+from .envelopes import (LIMIT_STATUS, envelope_table, envelopes, limit_depths, select_variant,
+                        study_variants)
 
 __all__ = [
     "Backend",
     "StudyGrid",
     "ProgressBar",
     "sweep",
+    "StudyInterrupted",
     "envelopes",
     "envelope_table",
+    "limit_depths",
+    "LIMIT_STATUS",
+    "study_variants",
+    "select_variant",
     "make_grid",
     "vary_keys",
     "sidecar_path",

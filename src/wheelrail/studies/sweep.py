@@ -38,7 +38,10 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..assembly import compile_note
 from ..checks import Limits, check_model, estimate, sized_window
+from ..core.jit import in_disk_cache
+from ..core.stepping import run_fast
 from ..timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
 from ..greens import cache_dir, greens_key, moving_greens, table_memory
@@ -55,7 +58,7 @@ from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS,
                     _remove_stale_tmp, _scan_sidecar, _Sidecar, _write_netcdf, force_limits,
                     sidecar_path, study_lock)
 
-__all__ = ["sweep"]
+__all__ = ["sweep", "StudyInterrupted"]
 
 _MAX_BATCH = 8          # runs per task at most
 #: runs per task at most with track loads, whose tasks are larger: a process takes the point
@@ -410,6 +413,10 @@ def _remove_other_sidecars(out: Path, key: str) -> None:
                       f"this study", WheelrailWarning, stacklevel=3)
 
 
+class StudyInterrupted(KeyboardInterrupt):
+    """A study stopped by Ctrl-C: its message says how many runs are saved and how to resume."""
+
+
 def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), depths=None,
           length=None, length_ratio=None, vary=None, workers=None, client=None, scheduler=None,
           out=None, overwrite=False, limits=None, progress=True, cache=True,
@@ -666,6 +673,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                                  progress=greens_progress())
                 loads = (grid.track_loads, folder)
                 extra["track_load_tables_time_s"] = time.perf_counter() - t0
+            if backend is not Backend.DASK and in_disk_cache(run_fast) is False:
+                compile_note("run_fast")      # in each worker: the first runs wait for it
             t1 = time.perf_counter()
             bar.restart()
             if backend is Backend.DASK:
@@ -676,6 +685,18 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                 _run_serial(greens, model, batches, rec, loads)
             extra["backend"] = backend.value
             extra["runs_time_s"] = time.perf_counter() - t1
+    except KeyboardInterrupt:
+        if lock is not None:
+            lock.release()
+        saved = len(done) + rec.computed
+        if sidecar is not None:
+            said = (f"{saved} of {total} runs are saved in {sidecar.path.name} beside {out}; "
+                    f"run the same study again (the same command or arguments) to resume "
+                    f"from them")
+        else:
+            said = (f"{rec.computed} of {total} runs were done and are not saved (no out, "
+                    f"--out); give one to make a study resumable")
+        raise StudyInterrupted(said) from None
     except BaseException:
         if lock is not None:
             lock.release()
