@@ -208,7 +208,7 @@ def test_titles_and_the_paper_figures_name_the_model(tmp_path, capsys):
     assert "time-preserving mapping" in fig.axes[0].get_title()
     assert main(["figure", "fig7", "--out", str(tmp_path / "f7.png")]) == 0
     out, err = capsys.readouterr()
-    assert "figure fig7 reproduces the paper: it runs --preset paper" in err
+    assert "figure fig7 reproduces the paper: it ran --preset paper" in err
     assert "204.9" in out and "191.6" in out
 
 

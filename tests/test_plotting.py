@@ -43,7 +43,8 @@ def _inside(fig, artist):
 def test_result_figure_states_the_flat_and_the_speed(runs):
     fig = plotting.plot_result(runs["rounded"])
     top, bottom = fig.axes
-    assert top.get_title() == "rounded flat 0.9 mm deep, 100 mm long\n50 km/h, impact position 0.2 L_S"
+    assert top.get_title() == ("rounded flat 0.9 mm deep, 100 mm long\n50 km/h, impact position "
+                               "0.2 L_S\nWinkler bedding, time-preserving mapping of the flat")
     _, labels = bottom.get_legend_handles_labels()
     assert labels[0] == "contact force"
     assert "static load" in labels
@@ -126,7 +127,8 @@ def test_spectrum_of_a_run_states_its_flat(runs):
 def test_side_by_side_and_spring_force_figures_state_the_flat(runs):
     ds = runs["rounded"]
     fig = plotting.plot_results_side_by_side([ds, ds], titles=["(a) 50 km/h", "(b) 50 km/h"])
-    assert fig.get_suptitle() == "rounded flat 0.9 mm deep, 100 mm long, impact position 0.2 L_S"
+    assert fig.get_suptitle() == ("rounded flat 0.9 mm deep, 100 mm long, impact position 0.2 L_S; "
+                                  "Winkler bedding, time-preserving mapping of the flat")
     assert [ax.get_title() for ax in fig.axes[:2]] == ["(a) 50 km/h", "(b) 50 km/h"]
     panel = dict(x=ds["x"].values, x_prime=np.linspace(-0.01, 0.01, 5),
                  q=np.ones((ds.sizes["time"], 5)), x_impact=ds.attrs["x_impact"], title="(a)")

@@ -568,9 +568,13 @@ def test_cli_roughness_run(capsys, tmp_path):
 
 
 def test_cli_extra_flat_and_errors(capsys, tmp_path):
-    assert main(["run", "--extra-flat", "angle=3.14159", "--json"]) == 2
+    # the default run-in is shortened for an extra flat whose earlier impact falls into it;
+    # a run-in the user gives is kept, and refused with its range
+    assert main(["run", "--extra-flat", "angle=3.14159", "--json"]) == 0
+    assert "run-in shortened to 0.9 m" in capsys.readouterr().err
+    assert main(["run", "--extra-flat", "angle=3.14159", "--run-in", "2", "--json"]) == 2
     err = capsys.readouterr().err.strip()
-    assert "Run.run_in = 2.0" in err and "valid range" in err and len(err.splitlines()) == 1
+    assert "--run-in 2" in err and "valid range" in err and len(err.splitlines()) == 1
     bad = tmp_path / "bad.csv"
     bad.write_text("0.0,1e-6\n0.1;2e-6\n")
     assert main(["run", "--flat", "none", "--rail-roughness", str(bad)]) == 2

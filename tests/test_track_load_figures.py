@@ -64,7 +64,8 @@ def test_track_load_figure_draws_each_sleeper_and_its_static_value(run):
     fig = plotting.plot_track_loads(run)
     top, bottom = fig.axes
     assert top.get_title() == ("rounded flat 0.9 mm deep, 100 mm long\n"
-                               "50 km/h, impact position 0.2 L_S")
+                               "50 km/h, impact position 0.2 L_S\n"
+                               "Winkler bedding, time-preserving mapping of the flat")
     assert _inside(fig, top.title)
     assert "pad" in top.get_ylabel() and "[kN]" in top.get_ylabel()
     assert "ballast" in bottom.get_ylabel() and "[kN]" in bottom.get_ylabel()
@@ -166,7 +167,8 @@ def test_fig6_quantity_draws_the_study_maxima(study, quantity, ylabel, names, wh
     title = ax.get_title()
     where = ("rail points at x = -0.65, -0.325, 0, 0.325, 0.65, 0.975, 1.3 m"
              if quantity == "bending_moment" else "sleepers at x = -0.65, 0, 0.65, 1.3 m")
-    assert title.endswith(f"over speed\n2 impact positions per speed, {where}")
+    assert title.endswith(f"over speed\n2 impact positions per speed, {where}\n"
+                          f"Winkler bedding, time-preserving mapping of the flat")
     assert _inside(fig, ax.title)
     _, labels = ax.get_legend_handles_labels()
     assert labels[0] == f"rounded flat 0.9 mm deep, 100 mm long ({which})"
@@ -206,7 +208,8 @@ def test_fig6_quantity_from_a_finished_study(study, config, tmp_path, capsys):
     fig = figures.fig6(study=study)
     assert fig.axes[0].get_ylabel() == "contact force [kN]"
     assert fig.axes[0].get_title() == ("maximum and minimum contact force over speed\n"
-                                       "2 impact positions per speed")
+                                       "2 impact positions per speed\n"
+                                       "Winkler bedding, time-preserving mapping of the flat")
 
 
 def test_bad_quantity_is_a_one_line_error(tmp_path, capsys):

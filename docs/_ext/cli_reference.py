@@ -7,10 +7,13 @@ so the reference is the text a user sees and has one source: :func:`wheelrail.cl
 
 import os
 
-from docutils import nodes
-from docutils.statemachine import StringList
-from sphinx.util.docutils import SphinxDirective
-from sphinx.util.nodes import nested_parse_with_titles
+try:
+    from docutils import nodes
+    from docutils.statemachine import StringList
+    from sphinx.util.docutils import SphinxDirective
+    from sphinx.util.nodes import nested_parse_with_titles
+except ImportError:        # help_texts() alone (the test suite, without the docs tools)
+    SphinxDirective = object
 
 __all__ = ["CliReference", "setup", "help_texts"]
 

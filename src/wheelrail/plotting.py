@@ -234,7 +234,8 @@ def plot_track_loads(ds, path=None, title=None, xlim="sleepers"):
         ax.legend(loc="best", fontsize=7)
     axes[1].set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)")
     if title is None:
-        title = f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}"
+        title = _with_model(f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}",
+                            ds.attrs)
     axes[0].set_title(title, fontsize=11)
     if isinstance(xlim, str) and xlim == "sleepers":
         half = 0.5 * float(ds.attrs.get("track_sleeper_spacing", 0.0))

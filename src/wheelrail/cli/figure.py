@@ -150,13 +150,14 @@ def cmd_figure(args) -> int:
         raise ParameterError(f"figure {args.name} does not take {', '.join(unused)} (it would "
                              f"have no effect); its options besides the model's: "
                              f"{', '.join(usable) or 'none'}")
+    paper_note = None
     if "model" in takes:
         if (args.name in PAPER_FIGURES and getattr(args, "preset", None) is None
                 and not args.study):
             args.preset = "paper"
-            print(f"wheelrail: note: figure {args.name} reproduces the paper: it runs --preset "
-                  f"paper (the paper's mapping of the flat); --preset default draws it with "
-                  f"the default model", file=sys.stderr)
+            paper_note = (f"wheelrail: note: figure {args.name} reproduces the paper: it ran "
+                          f"--preset paper (the paper's mapping of the flat); --preset default "
+                          f"draws it with the default model")
         opts["model"] = model_from_args(args)
         _refuse_what_the_figure_sets(args)
     elif args.config or overrides_from_args(args)[0]:
@@ -177,6 +178,8 @@ def cmd_figure(args) -> int:
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+    if paper_note:                    # after the work: an error before it stays one line
+        print(paper_note, file=sys.stderr)
     if args.json:
         print(json.dumps(dict(figure=args.name, out=str(args.out), findings=findings or {})))
         return 0

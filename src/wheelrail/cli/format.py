@@ -50,7 +50,7 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
     if reach:
         lines.insert(2, f"  note: {reach}")
     if "peak_pressure_note" in s:
-        lines.insert(3, f"    peak pressure {s['peak_pressure_note']}")
+        lines.insert(2, f"    peak pressure {s['peak_pressure_note']}")
     if "max_pad_force_kN" in s:
         lines += [
             "  loads on the track (peak over the chosen points; static: the wheel at rest "
