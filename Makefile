@@ -52,6 +52,7 @@ demo: $(STAMP)
 	$(VENV)/bin/wheelrail run --preset paper --out $(OUT)/figure7a.nc --plot $(OUT)/figure7a.png --overwrite
 
 test: $(STAMP)
+	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -n 2 -q
 
 $(DOCS_STAMP): $(STAMP) requirements/docs.txt

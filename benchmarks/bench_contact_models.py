@@ -1,4 +1,4 @@
-"""Speed of the contact models (issue 13), on one core.
+"""Speed of the contact models, on one core.
 
 Run: ``python benchmarks/bench_contact_models.py``.  Prints, for each contact model
 (``winkler`` with both mappings of the flat, ``hertz``, ``hertz-profile``, ``halfspace``):
@@ -11,7 +11,7 @@ Run: ``python benchmarks/bench_contact_models.py``.  Prints, for each contact mo
   kernel compiled): best of 3;
 * for the half-space its element count.
 
-Targets (issue 13): ``hertz`` and ``hertz-profile`` as fast as ``winkler``; ``halfspace``
+Targets: ``hertz`` and ``hertz-profile`` as fast as ``winkler``; ``halfspace``
 at most 2 s for the default case.
 """
 
@@ -61,7 +61,7 @@ def main():
                       f"{s['max_force_kN']:.2f} kN{note}", flush=True)
             m = Model().replace(**over)
             g = prepare_greens(m, cache=cache)
-            t, st = best(lambda: compute_steady_state(m, g), 3)
+            t, st = best(lambda m=m, g=g: compute_steady_state(m, g), 3)
             print(f"{name:25s} steady state at 50 km/h from scratch: {t * 1e3:8.1f} ms "
                   f"({st.distance:.2f} m of march)", flush=True)
 

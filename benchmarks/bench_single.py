@@ -13,8 +13,8 @@ Run: ``python benchmarks/bench_single.py`` (or ``make bench``).  Prints
 * the track's moving Green's functions for one speed, from scratch (empty cache): best of 3;
 * loading them from the cache.
 
-Targets: at most 3 ms of time stepping for the default case (issue 5; before the steady
-start about 36 ms), <= 10 s for the Green's functions (issue 2).
+Targets: at most 3 ms of time stepping for the default case (before the steady
+start about 36 ms), <= 10 s for the Green's functions.
 """
 
 import os

@@ -1,4 +1,4 @@
-"""Cost of the loads on the track (issue 12): a run with them against the same run without.
+"""Cost of the loads on the track: a run with them against the same run without.
 
 Run: ``python benchmarks/bench_track_loads.py``.  One core; Green's functions, point tables
 and steady states cached, numba compiled.  For the paper's Figure 7 cases (rounded flat
@@ -26,7 +26,7 @@ import time  # noqa: E402
 from wheelrail import Model, simulate, summary  # noqa: E402
 from wheelrail import track_loads as tl  # noqa: E402
 
-#: a run with track loads may take at most this many times the run without (issue 12)
+#: a run with track loads may take at most this many times the run without
 TARGET_RATIO = 2.0
 
 

@@ -19,7 +19,7 @@ model = wr.Model.paper()                            # the paper's settings exact
 # %%
 # In Jupyter, and here, a model shows its parameters as a table: each field with the
 # paper's symbol, its value and unit (SI) and its valid range.
-model
+model  # noqa: B018  (the cell's last expression is displayed)
 
 # %%
 # One simulation per speed.  The first one in a fresh environment compiles the kernels
@@ -35,7 +35,7 @@ for kmh in (50, 150):
 # %%
 # A result's accessor shows its summary, the peak in kN first (the Dataset itself shows as
 # xarray shows it).
-results[50].wheelrail
+results[50].wheelrail  # noqa: B018  (the cell's last expression is displayed)
 
 # %%
 # The result is an xarray Dataset over time, with the wheel position ``x`` [m] as a

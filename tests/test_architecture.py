@@ -201,7 +201,9 @@ def test_every_module_declares_all():
 
 def test_the_command_line_starts_without_heavy_imports():
     """``wheelrail --version`` and ``--help`` load neither numba, xarray, scipy, matplotlib
-    nor Dask (the package's API is imported on first use), and start in well under 0.3 s."""
+    nor Dask (the package's API is imported on first use); their start-up time is measured
+    by ``benchmarks/bench_startup.py`` (a wall-clock limit does not belong in a unit test on
+    a shared machine)."""
     import subprocess
     import sys
 
@@ -213,17 +215,9 @@ def test_the_command_line_starts_without_heavy_imports():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.strip()
     assert out == "[]"
-    best = min(_timed([sys.executable, "-m", "wheelrail", "--version"]) for _ in range(3))
-    assert best < 0.3
-
-
-def _timed(cmd) -> float:
-    import subprocess
-    import time
-
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True)
-    return time.perf_counter() - t0
+    version = subprocess.run([sys.executable, "-m", "wheelrail", "--version"],
+                             capture_output=True, text=True, check=True).stdout
+    assert version.startswith("wheelrail ")
 
 
 def test_the_lazy_public_api_resolves_every_name():

@@ -1,4 +1,4 @@
-"""The contact models side by side (issue 13): the Winkler bedding, two Hertz springs, the
+"""The contact models side by side: the Winkler bedding, two Hertz springs, the
 elastic half-space, and the flat's mapping onto the reduced wheel.
 
 References: Hertz's law and contact ellipse (Johnson, Contact Mechanics, section 4.2, in
@@ -272,7 +272,7 @@ def test_the_window_rule_follows_the_contact_models_wheel():
         need, _ = window_needed(fl, R, Model().replace(model=model).contact)
         assert need - 2e-3 == pytest.approx(half, abs=1e-4)
     assert window_needed(fl, R, Model().replace(model="hertz").contact) == (0.0, 0.0)
-    # a window the user chose (the default is sized automatically, issue 21 item 14)
+    # a window the user chose (the default is sized automatically)
     with pytest.raises(ParameterError, match="true wheel"):
         simulate(Model().replace(model="halfspace", kind="new", half_window=0.026))
 

@@ -2,7 +2,7 @@
 
 The direct solver shares the model with the fast solver but none of its approximations
 (tabulated and interpolated moving Green's functions, their truncation, the convolution), so
-agreement of the two is a cross-method check of the fast solver (issue 4), for both flat
+agreement of the two is a cross-method check of the fast solver, for both flat
 types at 50, 100 and 150 km/h and two impact positions.  The tolerances are set at about twice
 what the two solvers achieve today (worst case of the twelve, in the comments): the issue's
 original 1 % and 2 % would hide a regression ten times larger than today's difference.

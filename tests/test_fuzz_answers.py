@@ -1,4 +1,4 @@
-"""Hostile inputs to the options of issue 21's answers (``figure --select``, ``figure map
+"""Hostile inputs to the options that answer questions (``figure --select``, ``figure map
 --limit --json``): each is refused with one line naming the option, exit status 2."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Hostile values typed by a user (issue 21, items 2 and 7): each is refused in one line,
+"""Hostile values typed by a user: each is refused in one line,
 exit status 2, no traceback, before any work (``wheelrail config`` builds the model and
 runs nothing)."""
 

@@ -1,4 +1,4 @@
-"""Hostile input of issue 21 (items 3, 5, 6, 10, 12): each ends in status 2 with one line and
+"""Hostile input to stored results, files and messages: each ends in status 2 with one line and
 no traceback, and writes nothing.
 
 The inputs that were tracebacks (a ``--set`` into a list of irregularities, a track without

@@ -1,4 +1,4 @@
-"""Hostile inputs of issue 21 items 1, 4, 9, 11: each exits with status 2 and one line, before
+"""Hostile inputs to the solvers' size and accuracy checks: each exits with status 2 and one line, before
 any heavy work (no Green's functions, no roughness realised, no file read whole)."""
 
 import time

@@ -1,4 +1,4 @@
-"""Roughness and discrete irregularities of rail and wheel (issue 5), against independent results.
+"""Roughness and discrete irregularities of rail and wheel, against independent results.
 
 * Linear regime: a small sinusoidal rail roughness r = A sin(2 pi X / lambda) on a round
   wheel gives a force amplitude |F| = A |H| / |alpha_W + alpha_R + alpha_C| (the linear

@@ -33,8 +33,9 @@ from wheelrail import studies
 from wheelrail.errors import ParameterError, StudyError, WheelrailError, WheelrailWarning
 from wheelrail.studies import backends
 
+from conftest import coarse_model  # noqa: E402  (after the import that names the real run_one)
+
 _RUN_ONE = backends.run_one      # the real one, whatever a test patches in
-from conftest import coarse_model
 
 sweep_mod = importlib.import_module("wheelrail.studies.sweep")
 progress_mod = importlib.import_module("wheelrail.studies.progress")

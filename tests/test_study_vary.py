@@ -23,9 +23,10 @@ from wheelrail.errors import ParameterError, WheelrailWarning
 from wheelrail.solver import prepare_greens
 from wheelrail.studies import backends
 
-_RUN_ONE = backends.run_one      # the real one, whatever a test patches in
 from wheelrail.units import KMH
 from conftest import coarse_model as _coarse
+
+_RUN_ONE = backends.run_one      # the real one, whatever a test patches in
 
 
 def coarse_model():
@@ -155,7 +156,7 @@ def test_greens_once_per_track_variant(pad_study):
     base = coarse_model()
     assert [c[0] for c in calls] == [with_track(base, pad_stiffness=k).track
                                      for k in PADS]
-    for track, speeds, dt, duration, npos in calls:
+    for _track, speeds, dt, duration, npos in calls:
         assert speeds == (V100,)
         assert (dt, duration, npos) == (base.run.time_step, base.run.greens_duration,
                                         base.run.n_positions)

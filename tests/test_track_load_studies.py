@@ -1,5 +1,5 @@
 """Parameter studies with track loads: the per-run maxima of the pad and ballast forces and
-of the rail bending moment (issue 12, part 3).
+of the rail bending moment.
 
 The reference numbers come from :func:`wheelrail.simulate` with ``track_loads=True`` called
 directly for the same model (its :func:`wheelrail.results.track_load_extrema`), from

@@ -1,4 +1,4 @@
-"""Loads on the track (issue 12): pad, ballast, sleeper, rail moment and shear at fixed points.
+"""Loads on the track: pad, ballast, sleeper, rail moment and shear at fixed points.
 
 Checked against statics (equilibrium, the flexibility method of a beam on discrete springs,
 the closed-form moment of the statically determinate reference), against the linearity of

@@ -1,4 +1,4 @@
-"""Issue 21, items 13, 15 and 17: answers a user expects, the input in the output, small things.
+"""Answers a user expects, the input in the output, small things.
 
 Numbers come from independent computations: a synthetic study whose highest force is a known
 function of depth (its limit depth is solved by hand), the realisation's own harmonics (the
@@ -14,7 +14,6 @@ import xarray as xr
 
 from wheelrail import figures
 from wheelrail.cli import main
-from wheelrail.errors import ParameterError
 from wheelrail.studies import limit_depths, study_checksum
 
 KMH = 1 / 3.6

@@ -1,4 +1,4 @@
-"""Issue 21, items 2, 7, 8, 14 and 16: values with units, unit slips caught, one value per
+"""Values with units, unit slips caught, one value per
 --set, options that a command sets itself refused, one window policy for the library and
 the command line, and the rounded flat's length from the paper's ratio.
 

@@ -1,4 +1,4 @@
-"""Trust in stored and compiled results, files and messages (issue 21, items 3, 5, 6, 10, 12).
+"""Trust in stored and compiled results, files and messages.
 
 * stored studies whose numbers or attributes were altered are refused by the figures as by
   loading (their checksums cover the numbers, the coordinates and the attributes);

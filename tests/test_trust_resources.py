@@ -1,5 +1,5 @@
 """The pre-run estimates count the contact model, the roughness table and its spectrum realisations,
-and roughness files are read in a bounded way (issue 21, items 9 and 4).
+and roughness files are read in a bounded way.
 
 Bounds are computed from the inputs: the half-space's elements, the roughness table's points
 (32 per shortest wavelength or defect length over the run), the spring-force array."""

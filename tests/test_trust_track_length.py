@@ -1,4 +1,4 @@
-"""The track model must be long enough for its damping (issue 21, item 11).
+"""The track model must be long enough for its damping.
 
 Waves reflected at the free rail ends of the finite-element track come back into the fast
 solver's moving Green's functions; every tabulated impulse sits in the same middle bay, so

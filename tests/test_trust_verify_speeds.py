@@ -1,4 +1,4 @@
-"""The direct solver's steady start at every speed (issue 21, item 1).
+"""The direct solver's steady start at every speed.
 
 The steady start runs on a grid that makes a sleeper bay a whole number of steps, so at most
 speeds its step dt_v = L_S / (v N) is shorter than ``Run.time_step``
@@ -36,7 +36,7 @@ FIG6_SPEEDS_KMH = tuple(range(20, 201, 10))
 ODD_SPEEDS_KMH = (66, 116, 145, 152, 155, 158)
 
 #: measured beyond test_direct.py's tolerances with the default 0.04 s Green's functions
-#: (issue 21 item 11: at 160 km/h 0.08 s brings the rounded flat's peak difference from
+#: (the rail-end reflections and the cut-off, docs/accuracy.md: at 160 km/h 0.08 s brings the rounded flat's peak difference from
 #: 0.115 % to 0.011 %); strict, so that a fix shows here
 KNOWN_BEYOND = {
     ("rounded", 40): "peak 4 steps apart (flat peak)",

@@ -329,9 +329,9 @@ def _study_or_run(study, runner, grid_given, name, select=None):
             raise ParameterError("give either a finished study or grid options, not both")
         return _selected(_load_study(study, name), select, name)
     if select:
-        raise ParameterError(f"select picks a variant of a finished study that varies model "
-                             f"fields: give the study as well (study=, --from) or leave "
-                             f"select out")
+        raise ParameterError("select picks a variant of a finished study that varies model "
+                             "fields: give the study as well (study=, --from) or leave "
+                             "select out")
     return runner()
 
 

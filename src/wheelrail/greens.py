@@ -18,7 +18,7 @@ the step differ from speed to speed): a sample at t = j dt_s inside the Newmark 
 [t_k, t_k + dt] is read from the displacement that the average-acceleration scheme implies
 within the step, u(t_k + tau) = u_k + u'_k tau + (u''_k + u''_{k+1}) tau^2 / 4 (constant
 acceleration (u''_k + u''_{k+1}) / 2 over the step; u(t_k + dt) = u_{k+1} exactly).  A speed
-sampled at the integration step itself (``dt_s == dt``) is read exactly as before.
+sampled at the integration step itself (``dt_s == dt``) is read exactly at its samples.
 
 Near field: within about a millisecond of the impulse the response is local to the beam
 element that carries the load and varies strongly with the load's position inside it; a

@@ -862,7 +862,7 @@ class Model:
         """Nested plain dict {section: {field: value}} (enums as strings).
 
         ``irregularities`` appears only when it is not empty (so that a model without it
-        reads and hashes as before).
+        reads and hashes as one without the section).
         """
         d = {}
         for name in _SECTIONS:

@@ -255,9 +255,12 @@ class TrackModel:
                 lst_r += [wr, s, wr, s]
                 lst_c += [wr, s, s, wr]
                 lst_v += [val * ones, val * ones, -val * ones, -val * ones]
-        kr.append(s); kc.append(s); kv.append(t.ballast_stiffness * ones)
-        cr.append(s); cc.append(s); cv.append(t.ballast_damping * ones)
-        mr.append(s); mc.append(s); mv.append(t.sleeper_mass * ones)
+        for rows, cols, vals, value in ((kr, kc, kv, t.ballast_stiffness),
+                                        (cr, cc, cv, t.ballast_damping),
+                                        (mr, mc, mv, t.sleeper_mass)):
+            rows.append(s)
+            cols.append(s)
+            vals.append(value * ones)
         n = lay.n_dof
 
         def mk(r, c, v):

@@ -1192,7 +1192,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     ParameterError, ConfigError
         Bad options or config (exit status 2 on the command line).
     """
-    from ..parameters import Model, Run, merge_layers, read_config
+    from ..parameters import Run, merge_layers, read_config
 
     config = read_config(args.config) if getattr(args, "config", None) else {}
     config = _with_preset(config, getattr(args, "preset", None))
