@@ -108,6 +108,19 @@ def solve_contact(delta_hist, c, s, kdx, work):
     contact, so at most (number of candidates + 1) steps are needed; ``n_contact = -1``
     reports that this bound was reached (only non-finite inputs can do that).
 
+    Parameters
+    ----------
+    delta_hist : float, m
+        Approach the past forces leave.
+    c : float, m/N
+        Compliance of the current force (>= 0).
+    s : ndarray (n,), m
+        Gap function at the springs.
+    kdx : float, N/m
+        Stiffness of one spring, k dx'.
+    work : ndarray (>= n,)
+        Scratch for the candidate springs.
+
     Returns
     -------
     force : float, N
@@ -145,6 +158,15 @@ def approach_for_force(P, s, kdx):
     method down, which is exact once the set of springs in contact repeats (at most
     len(s) + 2 steps).  Returns NaN when either bound is reached (non-finite or absurd
     inputs) instead of looping.
+
+    Parameters
+    ----------
+    P : float, N
+        Load to carry.
+    s : ndarray (n,), m
+        Gap function at the springs.
+    kdx : float, N/m
+        Stiffness of one spring, k dx'.
     """
     lo = np.min(s)
     if not (math.isfinite(lo) and P > 0.0 and kdx > 0.0):
@@ -352,6 +374,17 @@ def solve_monotone(rec, ws, delta_hist, c):
     step leaves it), until the step is below 1e-15 of the approach; for a convex F (Hertz)
     it decreases monotonically to the root.
 
+    Parameters
+    ----------
+    rec : namedtuple
+        The model's kernel record (its type selects the model's ``force``).
+    ws : tuple
+        The model's scratch (``workspace``), geometry already set.
+    delta_hist : float, m
+        Approach the past forces leave.
+    c : float, m/N
+        Compliance of the current force.
+
     Returns
     -------
     force : float, N
@@ -395,6 +428,19 @@ def static_contact_approach(rec, prof, rough, x, P):
     The geometry at the wheel angle 0 (pass a round profile for the smooth wheel) with the
     roughness under the contact at ``x``; the model's ``approach`` (NaN for non-finite or
     absurd inputs).
+
+    Parameters
+    ----------
+    rec : namedtuple
+        The model's kernel record (its type selects the model).
+    prof : ProfileRecord
+        Wheel profile.
+    rough : RoughnessRecord
+        Combined roughness of rail and wheel.
+    x : float, m
+        Wheel-centre position.
+    P : float, N
+        Static load.
     """
     ws = contact_workspace(rec, prof)
     contact_geometry(rec, ws, 0.0, x, math.inf, prof, rough)
@@ -406,7 +452,15 @@ def static_contact_approach(rec, prof, rough, x, P):
 def winkler_workspace(rec, prof):
     """The bedding's scratch: round profile of the reduced wheel ``base``, the gap ``s``,
     buffers, and ``ints`` = (gap is the round profile, first, one past the last spring that
-    can touch)."""
+    can touch).
+
+    Parameters
+    ----------
+    rec : ContactRecord
+        The bedding (spring positions, spring stiffness).
+    prof : ProfileRecord
+        Wheel profile (its radius).
+    """
     ns = rec.xp.shape[0]
     base = np.empty(ns)
     round_profile(rec.xp, prof.radius, base)
@@ -437,7 +491,25 @@ def winkler_geometry(rec, ws, phi, x, bound, prof, rough):
     """The gap function s_j over the window (:func:`wheelrail.core.profile.window_gap`),
     skipped while it stays the round profile, and the springs that can touch below
     ``bound`` [m]: a central range without roughness (a flat only removes material), all
-    of them with it."""
+    of them with it.
+
+    Parameters
+    ----------
+    rec : ContactRecord
+        The bedding.
+    ws : tuple
+        Its scratch (:func:`winkler_workspace`), written.
+    phi : float, rad
+        Wheel angle.
+    x : float, m
+        Wheel-centre position.
+    bound : float, m
+        Approaches up to which the gap must be exact (``math.inf``: everywhere).
+    prof : ProfileRecord
+        Wheel profile.
+    rough : RoughnessRecord
+        Combined roughness of rail and wheel.
+    """
     base, s, z, zx, work, rbuf, ints = ws
     xp = rec.xp
     ns = xp.shape[0]
@@ -457,7 +529,17 @@ def winkler_geometry(rec, ws, phi, x, bound, prof, rough):
 
 @njit(cache=True, inline="always")
 def winkler_force(rec, ws, delta):
-    """The bedding's force [N], slope [N/m] and springs in contact at ``delta`` [m]."""
+    """The bedding's force [N], slope [N/m] and springs in contact at ``delta`` [m].
+
+    Parameters
+    ----------
+    rec : ContactRecord
+        The bedding.
+    ws : tuple
+        Its scratch, geometry set (:func:`winkler_geometry`).
+    delta : float, m
+        Approach.
+    """
     s, ints = ws[1], ws[6]
     F, n = bedding_force(delta, s[ints[1]:ints[2]], rec.kdx)
     return F, rec.kdx * n, n
@@ -465,14 +547,36 @@ def winkler_force(rec, ws, delta):
 
 @njit(cache=True, inline="always")
 def winkler_solve(rec, ws, delta_hist, c):
-    """:func:`solve_contact` on the springs that can touch."""
+    """:func:`solve_contact` on the springs that can touch.
+
+    Parameters
+    ----------
+    rec : ContactRecord
+        The bedding.
+    ws : tuple
+        Its scratch, geometry set (:func:`winkler_geometry`).
+    delta_hist : float, m
+        Approach the past forces leave.
+    c : float, m/N
+        Compliance of the current force.
+    """
     s, work, ints = ws[1], ws[4], ws[6]
     return solve_contact(delta_hist, c, s[ints[1]:ints[2]], rec.kdx, work)
 
 
 @njit(cache=True, inline="always")
 def winkler_approach(rec, ws, P):
-    """:func:`approach_for_force` on the springs that can touch."""
+    """:func:`approach_for_force` on the springs that can touch.
+
+    Parameters
+    ----------
+    rec : ContactRecord
+        The bedding.
+    ws : tuple
+        Its scratch, geometry set (:func:`winkler_geometry`).
+    P : float, N
+        Load to carry.
+    """
     s, ints = ws[1], ws[6]
     return approach_for_force(P, s[ints[1]:ints[2]], rec.kdx)
 
@@ -480,7 +584,25 @@ def winkler_approach(rec, ws, P):
 @njit(cache=True, inline="always")
 def winkler_record(rec, ws, n, delta, n_c, out, store_springs):
     """Contact length [m] (and the spring forces [N]) of step ``n``; True when a spring at
-    either edge of the window is in contact."""
+    either edge of the window is in contact.
+
+    Parameters
+    ----------
+    rec : ContactRecord
+        The bedding.
+    ws : tuple
+        Its scratch, geometry set (:func:`winkler_geometry`).
+    n : int
+        Step.
+    delta : float, m
+        Approach of the step.
+    n_c : int
+        Springs in contact.
+    out : OutputRecord
+        Output arrays, written at step ``n``.
+    store_springs : bool
+        Whether to write the spring forces (``out.springs``).
+    """
     s = ws[1]
     xp = rec.xp
     kdx = rec.kdx

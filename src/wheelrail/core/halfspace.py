@@ -137,7 +137,15 @@ def halfspace_workspace(rec, prof):
     """Scratch of one kernel call: the gap along the rail and its buffers, the contact set
     S (element ids e = i n_y + j in factor order, their indices i and j, their forces,
     membership), the Cholesky factor L of C_SS, the vectors w = L^-1 1 and L^-1 h_S,
-    integer and float slots (HS_*)."""
+    integer and float slots (HS_*).
+
+    Parameters
+    ----------
+    rec : HalfspaceRecord
+        The elastic half-space.
+    prof : ProfileRecord
+        Wheel profile (its radius).
+    """
     nx = rec.xp.shape[0]
     ny = rec.yp.shape[0]
     ne = nx * ny
@@ -157,7 +165,25 @@ def halfspace_workspace(rec, prof):
 
 @njit(cache=True)
 def halfspace_geometry(rec, ws, phi, x, bound, prof, rough):
-    """The gap along the rail at the element centres (the transverse part is fixed)."""
+    """The gap along the rail at the element centres (the transverse part is fixed).
+
+    Parameters
+    ----------
+    rec : HalfspaceRecord
+        The elastic half-space.
+    ws : tuple
+        Its scratch (:func:`halfspace_workspace`), written.
+    phi : float, rad
+        Wheel angle.
+    x : float, m
+        Wheel-centre position.
+    bound : float, m
+        Approaches up to which the gap must be exact (``math.inf``: everywhere).
+    prof : ProfileRecord
+        Wheel profile.
+    rough : RoughnessRecord
+        Combined roughness of rail and wheel.
+    """
     base, s, rbuf, z, zx = ws[0], ws[1], ws[2], ws[3], ws[4]
     ints = ws[13]
     xp = rec.xp
@@ -419,6 +445,17 @@ def halfspace_solve(rec, ws, delta_hist, c):
     20 rounds only the most penetrating one per round (Lawson and Hanson's rule, which
     terminates).
 
+    Parameters
+    ----------
+    rec : HalfspaceRecord
+        The elastic half-space.
+    ws : tuple
+        Its scratch, geometry set (:func:`halfspace_geometry`); keeps the contact set.
+    delta_hist : float, m
+        Approach the past forces leave.
+    c : float, m/N
+        Compliance of the current force.
+
     Returns
     -------
     force : float, N
@@ -467,7 +504,17 @@ def halfspace_solve(rec, ws, delta_hist, c):
 @njit(cache=True)
 def halfspace_force(rec, ws, delta):
     """Force [N] at the approach ``delta`` [m] (no compliance), the contact stiffness
-    dF/d delta = 1^T C_SS^-1 1 of its contact set [N/m] and the elements in contact."""
+    dF/d delta = 1^T C_SS^-1 1 of its contact set [N/m] and the elements in contact.
+
+    Parameters
+    ----------
+    rec : HalfspaceRecord
+        The elastic half-space.
+    ws : tuple
+        Its scratch, geometry set (:func:`halfspace_geometry`).
+    delta : float, m
+        Approach.
+    """
     F, d, n = halfspace_solve(rec, ws, delta, 0.0)
     k = ws[14][HS_SUM_Y] if n > 0 else 0.0
     return F, k, n
@@ -477,7 +524,17 @@ def halfspace_force(rec, ws, delta):
 def halfspace_approach(rec, ws, P):
     """Approach [m] under the load ``P`` [N]: Newton's method on F(delta) = P from above,
     exact once the contact set repeats (F is affine in delta for a fixed set), bisection
-    where a step leaves the bracket.  NaN for P <= 0 or non-finite inputs."""
+    where a step leaves the bracket.  NaN for P <= 0 or non-finite inputs.
+
+    Parameters
+    ----------
+    rec : HalfspaceRecord
+        The elastic half-space.
+    ws : tuple
+        Its scratch, geometry set (:func:`halfspace_geometry`).
+    P : float, N
+        Load to carry.
+    """
     s = ws[1]
     hmin = math.inf
     for i in range(s.shape[0]):
@@ -525,7 +582,25 @@ def halfspace_approach(rec, ws, P):
 def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
     """Contact length along the rail [m], contact area [m2] and peak pressure [Pa] of step
     ``n`` (the latter two if ``out`` holds them); True when an element at the edge of the
-    area is in contact."""
+    area is in contact.
+
+    Parameters
+    ----------
+    rec : HalfspaceRecord
+        The elastic half-space.
+    ws : tuple
+        Its scratch, contact set of the step (:func:`halfspace_solve`).
+    n : int
+        Step.
+    delta : float, m
+        Approach of the step (unused: the contact set is in ``ws``).
+    n_c : int
+        Elements in contact (unused).
+    out : OutputRecord
+        Output arrays, written at step ``n``.
+    store_springs : bool
+        Whether to store spring forces (unused: the half-space has no springs).
+    """
     f, ints, si, sj = ws[6], ws[13], ws[15], ws[16]
     nx = rec.xp.shape[0]
     ny = rec.yp.shape[0]

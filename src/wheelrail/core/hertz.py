@@ -199,13 +199,39 @@ def excitation(mode, phi, prof):
 
 @njit(cache=True)
 def hertz_workspace(rec, prof):
-    """The spring's scratch: the excitation s [m] (1,) and a roughness buffer (1,)."""
+    """The spring's scratch: the excitation s [m] (1,) and a roughness buffer (1,).
+
+    Parameters
+    ----------
+    rec : HertzRecord
+        The Hertz spring.
+    prof : ProfileRecord
+        Wheel profile (unused).
+    """
     return (np.zeros(1), np.zeros(1))
 
 
 @njit(cache=True)
 def hertz_geometry(rec, ws, phi, x, bound, prof, rough):
-    """The excitation at the wheel angle ``phi`` [rad], less the roughness at ``x`` [m]."""
+    """The excitation at the wheel angle ``phi`` [rad], less the roughness at ``x`` [m].
+
+    Parameters
+    ----------
+    rec : HertzRecord
+        The Hertz spring.
+    ws : tuple
+        Its scratch (:func:`hertz_workspace`), written.
+    phi : float, rad
+        Wheel angle.
+    x : float, m
+        Wheel-centre position.
+    bound : float, m
+        Approaches up to which the geometry must be exact (unused: it is exact everywhere).
+    prof : ProfileRecord
+        Wheel profile.
+    rough : RoughnessRecord
+        Combined roughness of rail and wheel.
+    """
     s, rbuf = ws
     e = excitation(rec.excitation, phi, prof)
     if rough.values.shape[0] > 0:
@@ -216,7 +242,17 @@ def hertz_geometry(rec, ws, phi, x, bound, prof, rough):
 
 @njit(cache=True)
 def hertz_force(rec, ws, delta):
-    """F = C_H u^1.5 [N], dF/d delta = 1.5 C_H u^0.5 [N/m] with u = delta - s [m]."""
+    """F = C_H u^1.5 [N], dF/d delta = 1.5 C_H u^0.5 [N/m] with u = delta - s [m].
+
+    Parameters
+    ----------
+    rec : HertzRecord
+        The Hertz spring.
+    ws : tuple
+        Its scratch, geometry set (:func:`hertz_geometry`).
+    delta : float, m
+        Approach.
+    """
     u = delta - ws[0][0]
     if not u > 0.0:
         return 0.0, 0.0, 0
@@ -226,7 +262,17 @@ def hertz_force(rec, ws, delta):
 
 @njit(cache=True)
 def hertz_approach_kernel(rec, ws, P):
-    """Approach s + (P / C_H)^(2/3) [m] under the load ``P`` [N] (NaN for P <= 0)."""
+    """Approach s + (P / C_H)^(2/3) [m] under the load ``P`` [N] (NaN for P <= 0).
+
+    Parameters
+    ----------
+    rec : HertzRecord
+        The Hertz spring.
+    ws : tuple
+        Its scratch, geometry set (:func:`hertz_geometry`).
+    P : float, N
+        Load to carry.
+    """
     if not (P > 0.0 and rec.constant > 0.0 and math.isfinite(ws[0][0])):
         return math.nan
     return ws[0][0] + (P / rec.constant) ** (2.0 / 3.0)
@@ -234,7 +280,25 @@ def hertz_approach_kernel(rec, ws, P):
 
 @njit(cache=True)
 def hertz_record(rec, ws, n, delta, n_c, out, store_springs):
-    """Contact length 2 a = 2 sqrt(R_e u) [m] of the Hertz circle; never at an edge."""
+    """Contact length 2 a = 2 sqrt(R_e u) [m] of the Hertz circle; never at an edge.
+
+    Parameters
+    ----------
+    rec : HertzRecord
+        The Hertz spring.
+    ws : tuple
+        Its scratch, geometry set (:func:`hertz_geometry`).
+    n : int
+        Step.
+    delta : float, m
+        Approach of the step.
+    n_c : int
+        Springs in contact (unused).
+    out : OutputRecord
+        Output arrays, written at step ``n``.
+    store_springs : bool
+        Whether spring forces are stored (unused: the spring has none).
+    """
     u = delta - ws[0][0]
     out.contact_length[n] = 2.0 * math.sqrt(rec.radius * u) if u > 0.0 else 0.0
     return False
