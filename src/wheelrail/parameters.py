@@ -1047,8 +1047,9 @@ class Model:
         return "\n".join(lines).rstrip("\n") + "\n"
 
     def to_toml(self, path) -> None:
-        """Write the model to a TOML file that :meth:`from_toml` reads back unchanged (the
-        text of :meth:`to_toml_text`, with units and valid ranges as comments)."""
+        """Write the model to the TOML file ``path`` that :meth:`from_toml` reads back
+        unchanged (the text of :meth:`to_toml_text`, with units and valid ranges as
+        comments)."""
         Path(path).write_text(self.to_toml_text(), encoding="utf-8")
 
     def _repr_html_(self) -> str:

@@ -519,14 +519,15 @@ class WheelrailAccessor:
     def plot(self, path=None, **kwargs):
         """Displacements and contact force over x (like the paper's Figure 7).
 
-        Delegates to :func:`wheelrail.plotting.plot_result`.
+        Delegates to :func:`wheelrail.plotting.plot_result`; ``path`` (optional) is the file
+        to save the figure to, the other keywords are passed on.
         """
         from .plotting import plot_result
 
         return plot_result(self._ds, path=path, **kwargs)
 
     def to_netcdf(self, path) -> None:
-        """Write the result to NetCDF-4, its arrays zlib-compressed (:func:`netcdf_encoding`).
+        """Write the result to the file ``path`` in NetCDF-4, its arrays zlib-compressed (:func:`netcdf_encoding`).
 
         Attributes that NetCDF cannot hold become JSON.  The values read back are the ones
         written (the compression is lossless).

@@ -421,7 +421,8 @@ class TrackModel:
 
     # ------------------------------------------------------------------ banded solvers
     def banded(self, A, u: int | None = None):
-        """Upper banded storage of a symmetric sparse matrix (LAPACK ``ab`` form)."""
+        """Upper banded storage of a symmetric sparse matrix ``A`` (LAPACK ``ab`` form) with
+        ``u`` superdiagonals (default: the bandwidth of ``A``)."""
         A = A.tocoo()
         if u is None:
             u = int(np.max(np.abs(A.col - A.row)))

@@ -81,6 +81,15 @@ def round_profile(xp, R, out):
     """Height of a round wheel of radius R [m] above its lowest point at x' [m].
 
     z = R - sqrt(R^2 - x'^2).
+
+    Parameters
+    ----------
+    xp : ndarray (n,), m
+        Window positions x'.
+    R : float, m
+        Radius of the wheel.
+    out : ndarray (n,), m
+        Written with z.
     """
     for j in range(xp.shape[0]):
         out[j] = R - math.sqrt(R * R - xp[j] * xp[j])
@@ -89,13 +98,35 @@ def round_profile(xp, R, out):
 @njit(cache=True)
 def window_half_angle(half_angle, half_window, R):
     """Largest |phi| [rad] (wrapped) at which any part of a flat can lie in the window
-    |x'| <= a': the flat's half angle, the window's and a margin of 1e-3 rad."""
+    |x'| <= a': the flat's half angle, the window's and a margin of 1e-3 rad.
+
+    Parameters
+    ----------
+    half_angle : float, rad
+        Half centre angle of the flat.
+    half_window : float, m
+        Half length a' of the window.
+    R : float, m
+        Radius of the (reduced) wheel.
+    """
     return half_angle + math.asin(min(half_window / R, 1.0)) + 1e-3
 
 
 @njit(cache=True)
 def flat_in_window(phi, half_angle, half_window, R):
-    """True when any part of the flat can lie in the window |x'| <= a' at wheel angle phi."""
+    """True when any part of the flat can lie in the window |x'| <= a' at wheel angle phi.
+
+    Parameters
+    ----------
+    phi : float, rad
+        Wheel angle; phi = 0 puts the flat's centre at the bottom.
+    half_angle : float, rad
+        Half centre angle of the flat.
+    half_window : float, m
+        Half length a' of the window.
+    R : float, m
+        Radius of the (reduced) wheel.
+    """
     return abs(_wrap(phi)) < window_half_angle(half_angle, half_window, R)
 
 
@@ -132,6 +163,27 @@ def wheel_profile_below(phi, xp, R, kind, depth, half_angle, base, limit, out):
     ``base[j]`` is at or above ``limit`` keeps ``base[j]`` (it cannot come into contact when
     ``limit`` bounds the approach).  Arguments as :func:`wheel_profile`; ``base`` is the
     round profile (:func:`round_profile`), which ``out`` may alias.
+
+    Parameters
+    ----------
+    phi : float, rad
+        Wheel angle; phi = 0 puts the flat's centre at the bottom.
+    xp : ndarray (n,), m
+        Window positions x'.
+    R : float, m
+        Radius of the (reduced) wheel.
+    kind : int
+        0 round, 1 new flat, 2 rounded flat.
+    depth : float, m
+        Flat depth d.
+    half_angle : float, rad
+        Half centre angle of the flat on this wheel.
+    base : ndarray (n,), m
+        Round profile at ``xp``.
+    limit : float, m
+        Height below which the profile must be exact.
+    out : ndarray (n,), m
+        Written with z_W; may alias ``base``.
     """
     n = xp.shape[0]
     for j in range(n):
@@ -398,7 +450,7 @@ def gap_is_round(phi, kind, half_angle, scale, radius, n_extra, n_rough, half_wi
         Main flat's kind code.
     half_angle : float, rad
         Main flat's half centre angle on the reduced wheel.
-    scale : float
+    scale : float, -
         Main flat's angle scale (:func:`mapped_angle`; 1 with the paper's mapping).
     radius : float, m
         Radius of the reduced wheel.

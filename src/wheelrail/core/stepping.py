@@ -172,7 +172,8 @@ def reference_rail(run, track, force, out_hist, out_now):
     is the kernel's sum over the lags 1 .. n_g - 1 at phase p, with the same tables, rows
     and splitting as :func:`run_fast`, over the periodic history; ``out_now[p]`` [m/N] the
     weight of the current force there (W[., 0] plus the element-interior compliance).
-    ``run.n_steps`` is not used.
+    ``run`` (RunRecord) gives the positions and time step, ``run.n_steps`` is not used;
+    ``track`` (GreensTrack) the tabulated Green's functions.
     """
     n_ref = force.shape[0]
     n_g = track.W.shape[1]

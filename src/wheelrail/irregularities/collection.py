@@ -143,7 +143,7 @@ class Irregularities:
 
     @classmethod
     def from_dict(cls, data: dict, base_dir=None) -> "Irregularities":
-        """Build from a nested dict (TOML); relative file paths are taken relative to
+        """Build from a nested dict ``data`` (TOML); relative file paths are taken relative to
         ``base_dir`` when given (:meth:`resolve_paths`).  Unknown keys raise ConfigError."""
         if not isinstance(data, dict):
             raise ConfigError("[irregularities] must be a table")

@@ -156,7 +156,8 @@ class Realisation:
         direct summation of the cosines.  Many: :meth:`_evaluate_fft`, the same sum by FFT
         on a grid and a Taylor series from the nearest grid point, O(N log N) instead of
         O(points x components) (500 000 points of the ISO 3095 spectrum over 100 m, 35 000
-        components: about a second instead of twenty minutes).
+        components: about a second instead of twenty minutes).  ``chunk``: points per block
+        of the direct summation (bounds its memory).
         """
         X = np.atleast_1d(np.asarray(X, dtype=float))
         if X.size * self.harmonic.size > _DIRECT_WORK:
@@ -284,7 +285,8 @@ class SineRoughness:
         return self.wavelength
 
     def evaluate(self, X, period: float | None = None, spacing: float | None = None) -> np.ndarray:
-        """r [m] at ``X`` [m]; ``period`` [m] for a wheel source (circumference)."""
+        """r [m] at ``X`` [m]; ``period`` [m] for a wheel source (circumference); ``spacing``
+        [m] is ignored (the sine is exact at any point)."""
         lam = self.effective_wavelength(period)
         return self.amplitude * np.sin(_TWO_PI * np.asarray(X, dtype=float) / lam + self.phase)
 
@@ -497,7 +499,8 @@ class FileRoughness:
         object.__setattr__(self, "values", r)
 
     def evaluate(self, X, period: float | None = None, spacing: float | None = None) -> np.ndarray:
-        """r [m] at ``X`` [m]; ``period`` [m]: the file is one revolution of a wheel."""
+        """r [m] at ``X`` [m]; ``period`` [m]: the file is one revolution of a wheel;
+        ``spacing`` [m] is ignored (the file is interpolated as it is)."""
         if period is not None:
             return _periodic_interp(X, self.positions, self.values, period,
                                     f"wheel roughness file {self.path!r}")
