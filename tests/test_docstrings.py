@@ -1,4 +1,5 @@
-"""Every public function documents every argument, with units; every module declares __all__.
+"""Every public function, numba kernel and method of a public class documents every argument,
+with units; every module declares __all__.
 
 Numpy-style sections are parsed: an entry is a line ``name : type[, unit][, optional]`` (or a
 line of names without a type, ``a, b, c``, documented together) at the section's indentation.
@@ -24,18 +25,38 @@ def test_module_has_all(name):
         assert hasattr(mod, item), f"{name}.__all__ names missing {item}"
 
 
+def _methods(cls):
+    """The public methods defined in the body of ``cls``: plain, static and class methods."""
+    for mname, m in vars(cls).items():
+        if mname.startswith("_"):
+            continue
+        if isinstance(m, (staticmethod, classmethod)):
+            m = m.__func__
+        if inspect.isfunction(m):
+            yield mname, m
+
+
 def _public_callables():
+    """Public functions, classes, numba kernels (their ``py_func``) and methods of public classes."""
     seen = set()
     for name in MODULES:
         mod = importlib.import_module(name)
         for item in getattr(mod, "__all__", []):
             obj = getattr(mod, item)
-            # plain functions and classes; the numba kernels (dispatchers) are left out, as
-            # they were before the units check was added (several document arguments in prose)
-            if inspect.isfunction(obj) or inspect.isclass(obj):
-                if id(obj) not in seen:
-                    seen.add(id(obj))
-                    yield f"{name}.{item}", obj
+            found = []
+            if hasattr(obj, "py_func"):
+                # a numba kernel (dispatcher): its Python function carries the docstring
+                found.append((f"{name}.{item}", obj.py_func))
+            elif inspect.isfunction(obj):
+                found.append((f"{name}.{item}", obj))
+            elif inspect.isclass(obj):
+                found.append((f"{name}.{item}", obj))
+                # methods with the same rules; dataclass fields are checked in test_parameters
+                found.extend((f"{name}.{item}.{mname}", m) for mname, m in _methods(obj))
+            for qualname, o in found:
+                if id(o) not in seen:
+                    seen.add(id(o))
+                    yield qualname, o
 
 
 PUBLIC = list(_public_callables())
