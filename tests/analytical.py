@@ -188,3 +188,30 @@ def pinned_pinned_euler_bernoulli(EI, rhoA, L, rhoI=0.0):
     """
     k = np.pi / L
     return float(np.sqrt(EI * k ** 4 / (rhoA + rhoI * k ** 2)) / (2 * np.pi))
+
+
+def moving_load_deflection(EI, kGA, rhoA, rhoI, k, c, v):
+    """Steady deflection [m/N] under a unit constant load moving at v [m/s] on an infinite
+    Rayleigh-Timoshenko beam on a damped Winkler foundation (k [N/m2], c [N s/m2]).
+
+    In the frame moving with the load, xi = x - v t, d/dt = -v d/dxi, the Fourier transform
+    (d/dxi -> i kappa) of
+        rhoA w_tt - kGA (w'' - psi') + c w_t + k w = delta(xi),
+        rhoI psi_tt - EI psi'' - kGA (w' - psi) = 0
+    gives W(kappa) = D(kappa) / Q(kappa) with D = (EI - rhoI v^2) kappa^2 + kGA and
+    Q = kGA (EI - rhoI v^2) kappa^4 + (k - i c v kappa - rhoA v^2 kappa^2) D, of degree 4
+    (Fryba, "Vibration of solids and structures under moving loads", ch. 1 and 4, for the
+    Euler-Bernoulli limit kGA -> inf, rhoI = 0).  Below the critical speed, with c > 0, no root
+    of Q is real, and w(0) = (1/2 pi) int W dkappa = i sum over the roots kappa_j in the upper
+    half plane of D(kappa_j) / Q'(kappa_j) (two of them; D/Q ~ kappa^-2: the arc vanishes).
+    """
+    a = EI - rhoI * v ** 2
+    D = np.array([a, 0.0, kGA], dtype=complex)
+    Q = (np.polymul([kGA * a, 0, 0, 0, 0], [1.0])
+         + np.polymul([-rhoA * v ** 2, -1j * c * v, k], D))
+    roots = np.roots(Q)
+    up = roots[roots.imag > 0]
+    if len(up) != 2:
+        raise ValueError("a root of the characteristic equation is real: at or above a critical speed")
+    w = 1j * np.sum(np.polyval(D, up) / np.polyval(np.polyder(Q), up))
+    return float(w.real)
