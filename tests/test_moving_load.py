@@ -114,7 +114,7 @@ def test_closed_form_is_the_fourier_integral():
         v = frac * _critical_speed(m)
         a = EI - RHOI * v * v
 
-        def f(q):
+        def f(q, a=a, v=v):
             return (a * q * q + KGA) / (KGA * a * q ** 4 + (K_F - 1j * c * v * q
                                                            - m * v * v * q * q) * (a * q * q + KGA))
         num = scipy.integrate.quad(lambda q: f(q).real, -np.inf, np.inf, limit=500)[0] / (2 * np.pi)
