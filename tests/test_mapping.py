@@ -208,8 +208,15 @@ def test_titles_and_the_paper_figures_name_the_model(tmp_path, capsys):
     assert "time-preserving mapping" in fig.axes[0].get_title()
     assert main(["figure", "fig7", "--out", str(tmp_path / "f7.png")]) == 0
     out, err = capsys.readouterr()
-    assert "figure fig7 reproduces the paper: it ran --preset paper" in err
+    assert "figure fig7 reproduces the paper: it ran the paper's mapping" in err
     assert "204.9" in out and "191.6" in out
+    # a mapping or a true-wheel contact model the user chose is kept, and nothing is claimed
+    assert main(["figure", "fig7", "--mapping", "time-preserving", "--out",
+                 str(tmp_path / "tp.png")]) == 0
+    out, err = capsys.readouterr()
+    assert "reproduces the paper" not in err and "256.9" in out
+    assert main(["figure", "fig7", "--contact", "hertz", "--out", str(tmp_path / "h.png")]) == 0
+    assert "reproduces the paper" not in capsys.readouterr().err
 
 
 def test_the_command_line_hits_an_extra_flat_half_a_turn_on_pi_R_later(tmp_path, capsys):

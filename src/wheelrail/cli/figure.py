@@ -110,6 +110,22 @@ def _refuse_what_the_figure_sets(args) -> None:
                                  f"({sets[key]}); it would have no effect")
 
 
+def _mapping_left_open(args) -> bool:
+    """Whether nothing the user gave chooses the flat's mapping or a contact model on the true
+    wheel (which takes no mapping): then a paper figure runs the paper's mapping, the one
+    setting in which its model differs from the default (:meth:`Model.paper`)."""
+    from ..parameters import read_config
+
+    if getattr(args, "preset", None) is not None:
+        return False
+    over = overrides_from_args(args)[0]
+    config = read_config(args.config) if getattr(args, "config", None) else {}
+    if "preset" in config or "mapping" in config.get("flat", {}) or "flat.mapping" in over:
+        return False
+    model = over.get("contact.model", config.get("contact", {}).get("model", "winkler"))
+    return model == "winkler"
+
+
 def cmd_figure(args) -> int:
     """Draw the figure of ``args``, write it and print its findings. Returns 0."""
     check_outputs((args.out, "--out", FIGURE), (args.save, "--save", NETCDF))
@@ -152,13 +168,13 @@ def cmd_figure(args) -> int:
                              f"{', '.join(usable) or 'none'}")
     paper_note = None
     if "model" in takes:
-        if (args.name in PAPER_FIGURES and getattr(args, "preset", None) is None
-                and not args.study):
-            args.preset = "paper"
+        model = model_from_args(args)
+        if args.name in PAPER_FIGURES and not args.study and _mapping_left_open(args):
+            model = model.replace(mapping="paper")
             paper_note = (f"wheelrail: note: figure {args.name} reproduces the paper: it ran "
-                          f"--preset paper (the paper's mapping of the flat); --preset default "
+                          f"the paper's mapping of the flat (--preset paper); --preset default "
                           f"draws it with the default model")
-        opts["model"] = model_from_args(args)
+        opts["model"] = model
         _refuse_what_the_figure_sets(args)
     elif args.config or overrides_from_args(args)[0]:
         raise ParameterError(f"figure {args.name} draws a finished study, whose model is its "
