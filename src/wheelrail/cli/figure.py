@@ -12,7 +12,7 @@ from .format import format_findings, format_limit_depths
 from .options import (FIGURE, NETCDF, add_impact_position_option, add_json_option,
                       add_study_options, check_input,
                       check_outputs, grid_from_args, limits_from_args, model_from_args, number,
-                      overrides_from_args, parse_values)
+                      overrides_from_args, parse_values, split_assignment)
 
 __all__ = ["FIGURE_NAMES", "QUANTITIES", "add_parser", "cmd_figure", "select_from_args"]
 
@@ -226,14 +226,9 @@ def select_from_args(texts) -> dict | None:
         return None
     select = {}
     for text in texts:
-        key, eq, value = str(text).partition("=")
-        key = key.strip()
-        if not eq or not key:
-            raise ParameterError(f"--select {text!r}: give SECTION.FIELD=VALUE, e.g. --select "
-                                 f"track.pad_stiffness=200e6")
-        if key in select:
-            raise ParameterError(f"--select {key}: given twice; a figure draws one value of "
-                                 f"each varied field")
+        key, value = split_assignment(text, "--select", "SECTION.FIELD=VALUE",
+                                      "track.pad_stiffness=200e6", select,
+                                      "a figure draws one value of each varied field")
         try:
             v = float(value)
         except ValueError:

@@ -49,6 +49,7 @@ __all__ = [
     "add_json_option",
     "add_no_cache_option",
     "parse_values",
+    "split_assignment",
     "parse_positions",
     "grid_from_args",
     "model_from_args",
@@ -508,6 +509,37 @@ def add_study_options(p, *, speeds_help: str, positions_help: str, depths_help: 
     add_no_cache_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     add_limit_options(p, study=True)
+
+
+def split_assignment(text, option: str, form: str, example: str, given, twice: str):
+    """``SECTION.FIELD`` and the text after ``=`` of one ``option`` as typed (``--vary``,
+    ``--select``): the key must be there and not be among ``given`` yet.
+
+    Parameters
+    ----------
+    text : str
+        The option's value as typed.
+    option : str
+        The option, e.g. ``--vary``.
+    form, example : str
+        What the option takes (``SECTION.FIELD=VALUES``) and an example of it, for the error.
+    given : container of str
+        The keys given so far.
+    twice : str
+        What the error says after "given twice; ".
+
+    Raises
+    ------
+    ParameterError
+        No ``=`` or no key, or a key given twice.
+    """
+    key, eq, value = str(text).partition("=")
+    key = key.strip()
+    if not eq or not key:
+        raise ParameterError(f"{option} {text!r}: give {form}, e.g. {option} {example}")
+    if key in given:
+        raise ParameterError(f"{option} {key}: given twice; {twice}")
+    return key, value
 
 
 def parse_values(text, what) -> list:

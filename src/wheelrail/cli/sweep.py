@@ -7,7 +7,7 @@ from ..units import MM
 from ..errors import ParameterError
 from .options import (NETCDF, Origin, add_study_options, check_output, check_study_options,
                       grid_from_args, limits_from_args, model_from_args, number, parse_values,
-                      restate, study_model_options)
+                      restate, split_assignment, study_model_options)
 
 __all__ = ["add_parser", "cmd_sweep", "vary_from_args", "flats_from_text"]
 
@@ -93,13 +93,9 @@ def vary_from_args(texts) -> dict:
     """
     vary = {}
     for text in texts or []:
-        key, eq, values = str(text).partition("=")
-        key = key.strip()
-        if not eq or not key:
-            raise ParameterError(f"--vary {text!r}: give SECTION.FIELD=VALUES, e.g. "
-                                 f"--vary track.pad_stiffness=60e6,120e6,240e6")
-        if key in vary:
-            raise ParameterError(f"--vary {key}: given twice; give all its values in one option")
+        key, values = split_assignment(text, "--vary", "SECTION.FIELD=VALUES",
+                                       "track.pad_stiffness=60e6,120e6,240e6", vary,
+                                       "give all its values in one option")
         values, unit = _split_unit(values)
         vary[key] = parse_values(values, f"--vary {key}")
         if unit:
