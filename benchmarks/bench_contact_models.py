@@ -27,8 +27,8 @@ import tempfile  # noqa: E402
 
 from bench_single import best  # noqa: E402  (this folder is on sys.path when run)
 from wheelrail import Model, simulate, summary  # noqa: E402
-from wheelrail.solver import prepare_greens, prepare_steady  # noqa: E402
-from wheelrail.steady import compute_steady_state  # noqa: E402
+from wheelrail.solvers.fast import prepare_greens, prepare_steady  # noqa: E402
+from wheelrail.solvers.steady import compute_steady_state  # noqa: E402
 
 #: target of the half-space's time stepping of the default case [s]
 TARGET_HALFSPACE_S = 2.0

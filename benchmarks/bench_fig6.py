@@ -38,11 +38,11 @@ def breakdown(model, speeds, positions: int) -> dict:
     """Core-seconds of the study's stages, run one after the other in this process."""
     import numpy as np
 
-    from wheelrail.timeline import run_time_step
-    from wheelrail.greens import moving_greens
-    from wheelrail.results import force_extrema
-    from wheelrail import solver
-    from wheelrail.steady import steady_state
+    from wheelrail.plan.timeline import run_time_step
+    from wheelrail.track.greens import moving_greens
+    from wheelrail.results.dataset import force_extrema
+    from wheelrail.solvers import fast as solver
+    from wheelrail.solvers.steady import steady_state
 
     out = {}
     r = model.run
@@ -89,7 +89,7 @@ def main(argv=None) -> int:
     import numpy as np
 
     from wheelrail import Model
-    from wheelrail.figures import FIG6_SPEEDS, fig6_study
+    from wheelrail.figures.paper import FIG6_SPEEDS, fig6_study
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")

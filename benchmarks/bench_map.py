@@ -40,9 +40,9 @@ def _values(text: str, what: str) -> list:
 
 def main(argv=None) -> int:
     from wheelrail import Model
-    from wheelrail.figures import FIG9_LENGTH_RATIO, fig9_model
+    from wheelrail.figures.paper import FIG9_LENGTH_RATIO, fig9_model
     from wheelrail.studies import sweep
-    from wheelrail.units import KMH, MM
+    from wheelrail.model.units import KMH, MM
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")

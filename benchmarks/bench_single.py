@@ -29,8 +29,8 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 
 from wheelrail import Model, simulate, summary  # noqa: E402
-from wheelrail.solver import prepare_greens, prepare_steady  # noqa: E402
-from wheelrail.steady import compute_steady_state  # noqa: E402
+from wheelrail.solvers.fast import prepare_greens, prepare_steady  # noqa: E402
+from wheelrail.solvers.steady import compute_steady_state  # noqa: E402
 
 #: target of the default case's time stepping [s] (steady start, everything cached)
 TARGET_STEPPING_S = 3e-3

@@ -42,7 +42,7 @@ def bench(repeat: int = 3) -> dict:
         fast (total); ``n_steps``; peak forces ``fast_peak_kN``, ``direct_peak_kN``.
     """
     from wheelrail import Model, simulate
-    from wheelrail.direct import simulate_direct
+    from wheelrail.solvers.direct import simulate_direct
 
     model = Model()
     simulate(model)            # Green's functions into the cache, kernels compiled

@@ -3,7 +3,7 @@ Roughness from a CSV file
 ==========================
 
 A measured rail profile comes as a CSV file of ``position,value`` lines in SI units (track
-position X [m], roughness [m]); :class:`wheelrail.irregularities.FileRoughness` reads it
+position X [m], roughness [m]); :class:`wheelrail.model.irregularities.FileRoughness` reads it
 (``#`` comments and a first line of column names are allowed) and resamples it.  Here a
 profile is made up and written first, as a measuring trolley would; then a round wheel runs
 over it and the contact force's one-third-octave spectrum is drawn.
@@ -16,9 +16,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import wheelrail as wr
-from wheelrail.irregularities import FileRoughness, Irregularities
-from wheelrail.plotting import plot_force_spectrum
-from wheelrail.spectra import force_spectrum
+from wheelrail.model.irregularities import FileRoughness, Irregularities
+from wheelrail.results.plotting import plot_force_spectrum
+from wheelrail.results.spectra import force_spectrum
 
 # a "measured" profile: corrugation of 50 mm wavelength, 10 um, on 2 um of random roughness
 rng = np.random.default_rng(1)

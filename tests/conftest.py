@@ -16,7 +16,7 @@ import wheelrail  # noqa: E402
 def coarse_model() -> "wheelrail.Model":
     """A cheap model for studies and figures: short run-in, short Green's functions, few
     tabulated positions (2 per element), at the default time step."""
-    from wheelrail.checks import max_time_step
+    from wheelrail.plan.checks import max_time_step
 
     dt = min(2e-5, max_time_step(wheelrail.Model()))
     return wheelrail.Model(run=wheelrail.Run(time_step=dt, greens_duration=0.02, n_positions=16,

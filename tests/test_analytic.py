@@ -5,9 +5,9 @@ import pytest
 
 import analytical as an
 from wheelrail import Model, Track, Wheel
-from wheelrail import contact as contact_mod
-from wheelrail import wheel as wheel_mod
-from wheelrail.track import (TrackModel, element_matrices, interior_compliance, pinned_pinned_frequency,
+from wheelrail.contact import rules as contact_mod
+from wheelrail.wheel import twodof as wheel_mod
+from wheelrail.track.fe import (TrackModel, element_matrices, interior_compliance, pinned_pinned_frequency,
                              receptance_peaks)
 
 

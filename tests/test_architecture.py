@@ -18,36 +18,23 @@ PACKAGE = SRC / "wheelrail"
 
 #: (layer, module prefixes), lowest first
 LAYERS = [
-    ("foundation", ["wheelrail.errors", "wheelrail.validation", "wheelrail.units", "wheelrail.html",
-                    "wheelrail.kernel_cache",
+    ("foundation", ["wheelrail.errors", "wheelrail.kernel_cache",
                     "wheelrail._version"]),
     ("kernels", ["wheelrail.core"]),
-    ("flats", ["wheelrail.flats"]),
-    ("irregularities", ["wheelrail.irregularities"]),
-    ("parameters", ["wheelrail.parameters"]),
+    ("model", ["wheelrail.model"]),
     ("subsystems", ["wheelrail.wheel", "wheelrail.track", "wheelrail.contact"]),
-    ("greens", ["wheelrail.greens"]),
-    ("run plan", ["wheelrail.timeline"]),
-    ("coverage", ["wheelrail.coverage"]),
-    ("checks", ["wheelrail.checks"]),
+    ("run plan", ["wheelrail.plan"]),
     ("assembly", ["wheelrail.assembly"]),
-    ("steady", ["wheelrail.steady"]),
-    ("track loads", ["wheelrail.track_loads"]),
-    ("results", ["wheelrail.results", "wheelrail.spectra"]),
-    ("solvers", ["wheelrail.solver", "wheelrail.direct"]),
-    ("verification", ["wheelrail.verification"]),
+    ("results", ["wheelrail.results"]),
+    ("solvers", ["wheelrail.solvers"]),
     ("studies", ["wheelrail.studies"]),
-    ("plotting", ["wheelrail.plotting"]),
     ("figures", ["wheelrail.figures"]),
     ("package", ["wheelrail"]),          # the public API, which the command line uses
     ("cli", ["wheelrail.cli", "wheelrail.__main__"]),
 ]
 
 #: upward imports that are part of the design, with the reason
-ALLOWED_UPWARD = {
-    ("wheelrail.results", "wheelrail.plotting"):
-        "ds.wheelrail.plot() delegates to the plotting module, imported when called",
-}
+ALLOWED_UPWARD: dict = {}
 
 
 def _module_name(path: Path) -> str:
@@ -166,11 +153,12 @@ def test_the_cycle_finder_finds_a_cycle():
 
 
 def test_the_layer_check_sees_an_upward_import(tmp_path):
-    modules = {"wheelrail.flats": tmp_path / "flats.py", "wheelrail.solver": tmp_path / "s.py"}
-    (tmp_path / "flats.py").write_text("def f():\n    from .solver import simulate\n")
-    deps = _imports("wheelrail.flats", tmp_path / "flats.py", modules)
-    assert deps == {"wheelrail.solver"}
-    assert _layer("wheelrail.solver") > _layer("wheelrail.flats")
+    modules = {"wheelrail.model.flats": tmp_path / "flats.py",
+               "wheelrail.solvers.fast": tmp_path / "s.py"}
+    (tmp_path / "flats.py").write_text("def f():\n    from ..solvers.fast import simulate\n")
+    deps = _imports("wheelrail.model.flats", tmp_path / "flats.py", modules)
+    assert deps == {"wheelrail.solvers.fast"}
+    assert _layer("wheelrail.solvers.fast") > _layer("wheelrail.model.flats")
 
 
 def test_kernels_import_only_numpy_numba_and_each_other():

@@ -100,7 +100,7 @@ def test_help_does_not_load_the_plotting_or_cluster_stack():
             "        main(argv)\n"
             "    except SystemExit:\n"
             "        pass\n"
-            "heavy = ('matplotlib', 'dask', 'distributed', 'wheelrail.figures', 'wheelrail.plotting')\n"
+            "heavy = ('matplotlib', 'dask', 'distributed', 'wheelrail.figures.paper', 'wheelrail.results.plotting')\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy or m in heavy))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
@@ -206,7 +206,7 @@ def test_limits_options_raise_and_lower_the_limits(capsys, monkeypatch):
     8 MiB) it is refused, and --max-memory 0.014 [GiB] lets it through; --max-time refuses
     it below its estimate (the Green's functions and 72,000 steps: about 3.4 s) and lets it
     through above."""
-    import wheelrail.checks as checks
+    import wheelrail.plan.checks as checks
 
     run = ["run", "--flat", "none", "--distance", "20", "--json"]
     monkeypatch.setattr(checks, "_physical_memory", lambda: 0.016 * 2 ** 30)

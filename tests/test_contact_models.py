@@ -17,14 +17,14 @@ import pytest
 import analytical as an
 import analytical_contact as ac
 from wheelrail import Flat, Model, simulate, simulate_direct
-from wheelrail.contact import (halfspace_pressure, hertz_constant, static_approach,
+from wheelrail.contact.rules import (halfspace_pressure, hertz_constant, static_approach,
                                window_needed)
 from wheelrail.core.hertz import flat_drop, profile_depth
 from wheelrail.core.stepping import run_fast
 from wheelrail.errors import ParameterError
-from wheelrail.flats import contour, flat_geometry
-from wheelrail.solver import prepare_greens, prepare_steady
-from wheelrail.steady import assemble_steady, fill_steady, steady_key
+from wheelrail.model.flats import contour, flat_geometry
+from wheelrail.solvers.fast import prepare_greens, prepare_steady
+from wheelrail.solvers.steady import assemble_steady, fill_steady, steady_key
 
 MODELS = ("winkler", "hertz", "hertz-profile", "halfspace")
 R = 0.45
@@ -286,7 +286,7 @@ def test_contact_models_figure_saves_reads_back_and_shows_the_mapping(tmp_path, 
     import xarray as xr
 
     from wheelrail.cli import main
-    from wheelrail.figures import CONTACT_SERIES
+    from wheelrail.figures.paper import CONTACT_SERIES
 
     save, png = tmp_path / "cm.nc", tmp_path / "cm.png"
     assert main(["figure", "contact-models", "--speeds", "140", "--positions", "1",

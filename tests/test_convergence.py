@@ -25,10 +25,10 @@ import scipy.linalg
 import analytical as an
 from conftest import coarse_model
 from wheelrail import Contact, Model, Track, simulate, summary
-from wheelrail import contact as contact_mod
-from wheelrail.checks import max_time_step
-from wheelrail.greens import NEAR_DURATION, greens_key, moving_greens
-from wheelrail.track import TrackModel, pinned_pinned_frequency
+from wheelrail.contact import rules as contact_mod
+from wheelrail.plan.checks import max_time_step
+from wheelrail.track.greens import NEAR_DURATION, greens_key, moving_greens
+from wheelrail.track.fe import TrackModel, pinned_pinned_frequency
 
 
 def observed_order(h, err):
@@ -87,7 +87,7 @@ def fe_pinned_pinned_frequency(track):
     sleepers: its nodes sit on the supports, which carry no force, so the mode is the same for
     any support stiffness and is the lowest mode of the rail held at the sleepers.  The FE
     value is the eigenvalue of the assembled stiffness and mass matrices of the track model
-    (wheelrail.track.TrackModel) restricted to the rail DOFs without the sleeper deflections.
+    (wheelrail.track.fe.TrackModel) restricted to the rail DOFs without the sleeper deflections.
     """
     tm = TrackModel(track)
     lay = tm.layout

@@ -18,14 +18,14 @@ import scipy.sparse
 import wheelrail
 from wheelrail import Contact, Flat, FlatKind, Model, Track
 from wheelrail import cli
-from wheelrail import assembly as assembly_mod
-from wheelrail import wheel as wheel_mod
-from wheelrail.contact import hertz_approach, normal_force, round_gap
+from wheelrail.assembly import assemble as assembly_mod
+from wheelrail.wheel import twodof as wheel_mod
+from wheelrail.contact.rules import hertz_approach, normal_force, round_gap
 from wheelrail.core.direct import banded_cholesky_solve, csr_matvec
-from wheelrail.direct import simulate_direct
+from wheelrail.solvers.direct import simulate_direct
 from wheelrail.errors import NumericalInstabilityError, ParameterError
-from wheelrail.track import TrackModel
-from wheelrail.verification import IMPACT_WINDOW_BEFORE, compare, verify
+from wheelrail.track.fe import TrackModel
+from wheelrail.solvers.verification import IMPACT_WINDOW_BEFORE, compare, verify
 
 # fast vs direct, in % of the fast solver's peak force; measured worst case of the 12 cases:
 PEAK_TOL_PCT = 0.12      # peak force: 0.066 % (new flat, 50 km/h, position 0.7)

@@ -118,7 +118,7 @@ UNIT = re.compile(rf"^(?:-|1/{_FACTOR}|{_FACTOR}(?:\s*[ /*]\s*{_FACTOR})*|units\
 
 # float arguments whose unit is the caller's: the bounds and default of a declared field take
 # the unit given in the same call (validation.param's ``unit``)
-GENERIC_UNIT = {("wheelrail.validation.param", n) for n in ("default", "lo", "hi")}
+GENERIC_UNIT = {("wheelrail.model.validation.param", n) for n in ("default", "lo", "hi")}
 
 
 def test_unit_grammar():

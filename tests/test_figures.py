@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from wheelrail import Model, figures, plotting
-from wheelrail.checks import check_window
+from wheelrail import Model
+from wheelrail.figures import paper as figures
+from wheelrail.results import plotting
+from wheelrail.plan.checks import check_window
 from wheelrail.cli import main
 from wheelrail.cli.figure import FIGURE_NAMES
 from wheelrail.errors import ParameterError
@@ -156,7 +158,7 @@ def test_figures_are_written_headless_and_the_backend_is_left_alone(backend, tmp
     if backend is not None:
         env["MPLBACKEND"] = backend
     code = ("import sys, numpy as np, matplotlib\n"
-            "from wheelrail import plotting\n"
+            "from wheelrail.results import plotting\n"
             "f = np.geomspace(20.0, 3000.0, 30)\n"
             "plotting.plot_receptance(f, [('track', 1e-9 / (1 + 1j * f / 500))], path=sys.argv[1])\n"
             "print(matplotlib.get_backend())\n")

@@ -8,7 +8,7 @@ import pytest
 import analytical as an
 from wheelrail import Flat, Model, new_flat_length
 from wheelrail.errors import ParameterError
-from wheelrail.flats import contour, flat_geometry, profile
+from wheelrail.model.flats import contour, flat_geometry, profile
 
 R = 0.45
 XP = np.linspace(-0.025, 0.025, 501)

@@ -419,8 +419,8 @@ def test_numpy_numbers_are_numbers():
 def test_a_model_that_is_not_one_is_a_type_error(call):
     """simulate('x') raised AttributeError deep inside; now a TypeError that names it."""
     import wheelrail
-    from wheelrail.direct import simulate_direct
-    from wheelrail.verification import verify
+    from wheelrail.solvers.direct import simulate_direct
+    from wheelrail.solvers.verification import verify
 
     _tried("python api")
     fn = {"simulate": wheelrail.simulate, "simulate_direct": simulate_direct, "verify": verify}[call]
@@ -435,8 +435,8 @@ def test_library_bounds_of_absurd_values():
     sleeper (LinAlgError, ValueError), a speed of 1e-320 m/s (ZeroDivisionError in the
     estimate), limits that are not positive."""
     from wheelrail import Flat, Model, ParameterError, Track, Wheel
-    from wheelrail.checks import Limits, check_resources
-    from wheelrail.irregularities import ExtraFlat
+    from wheelrail.plan.checks import Limits, check_resources
+    from wheelrail.model.irregularities import ExtraFlat
 
     for make in (lambda: Flat(depth=5e-321), lambda: ExtraFlat(angle=1.0, depth=5e-321),
                  lambda: Wheel(preload=1e-320), lambda: Wheel(mass=1e-320),
@@ -468,10 +468,10 @@ def test_round_wheel_at_the_window_edge_gets_a_window_that_holds():
     import re
 
     from wheelrail import Model, ParameterError, simulate
-    from wheelrail.assembly import _shared
-    from wheelrail.checks import raise_for_status
+    from wheelrail.assembly.assemble import _shared
+    from wheelrail.plan.checks import raise_for_status
     from wheelrail.core.stepping import STATUS_EDGE
-    from wheelrail.irregularities import Irregularities, RailDefect
+    from wheelrail.model.irregularities import Irregularities, RailDefect
 
     _tried("python api")
     m = Model().replace(kind="none", run_out=0.7, irregularities=Irregularities(

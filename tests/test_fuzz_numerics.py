@@ -48,12 +48,12 @@ def test_hostile_numerics_input(name, tmp_path, capsys):
 
 def test_out_of_memory_is_one_line(monkeypatch, capsys):
     """A MemoryError that the estimate did not foresee ends in one line, not a traceback."""
-    import wheelrail.solver
+    import wheelrail.solvers.fast
 
     def no_memory(*args, **kwargs):
         raise MemoryError
 
-    monkeypatch.setattr(wheelrail.solver, "simulate", no_memory)
+    monkeypatch.setattr(wheelrail.solvers.fast, "simulate", no_memory)
     assert main(["run", "--flat", "none"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "out of memory" in err and "--max-memory" in err, err

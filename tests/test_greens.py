@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from wheelrail import Track
-from wheelrail import greens as greens_mod
-from wheelrail.greens import compute_moving_greens, moving_greens
-from wheelrail.track import TrackModel
+from wheelrail.track import greens as greens_mod
+from wheelrail.track.greens import compute_moving_greens, moving_greens
+from wheelrail.track.fe import TrackModel
 
 DT = 2e-5
 

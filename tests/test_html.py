@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import wheelrail as wr
-from wheelrail.validation import range_text
+from wheelrail.model.validation import range_text
 
 
 class _Cells(HTMLParser):
@@ -81,7 +81,7 @@ def test_model_html_is_a_table_of_every_field_with_its_unit_and_range():
 
 
 def test_model_html_escapes_text_and_lists_irregularities():
-    from wheelrail.irregularities import Irregularities, RailJoint
+    from wheelrail.model.irregularities import Irregularities, RailJoint
 
     irr = Irregularities(rail_joints=[RailJoint(position=1.0, length=0.5, depth=1e-3)])
     text = wr.Model().replace(kind="none", irregularities=irr)._repr_html_()

@@ -15,8 +15,8 @@ import pytest
 from wheelrail import Flat, Model, simulate
 from wheelrail.cli import main
 from wheelrail.errors import ConfigError, ParameterError
-from wheelrail.flats import FlatMapping, angle_scale, flat_geometry
-from wheelrail.irregularities import ExtraFlat, Irregularities
+from wheelrail.model.flats import FlatMapping, angle_scale, flat_geometry
+from wheelrail.model.irregularities import ExtraFlat, Irregularities
 
 R = 0.45
 KMH = 1 / 3.6
@@ -202,7 +202,7 @@ def test_titles_and_the_paper_figures_name_the_model(tmp_path, capsys):
     import matplotlib
 
     matplotlib.use("Agg")
-    from wheelrail.plotting import plot_result
+    from wheelrail.results.plotting import plot_result
 
     fig = plot_result(simulate(Model()))
     assert "time-preserving mapping" in fig.axes[0].get_title()

@@ -20,8 +20,8 @@ from wheelrail import Model, Track, Wheel
 from wheelrail.cli import build_parser, main
 from wheelrail.cli.options import build_model
 from wheelrail.errors import ConfigError, ParameterError, WheelrailWarning
-from wheelrail.irregularities import ExtraFlat, Irregularities, RailJoint
-from wheelrail.validation import range_text
+from wheelrail.model.irregularities import ExtraFlat, Irregularities, RailJoint
+from wheelrail.model.validation import range_text
 
 from conftest import coarse_model
 

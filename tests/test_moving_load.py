@@ -37,8 +37,8 @@ import pytest
 
 import analytical as an
 from wheelrail import Track
-from wheelrail.greens import moving_greens
-from wheelrail.track import TrackModel
+from wheelrail.track.greens import moving_greens
+from wheelrail.track.fe import TrackModel
 
 
 def steady_deflection(mg, x):

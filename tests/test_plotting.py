@@ -10,8 +10,9 @@ import pytest
 import xarray as xr
 
 import wheelrail
-from wheelrail import figures, plotting
-from wheelrail.spectra import force_spectrum
+from wheelrail.figures import paper as figures
+from wheelrail.results import plotting
+from wheelrail.results.spectra import force_spectrum
 from conftest import coarse_model
 
 pytestmark = pytest.mark.usefixtures("isolated_greens_cache")

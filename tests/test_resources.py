@@ -15,7 +15,7 @@ import time
 import pytest
 
 from wheelrail import Limits, Model, ParameterError, simulate, simulate_direct
-from wheelrail.checks import check_model, estimate
+from wheelrail.plan.checks import check_model, estimate
 
 
 def test_step_counts_follow_from_the_run_settings():
@@ -29,8 +29,8 @@ def test_step_counts_follow_from_the_run_settings():
 _RSS = """
 import sys, threading, time
 from wheelrail import Model, simulate
-from wheelrail.checks import estimate
-from wheelrail.solver import prepare_greens
+from wheelrail.plan.checks import estimate
+from wheelrail.solvers.fast import prepare_greens
 
 def rss():
     with open("/proc/self/statm") as fh:

@@ -9,7 +9,7 @@ import pytest
 
 from wheelrail import ConfigError, Model, ParameterError, simulate
 from wheelrail.core.contact import approach_for_force, bedding_force, solve_contact
-from wheelrail.irregularities import FileRoughness, Irregularities
+from wheelrail.model.irregularities import FileRoughness, Irregularities
 
 
 def _bisect(fun, lo, hi, n=200):
@@ -91,7 +91,7 @@ def test_track_too_short_is_refused_before_any_work_with_a_bays_count_that_works
     model's end; the message's suggestion must itself pass, one bay fewer must not."""
     import re
 
-    from wheelrail.checks import check_model
+    from wheelrail.plan.checks import check_model
 
     m = Model().replace(n_bays=20, speed=100.0)          # v T = 4 m, 6.2 bays
     with pytest.raises(ParameterError, match=r"Track.n_bays = 20 is too few") as exc:

@@ -3,7 +3,7 @@
 * Linear regime: a small sinusoidal rail roughness r = A sin(2 pi X / lambda) on a round
   wheel gives a force amplitude |F| = A |H| / |alpha_W + alpha_R + alpha_C| (the linear
   frequency-domain solution) at f = v / lambda, with alpha_W the wheel receptance
-  (:func:`wheelrail.wheel.receptance`), alpha_R the track point receptance of the
+  (:func:`wheelrail.wheel.twodof.receptance`), alpha_R the track point receptance of the
   finite-element model (``TrackModel.receptance``, element-interior compliance included,
   averaged over 16 positions of a bay), alpha_C = 1 / k_C the compliance of the discrete
   bedding at P and H the contact filter (below).  None of these is computed by the solver's
@@ -40,18 +40,18 @@ import xarray as xr
 import analytical as an
 import wheelrail as wr
 from wheelrail import Flat, Model, Run, Track
-from wheelrail import wheel as wheel_mod
+from wheelrail.wheel import twodof as wheel_mod
 from wheelrail.cli import main
-from wheelrail.contact import round_gap, static_approach
+from wheelrail.contact.rules import round_gap, static_approach
 from wheelrail.core.profile import extra_flats_below, round_profile, wheel_profile
 from wheelrail.errors import ConfigError, ParameterError
-from wheelrail.flats import contour, flat_geometry
-from wheelrail.greens import moving_greens
-from wheelrail.irregularities import (ExtraFlat, FileRoughness, Irregularities, OutOfRoundness,
+from wheelrail.model.flats import contour, flat_geometry
+from wheelrail.track.greens import moving_greens
+from wheelrail.model.irregularities import (ExtraFlat, FileRoughness, Irregularities, OutOfRoundness,
                                       RailDefect, RailJoint, SineRoughness, SpectrumRoughness,
                                       combined_roughness, read_profile_csv)
-from wheelrail.spectra import force_spectrum
-from wheelrail.track import TrackModel
+from wheelrail.results.spectra import force_spectrum
+from wheelrail.track.fe import TrackModel
 
 DATA = Path(__file__).resolve().parent / "data"
 L = Track().sleeper_spacing
@@ -194,7 +194,7 @@ def test_linear_regime_force_equals_frequency_domain_solution(linear_cases):
 def test_bedding_stiffness_is_the_hertz_stiffness(frequency_domain):
     """The discrete bedding's dF/d(delta) at P against Hertz 1.5 P / delta (within 1 %)."""
     m = Model()
-    k_hertz = wr.contact.linear_contact_stiffness(m.contact, m.wheel.radius, m.wheel.preload)
+    k_hertz = wr.contact.rules.linear_contact_stiffness(m.contact, m.wheel.radius, m.wheel.preload)
     assert frequency_domain["k_c"] == pytest.approx(k_hertz, rel=0.01)
 
 
@@ -483,7 +483,7 @@ def test_run_in_limit_with_several_flats():
     # only the flat at pi on a wheel without Model.flat: the same limit
     with pytest.raises(ParameterError, match="Run.run_in = 1.0"):
         Model(flat=Flat(kind="none"), run=Run(run_in=1.0), irregularities=ef)
-    assert wr.parameters.run_in_limit(Model(run=Run(run_in=0.5), irregularities=ef)) == \
+    assert wr.model.parameters.run_in_limit(Model(run=Run(run_in=0.5), irregularities=ef)) == \
         pytest.approx(np.pi * R - 0.5)
     # a round wheel has no limit (roughness runs of any length)
     Model(flat=Flat(kind="none"), run=Run(run_in=50.0))
@@ -531,7 +531,7 @@ def test_force_spectrum_of_a_known_sinusoid():
 
 
 def test_force_spectrum_of_a_roughness_run_and_its_figure(greens, tmp_path):
-    from wheelrail.plotting import plot_force_spectrum
+    from wheelrail.results.plotting import plot_force_spectrum
 
     lam = L / 9.5                            # f = 9.5 v / L_S = 203 Hz at 50 km/h
     ds = _sine_run(greens, V_LOW, lam, 2e-6)

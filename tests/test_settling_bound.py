@@ -2,7 +2,7 @@
 
 A steady-start run (``Run.start = "steady"``, the default) steps the kernel only from just
 before the flat enters the contact window and may stop once the force and the displacements
-have settled back to the periodic steady state (``wheelrail.steady.SETTLE_FORCE``,
+have settled back to the periodic steady state (``wheelrail.solvers.steady.SETTLE_FORCE``,
 ``SETTLE_DISPLACEMENT``, ``SETTLE_TIME``); the rest of its output is the periodic solution.
 Its reference is the *settled static start* of ``test_steady_start``: full time stepping
 from static equilibrium 25 m before the run, no steady state involved.
@@ -37,10 +37,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import wheelrail.steady as steady_mod
+import wheelrail.solvers.steady as steady_mod
 from wheelrail import FlatKind, simulate
-from wheelrail.solver import prepare_greens
-from wheelrail.steady import stepped_range
+from wheelrail.solvers.fast import prepare_greens
+from wheelrail.solvers.steady import stepped_range
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_steady_start import _model, settled_static  # noqa: E402

@@ -8,10 +8,10 @@ import pytest
 import xarray as xr
 
 from wheelrail import Flat, Model, Run, simulate, summary
-from wheelrail.contact import static_approach
+from wheelrail.contact.rules import static_approach
 from wheelrail.errors import NumericalInstabilityError, ParameterError
-from wheelrail.checks import max_time_step
-from wheelrail.solver import prepare_greens
+from wheelrail.plan.checks import max_time_step
+from wheelrail.solvers.fast import prepare_greens
 
 
 # ---------------------------------------------------------------- the paper's numbers

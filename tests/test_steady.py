@@ -1,4 +1,4 @@
-"""The periodic steady state of the round wheel (wheelrail.steady): grid, periodicity, mean,
+"""The periodic steady state of the round wheel (wheelrail.solvers.steady): grid, periodicity, mean,
 cache, the Green's functions read within Newmark steps, the rounded flat's contour table.
 
 Reference values: the steady state is checked against itself one bay later (the issue's
@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 from wheelrail import Flat, Model, simulate
-from wheelrail.timeline import run_positions, run_time_step, steps_per_bay
+from wheelrail.plan.timeline import run_positions, run_time_step, steps_per_bay
 from wheelrail.core.profile import rounded_flat_contour, rounded_profile_table, wheel_profile_below
 from wheelrail.core.stepping import run_fast
-from wheelrail.flats import flat_geometry
-from wheelrail.greens import compute_moving_greens, greens_key
-from wheelrail.solver import prepare_greens, prepare_steady
-from wheelrail.steady import (STEADY_TOLERANCE, assemble_steady, read_steady, steady_key,
+from wheelrail.model.flats import flat_geometry
+from wheelrail.track.greens import compute_moving_greens, greens_key
+from wheelrail.solvers.fast import prepare_greens, prepare_steady
+from wheelrail.solvers.steady import (STEADY_TOLERANCE, assemble_steady, read_steady, steady_key,
                               steady_state, write_steady)
 
 KMH = 1 / 3.6

@@ -23,13 +23,13 @@ import numpy as np
 import pytest
 
 from wheelrail import Flat, FlatKind, Model, simulate
-from wheelrail.assembly import assemble_fast
-from wheelrail.timeline import run_positions
+from wheelrail.assembly.assemble import assemble_fast
+from wheelrail.plan.timeline import run_positions
 from wheelrail.core.stepping import run_fast
-from wheelrail.irregularities import Irregularities
-from wheelrail.solver import prepare_greens, prepare_steady
-from wheelrail.steady import SETTLE_FORCE, assemble_steady, fill_steady
-from wheelrail.verification import IMPACT_WINDOW_BEFORE
+from wheelrail.model.irregularities import Irregularities
+from wheelrail.solvers.fast import prepare_greens, prepare_steady
+from wheelrail.solvers.steady import SETTLE_FORCE, assemble_steady, fill_steady
+from wheelrail.solvers.verification import IMPACT_WINDOW_BEFORE
 
 KMH = 1 / 3.6
 L = 0.65
@@ -221,8 +221,8 @@ def test_direct_solver_accepts_both_starts():
     on the same grid it agrees with the fast steady start as the two static starts agree
     with each other (tests/test_direct.py's tolerances), and at 50 km/h with its own static
     start within the issue's 0.05 %."""
-    from wheelrail.direct import simulate_direct
-    from wheelrail.verification import compare
+    from wheelrail.solvers.direct import simulate_direct
+    from wheelrail.solvers.verification import compare
 
     m = _model(FlatKind.NEW, 50, 0.7)
     fast, direct = simulate(m), simulate_direct(m)
@@ -241,7 +241,7 @@ def test_a_study_computes_one_steady_state_per_speed(monkeypatch):
     """A sweep shares the steady state of a speed across impact positions and flat types
     (serially: exactly one computation per speed), also at a speed whose bay is not a whole
     number of steps (70 km/h), and its numbers are those of single runs."""
-    import wheelrail.steady as steady_mod
+    import wheelrail.solvers.steady as steady_mod
     from wheelrail import sweep
 
     calls = []

@@ -20,10 +20,10 @@ import xarray as xr
 import wheelrail
 from wheelrail import cli, studies
 from wheelrail.errors import ParameterError, WheelrailWarning
-from wheelrail.solver import prepare_greens
+from wheelrail.solvers.fast import prepare_greens
 from wheelrail.studies import backends
 
-from wheelrail.units import KMH
+from wheelrail.model.units import KMH
 from conftest import coarse_model as _coarse
 
 _RUN_ONE = backends.run_one      # the real one, whatever a test patches in
@@ -433,7 +433,7 @@ def test_error_not_of_the_variant_reads_as_without_vary(monkeypatch):
 def test_study_plots_take_one_variant(pad_study):
     """The study plots (Figs 6 and 9) draw one variant: a whole varied study is a one-line
     error naming the varied key; one variant is drawn with its own forces."""
-    from wheelrail import plotting
+    from wheelrail.results import plotting
 
     ds, _, _ = pad_study
     with pytest.raises(ParameterError, match=r"varies track\.pad_stiffness"):

@@ -9,7 +9,8 @@ import pytest
 import xarray as xr
 
 import wheelrail
-from wheelrail import figures, plotting
+from wheelrail.figures import paper as figures
+from wheelrail.results import plotting
 from wheelrail.cli import main
 from wheelrail.cli.figure import QUANTITIES
 from wheelrail.errors import ParameterError

@@ -2,8 +2,8 @@
 of the rail bending moment.
 
 The reference numbers come from :func:`wheelrail.simulate` with ``track_loads=True`` called
-directly for the same model (its :func:`wheelrail.results.track_load_extrema`), from
-:func:`wheelrail.track_loads.static_loads`, or from numpy reductions of the study's own
+directly for the same model (its :func:`wheelrail.results.dataset.track_load_extrema`), from
+:func:`wheelrail.track.loads.static_loads`, or from numpy reductions of the study's own
 per-run arrays.  The model is the coarse one of tests/conftest.py with 3 tabulated positions
 per element (what the track loads need, ``Run.n_positions = 24``); the grid is 2 flat types
 x 2 speeds x 2 impact positions (8 runs).
@@ -21,9 +21,9 @@ import xarray as xr
 import wheelrail
 from wheelrail import cli, studies
 from wheelrail.errors import ParameterError, WheelrailWarning
-from wheelrail.results import track_load_extrema
+from wheelrail.results.dataset import track_load_extrema
 from wheelrail.studies import backends, store
-from wheelrail.track_loads import TrackLoads, static_loads
+from wheelrail.track.loads import TrackLoads, static_loads
 from conftest import coarse_model
 
 sweep_mod = importlib.import_module("wheelrail.studies.sweep")

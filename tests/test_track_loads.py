@@ -17,11 +17,12 @@ import scipy.linalg
 import analytical as an
 import wheelrail
 from wheelrail import Flat, FlatKind, Model, Track, cli
-from wheelrail.direct import simulate_direct
+from wheelrail.solvers.direct import simulate_direct
 from wheelrail.errors import ParameterError
-from wheelrail.greens import compute_tables
-from wheelrail.track import TrackModel, shape_functions
-from wheelrail.track_loads import (REACH, TrackLoads, convolve, nodal_tables, prepare_tables,
+from wheelrail.track.greens import compute_tables
+from wheelrail.plan.timeline import run_time_step
+from wheelrail.track.fe import TrackModel, shape_functions
+from wheelrail.track.loads import (REACH, TrackLoads, convolve, nodal_tables, prepare_tables,
                                    readout_matrices, static_loads, table_kinds)
 
 L = Track().sleeper_spacing
@@ -126,7 +127,7 @@ def test_fft_convolution_equals_the_time_domain_sum(monkeypatch, tmp_path):
     longer than one FFT block."""
     m = Model().replace(greens_duration=0.01, speed=30.0, start="static")
     kinds = table_kinds([0.0, 0.5 * L], L)
-    _, tab = prepare_tables(m, kinds, cache=tmp_path)
+    _, tab = prepare_tables(m, kinds, run_time_step(m), cache=tmp_path)
     W = scipy.fft.irfft(tab.S.astype(complex), tab.n_fft, axis=-1)[..., :tab.n_g]
     rng = np.random.default_rng(1)
     n = 3 * tab.n_fft // 2
@@ -321,13 +322,13 @@ def test_too_few_positions_per_element_are_refused():
 
 
 def test_point_tables_beyond_the_memory_limit_are_refused_before_any_work():
-    from wheelrail.checks import Limits, estimate
-    from wheelrail.track_loads import points_memory
+    from wheelrail.plan.checks import Limits, estimate
+    from wheelrail.track.loads import points_memory
 
     m = Model()
     need = estimate(m).memory + points_memory(m, TrackLoads())
     # the estimate covers the tables a run really keeps (spectra and their two parts)
-    _, tab = prepare_tables(m, table_kinds(TrackLoads().resolve(m)[1], L))
+    _, tab = prepare_tables(m, table_kinds(TrackLoads().resolve(m)[1], L), run_time_step(m))
     kept = tab.S.nbytes + tab.S_re.nbytes + tab.S_im.nbytes
     assert kept <= points_memory(m, TrackLoads()) < 4 * kept
     with pytest.raises(ParameterError, match="the run with its track loads needs about"):

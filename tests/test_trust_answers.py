@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from wheelrail import figures
+from wheelrail.figures import paper as figures
 from wheelrail.cli import main
 from wheelrail.studies import limit_depths, study_checksum
 
@@ -218,7 +218,7 @@ def test_track_load_findings_are_those_of_the_quantity():
 # ------------------------------------------------------------------------------ item 15
 def _roughness_model():
     import wheelrail as wr
-    from wheelrail.irregularities import Irregularities, SineRoughness
+    from wheelrail.model.irregularities import Irregularities, SineRoughness
 
     irr = Irregularities(rail_roughness=[SineRoughness(wavelength=0.08, amplitude=5e-6,
                                                        phase=0.3)],
@@ -232,7 +232,7 @@ def test_the_result_holds_the_roughness_the_wheel_met(solver):
     (the wheel's wavelength rounded to C / n); the combined roughness is their sum within
     the table's linear interpolation error A k^2 dx^2 / 8."""
     import wheelrail as wr
-    from wheelrail.irregularities import table_spacing
+    from wheelrail.model.irregularities import table_spacing
 
     m = _roughness_model()
     ds = (wr.simulate if solver == "fast" else wr.simulate_direct)(m)
@@ -264,7 +264,7 @@ def test_rail_roughness_of_500k_points_takes_seconds_and_is_the_exact_sum():
     summation before: 25 s per 10 000 points) agree with the direct sum of the cosines."""
     import time
 
-    from wheelrail.irregularities import Irregularities, SpectrumRoughness, rail_roughness
+    from wheelrail.model.irregularities import Irregularities, SpectrumRoughness, rail_roughness
 
     src = SpectrumRoughness(name="iso3095", seed=7)
     irr = Irregularities(rail_roughness=[src])
@@ -284,8 +284,8 @@ def test_the_realised_spectrum_is_the_target_and_its_rms_the_integral():
     band the band's mean square 10^(L/10) r0^2 (the spectrum's integral over the band), and
     the RMS is the root of their sum; the roughness is Gaussian-like (the excess kurtosis of
     a sum of 35 000 random-phase cosines is small)."""
-    from wheelrail.irregularities import Irregularities, SpectrumRoughness, rail_roughness
-    from wheelrail.irregularities.sources import R0, _HALF_BAND
+    from wheelrail.model.irregularities import Irregularities, SpectrumRoughness, rail_roughness
+    from wheelrail.model.irregularities.sources import R0, _HALF_BAND
 
     src = SpectrumRoughness(name="iso3095", seed=11, length=100.0)
     D, N = 100.0, 2 ** 20
@@ -448,7 +448,7 @@ def test_a_first_make_does_not_claim_a_broken_venv(tmp_path):
 
 
 def test_dt_help_gives_the_default_of_the_model(capsys):
-    from wheelrail.parameters import Run
+    from wheelrail.model.parameters import Run
 
     with pytest.raises(SystemExit):
         main(["run", "--help"])

@@ -14,14 +14,14 @@ import pytest
 import xarray as xr
 
 import wheelrail as wr
-from wheelrail.checks import check_model, check_plausible, plausibility
+from wheelrail.plan.checks import check_model, check_plausible, plausibility
 from wheelrail.cli import build_parser, main
 from wheelrail.cli.options import build_model, restate_warning
 from wheelrail.cli.sweep import vary_from_args
 from wheelrail.errors import ImplausibleValueWarning, ParameterError, WheelrailWarning
-from wheelrail.irregularities import FileRoughness, Irregularities
-from wheelrail.parameters import Model, Run
-from wheelrail.results import experience_notes
+from wheelrail.model.irregularities import FileRoughness, Irregularities
+from wheelrail.model.parameters import Model, Run
+from wheelrail.results.dataset import experience_notes
 
 #: a short, cheap run (the Green's functions' length and table size)
 CHEAP = ["--set", "run.greens_duration=0.02", "--set", "run.n_positions=16"]

@@ -210,7 +210,7 @@ def test_config_written_with_a_relative_path_reads_the_same_file(tmp_path, monke
 
 def test_from_dataset_in_another_folder_reads_the_same_file(tmp_path, monkeypatch):
     from wheelrail import Model
-    from wheelrail.irregularities import FileRoughness, Irregularities
+    from wheelrail.model.irregularities import FileRoughness, Irregularities
 
     a, b = tmp_path / "a", tmp_path / "b"
     a.mkdir()
@@ -381,7 +381,7 @@ def test_steady_start_failure_names_the_parameter(fields, named, static):
 
 def test_likely_causes_of_stiff_pads():
     from wheelrail import Model
-    from wheelrail.steady import likely_causes
+    from wheelrail.solvers.steady import likely_causes
 
     assert likely_causes(Model()) == ""
     text = likely_causes(Model().replace(pad_stiffness=1e12))
@@ -394,7 +394,7 @@ def test_preload_without_roughness_blames_the_preload():
     import math
 
     from wheelrail import simulate
-    from wheelrail.contact import hertz_approach
+    from wheelrail.contact.rules import hertz_approach
 
     m = coarse_model().replace(preload=1e7)
     with pytest.raises(ParameterError) as info:
@@ -416,7 +416,7 @@ def test_map_limit_beyond_the_largest_force_speaks_kn(study_file, tmp_path, caps
 
 def test_extra_flat_angle_is_blamed_not_the_radius():
     from wheelrail import Model
-    from wheelrail.irregularities import ExtraFlat, Irregularities
+    from wheelrail.model.irregularities import ExtraFlat, Irregularities
 
     with pytest.raises(ParameterError) as info:
         Model().replace(irregularities=Irregularities(extra_flats=(ExtraFlat(angle=-1.0),)))
@@ -467,7 +467,7 @@ def test_scheduler_at_a_web_server_stops_after_the_timeout(monkeypatch):
 def test_simulate_with_limits_not_a_limits_names_the_argument():
     from wheelrail import simulate
 
-    with pytest.raises(ParameterError, match="limits = 'big' must be a wheelrail.checks.Limits"):
+    with pytest.raises(ParameterError, match="limits = 'big' must be a wheelrail.plan.checks.Limits"):
         simulate(coarse_model(), limits="big")
 
 

@@ -3,7 +3,7 @@
 Waves reflected at the free rail ends of the finite-element track come back into the fast
 solver's moving Green's functions; every tabulated impulse sits in the same middle bay, so
 they add up.  On a lightly damped track (pad damping 5 kN s/m) 70 bays gave +0.66 % in the
-peak force against the direct solver.  ``wheelrail.greens.check_ends`` estimates the reflected
+peak force against the direct solver.  ``wheelrail.track.greens.check_ends`` estimates the reflected
 part from the track's Floquet waves (decay per bay and group velocity) before any work and
 refuses with the number of bays that suffices; that number must bring the solvers into
 test_direct.py's agreement.
@@ -15,14 +15,14 @@ import time
 import numpy as np
 import pytest
 
-import wheelrail.greens as greens
+import wheelrail.track.greens as greens
 from wheelrail import Model
-from wheelrail.checks import check_model
+from wheelrail.plan.checks import check_model
 from wheelrail.cli import main
 from wheelrail.errors import ParameterError
-from wheelrail.parameters import Track
-from wheelrail.track import bay_waves
-from wheelrail.verification import verify
+from wheelrail.model.parameters import Track
+from wheelrail.track.fe import bay_waves
+from wheelrail.solvers.verification import verify
 
 from test_direct import PEAK_TOL_PCT, RMS_TOL_PCT
 

@@ -2,7 +2,7 @@
 
 The steady start runs on a grid that makes a sleeper bay a whole number of steps, so at most
 speeds its step dt_v = L_S / (v N) is shorter than ``Run.time_step``
-(:func:`wheelrail.timeline.run_time_step`).  The direct solver used to factorise its
+(:func:`wheelrail.plan.timeline.run_time_step`).  The direct solver used to factorise its
 Newmark matrices K + 4/dt^2 M + 2/dt C (track) and the wheel's at ``Run.time_step`` while the
 kernel stepped at dt_v: the scheme was then no longer the average-acceleration scheme, and
 ``wheelrail verify`` stopped "numerically unstable" at 7 of the 19 Figure 6 speeds (70, 80,
@@ -19,12 +19,12 @@ import pytest
 import scipy.sparse
 
 from wheelrail import Flat, Model
-from wheelrail.assembly import assemble_direct
-from wheelrail.direct import simulate_direct
-from wheelrail.timeline import run_time_step
-from wheelrail.track import TrackModel
-from wheelrail import wheel as wheel_mod
-from wheelrail.verification import verify
+from wheelrail.assembly.assemble import assemble_direct
+from wheelrail.solvers.direct import simulate_direct
+from wheelrail.plan.timeline import run_time_step
+from wheelrail.track.fe import TrackModel
+from wheelrail.wheel import twodof as wheel_mod
+from wheelrail.solvers.verification import verify
 
 from test_direct import (MAX_DIFF_TOL_PCT, MIN_TOL_PCT, PEAK_STEPS_TOL, PEAK_TOL_PCT,
                          RMS_TOL_PCT)

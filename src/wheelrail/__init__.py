@@ -35,20 +35,20 @@ _kernel_cache.refresh()          # numba's cached kernels match the kernel sourc
 
 #: public name -> the module that defines it.  The modules are imported on first use
 #: (PEP 562), so that ``import wheelrail.cli`` -- ``wheelrail --version``, ``--help`` -- loads
-#: neither numba nor xarray; ``import wheelrail.results`` (or any call of the API that makes
+#: neither numba nor xarray; ``import wheelrail.results.dataset`` (or any call of the API that makes
 #: a result) registers the ``ds.wheelrail`` accessor of xarray Datasets.
 _LAZY = {
-    "Limits": "checks",
-    "MovingGreens": "greens", "moving_greens": "greens",
-    "Contact": "parameters", "ContactModel": "parameters", "Flat": "parameters",
-    "FlatKind": "parameters", "FlatMapping": "parameters",
-    "Model": "parameters", "Run": "parameters", "Track": "parameters", "Wheel": "parameters",
-    "new_flat_length": "parameters",
-    "summary": "results",
-    "simulate_direct": "direct",
-    "simulate": "solver",
+    "Limits": "plan.checks",
+    "MovingGreens": "track.greens", "moving_greens": "track.greens",
+    "Contact": "model.parameters", "ContactModel": "model.parameters", "Flat": "model.parameters",
+    "FlatKind": "model.parameters", "FlatMapping": "model.parameters",
+    "Model": "model.parameters", "Run": "model.parameters", "Track": "model.parameters", "Wheel": "model.parameters",
+    "new_flat_length": "model.parameters",
+    "summary": "results.dataset",
+    "simulate_direct": "solvers.direct",
+    "simulate": "solvers.fast",
     "envelopes": "studies", "sweep": "studies",
-    "verify": "verification",
+    "verify": "solvers.verification",
 }
 
 __all__ = [

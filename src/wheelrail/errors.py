@@ -81,7 +81,7 @@ class ImplausibleValueWarning(WheelrailWarning):
     metadata : mapping, optional
         The field's metadata (with its ``band``), so that a caller that knows how the value
         was typed can restate the slip in those units
-        (:func:`wheelrail.validation.slip_message`).
+        (:func:`wheelrail.model.validation.slip_message`).
 
     Attributes
     ----------

@@ -1,6 +1,6 @@
 """Command line: ``wheelrail run``, ``verify``, ``sweep``, ``figure`` and ``config``.
 
-Only parses arguments, converts the field's units (km/h, mm; :mod:`wheelrail.units`) to SI
+Only parses arguments, converts the field's units (km/h, mm; :mod:`wheelrail.model.units`) to SI
 and calls the public API.  Errors of the user's making (a
 :class:`~wheelrail.errors.WheelrailError`, an :class:`OSError` of a file with its path, a
 usage error of argparse) exit with status 2 and a one-line message on stderr, no traceback;

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 
-from ..units import KMH, MM
+from ..model.units import KMH, MM
 
 __all__ = ["format_summary", "model_text", "format_verify", "format_findings",
            "format_limit_depths", "progress_printer"]
@@ -19,10 +19,10 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
 
     Parameters
     ----------
-    model : wheelrail.parameters.Model
+    model : wheelrail.model.parameters.Model
         The case that was run.
     s : dict
-        :func:`wheelrail.results.summary` of its result.
+        :func:`wheelrail.results.dataset.summary` of its result.
     solver : {"fast", "direct"}
     out, plot, spectrum : str, optional
         Files written (NetCDF result, figure, force spectrum figure), listed when given.
@@ -83,7 +83,7 @@ def model_text(s) -> str:
     Parameters
     ----------
     s : dict
-        :func:`wheelrail.results.summary` of a result.
+        :func:`wheelrail.results.dataset.summary` of a result.
     """
     model, mapping = s.get("contact_model", "winkler"), s.get("flat_mapping", "time-preserving")
     if model != "winkler":
@@ -104,7 +104,7 @@ def format_verify(r) -> str:
     Parameters
     ----------
     r : dict
-        :func:`wheelrail.verification.verify` of the case.
+        :func:`wheelrail.solvers.verification.verify` of the case.
     """
     lines = [
         f"wheelrail verify: {'round wheel' if r['flat'] == 'none' else r['flat'] + ' flat'}, "
@@ -134,7 +134,7 @@ def format_findings(findings, indent="  ") -> list:
     Parameters
     ----------
     findings : dict
-        ``Figure.findings`` of :mod:`wheelrail.figures`.
+        ``Figure.findings`` of :mod:`wheelrail.figures.paper`.
     indent : str
 
     Returns
@@ -164,7 +164,7 @@ def format_limit_depths(f) -> str:
     Parameters
     ----------
     f : dict
-        :func:`wheelrail.figures.map_findings`.
+        :func:`wheelrail.figures.paper.map_findings`.
     """
     lo, hi = f["depth_range_mm"]
     flats = [k for k in f if isinstance(f[k], dict)]

@@ -14,11 +14,11 @@ Every option that more than one subcommand takes is declared here, once:
 :func:`check_output` and :func:`check_input` check the paths of files before any work;
 :func:`parse_values` reads value lists (finite, different, at most :data:`MAX_VALUES`).
 
-:func:`model_from_args` turns the parsed options into a :class:`~wheelrail.parameters.Model`,
+:func:`model_from_args` turns the parsed options into a :class:`~wheelrail.model.parameters.Model`,
 the same way for every command (:func:`build_model`): the defaults, then the ``--config``
 file (a table), then the options as overrides of single fields in SI
 (:func:`overrides_from_args`), merged and validated once
-(:meth:`~wheelrail.parameters.Model.from_layers`).  Each override remembers its option and
+(:meth:`~wheelrail.model.parameters.Model.from_layers`).  Each override remembers its option and
 the value as typed (:class:`Origin`), so that an error about a field an option set quotes
 the option in its units (``--speed 541: outside the valid range (0, 540] km/h``); errors
 about fields from the file or the defaults keep the library's words.  Then, unless the user
@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from ..errors import ConfigError, ParameterError, WheelrailError
-from ..units import KMH, KN, MM, MN_PER_M, TONNE_FORCE
+from ..model.units import KMH, KN, MM, MN_PER_M, TONNE_FORCE
 
 __all__ = [
     "add_model_options",
@@ -220,7 +220,7 @@ def add_no_cache_option(p) -> None:
 
 def add_limit_options(p, study: bool = False) -> None:
     """``--max-memory GB`` and ``--max-time S``: how much one run (and a study) may take
-    (:class:`wheelrail.checks.Limits`; read by :func:`limits_from_args`).
+    (:class:`wheelrail.plan.checks.Limits`; read by :func:`limits_from_args`).
 
     Parameters
     ----------
@@ -251,7 +251,7 @@ def add_limit_options(p, study: bool = False) -> None:
 
 
 def limits_from_args(args, study: bool = False):
-    """The :class:`wheelrail.checks.Limits` of ``--max-memory`` and ``--max-time``; None
+    """The :class:`wheelrail.plan.checks.Limits` of ``--max-memory`` and ``--max-time``; None
     when neither is given (the library's defaults).
 
     Parameters
@@ -266,7 +266,7 @@ def limits_from_args(args, study: bool = False):
     ParameterError
         A limit that is not a positive finite number, or more memory than this machine has.
     """
-    from ..checks import Limits, _physical_memory
+    from ..plan.checks import Limits, _physical_memory
 
     memory, seconds = getattr(args, "max_memory", None), getattr(args, "max_time", None)
     if memory is None and seconds is None:
@@ -627,8 +627,8 @@ def grid_from_args(args) -> dict:
         ``speeds`` [m/s] (list), ``positions`` (int or list of fractions of a bay), ``depths``
         [m] (list); a key is missing where its option is None.
     """
-    from ..flats import Flat
-    from ..parameters import Run
+    from ..model.flats import Flat
+    from ..model.parameters import Run
 
     grid = {}
     if args.speeds is not None:
@@ -729,7 +729,7 @@ def parse_set(text: str):
     """``SECTION.FIELD=VALUE`` of ``--set`` as (key, value): one field, one value.
 
     VALUE is a decimal number (SI), a number with a unit (``120 MN/m``: the field's metadata
-    converts it, :func:`wheelrail.units.to_si`), ``true``/``false``, or a plain word for a
+    converts it, :func:`wheelrail.model.units.to_si`), ``true``/``false``, or a plain word for a
     field of choices (``flat.kind=new``), each optionally in quotes.  Anything else, which
     TOML would take (a second line with another key, hex or octal integers, escapes, arrays,
     tables), is refused.
@@ -840,7 +840,7 @@ def restate(exc, origins):
         ``exc`` itself when no option set its field, else one of its type that quotes the
         option as typed and gives the valid range in the option's units.
     """
-    from ..parameters import field_key
+    from ..model.parameters import field_key
 
     field = getattr(exc, "field", None)
     if not field:
@@ -876,9 +876,9 @@ def restate_warning(warning, origins) -> str:
         ``{"section.field": Origin}`` of the fields that options set (:func:`build_model`).
     """
     from ..errors import ImplausibleValueWarning
-    from ..parameters import field_key
-    from ..units import factor
-    from ..validation import slip_message
+    from ..model.parameters import field_key
+    from ..model.units import factor
+    from ..model.validation import slip_message
 
     field = getattr(warning, "field", None)
     origin = (origins or {}).get(field_key(field) or "") if field else None
@@ -909,8 +909,8 @@ def _irregularity_overrides(args, merged):
     """The roughness and irregularity options as overrides of whole ``irregularities``
     fields (the file's items followed by the command line's), and whether any extra flat of
     the command line took the main flat's depth and length."""
-    from ..flats import Flat, FlatKind
-    from ..irregularities import (SpectrumRoughness, defect_from_text, extra_flat_from_text,
+    from ..model.flats import Flat, FlatKind
+    from ..model.irregularities import (SpectrumRoughness, defect_from_text, extra_flat_from_text,
                                   harmonic_from_text, joint_from_text, source_from_text)
 
     irr = _section(merged, "irregularities")
@@ -994,7 +994,7 @@ def _irregularity_overrides(args, merged):
 
 def _check_no_ops(args, model, took, origins=None) -> None:
     """Options that would have no effect on ``model`` are errors (exit status 2)."""
-    from ..flats import FlatKind, new_flat_length
+    from ..model.flats import FlatKind, new_flat_length
 
     kind = model.flat.kind
     length = getattr(args, "length", None)
@@ -1027,7 +1027,7 @@ def _check_set_no_ops(model, origins) -> None:
     """A ``--set`` of a field that ``model`` does not use is an error, as ``--length`` is: the
     length of a flat that is not rounded, the depth of a round wheel, the contact window
     and grid of a contact model without them."""
-    from ..flats import FlatKind
+    from ..model.flats import FlatKind
 
     kind = model.flat.kind
     for key, origin in origins.items():
@@ -1064,9 +1064,9 @@ def _config_speed_note(args, config, over) -> list:
 
 def _auto_window(model, new_flat_depths):
     """``model`` with the contact window widened for its deepest new flat when it is too
-    short (:func:`wheelrail.contact.auto_window`, the library's policy), and the note that
+    short (:func:`wheelrail.contact.rules.auto_window`, the library's policy), and the note that
     says so."""
-    from ..contact import auto_window
+    from ..contact.rules import auto_window
 
     depths = [model.flat.depth if d is None else d for d in new_flat_depths]
     wider, note = auto_window(model, depths)
@@ -1078,8 +1078,8 @@ def _rounded_length(args, merged, config, over, origins):
     when only its depth was given (``--depth 1.2``: the paper's 0.9 mm x 100 mm flat scaled,
     not 100 mm whatever the depth); ``over`` gets it, and the note that says so (None
     otherwise: a length given, a depth not given or the default one, a flat not rounded)."""
-    from ..flats import Flat, PAPER_LENGTH_RATIO, new_flat_length
-    from ..parameters import Wheel
+    from ..model.flats import Flat, PAPER_LENGTH_RATIO, new_flat_length
+    from ..model.parameters import Wheel
 
     if hasattr(args, "speeds"):
         return None                   # a study: its --length and --length-ratio are its own
@@ -1127,7 +1127,7 @@ def _rounded_length(args, merged, config, over, origins):
 def _cover_run(model, extend, positions):
     """``model`` with its run extended over the discrete irregularities after its end, at
     every impact position of ``positions`` (None: the model's), and the note that says so."""
-    from ..coverage import cover_irregularities, discrete_irregularities
+    from ..plan.coverage import cover_irregularities, discrete_irregularities
 
     if not discrete_irregularities(model):
         return model, None
@@ -1144,9 +1144,9 @@ def _cover_run(model, extend, positions):
 def _fit_run_in(config, over, user_run_in):
     """The model of ``config`` and ``over``, with its run-in shortened (unless the user set
     it) when an extra flat's earlier impact would fall into it
-    (:func:`wheelrail.parameters.run_in_limit`: an extra flat half a turn on hits pi R =
+    (:func:`wheelrail.model.parameters.run_in_limit`: an extra flat half a turn on hits pi R =
     1.41 m before the main impact); and the note that says so (None otherwise)."""
-    from ..parameters import Model, run_in_limit
+    from ..model.parameters import Model, run_in_limit
 
     try:
         return Model.from_layers(config, over), None
@@ -1185,21 +1185,21 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     """The Model the options describe and the notes on what was adjusted.
 
     One way for every command: the defaults, then the ``--config`` file as a table
-    (:func:`wheelrail.parameters.read_config`), then the options as overrides of single
+    (:func:`wheelrail.model.parameters.read_config`), then the options as overrides of single
     fields in SI (:func:`overrides_from_args`; ``--distance`` and the irregularity options,
     which add to the file's items), validated once
-    (:meth:`wheelrail.parameters.Model.from_layers`).  An error about a field that an option
+    (:meth:`wheelrail.model.parameters.Model.from_layers`).  An error about a field that an option
     set is restated with the option, the value as typed and the valid range in the option's
     units.  Then:
 
     * options with no effect (``--length`` without a rounded flat, ``--depth`` on a round
       wheel, ``--seed`` without a spectrum) are errors;
     * the contact window is widened for the deepest new flat where it is too short
-      (:func:`wheelrail.contact.widen_window`), unless ``--half-window``, ``--set
+      (:func:`wheelrail.contact.rules.widen_window`), unless ``--half-window``, ``--set
       contact.half_window`` or the file set it (then a short window stays an error of
-      :func:`wheelrail.checks.check_window`);
+      :func:`wheelrail.plan.checks.check_window`);
     * the run is extended over the rail joints, rail defects and extra-flat impacts after
-      its end (:func:`wheelrail.coverage.cover_irregularities`, up to a run-out of 20 m),
+      its end (:func:`wheelrail.plan.coverage.cover_irregularities`, up to a run-out of 20 m),
       unless ``--distance``, ``--set run.run_out`` or the file set the run-out (then one
       outside is an error); one before the run's start is always an error.
 
@@ -1215,7 +1215,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
 
     Returns
     -------
-    model : wheelrail.parameters.Model
+    model : wheelrail.model.parameters.Model
     notes : list of str
         What was adjusted automatically, for the user.
 
@@ -1224,7 +1224,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
     ParameterError, ConfigError
         Bad options or config (exit status 2 on the command line).
     """
-    from ..parameters import Run, merge_layers, read_config
+    from ..model.parameters import Run, merge_layers, read_config
 
     config = read_config(args.config) if getattr(args, "config", None) else {}
     config = _with_preset(config, getattr(args, "preset", None))
@@ -1263,8 +1263,8 @@ def build_model(args, *, new_flat_depths=(), positions=None):
         model, note = _auto_window(model, new_flat_depths)
         notes += [note] if note else []
     else:                             # the user's window: one too short is an error
-        from ..checks import check_window
-        from ..flats import Flat
+        from ..plan.checks import check_window
+        from ..model.flats import Flat
 
         depths = [model.flat.depth if d is None else d for d in new_flat_depths]
         cases = [model] + ([model.replace(flat=Flat(kind="new", depth=max(depths),
@@ -1342,7 +1342,7 @@ def model_from_args(args, *, new_flat_depths=(), positions=None):
 
     Returns
     -------
-    wheelrail.parameters.Model
+    wheelrail.model.parameters.Model
     """
     model, notes = build_model(args, new_flat_depths=new_flat_depths, positions=positions)
     for note in notes:

@@ -34,11 +34,11 @@ def track_loads_from_args(args, model):
     Parameters
     ----------
     args : argparse.Namespace
-    model : wheelrail.parameters.Model
+    model : wheelrail.model.parameters.Model
     """
     if not args.track_loads and args.sleepers is None and args.rail_points is None:
         return False
-    from ..track_loads import TrackLoads
+    from ..track.loads import TrackLoads
 
     spec = TrackLoads(
         sleepers=None if args.sleepers is None else _positions(args.sleepers, "--sleepers"),
@@ -100,8 +100,8 @@ def add_parser(sub):
 def cmd_run(args) -> int:
     """Run the case of ``args``; write and draw what was asked; print the summary. Returns 0."""
     from ..errors import ParameterError
-    from ..results import summary
-    from ..solver import simulate
+    from ..results.dataset import summary
+    from ..solvers.fast import simulate
 
     check_outputs((args.out, "--out", NETCDF), (args.plot, "--plot", FIGURE),
                   (args.spectrum, "--spectrum", FIGURE), overwrite=args.overwrite)
@@ -115,12 +115,12 @@ def cmd_run(args) -> int:
     model = model_from_args(args)
     loads = track_loads_from_args(args, model)
     if args.out:                  # the NetCDF write's buffers, while the result is in memory
-        from ..checks import check_resources
+        from ..plan.checks import check_resources
 
         check_resources(model, limits, solver=args.solver, spring_forces=args.springs,
                         netcdf=True)
     if args.solver == "direct":
-        from ..direct import simulate_direct
+        from ..solvers.direct import simulate_direct
 
         ds = simulate_direct(model, spring_forces=args.springs, limits=limits,
                              progress=progress_printer("time stepping"), track_loads=loads)
@@ -133,8 +133,8 @@ def cmd_run(args) -> int:
     if args.plot:
         ds.wheelrail.plot(args.plot)
     if args.spectrum:
-        from ..plotting import plot_force_spectrum
-        from ..spectra import force_spectrum
+        from ..results.plotting import plot_force_spectrum
+        from ..results.spectra import force_spectrum
 
         plot_force_spectrum(force_spectrum(ds), args.spectrum)
     if args.json:

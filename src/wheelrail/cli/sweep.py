@@ -3,7 +3,7 @@ any model field (``--vary SECTION.FIELD=VALUES``, SI)."""
 
 from __future__ import annotations
 
-from ..units import MM
+from ..model.units import MM
 from ..errors import ParameterError
 from .options import (NETCDF, Origin, add_study_options, check_output, check_study_options,
                       grid_from_args, limits_from_args, model_from_args, number, parse_values,
@@ -118,9 +118,9 @@ def _split_unit(text):
 
 def _to_field_unit(key, values, unit):
     """``values`` in ``unit`` converted to the SI unit of the field ``key``
-    (:func:`wheelrail.units.to_si`); ParameterError for a unit of the wrong dimension."""
-    from ..parameters import field_metadata
-    from ..units import to_si
+    (:func:`wheelrail.model.units.to_si`); ParameterError for a unit of the wrong dimension."""
+    from ..model.parameters import field_metadata
+    from ..model.units import to_si
 
     found = field_metadata(key)
     if found is None or "unit" not in found[1]:

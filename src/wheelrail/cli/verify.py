@@ -31,7 +31,7 @@ def add_parser(sub):
 
 def cmd_verify(args) -> int:
     """Run both solvers on the case of ``args`` and print the comparison. Returns 0."""
-    from ..verification import verify
+    from ..solvers.verification import verify
 
     limits = limits_from_args(args)
     model = model_from_args(args)

@@ -3,7 +3,7 @@
 Plain floats and arrays in SI units only.  The same model as the fast solver
 (:mod:`wheelrail.core.stepping`, paper eqs 16-20), integrated without Green's functions:
 
-Track (finite elements, displacements u downward, :mod:`wheelrail.track`)::
+Track (finite elements, displacements u downward, :mod:`wheelrail.track.fe`)::
 
     M u'' + C u' + K u = N(x_R(t)) F(t)
 
@@ -14,7 +14,7 @@ read with the same functions plus the element-interior (shear kink) compliance c
     xi_R(t) = N(x_R)^T u(t) + c_int(x_R) F(t)                                  (18)
 
 Wheel (2 DOF below the fixed suspension top, eq. 16; z = (u_M, u_m) upward, measured from
-the static equilibrium under the preload P, see :mod:`wheelrail.wheel`)::
+the static equilibrium under the preload P, see :mod:`wheelrail.wheel.twodof`)::
 
     M_W z'' + C_W z' + K_W z = e_m (F(t) - P),      xi_W(t) = xi_W0 - u_m(t)     (17)
 
@@ -28,7 +28,7 @@ paper's Winkler bedding::
 with z_W the profile of the wheel with all its flats and r the combined roughness table:
 the same model functions and gap function as the fast kernel's
 (:mod:`wheelrail.core.contact_models`, :func:`wheelrail.core.profile.window_gap`).  The
-inputs are the records of :mod:`wheelrail.core.records`, built by :mod:`wheelrail.assembly`;
+inputs are the records of :mod:`wheelrail.core.records`, built by :mod:`wheelrail.assembly.assemble`;
 the run, contact, profile, roughness and output records are the fast kernel's.
 
 Time stepping: Newmark average acceleration (gamma = 1/2, beta = 1/4; unconditionally

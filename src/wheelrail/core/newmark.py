@@ -1,7 +1,7 @@
 """Numba kernel: one Newmark step of the finite-element track for many load cases at once.
 
 Plain floats and arrays in SI units only.  The impulse responses of the track's moving
-Green's functions (:mod:`wheelrail.greens`) integrate M u'' + C u' + K u = 0 from an initial
+Green's functions (:mod:`wheelrail.track.greens`) integrate M u'' + C u' + K u = 0 from an initial
 velocity, one column per excitation position.  Average acceleration (gamma = 1/2,
 beta = 1/4; N. M. Newmark, J. Eng. Mech. Div. ASCE 85 (1959) 67-94), with a0 = 4/dt^2,
 a1 = 2/dt, a2 = 4/dt::

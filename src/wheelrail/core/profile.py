@@ -26,7 +26,7 @@ several flats is the intersection of the wheels with one flat each (every flat o
 material), and the lower surface of an intersection is the pointwise maximum of the lower
 surfaces:  z_W(phi, x') = max_k z_W,k(phi - theta_k, x').
 
-The flat's mapping (:mod:`wheelrail.flats`): each flat k is read at the angle
+The flat's mapping (:mod:`wheelrail.model.flats`): each flat k is read at the angle
 ``mapped_angle(phi - theta_k, scale_k)``; ``scale_k = 1`` is the paper's mapping (the reduced
 flat turns with the wheel), ``scale_k = Phi*_k / Phi_k`` the time-preserving one (the reduced
 flat turns about its own centre as much faster as it spans a larger angle, so it passes the
@@ -61,7 +61,7 @@ def mapped_angle(phi, scale):
     ``phi`` [rad] from the flat's centre: ``phi`` itself for ``scale`` = 1 (the paper's
     mapping), else ``scale`` times ``phi`` wrapped to [-pi, pi), held at -+pi beyond.
 
-    The time-preserving mapping (:mod:`wheelrail.flats`) turns each flat on the reduced wheel
+    The time-preserving mapping (:mod:`wheelrail.model.flats`) turns each flat on the reduced wheel
     ``scale`` = Phi*/Phi times faster than the wheel about its own centre, so that it
     passes the contact in its true time while the wheel keeps its true circumference; held
     at -+pi (the top of the wheel) the flat stays out of every window between its passages.

@@ -7,7 +7,7 @@ track and the wheel, which they integrate by different methods, and for where th
 from: the fast kernel's history (:class:`HistoryRecord`: static equilibrium, the periodic
 steady state or any earlier run), the direct kernel's state (:class:`DirectState`).  The records are
 namedtuples: numba compiles functions that take them, caches them on disk, and reading a
-field costs nothing in the loop.  :mod:`wheelrail.assembly` builds them from a Model; the
+field costs nothing in the loop.  :mod:`wheelrail.assembly.assemble` builds them from a Model; the
 same name means the same quantity in both kernels.
 """
 
@@ -77,7 +77,7 @@ OutputRecord = namedtuple("OutputRecord", [
     "state",          # ndarray (5,): written by the fast kernel with the wheel's state
                       # deviation (4, m and m/s) and input deviation [N] after its last step
     "track_loads",    # ndarray (n_steps or 0, n_points): loads at fixed points of the track
-                      # (wheelrail.track_loads), written by the direct kernel with its
+                      # (wheelrail.track.loads), written by the direct kernel with its
                       # readout (FETrack.R_*); the fast solver fills it after its kernel
     "contact_area",   # ndarray (n_steps or 0,), m2: contact area (half-space contact model)
     "peak_pressure",  # ndarray (n_steps or 0,), Pa: largest contact pressure (half-space)

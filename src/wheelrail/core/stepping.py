@@ -16,7 +16,7 @@ evaluated exactly and recursively with its state-space discretisation; the track
 over the tabulated moving Green's functions with weights W[i, m] (m = lag in steps, i = table
 row of the excitation position of the past force, linear interpolation between rows); the
 near field (lags below n_near, the first 2 ms) comes from a table with four times as many
-positions, where the response is local to the loaded element (:mod:`wheelrail.greens`).  The
+positions, where the response is local to the loaded element (:mod:`wheelrail.track.greens`).  The
 current force enters both with a small weight (W[:, 0], the wheel's C G1 and the element
 interior compliance), so every step solves the scalar monotone equation
 delta = delta_hist - c F(delta) for F_n (:func:`wheelrail.core.contact.contact_solve`,
@@ -37,7 +37,7 @@ the convolution is ``pre_force`` (its last n_pre steps).
   wheel has rolled with the constant force P before t = 0, which with xi_W0 chosen so that
   F_0 = P is the static equilibrium of eq. (16).
 * Steady start: the reference is the periodic steady state of the round wheel
-  (:mod:`wheelrail.steady`) and dF = 0 before step 0 (no ``pre_force``): the convolution runs
+  (:mod:`wheelrail.solvers.steady`) and dF = 0 before step 0 (no ``pre_force``): the convolution runs
   only over the steps since the start.  The run stops once |dF| and the displacement
   deviations have stayed below ``settle_force`` and ``settle_disp`` for ``settle_steps``
   steps after ``settle_after``.
@@ -47,7 +47,7 @@ the convolution is ``pre_force`` (its last n_pre steps).
 z_W is the profile of the wheel with all its flats: the flat of ``kind`` at the angle 0 and
 the further flats of the ``extra_*`` arrays at their angles (maximum of the single-flat
 profiles, :func:`wheelrail.core.profile.extra_flats_below`); r is the combined roughness
-table of rail and wheel over track position (:mod:`wheelrail.irregularities`).
+table of rail and wheel over track position (:mod:`wheelrail.model.irregularities`).
 """
 
 import math
@@ -217,7 +217,7 @@ def periodic_wheel(wheel, u, x_start, out_hist):
     With x_n = Phi x_{n-1} + G0 u_{n-1} + G1 u_n (the kernel's discretisation), one period
     from the state ``x_start`` (4,) at phase n_ref - 1 ends at Phi^n_ref x_start + x_0,
     x_0 the end state of a period from rest: the periodic state is
-    (I - Phi^n_ref)^-1 x_0 (:mod:`wheelrail.steady`).  ``out_hist[p]`` [m] is written with
+    (I - Phi^n_ref)^-1 x_0 (:mod:`wheelrail.solvers.steady`).  ``out_hist[p]`` [m] is written with
     C (Phi x_{p-1} + G0 u_{p-1}), the wheel displacement at phase p from the past steps.
 
     Returns
@@ -259,7 +259,7 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         ``W``, lags < n_near from the near-field table ``W_near``), element-interior
         compliance [m/N], element length and sleeper spacing [m].
     wheel : StateSpaceWheel
-        First-order-hold discretisation of the wheel (:func:`wheelrail.wheel.discretise`).
+        First-order-hold discretisation of the wheel (:func:`wheelrail.wheel.twodof.discretise`).
     contact : ContactRecord, HertzRecord or HalfspaceRecord
         The contact model's record (:mod:`wheelrail.core.contact_models`).
     prof : ProfileRecord

@@ -2,7 +2,7 @@
 
 Plain arrays only.  The loads at fixed points are convolutions of the nodal input sequences
 (the contact force distributed onto the rail nodes by the element shape functions) with the
-nodal Green's functions of each point (:mod:`wheelrail.track_loads`); in the frequency
+nodal Green's functions of each point (:mod:`wheelrail.track.loads`); in the frequency
 domain a block of them is, per point c and frequency f::
 
     Y[c, f] = sum_i sum_d A[i, d, f] S[kind[c], row0[c] + i, d, f]

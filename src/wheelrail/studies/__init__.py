@@ -7,7 +7,7 @@ minimum contact force, whether contact was lost and where the maximum occurred, 
 Dataset with the dimensions (flat, depth, speed, position, *vary); with ``track_loads=True``
 also the highest and lowest pad force, the highest ballast force [N] and the highest rail
 bending moment [N m] at the sleepers and rail points around the impact bay, the numbers of
-:func:`wheelrail.simulate` with ``track_loads`` (:func:`wheelrail.results.
+:func:`wheelrail.simulate` with ``track_loads`` (:func:`wheelrail.results.dataset.
 track_load_extrema`).  :func:`envelopes` reduces a study over the impact positions (the
 paper's Figures 6 and 9).
 
@@ -34,9 +34,9 @@ same arrays.
 
 Before any work
 ---------------
-Every argument, varied value and model of the grid is checked (:func:`wheelrail.assembly.
+Every argument, varied value and model of the grid is checked (:func:`wheelrail.assembly.assemble.
 check_model`, with ``limits``), and the whole study is estimated and refused beyond
-``limits`` (:class:`wheelrail.checks.Limits`) with the estimate, the limit and what to
+``limits`` (:class:`wheelrail.plan.checks.Limits`) with the estimate, the limit and what to
 change: a grid of more than :data:`MAX_RUNS` runs (before any of its values is converted),
 the memory of this process (about 0.6 kB of bookkeeping a run), of the Green's-function
 tables of all speeds and track variants and of the worker processes

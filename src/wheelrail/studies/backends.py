@@ -6,13 +6,13 @@ one track variant), ``[(index, overrides), ...]`` (index (flat, depth, speed, po
 :func:`wheelrail.studies.grid.apply_overrides`: the grid's fields and the varied ones).
 :func:`_run_batch` simulates it with that table and returns per run ``(index, max_force [N],
 min_force [N], loss_of_contact (bool), x_max_force [m])``
-(:func:`wheelrail.results.force_extrema`), with track loads followed by ``max_pad_force,
+(:func:`wheelrail.results.dataset.force_extrema`), with track loads followed by ``max_pad_force,
 min_pad_force, max_ballast_force [N], max_bending_moment [N m]``
-(:func:`wheelrail.results.track_load_peaks`).
+(:func:`wheelrail.results.dataset.track_load_peaks`).
 
 Track loads: the backends take ``loads = (TrackLoads, folder)`` (None: none).  A batch gets
 the point tables of its table's time step from
-:func:`wheelrail.track_loads.prepare_tables` with the batch's Green's functions and the
+:func:`wheelrail.track.loads.prepare_tables` with the batch's Green's functions and the
 cache folder ``folder``, where the study has put the raw point tables of every track variant
 before any run (the user's cache, the study's ``cache`` path or a temporary folder of the
 study's); ``prepare_tables`` keeps the last few in memory, so a worker computes the spectra
@@ -56,13 +56,13 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, StudyError, WheelrailError
-from ..timeline import uses_steady_start
-from ..greens import MovingGreens, read_npz, write_npz
-from ..parameters import Model
-from ..results import force_extrema, track_load_peaks
-from ..solver import contact_forces
-from ..steady import read_steady, remember, steady_state, write_steady
-from ..track_loads import prepare_tables, table_kinds
+from ..plan.timeline import run_time_step, uses_steady_start
+from ..track.greens import MovingGreens, read_npz, write_npz
+from ..model.parameters import Model
+from ..results.dataset import force_extrema, track_load_peaks
+from ..solvers.fast import contact_forces
+from ..solvers.steady import read_steady, remember, steady_state, write_steady
+from ..track.loads import prepare_tables, table_kinds
 from .grid import apply_overrides
 
 __all__ = ["run_one", "point_tables", "Backend", "check_scheduler_address",
@@ -121,7 +121,7 @@ def run_one(model: Model, *, greens: MovingGreens, track_loads=None, tables=None
     """One run of a study: its contact force [N] and wheel-centre positions [m] (and its
     track loads).
 
-    The one place where a study runs the solver (:func:`wheelrail.solver.contact_forces`);
+    The one place where a study runs the solver (:func:`wheelrail.solvers.fast.contact_forces`);
     tests wrap it to count or interrupt runs.
 
     Parameters
@@ -132,7 +132,7 @@ def run_one(model: Model, *, greens: MovingGreens, track_loads=None, tables=None
         Its Green's functions.
     track_loads : TrackLoads, optional
         Also return the loads at these points (a dict, see
-        :func:`wheelrail.track_loads.fast_track_loads`).
+        :func:`wheelrail.track.loads.fast_track_loads`).
     tables : PointTables, optional
         With ``track_loads``: the point tables at the run's time step (:func:`point_tables`).
     """
@@ -142,7 +142,7 @@ def run_one(model: Model, *, greens: MovingGreens, track_loads=None, tables=None
 def point_tables(model: Model, spec, folder, greens: MovingGreens, progress=None):
     """The point tables of the track loads of a run of ``model`` at its time step.
 
-    :func:`wheelrail.track_loads.prepare_tables` with ``greens`` and the cache folder
+    :func:`wheelrail.track.loads.prepare_tables` with ``greens`` and the cache folder
     ``folder`` (read from it, and kept in memory for the next batches of this process).
 
     Parameters
@@ -159,7 +159,8 @@ def point_tables(model: Model, spec, folder, greens: MovingGreens, progress=None
         ``folder`` yet).
     """
     kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
-    return prepare_tables(model, kinds, cache=folder, greens=greens, progress=progress)[1]
+    return prepare_tables(model, kinds, run_time_step(model), cache=folder, greens=greens,
+                          progress=progress)[1]
 
 
 def _load_greens(path: str) -> MovingGreens:

@@ -29,9 +29,10 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import ParameterError
-from ..greens import SCHEMA as GREENS_SCHEMA
-from ..parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
-from ..track_loads import TrackLoads, track_load_spec
+from ..track.greens import SCHEMA as GREENS_SCHEMA
+from ..model.parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
+from ..plan.track_loads import track_load_spec
+from ..track.loads import TrackLoads
 
 __all__ = ["StudyGrid", "make_grid", "vary_keys", "vary_metadata", "apply_overrides",
            "STUDY_SCHEMA", "GRID_DIMS", "MAX_RUNS"]
@@ -125,7 +126,7 @@ class StudyGrid:
         flat's l0 and a length set by ``length_ratio`` depend on it); None otherwise.
     track_loads : TrackLoads or None
         The fixed points of the track whose loads every run reports
-        (:mod:`wheelrail.track_loads`; positions in m, x = 0 at a sleeper), None for none.
+        (:mod:`wheelrail.track.loads`; positions in m, x = 0 at a sleeper), None for none.
         The default points depend on the impact position's bay only, which is the first
         for every position of a study: the same points for every run.
     """
@@ -172,7 +173,7 @@ class StudyGrid:
                                  "wheel.radius is varied")
         if self.track_loads is not None and not isinstance(self.track_loads, TrackLoads):
             raise ParameterError(f"StudyGrid.track_loads = {self.track_loads!r}: None or a "
-                                 f"wheelrail.track_loads.TrackLoads")
+                                 f"wheelrail.track.loads.TrackLoads")
 
     @property
     def vary_keys(self) -> tuple:
@@ -437,7 +438,7 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
         each value is checked against its field's range here.
     track_loads : bool or TrackLoads
         Whether every run also reports the loads on the track: True for the default points
-        (:class:`~wheelrail.track_loads.TrackLoads`), or the points [m] themselves; checked
+        (:class:`~wheelrail.track.loads.TrackLoads`), or the points [m] themselves; checked
         here against the base model (sleepers at whole multiples of L_S).
     """
     if length is not None and length_ratio is not None:

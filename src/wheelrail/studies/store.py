@@ -42,11 +42,11 @@ import numpy as np
 import xarray as xr
 
 from .._version import __version__
-from ..assembly import FORCE_LIMIT_FACTOR
+from ..assembly.assemble import FORCE_LIMIT_FACTOR
 from ..errors import ParameterError
-from ..flats import FlatKind
-from ..parameters import Model
-from ..results import netcdf_encoding
+from ..model.flats import FlatKind
+from ..model.parameters import Model
+from ..results.dataset import netcdf_encoding
 from .grid import _SWEPT, STUDY_SCHEMA, StudyGrid, vary_metadata
 
 __all__ = ["sidecar_path", "read_sidecar", "check_results", "study_checksum",
@@ -69,7 +69,7 @@ TRACK_LOAD_RESULTS = {
 }
 
 #: the static loads of a study with track loads (over its varied dimensions): name ->
-#: (quantity of :func:`wheelrail.track_loads.static_loads`, units, long name); each the
+#: (quantity of :func:`wheelrail.track.loads.static_loads`, units, long name); each the
 #: highest over the study's points of the static value under the preload above the point
 STATIC_LOAD_VARIABLES = {
     "static_pad_force": ("pad_force", "N", "static rail-seat (pad) force under the preload "
@@ -119,7 +119,7 @@ def check_results(max_force, min_force, loss_of_contact, x_max_force,
     loss_of_contact : bool or ndarray of bool
     x_max_force : float or ndarray, m
     force_limit : float or ndarray, N
-        The model's force limit (:data:`wheelrail.assembly.FORCE_LIMIT_FACTOR` times the
+        The model's force limit (:data:`wheelrail.assembly.assemble.FORCE_LIMIT_FACTOR` times the
         preload), broadcast against the others.
     track_loads : sequence of 4 floats or ndarrays, optional
         ``max_pad_force`` [N], ``min_pad_force`` [N], ``max_ballast_force`` [N] and

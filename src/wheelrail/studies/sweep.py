@@ -1,7 +1,7 @@
 """The parameter study itself: :func:`sweep`.
 
 :func:`sweep` validates the arguments and the grid (every varied key and value, every model
-of it, against the :class:`~wheelrail.checks.Limits` of a run), estimates the whole study
+of it, against the :class:`~wheelrail.plan.checks.Limits` of a run), estimates the whole study
 (``_StudyCost``: memory of its bookkeeping, of the Green's-function tables of all its speeds
 and track variants and of its worker processes; its time with its workers) and refuses one
 beyond the limits, all before any heavy work; reads a finished study or the sidecar of an
@@ -9,7 +9,7 @@ interrupted one (``out``, verified: :mod:`wheelrail.studies.store`), groups the 
 ``vary`` by what the track's Green's functions depend on (``_check_grid``: the Track
 section, the time step, duration and positions of the tables), integrates the Green's
 functions of all missing speeds [m/s] of each group once
-(:func:`wheelrail.greens.moving_greens`), splits the missing runs into batches that share
+(:func:`wheelrail.track.greens.moving_greens`), splits the missing runs into batches that share
 one table (``_make_batches``, the slowest speeds first), runs them serially, on a local
 process pool or on a Dask cluster (:mod:`wheelrail.studies.backends`), records every
 finished batch (result arrays, sidecar, progress) and returns, and with ``out`` writes, the
@@ -17,7 +17,7 @@ Dataset (:mod:`wheelrail.studies.store`): forces in N, positions in m, speeds in
 positions as fractions of a bay.
 
 With ``track_loads`` every run also gives the extrema of its loads on the track (pad and
-ballast forces [N], rail bending moment [N m]; :func:`wheelrail.track_loads.
+ballast forces [N], rail bending moment [N m]; :func:`wheelrail.track.loads.
 fast_track_loads`, the post-process of :func:`wheelrail.simulate`): before the runs, the raw
 point tables of each track variant are put into the cache folder (one integration per
 variant where they are not cached yet; with ``cache=False`` a temporary folder of the
@@ -38,15 +38,16 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..assembly import compile_note
-from ..checks import Limits, check_model, estimate, sized_window
+from ..assembly.assemble import compile_note
+from ..plan.checks import Limits, check_model, estimate, sized_window
 from ..core.jit import in_disk_cache
 from ..core.stepping import run_fast
-from ..timeline import run_time_step
+from ..plan.timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
-from ..greens import cache_dir, greens_key, moving_greens, table_memory
-from ..parameters import Model
-from ..track_loads import check_track_loads, points_memory, static_loads
+from ..track.greens import cache_dir, greens_key, moving_greens, table_memory
+from ..model.parameters import Model
+from ..plan.track_loads import check_track_loads
+from ..track.loads import points_memory, static_loads
 from .backends import (_WORKER_GREENS_MAX, Backend, _cpu_count, _greens_folder, _PoolStarter,
                        _process_alive, _remove_folder, _remove_stale_folders, _run_dask,
                        _run_processes, _run_serial, check_scheduler_address, connect,
@@ -79,13 +80,13 @@ _SECONDS_PER_RUN = 1e-3
 #: without, the point tables of each speed included; the kernel estimate is about 4 times
 #: the kernel's time)
 _TRACK_LOADS_COST = 2.0
-#: point tables a process keeps (:data:`wheelrail.track_loads._MEMO_SIZE`)
+#: point tables a process keeps (:data:`wheelrail.track.loads._MEMO_SIZE`)
 _POINT_TABLES_KEPT = 4
 
 
 def _greens_signature(m: Model) -> str:
     """What the moving Green's functions of ``m`` depend on, but the speed (one integration
-    gives every speed): the key of :func:`wheelrail.greens.greens_key` at speed 0."""
+    gives every speed): the key of :func:`wheelrail.track.greens.greens_key` at speed 0."""
     r = m.run
     return json.dumps(greens_key(m.track, 0.0, r.time_step, r.greens_duration, r.n_positions),
                       sort_keys=True)
@@ -113,7 +114,7 @@ class _StudyCost:
     n_groups, n_tables : int
         Green's-function integrations (track variants) and tables (speeds x variants).
     run_memory : float, bytes
-        Largest memory of one run (:func:`wheelrail.checks.estimate`).
+        Largest memory of one run (:func:`wheelrail.plan.checks.estimate`).
     tables_memory : float, bytes
         All tables together (the study's process holds them all).
     table_max : float, bytes
@@ -226,7 +227,7 @@ def _check_grid(grid: StudyGrid, model: Model, limits: Limits):
 
 
 def _check_loads_at(grid: StudyGrid, model: Model, abc, vidx, limits: Limits) -> None:
-    """:func:`wheelrail.track_loads.check_track_loads` of the runs (flat a, depth b, speed c)
+    """:func:`wheelrail.plan.track_loads.check_track_loads` of the runs (flat a, depth b, speed c)
     of a variant at its first and last impact position (the stretch the runs cover moves
     with it)."""
     order = np.argsort(grid.positions)
@@ -237,14 +238,14 @@ def _check_loads_at(grid: StudyGrid, model: Model, abc, vidx, limits: Limits) ->
 
 def _points_memory(model: Model, spec) -> float:
     """Memory [bytes] of the track loads' point tables in one worker process
-    (:func:`wheelrail.track_loads.points_memory`, ``_POINT_TABLES_KEPT`` kept at once)."""
+    (:func:`wheelrail.track.loads.points_memory`, ``_POINT_TABLES_KEPT`` kept at once)."""
     return points_memory(model, spec, kept=_POINT_TABLES_KEPT)
 
 
 def _static_loads(grid: StudyGrid, model: Model) -> dict:
     """The static loads of a study with track loads over its varied dimensions: for each of
     :data:`~wheelrail.studies.store.STATIC_LOAD_VARIABLES` the highest over the points of
-    :func:`wheelrail.track_loads.static_loads` [N, N m] of each variant."""
+    :func:`wheelrail.track.loads.static_loads` [N, N m] of each variant."""
     shape = grid.shape[4:]
     out = {name: np.empty(shape) for name in STATIC_LOAD_VARIABLES}
     for vidx in grid.variant_indices():
@@ -257,7 +258,7 @@ def _static_loads(grid: StudyGrid, model: Model) -> dict:
 
 def _points_folder(cache):
     """Where the study's raw point tables go: the cache folder (``cache`` True: the user's,
-    :func:`wheelrail.greens.cache_dir`; a path), or None for a temporary folder."""
+    :func:`wheelrail.track.greens.cache_dir`; a path), or None for a temporary folder."""
     if cache is False or cache is None:
         return None
     return str(cache_dir() if cache is True else Path(cache))
@@ -477,15 +478,15 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         that is an error, before any work).  A damaged copy of this same study is always
         recomputed and replaced (with a warning).
     limits : Limits, optional
-        How much one run (:func:`wheelrail.checks.check_model`) and the whole study may
+        How much one run (:func:`wheelrail.plan.checks.check_model`) and the whole study may
         take (``study_memory``: this process, the tables of all speeds and track variants,
         the local workers; ``study_seconds``: the estimated wall-clock time); default
-        :class:`~wheelrail.checks.Limits`.
+        :class:`~wheelrail.plan.checks.Limits`.
     progress : bool or callable
         True: a progress bar on stderr; a callable is called as ``progress(done, total)``
         after every finished batch.
     cache : bool or path
-        Green's function cache (see :func:`wheelrail.greens.moving_greens`); with
+        Green's function cache (see :func:`wheelrail.track.greens.moving_greens`); with
         ``track_loads`` also of the raw point tables (``points-*.npz``; with False a
         temporary folder of the study's, removed when it ends).
     track_loads : bool or TrackLoads
@@ -493,8 +494,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         :func:`wheelrail.simulate` with ``track_loads``, whose numbers they are): True for
         the default points (the sleepers at x = -L_S, 0, L_S, 2 L_S around the impact bay
         and the rail above them and at their midspans), or a
-        :class:`~wheelrail.track_loads.TrackLoads` naming them [m]; every model of the grid
-        is checked for them (:func:`wheelrail.track_loads.check_track_loads`) before any
+        :class:`~wheelrail.track.loads.TrackLoads` naming them [m]; every model of the grid
+        is checked for them (:func:`wheelrail.plan.track_loads.check_track_loads`) before any
         work.  A study with track loads takes about 2.5 to 3.5 times as long as one without
         (the point tables of every speed and each run's loads), and a further
         Green's-function integration per track variant where the point tables are not
@@ -549,7 +550,7 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         raise ParameterError(f"workers = {workers!r} must be an integer >= 1")
     limits = Limits() if limits is None else limits
     if not isinstance(limits, Limits):
-        raise ParameterError(f"limits must be a wheelrail.checks.Limits, got "
+        raise ParameterError(f"limits must be a wheelrail.plan.checks.Limits, got "
                              f"{type(limits).__name__}")
     if not isinstance(overwrite, bool):
         raise ParameterError(f"overwrite = {overwrite!r} must be True or False")

@@ -1,0 +1,303 @@
+"""The fast solver: time stepping of the Green's-function model (paper eqs 16-20).
+
+:func:`simulate` checks the model (:func:`wheelrail.plan.checks.check_model`), loads or computes
+the track's moving Green's functions (:mod:`wheelrail.track.greens`) and, for the steady start,
+the periodic steady state of the round wheel (:mod:`wheelrail.solvers.steady`), builds the kernel
+records (:func:`wheelrail.assembly.assemble.assemble_fast`,
+:func:`wheelrail.solvers.steady.assemble_steady`), calls the numba kernel
+:func:`wheelrail.core.stepping.run_fast`, fills the stretch it did not step from the steady
+state and labels the result as an xarray Dataset (:mod:`wheelrail.results.dataset`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from ..assembly.assemble import assemble_fast, compile_note
+from ..plan.checks import Limits, check_model, sized_window, raise_for_status
+from ..errors import ParameterError
+from ..plan.timeline import run_time_step, uses_steady_start
+from ..core.jit import ensure_compiled
+from ..core.stepping import run_fast
+from ..track.greens import MovingGreens, moving_greens
+from ..model.parameters import Model
+from ..results.dataset import add_track_loads, make_dataset
+from ..plan.track_loads import track_load_spec
+from ..track.loads import fast_track_loads, prepare_tables, static_loads, table_kinds
+from .steady import SteadyState, assemble_steady, fill_steady, round_model, steady_state
+
+__all__ = ["simulate", "prepare_greens", "prepare_steady", "start_attrs", "contact_forces"]
+
+
+def prepare_greens(model: Model, cache=True, progress=None) -> MovingGreens:
+    """Moving Green's functions for the model's track and speed (cached on disk).
+
+    Parameters
+    ----------
+    model : Model
+    cache : bool or path
+        See :func:`wheelrail.track.greens.moving_greens`.
+    progress : callable, optional
+        ``progress(done, total)`` while computing.
+    """
+    r = model.run
+    return moving_greens(model.track, [r.speed], r.time_step, r.greens_duration, r.n_positions,
+                         cache=cache, progress=progress, sample_dts=[run_time_step(model)])[0]
+
+
+def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True) -> SteadyState:
+    """The periodic steady state of the model's round wheel (cached, :mod:`wheelrail.solvers.steady`).
+
+    Parameters
+    ----------
+    model : Model
+        Its round wheel (flats and irregularities left out) with the steady start (the
+        steady state's time step, :func:`wheelrail.plan.timeline.run_time_step`).
+    greens : MovingGreens, optional
+        The Green's functions at that step (default :func:`prepare_greens`).
+    cache : bool or path
+        See :func:`wheelrail.track.greens.moving_greens`.
+    """
+    model = round_model(model)
+    if greens is None:
+        greens = prepare_greens(model, cache=cache)
+    return steady_state(model, greens, cache=cache)
+
+
+def start_attrs(model: Model, steady: SteadyState | None, note: str = "") -> dict:
+    """The attributes that say how a run of ``model`` started (``start``, ``time_step``, ...).
+
+    Parameters
+    ----------
+    model : Model
+    steady : SteadyState or None
+        The steady state it started from (None: static equilibrium).
+    note : str
+        Why the static start was used although the steady one was asked for.
+    """
+    attrs = dict(start="steady" if steady is not None else "static",
+                 time_step=float(run_time_step(model)) if steady is not None
+                 else float(model.run.time_step))
+    if steady is not None:
+        attrs.update(steady.attrs())
+        attrs["time_step_note"] = (
+            f"the steady start steps at dt = L_S / (v N) = {steady.dt:.10g} s "
+            f"(N = {steady.steps_per_bay} steps per sleeper bay), the largest step not above "
+            f"Run.time_step = {model.run.time_step:g} s that makes a bay a whole number of steps")
+    if note:
+        attrs["start_note"] = note
+    return attrs
+
+
+def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=True,
+             greens: MovingGreens | None = None, roughness=None, progress=None,
+             limits: Limits | None = None, steady: SteadyState | None = None,
+             track_loads=False):
+    """Run one simulation of the fast model.
+
+    Parameters
+    ----------
+    model : Model, optional
+        The model; default the paper's Figure 7(a) case.
+    spring_forces : bool
+        Also return the force in each contact spring, ``spring_force`` (time, x_prime) [N].
+    cache : bool or path
+        Green's function cache (see :func:`wheelrail.track.greens.moving_greens`).
+    greens : MovingGreens, optional
+        Precomputed track Green's functions (:func:`prepare_greens`); they must have been
+        computed for this model's track, speed, time step (the run's,
+        :func:`wheelrail.plan.timeline.run_time_step`), duration and positions (ParameterError
+        otherwise).
+    roughness : tuple (x0, dx, values), optional
+        Combined roughness r [m] sampled at track positions x0 + i dx [m] (positive for an
+        asperity on the rail), linear in between; added to the roughness the model's
+        ``irregularities`` describe (:mod:`wheelrail.model.irregularities`).
+    progress : callable, optional
+        ``progress(done, total)`` while Green's functions are computed.
+    limits : Limits, optional
+        Memory [bytes] and time [s] one run may take; a model that needs more is refused
+        before any work (:func:`wheelrail.plan.checks.check_resources`).  Default
+        :class:`~wheelrail.plan.checks.Limits`.
+    steady : SteadyState, optional
+        The steady state to start from (:func:`prepare_steady`; default: remembered with
+        ``greens``, cached or computed).  Only with the steady start.
+    track_loads : bool or TrackLoads
+        Also return the loads on the track (:mod:`wheelrail.track.loads`): True for the
+        default points (the four sleepers nearest the impact, the rail above them and at
+        the midspans between them), or a :class:`~wheelrail.track.loads.TrackLoads` that
+        names them.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``time`` [s]: ``x``, ``contact_force``, ``wheel_displacement``,
+        ``rail_displacement``, ``contact_length`` (and ``spring_force``); the model's
+        parameters, ``x_impact``, the static force and wheel position and the timings in
+        ``attrs`` (:func:`wheelrail.results.dataset.make_dataset`): ``wall_time_s`` is the time
+        stepping alone; the first run in a process also has ``compile_time_s``, numba
+        compiling the kernel (or loading it from its disk cache) before the clock starts.
+        How it started: ``start`` ("steady" or "static"), ``time_step`` [s] (the step the
+        run took), with the steady start ``steady_*`` (:meth:`SteadyState.attrs`: steps
+        per bay, tolerance, residual, mean force, computing time ``steady_time_s``) and
+        ``stepped_steps`` (the steps the kernel computed; the rest is the periodic
+        solution), and ``start_note`` where the static start replaced the steady one.
+        With ``track_loads``: ``pad_force``, ``ballast_force`` [N] and
+        ``sleeper_displacement`` [m] over (time, sleeper) with the coordinate
+        ``sleeper_x`` [m], ``bending_moment`` [N m] and ``shear_force`` [N] over
+        (time, rail_point) with ``rail_point_x`` [m], the static values ``static_*`` of
+        each point, and ``track_loads_time_s`` (their post-process).
+
+    Raises
+    ------
+    ParameterError
+        A parameter or the time step is outside its valid range (before any heavy work), or
+        ``greens`` belongs to another model.
+    NumericalInstabilityError
+        The time stepping diverged.
+    """
+    if model is None:
+        model = Model()
+    elif not isinstance(model, Model):
+        raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
+    model = sized_window(model)
+    check_model(model, limits, solver="fast", spring_forces=spring_forces)
+    spec = track_load_spec(track_loads, model, limits=limits)
+    if spec is not None:
+        kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
+    t0 = time.perf_counter()
+    tables = None
+    if spec is not None:
+        start_model = _start_model(model, roughness)[0]
+        greens, tables = prepare_tables(start_model, kinds, run_time_step(start_model),
+                                        cache=cache, progress=progress, greens=greens)
+    elif greens is None:
+        greens = prepare_greens(_start_model(model, roughness)[0], cache=cache,
+                                progress=progress)
+    greens_time = time.perf_counter() - t0
+    r = _run(model, greens, steady, cache, roughness, spring_forces, True)
+    asm, out = r.asm, r.asm.out
+    loads = None
+    if spec is not None:
+        t1 = time.perf_counter()
+        loads = fast_track_loads(r.model, asm.x, out.force, tables, spec, steady=r.steady,
+                                 first=asm.first, n_done=r.step)
+        loads_time = time.perf_counter() - t1
+    ds = make_dataset(r.model, asm.x, asm.run.dt, out.force, out.xi_wheel, out.xi_rail,
+                      out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
+                      greens_time=greens_time, wall_time=r.wall, x_impact=asm.run.x_impact,
+                      static_wheel=float(out.xi_wheel0[0]), compile_time=r.compile_time,
+                      contact_area=out.contact_area, peak_pressure=out.peak_pressure,
+                      roughness=asm.roughness)
+    ds.attrs.update(start_attrs(r.model, r.steady, r.note))
+    if r.steady is not None:
+        ds.attrs["stepped_steps"] = int(r.step)
+    if loads is not None:
+        ds = add_track_loads(ds, loads, static_loads(r.model, spec))
+        ds.attrs["track_loads_time_s"] = float(loads_time)
+    return ds
+
+
+
+def _start_model(model: Model, roughness):
+    """``model`` with the start it gets (an explicit roughness table has no steady state),
+    whether that is the steady one, and the note why not."""
+    use_steady, note = uses_steady_start(model)
+    if roughness is not None and use_steady:
+        use_steady, note = False, ("an explicit roughness table (roughness=) is not periodic "
+                                   "over a sleeper bay: the run starts from static equilibrium "
+                                   "run_in before the impact position")
+        model = model.replace(start="static")
+    return model, use_steady, note
+
+
+@dataclass
+class _Run:
+    model: Model
+    asm: object
+    steady: SteadyState | None
+    note: str
+    step: int
+    wall: float
+    compile_time: float
+
+
+def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_forces,
+         compile_first: bool) -> _Run:
+    """Assemble, step and fill one run of a checked model: what :func:`simulate` and
+    :func:`contact_forces` share."""
+    model, use_steady, note = _start_model(model, roughness)
+    if use_steady:
+        if steady is None:
+            steady = steady_state(model, greens, cache=cache)
+        asm = assemble_steady(model, greens, steady, spring_forces=spring_forces)
+    else:
+        steady = None
+        asm = assemble_fast(model, greens, roughness=roughness, spring_forces=spring_forces)
+    args = asm.kernel_args()
+    compile_time = 0.0
+    if compile_first or not getattr(run_fast, "overloads", True):
+        # numba: compiled before the clock
+        compile_time = ensure_compiled(run_fast, args, compile_note)
+    t1 = time.perf_counter()
+    status, step = run_fast(*args) if asm.run.n_steps > 0 else (0, 0)
+    wall = time.perf_counter() - t1
+    raise_for_status(status, step, asm.x[asm.first:], asm.run.dt, asm.run.force_limit,
+                     model.contact, asm.geometry, "time stepping", roughness=asm.roughness,
+                     preload=float(model.wheel.preload))
+    if steady is not None:
+        fill_steady(asm, steady, step)
+    return _Run(model, asm, steady, note, int(step), wall, compile_time)
+
+
+def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=None,
+                   tables=None):
+    """The contact force histories of several runs that share one table of Green's functions.
+
+    What a parameter study needs of each run (:mod:`wheelrail.studies`), without a labelled
+    Dataset per run: every model is checked (:func:`wheelrail.plan.checks.check_model`), the
+    steady state is looked up once per wheel and contact (and computed once per table,
+    :func:`wheelrail.solvers.steady.steady_state`), the kernel is compiled once.
+
+    Parameters
+    ----------
+    models : iterable of Model
+        Runs whose Green's functions are ``greens``.
+    greens : MovingGreens
+    cache : bool or path
+        Where steady states are cached on disk (default: only in memory).
+    track_loads : TrackLoads, optional
+        Also yield the loads at these fixed points (:func:`wheelrail.track.loads.
+        fast_track_loads`, the same post-process as :func:`simulate`'s).
+    tables : PointTables, optional
+        With ``track_loads``: the point tables at the runs' time step
+        (:func:`wheelrail.track.loads.prepare_tables`).
+
+    Yields
+    ------
+    force : ndarray (n_steps,), N
+        Contact force of a run, in the order of ``models``.
+    x : ndarray (n_steps,), m
+        Its wheel-centre positions.
+    loads : dict
+        Only with ``track_loads``: the loads over (time, point) [their units] and the
+        points ``sleeper_x``, ``rail_point_x`` [m] (:func:`~wheelrail.track.loads.
+        fast_track_loads`).
+    """
+    if track_loads is not None and tables is None:
+        raise ParameterError("contact_forces(track_loads=...) needs the point tables "
+                             "(tables=, wheelrail.track.loads.prepare_tables)")
+    states = {}
+    for model in models:
+        check_model(model, solver="fast")
+        key = (model.wheel, model.contact)
+        steady = states.get(key)
+        r = _run(model, greens, steady, cache, None, False, False)
+        if r.steady is not None:
+            states[key] = r.steady
+        if track_loads is None:
+            yield r.asm.out.force, r.asm.x
+            continue
+        loads = fast_track_loads(r.model, r.asm.x, r.asm.out.force, tables, track_loads,
+                                 steady=r.steady, first=r.asm.first, n_done=r.step)
+        yield r.asm.out.force, r.asm.x, loads

@@ -1,0 +1,118 @@
+"""Cross-method verification: the fast solver against the direct time integration.
+
+:func:`verify` runs :func:`wheelrail.solvers.fast.simulate` and
+:func:`wheelrail.solvers.direct.simulate_direct` on the same model (both sample the same time grid)
+and compares their contact forces.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..model.parameters import Model
+
+__all__ = ["verify", "compare", "IMPACT_WINDOW_BEFORE"]
+
+#: the impact window starts this far [m] before the impact position and runs to the end
+IMPACT_WINDOW_BEFORE = 0.05
+
+
+def compare(fast, direct) -> dict:
+    """Compare two result Datasets of the same model on the same time grid.
+
+    Parameters
+    ----------
+    fast, direct : xarray.Dataset
+        Results of :func:`wheelrail.solvers.fast.simulate` and
+        :func:`wheelrail.solvers.direct.simulate_direct`.
+
+    Returns
+    -------
+    dict
+        See :func:`verify`.
+    """
+    Ff = fast["contact_force"].values
+    Fd = direct["contact_force"].values
+    if Ff.shape != Fd.shape or not np.allclose(fast["x"].values, direct["x"].values,
+                                                rtol=0.0, atol=1e-9):
+        raise ParameterError("the two results are not on the same time grid")
+    t = fast["time"].values
+    x = fast["x"].values
+    x_impact = float(fast.attrs["x_impact"])
+    window = x >= x_impact - IMPACT_WINDOW_BEFORE
+    i_f, i_d = int(np.argmax(Ff)), int(np.argmax(Fd))
+    peak_f, peak_d = float(Ff[i_f]), float(Fd[i_d])
+    min_f, min_d = float(Ff.min()), float(Fd.min())
+    diff = Ff[window] - Fd[window]
+    rms = float(np.sqrt(np.mean(diff ** 2)))
+    return dict(
+        speed_kmh=float(fast.attrs["run_speed"] * 3.6),
+        flat=str(fast.attrs["flat_kind"]),
+        impact_position=float(fast.attrs["run_impact_position"]),
+        max_force_fast_kN=peak_f / 1e3,
+        max_force_direct_kN=peak_d / 1e3,
+        max_force_diff_kN=(peak_f - peak_d) / 1e3,
+        max_force_diff_pct=100.0 * (peak_f - peak_d) / peak_f,
+        min_force_fast_kN=min_f / 1e3,
+        min_force_direct_kN=min_d / 1e3,
+        min_force_diff_kN=(min_f - min_d) / 1e3,
+        min_force_diff_pct=100.0 * (min_f - min_d) / peak_f,
+        t_max_fast_s=float(t[i_f]),
+        t_max_direct_s=float(t[i_d]),
+        x_max_fast_m=float(x[i_f]),
+        x_max_direct_m=float(x[i_d]),
+        rms_diff_kN=rms / 1e3,
+        rms_diff_pct=100.0 * rms / peak_f,
+        max_abs_diff_kN=float(np.max(np.abs(diff))) / 1e3,
+        window_start_m=x_impact - IMPACT_WINDOW_BEFORE,
+        window_end_m=float(x[-1]),
+        wall_time_fast_s=float(fast.attrs["wall_time_s"]),
+        greens_time_fast_s=float(fast.attrs["greens_time_s"]),
+        wall_time_direct_s=float(direct.attrs["wall_time_s"]),
+    )
+
+
+def verify(model: Model | None = None, *, cache=True, progress=None, limits=None) -> dict:
+    """Run the fast and the direct solver on one case and compare the contact forces.
+
+    The impact window, over which the RMS difference is taken, runs from
+    ``x_impact - 0.05 m`` (``x_impact = Run.impact_position * L_S``, the wheel-centre
+    position at which the flat's centre is at the bottom) to the end of the run
+    (``x_impact + Run.run_out``).  Percentages are relative to the fast solver's peak force.
+
+    Parameters
+    ----------
+    model : Model, optional
+        The case; default the paper's Figure 7(a) case.
+    cache : bool or path
+        Green's function cache of the fast solver.
+    progress : callable, optional
+        ``progress(done, total)`` while Green's functions are computed.
+    limits : wheelrail.plan.checks.Limits, optional
+        Memory [bytes] and time [s] one run of each solver may take; a model that needs more
+        is refused before any work (:func:`wheelrail.plan.checks.check_resources`).
+
+    Returns
+    -------
+    dict
+        ``max_force_{fast,direct}_kN``, ``max_force_diff_kN`` (fast - direct),
+        ``max_force_diff_pct``; the same for ``min_force``; ``t_max_{fast,direct}_s`` [s] and
+        ``x_max_{fast,direct}_m`` [m], time and wheel-centre position of each peak;
+        ``rms_diff_kN`` and ``rms_diff_pct``, the RMS of F_fast - F_direct over the impact
+        window; ``max_abs_diff_kN`` there; ``window_start_m``, ``window_end_m`` [m];
+        the case (``speed_kmh``, ``flat``, ``impact_position``) and the solvers' wall times
+        [s].
+    """
+    from ..plan.checks import check_resources, check_track_length
+    from .direct import simulate_direct
+    from .fast import simulate
+
+    model = Model() if model is None else model
+    if not isinstance(model, Model):
+        raise TypeError(f"verify() takes a wheelrail.Model, got {type(model).__name__}")
+    check_track_length(model, "direct")            # the direct solver's own checks, before
+    check_resources(model, limits, solver="direct")  # the fast run (which checks the rest)
+    fast = simulate(model, cache=cache, progress=progress, limits=limits)
+    direct = simulate_direct(model, limits=limits)
+    return compare(fast, direct)

@@ -1,0 +1,774 @@
+"""Moving Green's functions of the track, tabulated over a sleeper bay, and their cache.
+
+For an impulse on the rail at x0 at t = 0, the moving Green's function g_R,v^x0(t) is the
+rail displacement at the point x0 + v t that moves away from the excitation at train speed v
+(paper section 3.1, eq. 18).  Because the rail is discretely supported it depends on where
+x0 lies in a sleeper bay; it is tabulated at ``n_positions`` equally spaced x0 in the middle
+bay of the model and interpolated linearly (periodically) in between.
+
+Computation: the impulse is the initial velocity M^-1 N(x0) of the finite-element track
+(:mod:`wheelrail.track.fe`), integrated in time with the Newmark average-acceleration scheme
+(unconditionally stable, no numerical damping), all x0 at once as columns of one banded
+solve (:func:`wheelrail.core.newmark.newmark_step`).  The nodal field does not depend on the speed, so any number of speeds are read out of
+one integration, at x0 + v t with the element shape functions.
+
+Each speed may be sampled at its own interval ``dt_s <= dt`` (``sample_dts``; the steady
+start of :mod:`wheelrail.solvers.steady` needs a whole number of steps per sleeper bay, which makes
+the step differ from speed to speed): a sample at t = j dt_s inside the Newmark step
+[t_k, t_k + dt] is read from the displacement that the average-acceleration scheme implies
+within the step, u(t_k + tau) = u_k + u'_k tau + (u''_k + u''_{k+1}) tau^2 / 4 (constant
+acceleration (u''_k + u''_{k+1}) / 2 over the step; u(t_k + dt) = u_{k+1} exactly).  A speed
+sampled at the integration step itself (``dt_s == dt``) is read exactly at its samples.
+
+Near field: within about a millisecond of the impulse the response is local to the beam
+element that carries the load and varies strongly with the load's position inside it; a
+linear interpolation between 4 positions per element there leaves a force ripple at the
+position-passing frequency (about 180 N for a round wheel at 50 km/h).  The first
+``NEAR_DURATION`` of every function is therefore tabulated at ``NEAR_REFINEMENT`` times as
+many positions (``g_near``), computed in the same integration; the coarse positions are a
+subset of the fine ones.
+
+Tables are cached on disk as ``.npz`` files (never unpickled), keyed by a hash of every
+parameter that affects them; each file holds its own key and a checksum of its data, and a
+file that does not match is recomputed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import warnings
+from dataclasses import asdict, dataclass, replace
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+
+from ..core.newmark import newmark_step
+from ..errors import NumericalInstabilityError, ParameterError, WheelrailWarning
+from ..model.parameters import Track
+from .fe import TrackModel, bay_waves, shape_functions
+
+__all__ = ["MovingGreens", "compute_moving_greens", "compute_tables", "moving_greens", "cache_dir", "SCHEMA",
+           "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz", "greens_key",
+           "check_reach", "check_ends", "end_return", "END_BAND", "MAX_END_RETURN", "table_memory", "key_hash", "save_checked", "load_checked"]
+
+#: bump when the computation changes, so that old cache files are not used
+SCHEMA = 2
+#: length [s] of the finely tabulated near field of each Green's function
+NEAR_DURATION = 2e-3
+#: excitation positions of the near-field table per position of the main table
+NEAR_REFINEMENT = 4
+#: frequency band [Hz] (and its number of points, evenly spaced) over which
+#: :func:`end_return` averages the waves reflected at the rail ends: the band of a wheel's
+#: impacts on the rail (P2 to above the pinned-pinned resonance)
+END_BAND = (50.0, 2000.0, 100)
+#: largest mean amplitude of the reflected waves that a track model may return into its
+#: Green's functions (:func:`check_ends`).  Calibrated with ``wheelrail verify --flat none
+#: --speed 138 --start static`` at 70 bays (fast against direct, peak): pad damping 16 kN s/m
+#: (the paper's) 0.012, +0.057 %; 10 kN s/m 0.048, +0.088 %; 8 kN s/m 0.078, +0.22 %;
+#: 5 kN s/m 0.17, +0.66 % (at 110 bays -0.072 %, 145 bays +0.056 %); the tolerance is 0.12 %
+MAX_END_RETURN = 0.05
+
+
+@dataclass(frozen=True, eq=False)
+class MovingGreens:
+    """A table of moving Green's functions for one speed.
+
+    Compared and hashed by identity (it holds arrays); :attr:`key` says what it was computed
+    for, and :meth:`check_for` compares that with a model.
+
+    Attributes
+    ----------
+    speed : float, m/s
+    dt : float, s
+        Sampling interval; g[:, m] is the value at t = m dt.
+    x0 : ndarray, shape (n_positions,), m
+        Excitation positions within the bay, measured from a sleeper.
+    g : ndarray, shape (n_positions, n_samples), m/(N s)
+        Rail displacement at x0 + v t per unit impulse at x0.
+    sleeper_spacing : float, m
+    interior : ndarray, shape (n_interior,), m/N
+        Element-interior compliance sampled over one element (periodic with l_e), added to the
+        rail displacement at the contact point under the current force.
+    element_length : float, m
+    g_near : ndarray, shape (n_positions * NEAR_REFINEMENT, n_near + 1), m/(N s)
+        The first n_near + 1 samples of the same functions at the finer positions
+        x0_near[k] = k L_S / (n_positions NEAR_REFINEMENT) (every NEAR_REFINEMENT-th of
+        them is a position of ``x0``).
+    key : dict
+        What the table was computed for: the schema, the track's parameters, speed [m/s],
+        dt [s], duration [s], n_positions and the near-field settings (:func:`greens_key`),
+        and the Newmark step ``integration_dt`` [s] where it differs from ``dt``.
+    """
+
+    speed: float
+    dt: float
+    x0: np.ndarray
+    g: np.ndarray
+    sleeper_spacing: float
+    interior: np.ndarray
+    element_length: float
+    g_near: np.ndarray
+    key: dict
+
+    def check_for(self, track: Track, speed: float, dt: float, duration: float,
+                  n_positions: int, integration_dt: float | None = None) -> None:
+        """Raise ParameterError unless the table was computed for this track and settings.
+
+        Parameters
+        ----------
+        track : Track
+        speed : float, m/s
+        dt : float, s
+            Sampling interval of the table.
+        duration : float, s
+        n_positions : int
+        integration_dt : float, s, optional
+            Step of the Newmark integration (default ``dt``).
+        """
+        want = greens_key(track, speed, dt, duration, n_positions, integration_dt)
+        if self.key == want:
+            return
+        got_track = self.key.get("track") or {}
+        diff = [f"track.{f} {got_track.get(f)!r} (the model's: {v!r})"
+                for f, v in want["track"].items() if got_track.get(f) != v]
+        diff += [f"{name} {self.key.get(name)!r} (the model's: {v!r})"
+                 for name, v in want.items() if name != "track" and self.key.get(name) != v]
+        diff += [f"{name} {v!r} (the model's: none)" for name, v in self.key.items()
+                 if name not in want]
+        raise ParameterError(
+            f"the Green's functions passed in (greens=) were computed for another model: "
+            f"{'; '.join(diff)}; compute them for this model "
+            f"(wheelrail.solvers.fast.prepare_greens(model)) or leave greens= out")
+
+    @property
+    def t(self):
+        """Sample times [s], shape (n_samples,)."""
+        return np.arange(self.g.shape[1]) * self.dt
+
+    def at(self, x0: float) -> np.ndarray:
+        """Interpolated g_R,v^x0(t) [m/(N s)] for an excitation at ``x0`` [m] (any x0, periodic)."""
+        n = len(self.x0)
+        s = (x0 / self.sleeper_spacing) % 1.0 * n
+        i = int(np.floor(s)) % n
+        a = s - np.floor(s)
+        return (1 - a) * self.g[i] + a * self.g[(i + 1) % n]
+
+
+def cache_dir() -> Path:
+    """Cache folder: ``$WHEELRAIL_CACHE``, else ``~/.cache/wheelrail``."""
+    env = os.environ.get("WHEELRAIL_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "wheelrail"
+
+
+def _bays_needed(track: Track, speed: float, duration: float) -> int:
+    """Fewest bays n with (n // 2 + 1) L + v T <= (n - 5) L (see :func:`check_reach`) whose
+    rail ends return at most MAX_END_RETURN (see :func:`check_ends`); 1001 if none of the
+    valid 13 .. 1000 does."""
+    n = 13
+    while (n // 2 + 1) * track.sleeper_spacing + speed * duration > (n - 5) * track.sleeper_spacing:
+        n += 1
+    while n <= 1000 and end_return(track, speed, duration, n) > MAX_END_RETURN:
+        n += 1
+    return n
+
+
+@lru_cache(maxsize=64)
+def _end_waves(track: Track):
+    """Decay [Np/bay] and group velocity [m/s] of the least attenuated wave over END_BAND."""
+    f = np.linspace(*END_BAND)
+    decay, phase = bay_waves(track, f)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cg = track.sleeper_spacing * np.abs(np.gradient(2 * np.pi * f, phase))
+    return decay, np.where(np.isfinite(cg), cg, np.inf)
+
+
+def end_return(track: Track, speed: float, duration: float, n_bays: int | None = None) -> float:
+    """Mean amplitude [-] of the waves that the free rail ends reflect back into the
+    Green's functions, relative to the waves sent out.
+
+    An impulse in the middle bay sends waves to both ends; the one towards the end the
+    moving load approaches comes back after d = n_bays - 1 - v T / L_S bays there and back.
+    Over the frequencies of END_BAND, the least attenuated Floquet wave of the track
+    (:func:`wheelrail.track.fe.bay_waves`: decay alpha per bay, group velocity c_g) returns
+    with exp(-alpha d) of its amplitude if it arrives within the Green's functions'
+    duration (d L_S / c_g <= T), with nothing otherwise; this is the mean over the band.
+    The free end reflects a bending wave fully, so this is the part of a table that the
+    infinite track it stands for does not have.
+
+    Parameters
+    ----------
+    track : Track
+    speed : float, m/s
+    duration : float, s
+        Length of the Green's functions.
+    n_bays : int, optional
+        Model length [bays] (default ``track.n_bays``).
+    """
+    n = track.n_bays if n_bays is None else n_bays
+    decay, cg = _end_waves(replace(track, n_bays=70))       # the waves do not depend on it
+    L = track.sleeper_spacing
+    d = max(n - 1 - speed * duration / L, 1.0)
+    return float(np.mean(np.where(d * L <= cg * duration, np.exp(-decay * d), 0.0)))
+
+
+def check_ends(track: Track, speed: float, duration: float) -> None:
+    """Raise ParameterError if the track model is too short for its damping.
+
+    Waves reflected at the free rail ends come back into the moving Green's functions, and
+    since every tabulated impulse sits in the same middle bay the fast solver adds them up
+    (a lightly damped track of 70 bays: +0.66 % in the peak force against the direct
+    solver).  Refused when their mean amplitude (:func:`end_return`) exceeds
+    MAX_END_RETURN; the message gives the number of bays that suffices.
+
+    Parameters
+    ----------
+    track : Track
+    speed : float, m/s
+    duration : float, s
+        Length of the Green's functions.
+    """
+    got = end_return(track, speed, duration)
+    if got <= MAX_END_RETURN:
+        return
+    need = _bays_needed(track, speed, duration)
+    decay = float(np.median(_end_waves(replace(track, n_bays=70))[0]))
+    undamped = ("the track has no damping (Track.pad_damping = 0 N s/m, Track.ballast_damping "
+                "= 0 N s/m): " if track.pad_damping == 0 and track.ballast_damping == 0 else "")
+    what = (f"{undamped}Track.n_bays = {track.n_bays!r} is too few for this track's damping: "
+            f"the waves "
+            f"reflected at the free rail ends come back into the Green's functions with "
+            f"{got:.2g} of their amplitude (mean over {END_BAND[0]:g}-{END_BAND[1]:g} Hz, at "
+            f"most {MAX_END_RETURN:g} is accepted; they decay by only {decay:.3g} Np per bay)")
+    if need > 1000:
+        raise ParameterError(
+            f"{what}, and no model of up to 1000 bays is long enough; add damping "
+            f"(Track.pad_damping, Track.ballast_damping) or shorten the Green's functions "
+            f"(Run.greens_duration)")
+    raise ParameterError(
+        f"{what}; use at least {need} bays (Track.n_bays, --set track.n_bays={need}) or "
+        f"shorter Green's functions (Run.greens_duration)")
+
+
+def check_reach(track: Track, speed: float, duration: float) -> None:
+    """Raise ParameterError if the moving load leaves the track model within ``duration``.
+
+    The excitation starts in the middle bay (index n_bays // 2, from the model coordinate
+    (n_bays // 2) L) and moves v T during the Green's function; it must stay 5 bays from the
+    model's end: (n_bays // 2 + 1) L + v T <= (n_bays - 5) L.
+
+    Parameters
+    ----------
+    track : Track
+    speed : float, m/s
+    duration : float, s
+        Length of the Green's functions.
+    """
+    L, n = track.sleeper_spacing, track.n_bays
+    if (n // 2 + 1) * L + speed * duration > (n - 5) * L:
+        raise ParameterError(
+            f"Track.n_bays = {n!r} is too few for the Green's functions: the moving load "
+            f"travels speed * greens_duration = {speed * duration:.3g} m from the middle bay, "
+            f"but only {(n - 5 - n // 2 - 1) * L:.3g} m of track lie beyond it (5 bays are "
+            f"kept free at the end); use at least {_bays_needed(track, speed, duration)} bays "
+            f"(Track.n_bays) or shorter Green's functions (Run.greens_duration)")
+
+
+def greens_key(track: Track, speed: float, dt: float, duration: float, n_positions: int,
+               integration_dt: float | None = None) -> dict:
+    """What a table depends on (the cache key): schema, track, speed [m/s], dt [s],
+    duration [s], n_positions and the near-field settings, and the Newmark step
+    ``integration_dt`` [s] when it is not ``dt`` (a table sampled at its integration step
+    has the key it had before sampling intervals of their own existed).
+
+    Parameters
+    ----------
+    track : Track
+    speed : float, m/s
+    dt : float, s
+        Sampling interval.
+    duration : float, s
+    n_positions : int
+    integration_dt : float, s, optional
+        Step of the Newmark integration (default ``dt``).
+    """
+    key = dict(schema=SCHEMA, track=asdict(track), speed=float(speed), dt=float(dt),
+               duration=float(duration), n_positions=int(n_positions),
+               near_duration=NEAR_DURATION, near_refinement=NEAR_REFINEMENT)
+    if integration_dt is not None and float(integration_dt) != float(dt):
+        key["integration_dt"] = float(integration_dt)
+    return key
+
+
+def key_hash(key: dict) -> str:
+    """A short hash of a cache key (the file name of its cache entry)."""
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:32]
+
+
+def _checksum(*arrays) -> str:
+    h = hashlib.sha256()
+    for a in arrays:
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def save_checked(path, key: dict, arrays: dict) -> None:
+    """Write ``arrays`` to an ``.npz`` file atomically, with ``key`` (as JSON) and a checksum.
+
+    The one writer of the disk caches (Green's functions, steady states); read back with
+    :func:`load_checked`.
+
+    Parameters
+    ----------
+    path : str or Path
+    key : dict
+        What the arrays were computed for.
+    arrays : dict of str to ndarray
+        In the order :func:`load_checked` is given their names.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    checksum = _checksum(*arrays.values())
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
+    os.close(fd)
+    try:
+        np.savez(tmp, key=np.array(json.dumps(key, sort_keys=True)),
+                 checksum=np.array(checksum), **arrays)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def load_checked(path, names, key: dict | None = None):
+    """The stored key and arrays of a file of :func:`save_checked`, or None.
+
+    None when the file cannot be read, its checksum fails, or (with ``key``) its stored key
+    differs.  Never unpickles.
+
+    Parameters
+    ----------
+    path : str or Path
+    names : sequence of str
+        The arrays to read, in the order they were written.
+    key : dict, optional
+
+    Returns
+    -------
+    (dict, dict of str to ndarray) or None
+    """
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            stored = json.loads(str(z["key"]))
+            if key is not None and stored != key:
+                return None
+            arrays = {n: np.array(z[n]) for n in names}
+            if str(z["checksum"]) != _checksum(*(arrays[n] for n in names)):
+                return None
+    except Exception:
+        return None
+    return stored, arrays
+
+
+def _n_samples(duration: float, dt: float) -> int:
+    return int(round(duration / dt)) + 1
+
+
+def _n_near(duration: float, dt: float) -> int:
+    """Near-field lags n_near: the table holds samples 0 .. n_near (weights of lags < n_near)."""
+    return max(1, min(int(round(NEAR_DURATION / dt)), _n_samples(duration, dt) - 1))
+
+
+def table_memory(dt: float, duration: float, n_positions: int) -> float:
+    """Memory [bytes] of one table (:class:`MovingGreens`) of one speed: ``g`` and ``g_near``.
+
+    Parameters
+    ----------
+    dt : float, s
+    duration : float, s
+    n_positions : int
+    """
+    ns, n_near = _n_samples(duration, dt), _n_near(duration, dt)
+    return 8.0 * (n_positions * ns + n_positions * NEAR_REFINEMENT * (n_near + 1) + 64
+                  + n_positions)
+
+
+def _sample_plan(dt: float, sdt: float, n: int):
+    """Newmark interval k and offset tau [s] of the samples j = 0 .. n-1 at t = j sdt.
+
+    Sample j lies in [k dt, (k + 1) dt) with tau = j sdt - k dt; a sample that lands within
+    1e-9 dt of a step is read at that step (tau = 0), all of them once step k + 1 is known.
+    """
+    t = np.arange(n) * sdt
+    k = np.floor(t / dt + 1e-9).astype(np.int64)
+    tau = t - k * dt
+    tau[np.abs(tau) < 1e-9 * dt] = 0.0
+    return k, np.maximum(tau, 0.0)
+
+
+def compute_moving_greens(track: Track, speeds, dt: float, duration: float, n_positions: int,
+                          progress=None, sample_dts=None) -> list[MovingGreens]:
+    """Compute moving Green's function tables for several speeds in one time integration.
+
+    The tables of :func:`compute_tables` without fixed-point readouts.
+
+    Parameters
+    ----------
+    track : Track
+    speeds : sequence of float, m/s
+    dt : float, s
+        Time step of the Newmark integration.
+    duration : float, s
+    n_positions : int
+    progress : callable, optional
+    sample_dts : sequence of float, s, optional
+        See :func:`compute_tables`.
+
+    Returns
+    -------
+    list of MovingGreens, one per speed
+    """
+    return compute_tables(track, speeds, dt, duration, n_positions, progress=progress,
+                          sample_dts=sample_dts)[0]
+
+
+def compute_tables(track: Track, speeds, dt: float, duration: float, n_positions: int,
+                   progress=None, sample_dts=None, readout=None):
+    """Moving Green's function tables for several speeds, and fixed-point responses, in one
+    time integration.
+
+    Parameters
+    ----------
+    track : Track
+    speeds : sequence of float, m/s
+        Speeds to read out (0 gives the stationary impulse response).
+    dt : float, s
+        Time step of the Newmark integration (and the sampling interval of every speed
+        without one of its own).
+    duration : float, s
+        Length of the Green's functions.
+    n_positions : int
+        Excitation positions per bay.
+    progress : callable, optional
+        Called as ``progress(done, total)`` during the integration.
+    sample_dts : sequence of float, s, optional
+        Sampling interval of each speed, ``0 < dt_s <= dt`` (default ``dt``); a table with
+        ``dt_s < dt`` is read within the Newmark steps (see the module docstring).
+    readout : (D, V), optional
+        Fixed-point quantities to read at every Newmark step: sparse matrices of shape
+        (n_read, n_dof), the value ``D @ u + V @ u_dot`` of the track state (e.g.
+        :meth:`wheelrail.track.fe.TrackModel.readout`), for the impulses at the ``n_positions``
+        excitation positions of the middle bay.  They do not depend on the speed.
+
+    Returns
+    -------
+    tables : list of MovingGreens, one per speed
+    points : ndarray (n_read, n_positions + 1, n_samples) or None
+        The readouts [their unit per N s] at t = m dt, m = 0 .. n_samples - 1, for the
+        impulses at x0 = k L_S / n_positions, k = 0 .. n_positions (the last at the end of
+        the bay); None without ``readout``.
+    """
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    sdts = [float(dt)] * len(speeds) if sample_dts is None else [float(d) for d in sample_dts]
+    if len(sdts) != len(speeds) or not all(0.0 < d <= dt for d in sdts):
+        raise ParameterError(f"sample_dts = {sample_dts!r}: one sampling interval per speed, "
+                             f"each in (0, dt = {dt!r}] s")
+    check_reach(track, float(np.max(speeds, initial=0.0)), duration)
+    tm = TrackModel(track)
+    L = track.sleeper_spacing
+    ns = _n_samples(duration, dt)
+    n_near = _n_near(duration, dt)
+    n_fine = n_positions * NEAR_REFINEMENT
+    coarse = np.arange(0, n_fine, NEAR_REFINEMENT)              # coarse positions among the fine
+    x0_fine = np.arange(n_fine) * (L / n_fine)
+    X0 = tm.origin + x0_fine
+    # with a readout, one more column: the impulse at the end of the bay (x0 = L_S), so that
+    # the readout holds both nodes of every element of the bay (read with ``keep``)
+    keep = coarse if readout is None else np.append(coarse, n_fine)
+    F = tm.load_vector(X0 if readout is None else np.append(X0, tm.origin + L))
+    u = tm.bandwidth
+    Mb = tm.banded(tm.M, u)
+    cM = scipy.linalg.cholesky_banded(Mb)
+    a0, a1 = 4.0 / dt ** 2, 2.0 / dt
+    Keff = tm.banded(tm.K, u) + a0 * Mb + a1 * tm.banded(tm.C, u)
+    cK = np.ascontiguousarray(scipy.linalg.cholesky_banded(Keff))
+    M, C = tm.M, tm.C
+    csr = []
+    for A in (M, C):
+        A = A.tocsr()
+        A.sort_indices()
+        csr += [np.ascontiguousarray(A.indptr, dtype=np.int64),
+                np.ascontiguousarray(A.indices, dtype=np.int64),
+                np.ascontiguousarray(A.data, dtype=float)]
+
+    vel = np.ascontiguousarray(scipy.linalg.cho_solve_banded((cM, False), F))   # impulse -> velocity
+    acc = np.ascontiguousarray(scipy.linalg.cho_solve_banded((cM, False), -(C @ vel)))
+    disp = np.zeros_like(vel)
+
+    def buffers(shape):
+        return np.empty(shape), np.empty(shape), np.empty(shape), np.empty((2,) + shape)
+
+    nxt = buffers(vel.shape)
+    points = None
+    if readout is not None:
+        RD, RV = (scipy.sparse.csr_matrix(a) for a in readout)
+        points = np.zeros((RD.shape[0], n_positions + 1, ns))
+        points[:, :, 0] = RD @ disp[:, keep] + RV @ vel[:, keep]
+
+    def readout_at(positions, t, v):
+        """Element DOFs and shape values at x0 + v t for these columns: (speed, pos, t, 4)."""
+        xr = X0[positions][None, :, None] + v[:, None, None] * t[None, None, :]
+        e, xi = tm.locate(xr)
+        Nw = shape_functions(xi, tm.le, tm.phi)[0]
+        dofs = tm.element_dofs(e)
+        cols = np.broadcast_to(np.arange(len(positions))[None, :, None, None], dofs.shape)
+        return dofs, cols, Nw
+
+    exact = [i for i, d in enumerate(sdts) if d == dt]
+    other = [i for i, d in enumerate(sdts) if d != dt]
+    t_int = np.arange(ns) * dt
+    ex_speeds = speeds[exact]
+    fine = readout_at(np.arange(n_fine), t_int[:n_near + 1], ex_speeds)
+    rest = readout_at(coarse, t_int, ex_speeds)
+    g_near_ex = np.zeros((len(exact), n_fine, n_near + 1))
+    g_ex = np.zeros((len(exact), n_positions, ns))
+    m_end = ns - 1 if (exact or readout is not None) else 0
+    fine_end = n_near if exact else 0
+    # speeds sampled at their own interval: the samples of each Newmark step, as one list
+    # of (speed, sample) pairs per step for the coarse and for the fine positions
+    g_other, g_near_other, plans = [], [], []
+    for i in other:
+        ns_i, nn_i = _n_samples(duration, sdts[i]), _n_near(duration, sdts[i])
+        k, tau = _sample_plan(dt, sdts[i], ns_i)
+        g_other.append(np.zeros((n_positions, ns_i)))
+        g_near_other.append(np.zeros((n_fine, nn_i + 1)))
+        plans.append((k, tau, nn_i, np.arange(ns_i) * sdts[i]))
+        m_end = max(m_end, int(k[-1]) + 1)                       # step k is read in step k + 1
+        fine_end = max(fine_end, int(k[nn_i]) + 1)
+
+    def pair_lists(which):
+        """Per Newmark step m >= 1: the (speed, sample) pairs read there, with their readout."""
+        rows = []
+        for q, i in enumerate(other):
+            k, tau, nn_i, t_i = plans[q]
+            js = np.arange(1, (nn_i + 1) if which == "fine" else len(k))
+            if which == "coarse":
+                js = js[js > nn_i]
+            m_of = k[js] + 1                     # interval k is known once step k + 1 is
+            pos = np.arange(n_fine) if which == "fine" else coarse
+            dofs, _, Nw = readout_at(pos, t_i[js], speeds[i:i + 1])
+            for n, j in enumerate(js):
+                rows.append((int(m_of[n]), q, int(j), float(tau[j]), dofs[0, :, n], Nw[0, :, n]))
+        by_m = {}
+        for r in rows:
+            by_m.setdefault(r[0], []).append(r[1:])
+        out = {}
+        for m, lst in by_m.items():
+            out[m] = (np.array([r[0] for r in lst]), np.array([r[1] for r in lst]),
+                      np.array([r[2] for r in lst])[:, None, None],
+                      np.stack([r[3] for r in lst]), np.stack([r[4] for r in lst]))
+        return out
+
+    fine_pairs = pair_lists("fine") if other else {}
+    coarse_pairs = pair_lists("coarse") if other else {}
+
+    def read_within(lists, m, old, new_acc):
+        """Samples inside step m - 1 .. m: u_k + u'_k tau + (u''_k + u''_{k+1}) tau^2 / 4."""
+        q, j, tau, dofs, Nw = lists[m]
+        d_old, v_old, a_old = old
+        cols = np.arange(dofs.shape[1])[None, :, None]
+        val = (d_old[dofs, cols] + v_old[dofs, cols] * tau
+               + (a_old[dofs, cols] + new_acc[dofs, cols]) * (tau * tau / 4.0))
+        return q, j, np.einsum("spk,spk->sp", val, Nw)
+
+    for m in range(1, m_end + 1):
+        if m == fine_end + 1:                                    # near field done: coarse only
+            disp, vel, acc = (np.ascontiguousarray(a[:, keep]) for a in (disp, vel, acc))
+            nxt = buffers(vel.shape)
+        old = (disp, vel, acc)
+        newmark_step(*csr, cK, dt, disp, vel, acc, *nxt)
+        disp, vel, acc, nxt = nxt[0], nxt[1], nxt[2], (disp, vel, acc, nxt[3])
+        if points is not None and m < ns:
+            d, v = (disp, vel) if m > fine_end else (disp[:, keep], vel[:, keep])
+            points[:, :, m] = RD @ d + RV @ v
+        if m < ns and exact:
+            if m <= n_near:
+                dofs, cols, Nw = fine
+                g_near_ex[:, :, m] = np.einsum("spk,spk->sp", disp[dofs[:, :, m], cols[:, :, m]],
+                                               Nw[:, :, m])
+                g_ex[:, :, m] = g_near_ex[:, coarse, m]
+            else:
+                dofs, cols, Nw = rest
+                d = disp if m > fine_end else disp[:, coarse]
+                g_ex[:, :, m] = np.einsum("spk,spk->sp", d[dofs[:, :, m], cols[:, :, m]],
+                                          Nw[:, :, m])
+        if m in fine_pairs:
+            q, j, val = read_within(fine_pairs, m, old, acc)
+            for n in range(len(q)):
+                g_near_other[q[n]][:, j[n]] = val[n]
+                g_other[q[n]][:, j[n]] = val[n, coarse]
+        if m in coarse_pairs:
+            lists = coarse_pairs
+            if m <= fine_end:                                    # still all fine columns
+                old = tuple(a[:, coarse] for a in old)
+                d_new = acc[:, coarse]
+            else:
+                d_new = acc
+            q, j, val = read_within(lists, m, old, d_new)
+            for n in range(len(q)):
+                g_other[q[n]][:, j[n]] = val[n]
+        if progress is not None and (m % 500 == 0 or m == m_end):
+            progress(m, m_end)
+    tables = {}
+    for n, i in enumerate(exact):
+        tables[i] = (g_ex[n], g_near_ex[n])
+    for n, i in enumerate(other):
+        tables[i] = (g_other[n], g_near_other[n])
+    if not (all(np.all(np.isfinite(a)) and np.all(np.isfinite(b)) for a, b in tables.values())
+            and (points is None or np.all(np.isfinite(points)))):
+        raise NumericalInstabilityError(
+            "non-finite values in the track Green's functions: the Newmark integration of the "
+            "finite-element track diverged; check the track parameters (Track) and reduce the "
+            "time step (Run.time_step, --dt)")
+    xi_int = np.linspace(0.0, 1.0, 65)[:-1]
+    interior = tm.interior_compliance(tm.origin + xi_int * tm.le)
+    x0 = x0_fine[coarse]
+    return [MovingGreens(float(v), sdts[i], x0, tables[i][0], L, interior, tm.le, tables[i][1],
+                         greens_key(track, v, sdts[i], duration, n_positions, dt))
+            for i, v in enumerate(speeds)], points
+
+
+_ARRAYS = ("x0", "g", "interior", "g_near", "scalars")
+
+
+def write_npz(mg: MovingGreens, path) -> None:
+    """Write ``mg`` to an ``.npz`` file (atomically), with its key and a checksum of the data.
+
+    Parameters
+    ----------
+    mg : MovingGreens
+    path : str or Path
+    """
+    arrays = dict(x0=mg.x0, g=mg.g, interior=mg.interior, g_near=mg.g_near,
+                  scalars=np.array([mg.speed, mg.dt, mg.sleeper_spacing, mg.element_length]))
+    save_checked(path, mg.key, {n: arrays[n] for n in _ARRAYS})
+
+
+def read_npz(path, key: dict | None = None) -> MovingGreens | None:
+    """Read a table written by :func:`write_npz`; None if it is damaged or not for ``key``.
+
+    Never unpickles.  With ``key`` given, the stored key must equal it; the table's own
+    scalars (speed, time step, sleeper spacing, element length), its excitation positions and
+    the shapes of its arrays must always be those the stored key implies, and the key's
+    schema and near-field settings those of this version.
+
+    Parameters
+    ----------
+    path : str or Path
+    key : dict, optional
+    """
+    loaded = load_checked(path, _ARRAYS, key)
+    if loaded is None:
+        return None
+    stored_key, arrays = loaded
+    if any(a.dtype != np.float64 for a in arrays.values()):
+        return None
+    sc = arrays["scalars"]
+    if sc.shape != (4,) or not isinstance(stored_key, dict):
+        return None
+    mg = MovingGreens(float(sc[0]), float(sc[1]), arrays["x0"], arrays["g"], float(sc[2]),
+                      arrays["interior"], float(sc[3]), arrays["g_near"], stored_key)
+    try:
+        ns = _n_samples(stored_key["duration"], stored_key["dt"])
+        nf = stored_key["n_positions"] * stored_key["near_refinement"]
+        n_near = _n_near(stored_key["duration"], stored_key["dt"])
+        L = stored_key["track"]["sleeper_spacing"]
+        x0_want = (np.arange(nf) * (L / nf))[::NEAR_REFINEMENT]   # as compute_moving_greens
+        consistent = (stored_key["schema"] == SCHEMA
+                      and stored_key["near_duration"] == NEAR_DURATION
+                      and stored_key["near_refinement"] == NEAR_REFINEMENT
+                      and mg.speed == stored_key["speed"] and mg.dt == stored_key["dt"]
+                      and mg.sleeper_spacing == L
+                      and mg.element_length == L / stored_key["track"]["elements_per_bay"]
+                      and mg.g.shape == (stored_key["n_positions"], ns)
+                      and mg.g_near.shape == (nf, n_near + 1)
+                      and mg.interior.shape == (64,)
+                      and mg.x0.shape == x0_want.shape and np.array_equal(mg.x0, x0_want))
+    except (KeyError, TypeError, ZeroDivisionError, ValueError):
+        return None
+    if not consistent:
+        return None
+    if not (np.all(np.isfinite(mg.g)) and np.all(np.isfinite(mg.g_near))):
+        return None
+    return mg
+
+
+def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions: int,
+                  cache: bool | str | Path = True, progress=None,
+                  sample_dts=None) -> list[MovingGreens]:
+    """Moving Green's function tables for ``speeds``, from the disk cache where possible.
+
+    The missing ones are computed in one Newmark integration at ``dt``.
+
+    Parameters
+    ----------
+    track : Track
+    speeds : float or sequence of float, m/s
+    dt : float, s
+        Step of the Newmark integration.
+    duration : float, s
+    n_positions : int
+    cache : bool or path
+        True: the default :func:`cache_dir`; a path: that folder; False: no cache.
+    progress : callable, optional
+        ``progress(done, total)`` while computing.
+    sample_dts : float or sequence of float, s, optional
+        Sampling interval of each speed's table (default ``dt``; see
+        :func:`compute_moving_greens`).
+
+    Returns
+    -------
+    list of MovingGreens, one per speed, in the order given
+    """
+    speeds = [float(s) for s in np.atleast_1d(speeds)]
+    sdts = ([float(dt)] * len(speeds) if sample_dts is None
+            else [float(d) for d in np.broadcast_to(np.asarray(sample_dts, dtype=float),
+                                                    (len(speeds),))])
+    folder = None
+    if cache:
+        folder = cache_dir() if cache is True else Path(cache)
+    out: dict[int, MovingGreens] = {}
+    missing = []
+    for i, v in enumerate(speeds):
+        key = greens_key(track, v, sdts[i], duration, n_positions, dt)
+        if folder is not None:
+            mg = read_npz(folder / f"greens-{key_hash(key)}.npz", key)
+            if mg is not None:
+                out[i] = mg
+                continue
+        missing.append(i)
+    if missing:
+        computed = compute_moving_greens(track, [speeds[i] for i in missing], dt, duration,
+                                         n_positions, progress=progress,
+                                         sample_dts=[sdts[i] for i in missing])
+        for i, mg in zip(missing, computed):
+            out[i] = mg
+            if folder is not None:
+                key = greens_key(track, speeds[i], sdts[i], duration, n_positions, dt)
+                try:
+                    write_npz(mg, folder / f"greens-{key_hash(key)}.npz")
+                except OSError as exc:
+                    # once per call: the tables are not kept, every later call recomputes them
+                    warnings.warn(
+                        f"the Green's-function cache folder {folder} cannot be written "
+                        f"({exc.strerror or exc}): the tables are computed again every time; "
+                        f"make it writable, set WHEELRAIL_CACHE to a writable folder, or turn "
+                        f"the cache off (cache=False, --no-cache)", WheelrailWarning,
+                        stacklevel=2)
+                    folder = None
+    return [out[i] for i in range(len(speeds))]
