@@ -24,6 +24,7 @@ import scipy.linalg
 import scipy.sparse
 
 from ..wheel import twodof as wheel_mod
+from ..contact.registry import contact_law
 from ..contact.rules import kernel_record, static_approach
 from ..core.profile import KIND_ROUNDED, rounded_flat_contour
 from ..core.records import (DirectState, FETrack, GreensTrack, HistoryRecord,
@@ -325,13 +326,14 @@ def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool 
         extra_scale=extra[4], contour=table)
     rough_rec = RoughnessRecord(values=rough, x0=r_x0, dx=r_dx,
                                 max=float(rough.max()) if rough.shape[0] else 0.0)
+    added = contact_law(ct).result_variables          # the model's result variables
     out = OutputRecord(force=np.zeros(n_steps), xi_wheel=np.zeros(n_steps),
                        xi_rail=np.zeros(n_steps), contact_length=np.zeros(n_steps),
                        springs=np.zeros((n_steps if spring_forces else 0, len(contact.xp))),
                        xi_wheel0=np.zeros(1), state=np.zeros(5),
                        track_loads=np.zeros((n_steps if n_loads else 0, int(n_loads))),
-                       contact_area=np.zeros(n_steps if ct.model.value == "halfspace" else 0),
-                       peak_pressure=np.zeros(n_steps if ct.model.value == "halfspace" else 0))
+                       contact_area=np.zeros(n_steps if "contact_area" in added else 0),
+                       peak_pressure=np.zeros(n_steps if "peak_pressure" in added else 0))
     return dict(run=run_rec, contact=contact, profile=profile, roughness=rough_rec, out=out,
                 x=x, geometry=geom)
 

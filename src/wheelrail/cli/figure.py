@@ -114,7 +114,9 @@ def _mapping_left_open(args) -> bool:
     """Whether nothing the user gave chooses the flat's mapping or a contact model on the true
     wheel (which takes no mapping): then a paper figure runs the paper's mapping, the one
     setting in which its model differs from the default (:meth:`Model.paper`)."""
-    from ..model.parameters import read_config
+    from ..contact.registry import CONTACT_LAWS, contact_law
+    from ..model.flats import FlatMapping
+    from ..model.parameters import Contact, read_config
 
     if getattr(args, "preset", None) is not None:
         return False
@@ -122,8 +124,11 @@ def _mapping_left_open(args) -> bool:
     config = read_config(args.config) if getattr(args, "config", None) else {}
     if "preset" in config or "mapping" in config.get("flat", {}) or "flat.mapping" in over:
         return False
-    model = over.get("contact.model", config.get("contact", {}).get("model", "winkler"))
-    return model == "winkler"
+    model = over.get("contact.model", config.get("contact", {}).get(
+        "model", Contact.__dataclass_fields__["model"].default))
+    if str(model) not in {m.value for m in CONTACT_LAWS}:
+        return False              # no contact model: the model's own check says so
+    return FlatMapping.PAPER in contact_law(model).mappings
 
 
 def cmd_figure(args) -> int:

@@ -85,17 +85,15 @@ def model_text(s) -> str:
     s : dict
         :func:`wheelrail.results.dataset.summary` of a result.
     """
-    model, mapping = s.get("contact_model", "winkler"), s.get("flat_mapping", "time-preserving")
-    if model != "winkler":
-        text = f"{model} contact (on the true wheel: every flat passes in its true time)"
-        if "max_peak_pressure_MPa" in s:
-            text += (f"; peak pressure {s['max_peak_pressure_MPa']:.0f} MPa, largest contact "
-                     f"area {s['max_contact_area_mm2']:.0f} mm2")
-        return text
-    if mapping == "paper":
-        return "winkler bedding, the paper's mapping of the flat (--preset paper)"
-    return ("winkler bedding, time-preserving mapping of the flat (default; the paper's: "
-            "--preset paper)")
+    from ..contact.registry import contact_law
+    from ..model.parameters import Contact
+
+    model = s.get("contact_model", Contact.__dataclass_fields__["model"].default)
+    text = contact_law(model).summary_text(s.get("flat_mapping", "time-preserving"))
+    if "max_peak_pressure_MPa" in s:
+        text += (f"; peak pressure {s['max_peak_pressure_MPa']:.0f} MPa, largest contact "
+                 f"area {s['max_contact_area_mm2']:.0f} mm2")
+    return text
 
 
 def format_verify(r) -> str:

@@ -1014,21 +1014,15 @@ def _check_no_ops(args, model, took, origins=None) -> None:
     _check_set_no_ops(model, origins or {})
 
 
-#: the contact fields each contact model uses; a --set of another has no effect
-_CONTACT_USES = {
-    "winkler": {"half_window", "spring_spacing"},
-    "hertz": set(), "hertz-profile": set(),
-    "halfspace": {"half_window", "element_size", "half_width", "rail_transverse_radius",
-                  "wheel_transverse_radius"},
-}
-
-
 def _check_set_no_ops(model, origins) -> None:
     """A ``--set`` of a field that ``model`` does not use is an error, as ``--length`` is: the
     length of a flat that is not rounded, the depth of a round wheel, the contact window
     and grid of a contact model without them."""
+    from ..contact.registry import CONTACT_LAWS
     from ..model.flats import FlatKind
 
+    # the contact fields each contact model uses; a --set of another has no effect
+    uses = {m.value: law.fields for m, law in CONTACT_LAWS.items()}
     kind = model.flat.kind
     for key, origin in origins.items():
         if origin.option != "--set":
@@ -1040,10 +1034,10 @@ def _check_set_no_ops(model, origins) -> None:
             why += "; flat.length is the true length of a rounded flat (flat.kind = rounded)"
         elif key == "flat.depth" and kind is FlatKind.NONE:
             why = "a round wheel (flat.kind = none) has no flat; give flat.kind new or rounded"
-        elif key.startswith("contact.") and key.split(".")[1] in set().union(*_CONTACT_USES.values()):
+        elif key.startswith("contact.") and key.split(".")[1] in set().union(*uses.values()):
             contact = model.contact.model.value
-            if key.split(".")[1] not in _CONTACT_USES[contact]:
-                users = sorted(m for m, uses in _CONTACT_USES.items() if key.split(".")[1] in uses)
+            if key.split(".")[1] not in uses[contact]:
+                users = sorted(m for m, used in uses.items() if key.split(".")[1] in used)
                 why = (f"the contact model {contact!r} does not use it (it belongs to "
                        f"{' and '.join(users)}; --contact chooses the model)")
         if why:

@@ -47,6 +47,7 @@ import numpy as np
 
 from ..results import plotting
 from ..errors import ParameterError
+from ..contact.registry import CONTACT_LAWS, reference_law
 from ..contact.rules import widen_window
 from ..track.greens import moving_greens
 from ..model.parameters import Model
@@ -872,14 +873,10 @@ def track_loads_findings(ds) -> dict:
 
 # ---------------------------------------------------------------------------------- dispatch
 # ---------------------------------------------------------------------------------- contact models
-#: the series of the ``contact-models`` figure: label -> (Contact.model, Flat.mapping)
-CONTACT_SERIES = {
-    "winkler paper": ("winkler", "paper"),
-    "winkler time-preserving": ("winkler", "time-preserving"),
-    "hertz": ("hertz", "time-preserving"),
-    "hertz-profile": ("hertz-profile", "time-preserving"),
-    "halfspace": ("halfspace", "time-preserving"),
-}
+#: the series of the ``contact-models`` figure: label -> (Contact.model, Flat.mapping), each
+#: contact model's own (:attr:`wheelrail.contact.base.ContactLaw.series`)
+CONTACT_SERIES = {s.key: (law.name, s.mapping.value) for law in CONTACT_LAWS.values()
+                  for s in law.series}
 
 
 def contact_models_model(model=None, series="winkler time-preserving") -> Model:
@@ -978,12 +975,13 @@ def contact_models_findings(ds) -> dict:
                                   peak_kmh=float(v[i]),
                                   first_loss_kmh=None if math.isnan(fl) else round(fl * 3.6, 9))
         out[str(label)] = per
-    if "halfspace" in out:
+    reference = reference_law().series[0].key
+    if reference in out:
         for label, per in out.items():
-            if label in ("speeds_kmh", "halfspace") or not isinstance(per, dict):
+            if label in ("speeds_kmh", reference) or not isinstance(per, dict):
                 continue
             for flat, d in per.items():
-                ref = np.asarray(out["halfspace"][flat]["max_force_kN"])
+                ref = np.asarray(out[reference][flat]["max_force_kN"])
                 dev = 100 * (np.asarray(d["max_force_kN"]) / ref - 1)
                 bands = {}
                 for lo, hi in SPEED_BANDS_KMH:

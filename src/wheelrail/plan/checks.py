@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..contact.registry import contact_law
 from ..contact.rules import (WINDOW_CLEARANCE, WINDOW_MARGIN, auto_window, hertz_approach, linear_contact_stiffness,
                       suggested_half_window, window_needed)
 from ..core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
@@ -202,11 +203,9 @@ class Estimate:
 _SECONDS_PER_STEP_LAG = 2.5e-9
 _SECONDS_PER_DIRECT_STEP_DOF = 4e-8
 _SECONDS_PER_GREENS_STEP_COLUMN = 5e-5
-#: measured likewise: the half-space contact per step and (grid element)^2 [s] (a round
-#: wheel: 0.52 ms a step at 1 mm, 7.1 ms at 0.5 mm; an impact costs up to twice as much for
-#: the few centimetres it lasts), and the roughness table per point and source [s] with its
-#: peak memory per point [bytes] while it is evaluated (a 10 um defect: 310 ns, 33 bytes)
-_SECONDS_PER_HALFSPACE_STEP_ELEMENT2 = 2e-10
+#: measured likewise (a contact model's own cost: ContactLaw.cost_seconds): the roughness
+#: table per point and source [s] with its peak memory per point [bytes] while it is
+#: evaluated (a 10 um defect: 310 ns, 33 bytes)
 _SECONDS_PER_ROUGHNESS_POINT = 3.5e-7
 _BYTES_PER_ROUGHNESS_POINT = 40.0
 #: copies of the spring forces a run holds at once (the kernel's output; tests/test_resources.py
@@ -266,13 +265,7 @@ def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False,
     outputs = 8.0 * n_steps * (8 + (copies * n_springs if spring_forces else 0))
     n_elements = tr.n_bays * tr.elements_per_bay
     rough_memory, rough_seconds = _roughness_cost(model)
-    contact_seconds = 0.0
-    if model.contact.model.value == "halfspace":
-        from ..model.parameters import _halfspace_grid
-
-        ct = model.contact
-        n_hs = math.prod(_halfspace_grid(ct.half_window, ct.half_width, ct.element_size))
-        contact_seconds = _SECONDS_PER_HALFSPACE_STEP_ELEMENT2 * n_steps * n_hs ** 2
+    contact_seconds = contact_law(model.contact).cost_seconds(model.contact, n_steps)
     if solver == "direct":
         n_dof = 3 * n_elements
         memory = outputs + 8.0 * n_steps * 9 + 8.0 * n_dof * 40 + rough_memory
@@ -328,11 +321,10 @@ def check_resources(model: Model, limits: Limits | None = None, *, solver: str =
         what += (f", the force of each of {model.contact.n_springs} contact springs at every "
                  f"step" + (" and its NetCDF write" if netcdf else ""))
         fixes += " or do not store the spring forces (--springs)"
-    if model.contact.model.value == "halfspace":
-        ct = model.contact
-        what += (f", the half-space contact of {ct.element_size * 1e3:g} mm elements "
-                 f"(Contact.element_size)")
-        fixes += ", use larger half-space elements (Contact.element_size)"
+    hint = contact_law(model.contact).resource_hint(model.contact)
+    if hint is not None:
+        what += f", {hint[0]}"
+        fixes += f", {hint[1]}"
     if model.irregularities.has_roughness:
         from ..model.irregularities.table import table_spacing
 
@@ -434,7 +426,7 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
         raise ParameterError(f"limits = {limits!r} must be a wheelrail.plan.checks.Limits, e.g. "
                              f"Limits(memory=4 * 2**30, seconds=120), got "
                              f"{type(limits).__name__}", field="limits")
-    if spring_forces and not model.contact.reduced_wheel:
+    if spring_forces and not contact_law(model.contact).has_springs:
         raise ParameterError(
             f"spring forces (spring_forces=True, --springs) are the forces of the Winkler "
             f"bedding's springs; Contact.model = {model.contact.model.value!r} has none (the "
@@ -452,15 +444,6 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
 #: than 0.5 mm is most likely in mm or um, not m
 ROUGHNESS_BAND = dict(band=(0.0, 0.5e-3, "mm"), unit="m", doc="roughness amplitude",
                       slips=("m", "mm", "um"))
-
-#: the fields each contact model uses (the others have no effect and are not checked)
-_CONTACT_FIELDS = {
-    "winkler": {"youngs_modulus", "poisson_ratio", "half_window", "spring_spacing"},
-    "hertz": {"youngs_modulus", "poisson_ratio"},
-    "hertz-profile": {"youngs_modulus", "poisson_ratio"},
-    "halfspace": {"youngs_modulus", "poisson_ratio", "half_window", "element_size",
-                  "half_width", "rail_transverse_radius", "wheel_transverse_radius"},
-}
 
 
 def plausibility(model: Model) -> list:
@@ -484,7 +467,7 @@ def plausibility(model: Model) -> list:
     found = []
     for name in ("wheel", "track", "contact", "flat", "run"):
         found += implausible(getattr(model, name))
-    used = _CONTACT_FIELDS.get(model.contact.model.value, set())
+    used = contact_law(model.contact).fields      # the others have no effect, not checked
     kind = model.flat.kind
     found = [f for f in found if not (
         (f[0].startswith("Contact.") and f[0].split(".")[1] not in used)

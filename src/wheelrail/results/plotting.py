@@ -7,6 +7,8 @@ speeds in km/h, depths in mm.
 
 from __future__ import annotations
 
+from ..contact.registry import CONTACT_LAWS, contact_law, contact_series
+
 __all__ = [
     "model_description",
     "plot_result",
@@ -91,13 +93,9 @@ def model_description(attrs) -> str:
     model = str(attrs.get("contact_model", ""))
     if not model:
         return ""
-    if model == "winkler":
-        mapping = str(attrs.get("flat_mapping", "time-preserving"))
-        return ("Winkler bedding, the paper's mapping of the flat" if mapping == "paper" else
-                "Winkler bedding, time-preserving mapping of the flat")
-    return {"hertz": "Hertz spring on the wheel-centre trajectory",
-            "hertz-profile": "Hertz spring on the flat's profile",
-            "halfspace": "elastic half-space"}.get(model, model)
+    if model not in {m.value for m in CONTACT_LAWS}:
+        return model
+    return contact_law(model).describe(str(attrs.get("flat_mapping", "time-preserving")))
 
 
 def _with_model(title: str, attrs) -> str:
@@ -856,14 +854,8 @@ def plot_force_spectrum(spec, path=None, title=None, f_range=None):
 
 
 #: line style of each series of the contact-models figure (wheelrail.figures.paper.CONTACT_SERIES)
-CONTACT_STYLES = {
-    "winkler paper": dict(color="tab:blue", ls="-", label="Winkler bedding (paper mapping)"),
-    "winkler time-preserving": dict(color="tab:cyan", ls="-",
-                                    label="Winkler bedding (time-preserving mapping)"),
-    "hertz": dict(color="tab:red", ls="-", label="Hertz spring on the wheel-centre trajectory"),
-    "hertz-profile": dict(color="tab:orange", ls=":", label="Hertz spring on the flat's profile"),
-    "halfspace": dict(color="k", ls="-", label="elastic half-space (non-Hertzian)"),
-}
+#: (each contact model's own: wheelrail.contact.base.ContactLaw.series)
+CONTACT_STYLES = {s.key: s.style for s in contact_series()}
 
 
 def plot_contact_models(ds, path=None, title=None):

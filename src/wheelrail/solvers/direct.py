@@ -48,6 +48,7 @@ from ..model.parameters import Model
 from ..results.dataset import add_track_loads, make_dataset
 from ..plan.track_loads import track_load_spec
 from ..track.loads import direct_readout, split_direct, static_loads
+from ..contact.winkler import bedding_spring_forces, round_profile_values
 from .steady import round_model, stepped_range
 
 __all__ = ["simulate_direct", "DIRECT_SETTLE_TIME"]
@@ -218,10 +219,9 @@ def _simulate_direct_steady(model: Model, spring_forces: bool, progress, readout
     clen = join(ra.contact_length, oa.contact_length)
     springs = None
     if spring_forces:
-        xp, R = on.contact.xp, on.profile.radius
-        base = R - np.sqrt(R * R - xp * xp)           # the round profile, as the kernel's
+        base = round_profile_values(on.contact.xp, on.profile.radius)
         delta = (ra.xi_wheel - ra.xi_rail)[i_roll]
-        springs = np.concatenate([on.contact.kdx * np.maximum(delta[:, None] - base[None, :], 0.0),
+        springs = np.concatenate([bedding_spring_forces(delta, base, on.contact.kdx),
                                   oa.springs[i_on]])
     if not all(np.all(np.isfinite(a)) for a in (F, xiw, xir)):
         raise NumericalInstabilityError(

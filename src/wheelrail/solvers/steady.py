@@ -60,6 +60,7 @@ from ..core.records import HistoryRecord
 from ..core.stepping import periodic_wheel, reference_rail, run_fast
 from ..errors import NumericalInstabilityError
 from ..contact.rules import window_half_length
+from ..contact.winkler import bedding_spring_forces, round_profile_values
 from ..model.flats import Flat, FlatKind, angle_scale, flat_geometry
 from ..track.greens import MovingGreens, cache_dir, load_checked, save_checked
 from ..model.irregularities import Irregularities
@@ -630,13 +631,10 @@ def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
         o.contact_area[idx] = steady.contact_area[p]
         o.peak_pressure[idx] = steady.peak_pressure[p]
     if o.springs.shape[0]:
-        xp, R = asm.contact.xp, asm.profile.radius
-        base = R - np.sqrt(R * R - xp * xp)          # the round profile, as the kernel's
+        base = round_profile_values(asm.contact.xp, asm.profile.radius)
         delta = (steady.wheel_displacement - steady.rail_displacement)[p]
         block = 4096                                 # rows at a time: no full-size temporaries
         for k in range(0, len(idx), block):
-            d = np.subtract.outer(delta[k:k + block], base)
-            np.maximum(d, 0.0, out=d)
-            d *= asm.contact.kdx
-            o.springs[idx[k:k + block]] = d
+            o.springs[idx[k:k + block]] = bedding_spring_forces(delta[k:k + block], base,
+                                                                asm.contact.kdx)
     o.xi_wheel0[0] = steady.xi_wheel0
