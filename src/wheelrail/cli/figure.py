@@ -126,7 +126,7 @@ def _mapping_left_open(args) -> bool:
         return False
     model = over.get("contact.model", config.get("contact", {}).get(
         "model", Contact.__dataclass_fields__["model"].default))
-    if str(model) not in {m.value for m in CONTACT_LAWS}:
+    if model not in {m.value for m in CONTACT_LAWS}:
         return False              # no contact model: the model's own check says so
     return FlatMapping.PAPER in contact_law(model).mappings
 

@@ -60,7 +60,7 @@ def reach_note(contact_model, flat_kind, speed, depth):
     depth : float, m
         The main flat's depth.
     """
-    if str(flat_kind) == FlatKind.NONE.value or contact_law(str(contact_model)).is_reference:
+    if str(flat_kind) == FlatKind.NONE.value or contact_law(contact_model).is_reference:
         return None
     outside = []
     (v0, v1), (d0, d1) = COMPARED_SPEEDS, COMPARED_DEPTHS

@@ -59,8 +59,8 @@ def bedding_spring_forces(approach, gap, kdx: float) -> np.ndarray:
 
     Parameters
     ----------
-    approach : float or ndarray (m,), m
-        Approach(es) delta = xi_W - xi_R.
+    approach : float or ndarray, m
+        Approach(es) delta = xi_W - xi_R, a number or one per row (m of them).
     gap : ndarray (n,), m
         Gap function s_j = z_W - r at the springs.
     kdx : float, N/m
