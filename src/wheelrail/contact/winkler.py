@@ -5,8 +5,9 @@ reduced wheel R* = R/2 (:mod:`wheelrail.core.contact`).
 On a smooth wheel the bedding carries the Hertz force F = C_H delta^1.5 with
 C_H = (4/3) k sqrt(R) (:mod:`wheelrail.contact.hertz`).  The numpy functions here are the one
 home of the bedding's law and of the round profile outside the kernels:
-:func:`round_profile_values` (the kernel :func:`wheelrail.core.profile.round_profile`) and
-:func:`bedding_spring_forces`, which the solvers call to fill the spring forces of steps
+:func:`spring_stiffness`, :func:`round_profile_values` (the kernel
+:func:`wheelrail.core.profile.round_profile`) and :func:`bedding_spring_forces`, which the
+solvers call to fill the spring forces of steps
 they did not time-step.
 """
 
@@ -22,8 +23,19 @@ from ..model.flats import FlatMapping
 from ..model.parameters import Contact, ContactModel
 from .base import MATERIAL_FIELDS, ContactLaw, ContactSeries
 
-__all__ = ["WinklerBedding", "round_profile_values", "round_gap", "bedding_spring_forces",
+__all__ = ["WinklerBedding", "spring_stiffness", "round_profile_values", "round_gap", "bedding_spring_forces",
            "spring_forces", "normal_force"]
+
+
+def spring_stiffness(contact: Contact) -> float:
+    """Stiffness k dx' [N/m] of one spring of the bedding: k = E / (2 (1 - nu^2)) per unit
+    length (:attr:`~wheelrail.model.parameters.Contact.bedding_stiffness`) times the spacing.
+
+    Parameters
+    ----------
+    contact : Contact
+    """
+    return contact.bedding_stiffness * contact.spring_spacing
 
 
 def round_profile_values(xp, radius: float) -> np.ndarray:
@@ -90,7 +102,7 @@ def spring_forces(contact: Contact, approach: float, gap) -> np.ndarray:
     gap : array_like (n_springs,), m
         Gap function z_W - r at the springs.
     """
-    return bedding_spring_forces(approach, gap, contact.bedding_stiffness * contact.spring_spacing)
+    return bedding_spring_forces(approach, gap, spring_stiffness(contact))
 
 
 def normal_force(contact: Contact, approach: float, gap) -> float:
@@ -103,7 +115,7 @@ def normal_force(contact: Contact, approach: float, gap) -> float:
     gap : array_like (n_springs,), m
         Gap function z_W - r at the springs.
     """
-    kdx = contact.bedding_stiffness * contact.spring_spacing
+    kdx = spring_stiffness(contact)
     return float(bedding_force(float(approach), np.ascontiguousarray(gap, dtype=float), kdx)[0])
 
 
@@ -163,7 +175,7 @@ class WinklerBedding(ContactLaw):
             True wheel radius R (unused: the positions lie on the window).
         """
         return ContactRecord(xp=np.ascontiguousarray(contact.positions, dtype=float),
-                             kdx=float(contact.bedding_stiffness * contact.spring_spacing))
+                             kdx=float(spring_stiffness(contact)))
 
     def static_approach(self, contact: Contact, wheel_radius: float, force: float, *,
                         roughness=None, x: float = 0.0) -> float:
@@ -182,7 +194,7 @@ class WinklerBedding(ContactLaw):
         x : float, m
             Wheel-centre position (with ``roughness``).
         """
-        kdx = contact.bedding_stiffness * contact.spring_spacing
+        kdx = spring_stiffness(contact)
         gap = round_gap(contact, wheel_radius)
         if roughness is not None:
             values, x0, dx = roughness
