@@ -33,7 +33,7 @@ TARGET_S = 120.0
 
 
 def _values(text: str, what: str) -> list:
-    from wheelrail.cli.options import parse_values
+    from wheelrail.cli.values import parse_values
 
     return parse_values(text, what)
 

@@ -9,7 +9,7 @@ import xarray as xr
 
 from wheelrail.cli import main
 from wheelrail.cli.format import format_findings
-from wheelrail.cli.options import parse_positions, parse_values
+from wheelrail.cli.values import parse_positions, parse_values
 
 
 def _run(*args):
@@ -291,7 +291,7 @@ def test_start_option_sets_how_the_run_starts(capsys, tmp_path):
     assert peaks["static"] == pytest.approx(peaks["steady"], rel=1e-3)
     # the study commands take it too, as the field run.start
     from wheelrail.cli import build_parser
-    from wheelrail.cli.options import build_model
+    from wheelrail.cli.build import build_model
 
     for command in (["sweep", "--speeds", "100"], ["figure", "fig6", "--out", "x.png"],
                     ["verify"], ["run"]):

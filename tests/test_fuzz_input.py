@@ -5,7 +5,7 @@ runs nothing)."""
 import pytest
 
 from wheelrail.cli import main
-from wheelrail.cli.options import parse_set
+from wheelrail.cli.overrides import parse_set
 
 #: values that TOML took for --set: a second key on a new line, integers in hex, octal and
 #: binary, escapes, arrays, tables, dates, two values

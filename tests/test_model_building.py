@@ -18,7 +18,7 @@ import xarray as xr
 import wheelrail
 from wheelrail import Model, Track, Wheel
 from wheelrail.cli import build_parser, main
-from wheelrail.cli.options import build_model
+from wheelrail.cli.build import build_model
 from wheelrail.errors import ConfigError, ParameterError, WheelrailWarning
 from wheelrail.model.irregularities import ExtraFlat, Irregularities, RailJoint
 from wheelrail.model.validation import range_text

@@ -16,7 +16,8 @@ import xarray as xr
 import wheelrail as wr
 from wheelrail.plan.checks import check_model, check_plausible, plausibility
 from wheelrail.cli import build_parser, main
-from wheelrail.cli.options import build_model, restate_warning
+from wheelrail.cli.build import build_model
+from wheelrail.cli.overrides import restate_warning
 from wheelrail.cli.sweep import vary_from_args
 from wheelrail.errors import ImplausibleValueWarning, ParameterError, WheelrailWarning
 from wheelrail.model.irregularities import FileRoughness, Irregularities

@@ -9,10 +9,15 @@ are checked before any work.  Warnings of the library are one line on stderr too
 (``wheelrail: warning: ...``), and what the command line adjusted by itself (a wider contact
 window, a longer run) is a ``wheelrail: note: ...``.
 
-Modules: :mod:`~wheelrail.cli.options` (options shared by the subcommands, value lists, the
-Model they describe), :mod:`~wheelrail.cli.format` (output for a person), and one module per
-subcommand (:mod:`~wheelrail.cli.run`, :mod:`~wheelrail.cli.verify`,
-:mod:`~wheelrail.cli.sweep`, :mod:`~wheelrail.cli.figure`, :mod:`~wheelrail.cli.config`),
+Modules: :mod:`~wheelrail.cli.options` (the declarations of the options shared by the
+subcommands, with their help texts), :mod:`~wheelrail.cli.values` (value lists, the study
+grid, the limits), :mod:`~wheelrail.cli.overrides` (``--set`` and the options of single
+fields, errors restated in the option's terms), :mod:`~wheelrail.cli.build` (the Model they
+describe; the run plan is the library's, :mod:`wheelrail.plan.policy`),
+:mod:`~wheelrail.cli.paths` (files checked before any work), :mod:`~wheelrail.cli.format`
+(output for a person), and one module per subcommand (:mod:`~wheelrail.cli.run`,
+:mod:`~wheelrail.cli.verify`, :mod:`~wheelrail.cli.sweep`, :mod:`~wheelrail.cli.figure`,
+:mod:`~wheelrail.cli.config`),
 each with ``add_parser(sub)``
 and its command function.  The solver, the studies and the figures are imported only when
 a command runs, so that ``--help`` is fast.
@@ -99,7 +104,7 @@ def main(argv=None) -> int:
         return 2
     import warnings
 
-    from .options import restate_warning
+    from .overrides import restate_warning
     _show_library_notes()
 
     def show(message, category, filename, lineno, file=None, line=None):

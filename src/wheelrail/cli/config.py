@@ -5,7 +5,9 @@ from __future__ import annotations
 import sys
 
 from ..errors import ParameterError
-from .options import TOML, HelpFormatter, add_model_options, check_output, model_from_args
+from .build import model_from_args
+from .options import HelpFormatter, add_model_options
+from .paths import TOML, check_output
 
 __all__ = ["add_parser", "cmd_config"]
 

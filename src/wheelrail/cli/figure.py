@@ -8,11 +8,12 @@ import sys
 
 from ..errors import ParameterError
 from ..model.units import KN
+from .build import model_from_args
 from .format import format_findings, format_limit_depths
-from .options import (FIGURE, NETCDF, add_impact_position_option, add_json_option,
-                      add_study_options, check_input,
-                      check_outputs, grid_from_args, limits_from_args, model_from_args, number,
-                      overrides_from_args, parse_values, split_assignment)
+from .options import add_impact_position_option, add_json_option, add_study_options, number
+from .overrides import overrides_from_args
+from .paths import FIGURE, NETCDF, check_input, check_outputs
+from .values import grid_from_args, limits_from_args, parse_values, split_assignment
 
 __all__ = ["FIGURE_NAMES", "QUANTITIES", "add_parser", "cmd_figure", "select_from_args"]
 

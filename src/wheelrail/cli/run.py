@@ -6,9 +6,11 @@ import json
 import math
 
 from .format import format_summary, progress_printer
-from .options import (FIGURE, NETCDF, HelpFormatter, add_json_option, add_limit_options,
-                      add_model_options, add_no_cache_option, check_outputs, limits_from_args,
-                      model_from_args)
+from .build import model_from_args
+from .options import (HelpFormatter, add_json_option, add_limit_options, add_model_options,
+                      add_no_cache_option)
+from .paths import FIGURE, NETCDF, check_outputs
+from .values import limits_from_args
 
 __all__ = ["add_parser", "cmd_run", "track_loads_from_args"]
 

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 from ..model.units import MM
 from ..errors import ParameterError
-from .options import (NETCDF, Origin, add_study_options, check_output, check_study_options,
-                      grid_from_args, limits_from_args, model_from_args, number, parse_values,
-                      restate, split_assignment, study_model_options)
+from .build import check_study_options, model_from_args, study_model_options
+from .options import add_study_options, number
+from .overrides import Origin, restate
+from .paths import NETCDF, check_output
+from .values import grid_from_args, limits_from_args, parse_values, split_assignment, typed_text
 
 __all__ = ["add_parser", "cmd_sweep", "vary_from_args", "flats_from_text"]
 
@@ -157,10 +159,6 @@ def flats_from_text(text) -> list:
     return flats
 
 
-def _typed(value) -> str:
-    return getattr(value, "text", None) or f"{value:g}"
-
-
 def _refuse_what_the_study_sets(args, vary) -> None:
     """A model option for a field that the study sets itself (its speeds, impact positions
     and flat types, and the depths, lengths and --vary fields given) would have no effect:
@@ -195,7 +193,7 @@ def cmd_sweep(args) -> int:
     _refuse_what_the_study_sets(args, vary)
     origins = {}
     if args.length_mm is not None:
-        origins["flat.length"] = Origin("--length", _typed(args.length_mm), MM, "mm")
+        origins["flat.length"] = Origin("--length", typed_text(args.length_mm), MM, "mm")
     try:
         ds = sweep(model, speeds=grid["speeds"], positions=grid["positions"], flats=flats,
                    depths=grid.get("depths"),

@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 
 from .format import format_verify, progress_printer
+from .build import model_from_args
 from .options import (HelpFormatter, add_json_option, add_limit_options, add_model_options,
-                      add_no_cache_option, limits_from_args, model_from_args)
+                      add_no_cache_option)
+from .values import limits_from_args
 
 __all__ = ["add_parser", "cmd_verify"]
 
