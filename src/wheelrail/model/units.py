@@ -11,10 +11,13 @@ Values with units typed by a user (``--set``, ``--vary``, a config file: ``"120 
 import functools
 import re
 
-__all__ = ["KMH", "MM", "KN", "MN_PER_M", "TONNE_FORCE", "G", "SLIP_UNITS", "factor", "to_si"]
+__all__ = ["KMH", "KMH_PER_M_S", "MM", "KN", "MN_PER_M", "TONNE_FORCE", "G", "SLIP_UNITS", "factor", "to_si"]
 
 #: m/s per km/h
 KMH = 1 / 3.6
+#: km/h per m/s, for speeds shown in km/h: ``speed_kmh = speed_m_s * KMH_PER_M_S`` (exactly
+#: 3.6; ``speed_m_s / KMH`` differs from it in the last bit)
+KMH_PER_M_S = 3.6
 #: m per mm
 MM = 1e-3
 #: N per kN
