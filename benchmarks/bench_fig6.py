@@ -89,7 +89,7 @@ def main(argv=None) -> int:
     import numpy as np
 
     from wheelrail import Model
-    from wheelrail.figures.paper import FIG6_SPEEDS, fig6_study
+    from wheelrail.figures import FIG6_SPEEDS, fig6_study
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")

@@ -40,7 +40,7 @@ def _values(text: str, what: str) -> list:
 
 def main(argv=None) -> int:
     from wheelrail import Model
-    from wheelrail.figures.paper import FIG9_LENGTH_RATIO, fig9_model
+    from wheelrail.figures import FIG9_LENGTH_RATIO, fig9_model
     from wheelrail.studies import sweep
     from wheelrail.model.units import KMH, MM
 

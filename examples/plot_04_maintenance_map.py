@@ -4,8 +4,8 @@ A maintenance map: how deep may a flat be at a line speed?
 
 A study over speed and flat depth gives, per flat type, the highest contact force over the
 impact positions as contours; the contour line of a force limit separates the flats that may
-stay in service from those to be removed.  :func:`wheelrail.results.plotting.plot_study_map` draws
-it (``wheelrail figure map --limit 250`` on the command line).
+stay in service from those to be removed.  :func:`wheelrail.figures.study_plots.plot_study_map`
+draws it (``wheelrail figure map --limit 250`` on the command line).
 """
 
 import os
@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import wheelrail as wr
-from wheelrail.results.plotting import plot_study_map
+from wheelrail.figures.study_plots import plot_study_map
 
 QUICK = os.environ.get("WHEELRAIL_EXAMPLES_QUICK") == "1"
 speeds_kmh = np.array([40, 160]) if QUICK else np.arange(40, 201, 40)
@@ -41,5 +41,5 @@ for flat in env.flat.values:
               f"{LIMIT / 1e3:.0f} kN: {deepest}")
 
 # %%
-fig = plot_study_map(study, limit=LIMIT)
+drawn = plot_study_map(study, limit=LIMIT)     # .figure, and the map's forces as .data
 plt.show()

@@ -100,7 +100,7 @@ def test_help_does_not_load_the_plotting_or_cluster_stack():
             "        main(argv)\n"
             "    except SystemExit:\n"
             "        pass\n"
-            "heavy = ('matplotlib', 'dask', 'distributed', 'wheelrail.figures.paper', 'wheelrail.results.plotting')\n"
+            "heavy = ('matplotlib', 'dask', 'distributed', 'wheelrail.figures', 'wheelrail.results.plotting')\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy or m in heavy))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

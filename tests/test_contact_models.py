@@ -286,7 +286,7 @@ def test_contact_models_figure_saves_reads_back_and_shows_the_mapping(tmp_path, 
     import xarray as xr
 
     from wheelrail.cli import main
-    from wheelrail.figures.paper import CONTACT_SERIES
+    from wheelrail.figures import CONTACT_SERIES
 
     save, png = tmp_path / "cm.nc", tmp_path / "cm.png"
     assert main(["figure", "contact-models", "--speeds", "140", "--positions", "1",

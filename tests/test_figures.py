@@ -12,8 +12,8 @@ import pytest
 import xarray as xr
 
 from wheelrail import Model
-from wheelrail.figures import paper as figures
-from wheelrail.results import plotting
+from wheelrail import figures
+from wheelrail.figures import study_plots
 from wheelrail.plan.checks import check_window
 from wheelrail.cli import main
 from wheelrail.cli.figure import FIGURE_NAMES
@@ -76,11 +76,14 @@ def test_names_and_axis_units(config, tmp_path):
     # the command line's copy (kept there so that --help needs no figures) is complete
     assert FIGURE_NAMES == [f.value for f in figures.FigureName]
     model = Model.from_toml(config)
-    fig = figures.fig7(model=model)
+    result = figures.fig7(model=model)
+    fig = result.figure
     labels = [ax.get_ylabel() for ax in fig.axes] + [ax.get_xlabel() for ax in fig.axes]
     assert any("[kN]" in s for s in labels) and any("[mm]" in s for s in labels)
     assert any("[m]" in s for s in labels)
-    f7 = fig.findings
+    # the numbers come with the figure, not as attributes patched onto matplotlib's object
+    assert isinstance(result, figures.FigureResult) and not hasattr(fig, "findings")
+    f7 = result.findings
     assert set(f7) == {"50 km/h", "150 km/h"}
     assert f7["50 km/h"]["max_force_kN"] > model.wheel.preload / 1e3
 
@@ -189,14 +192,16 @@ def test_map_figure_draws_the_envelope_maxima_over_speed_and_depth(tmp_path):
 
     ds = _map_study()
     ds.to_netcdf(tmp_path / "map.nc")
-    fig = figures.make_figure("map", tmp_path / "map.png", study=tmp_path / "map.nc",
-                              limit=250e3)
+    result = figures.make_figure("map", tmp_path / "map.png", study=tmp_path / "map.nc",
+                                 limit=250e3)
+    fig = result.figure
     assert (tmp_path / "map.png").read_bytes().startswith(MAGIC[".png"])
     panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     assert len(panels) == ds.sizes["flat"] == 2
     assert len(fig.axes) == 3                                # one shared colour bar
     assert "[kN]" in fig.axes[-1].get_ylabel()
-    data = fig.map_data
+    data = result.data
+    assert not hasattr(fig, "map_data")
     assert data["speed_kmh"] == pytest.approx([50, 100, 150])
     assert data["depth_mm"] == pytest.approx([0.5, 1.5])
     env = envelopes(ds)["max_force"]
@@ -219,7 +224,7 @@ def test_map_figure_draws_the_envelope_maxima_over_speed_and_depth(tmp_path):
     assert "2 impact positions" in fig.get_suptitle()
     plt.close(fig)
     # without a length ratio the rounded flats' lengths are stated
-    fig = plotting.plot_study_map(_map_study(ratio=None))
+    fig = study_plots.plot_study_map(_map_study(ratio=None)).figure
     assert fig.axes[1].get_title() == "rounded flat, l = 50-90 mm"
     plt.close(fig)
 
@@ -231,9 +236,9 @@ def test_map_figure_errors(tmp_path, capsys):
     with pytest.raises(ParameterError, match="1 depth; figure map draws a study over at least 2"):
         figures.map_figure(study=few)
     with pytest.raises(ParameterError, match="1 speed"):
-        plotting.plot_study_map(ds.isel(speed=[1]))
+        study_plots.plot_study_map(ds.isel(speed=[1]))
     with pytest.raises(ParameterError, match="limit"):
-        plotting.plot_study_map(ds, limit=-1.0)
+        study_plots.plot_study_map(ds, limit=-1.0)
     out = str(tmp_path / "m.png")
     cases = [(["figure", "map", "--out", out], "give --from FILE.nc"),
              (["figure", "map", "--out", out, "--from", str(few)], "1 depth"),

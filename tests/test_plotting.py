@@ -10,7 +10,8 @@ import pytest
 import xarray as xr
 
 import wheelrail
-from wheelrail.figures import paper as figures
+from wheelrail import figures
+from wheelrail.figures import study_plots
 from wheelrail.results import plotting
 from wheelrail.results.spectra import force_spectrum
 from conftest import coarse_model
@@ -85,7 +86,7 @@ def test_greens_figure_curves_are_distinguishable_and_labelled(tmp_path):
 
 
 def test_greens_figure_from_the_model_names_its_speeds(tmp_path):
-    fig = figures.greens_figure(model=coarse_model())
+    fig = figures.greens_figure(model=coarse_model()).figure
     _, labels = fig.axes[1].get_legend_handles_labels()
     assert labels == ["v = 50 km/h", "v = 100 km/h", "v = 150 km/h"]
 
@@ -153,13 +154,13 @@ def _study(n_depths):
 
 def test_study_figures_state_depth_and_length():
     ds = _study(1)
-    fig = plotting.plot_study_speed(ds)
+    fig = study_plots.plot_study_speed(ds)
     _, labels = fig.axes[0].get_legend_handles_labels()
     l0 = 2 * math.sqrt(2 * R * 0.9e-3 - 0.9e-3 ** 2) * 1e3
     assert labels[:2] == ["rounded flat 0.9 mm deep, 100 mm long (max and min)",
                           f"new flat 0.9 mm deep, {l0:.3g} mm long (max and min)"]
     assert _inside(fig, fig.axes[0].title)
-    fig = plotting.plot_study_depth(_study(2).isel(speed=[1]).assign_attrs(length_ratio=1.76))
+    fig = study_plots.plot_study_depth(_study(2).isel(speed=[1]).assign_attrs(length_ratio=1.76))
     title = fig.axes[0].get_title()
     assert "100 km/h" in title and "1.76 times as long as a new flat" in title
     assert _inside(fig, fig.axes[0].title)

@@ -433,12 +433,12 @@ def test_error_not_of_the_variant_reads_as_without_vary(monkeypatch):
 def test_study_plots_take_one_variant(pad_study):
     """The study plots (Figs 6 and 9) draw one variant: a whole varied study is a one-line
     error naming the varied key; one variant is drawn with its own forces."""
-    from wheelrail.results import plotting
+    from wheelrail.figures import study_plots
 
     ds, _, _ = pad_study
     with pytest.raises(ParameterError, match=r"varies track\.pad_stiffness"):
-        plotting.plot_study_speed(ds)
-    fig = plotting.plot_study_speed(ds.isel({PAD: 2}))
+        study_plots.plot_study_speed(ds)
+    fig = study_plots.plot_study_speed(ds.isel({PAD: 2}))
     ys = np.concatenate([line.get_ydata() for line in fig.axes[0].lines if len(line.get_ydata())])
     want = np.concatenate([ds[v].isel({PAD: 2}).values.ravel() for v in ("max_force", "min_force")])
     assert set(np.round(want / 1e3, 9)) <= set(np.round(ys, 9))

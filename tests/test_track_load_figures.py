@@ -9,7 +9,8 @@ import pytest
 import xarray as xr
 
 import wheelrail
-from wheelrail.figures import paper as figures
+from wheelrail import figures
+from wheelrail.figures import study_plots
 from wheelrail.results import plotting
 from wheelrail.cli import main
 from wheelrail.cli.figure import QUANTITIES
@@ -102,11 +103,12 @@ def test_track_loads_figure_runs_past_every_sleeper(tmp_path):
     """The figure's run goes on half a bay past the last sleeper, so the peak of each
     sleeper's pad force under the passing wheel is in it; its findings are the run's."""
     out = tmp_path / "tl.svg"
-    fig = figures.track_loads_figure(out, model=loads_model(), sleepers=(0.0, L))
+    result = figures.track_loads_figure(out, model=loads_model(), sleepers=(0.0, L))
+    fig = result.figure
     _written(out)
     x = fig.axes[0].get_lines()[0].get_xdata()
     assert x[-1] >= L + 0.5 * L - 1e-9
-    f = fig.findings
+    f = result.findings
     assert set(f["sleepers"]) == {"x = 0 m", "x = 0.65 m"}
     assert f["pad_force_factor"] == pytest.approx(f["max_pad_force_kN"]
                                                   / f["static_pad_force_kN"])
@@ -161,7 +163,7 @@ def test_fig6_quantity_runs_the_study_with_track_loads(study):
 ])
 def test_fig6_quantity_draws_the_study_maxima(study, quantity, ylabel, names, which,
                                               static_label):
-    fig = plotting.plot_study_speed(study, quantity=quantity)
+    fig = study_plots.plot_study_speed(study, quantity=quantity)
     ax = fig.axes[0]
     assert ax.get_ylabel() == ylabel
     assert ax.get_xlabel() == "train speed v [km/h]"
@@ -206,7 +208,7 @@ def test_fig6_quantity_from_a_finished_study(study, config, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "no max_pad_force" in err and "--track-loads" in err
     # and the contact force of a track-load study is today's figure
-    fig = figures.fig6(study=study)
+    fig = figures.fig6(study=study).figure
     assert fig.axes[0].get_ylabel() == "contact force [kN]"
     assert fig.axes[0].get_title() == ("maximum and minimum contact force over speed\n"
                                        "2 impact positions per speed\n"
@@ -223,7 +225,7 @@ def test_bad_quantity_is_a_one_line_error(tmp_path, capsys):
     with pytest.raises(ParameterError, match="quantity = 'pad'"):
         figures.fig6(study=xr.Dataset(), quantity="pad")
     # the command line's copy of the choices (kept there so that --help needs no figures)
-    assert QUANTITIES == list(figures.FIG6_QUANTITIES) == list(plotting.STUDY_QUANTITIES)
+    assert QUANTITIES == list(figures.FIG6_QUANTITIES) == list(study_plots.STUDY_QUANTITIES)
 
 
 def test_help_states_the_units(capsys):

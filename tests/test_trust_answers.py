@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from wheelrail.figures import paper as figures
+from wheelrail import figures
 from wheelrail.cli import main
 from wheelrail.studies import limit_depths, study_checksum
 
@@ -90,20 +90,20 @@ def test_the_map_contour_passes_through_the_limit_depths(tmp_path):
     import matplotlib.pyplot as plt
 
     ds = _study(power=2.0)
-    fig = figures.map_figure(study=ds, limit=250e3)
-    f = fig.findings
+    result = figures.map_figure(study=ds, limit=250e3)
+    f = result.findings
     for flat in ("rounded", "new"):
-        segs = np.concatenate(fig.map_data["limit_lines"][flat].allsegs[0])
+        segs = np.concatenate(result.data["limit_lines"][flat].allsegs[0])
         for v, d, state in zip(f["speeds_kmh"], f[flat]["limit_depth_mm"], f[flat]["status"]):
             on = segs[np.isclose(segs[:, 0], v)]
             if state == "reached":
                 assert on[:, 1] == pytest.approx([d] * len(on), rel=1e-9)
             else:
                 assert len(on) == 0
-    plt.close(fig)
+    plt.close(result.figure)
     # where the limit lies outside the depths, the speeds are marked at the edge it lies past
-    fig = figures.map_figure(study=_study(), limit=120e3)
-    f = fig.findings
+    result = figures.map_figure(study=_study(), limit=120e3)
+    fig, f = result.figure, result.findings
     for ax, flat in zip(fig.axes[:2], ("rounded", "new")):
         marks = {ln.get_gid(): ln.get_xdata() for ln in ax.get_lines()}
         want = [v for v, st in zip(f["speeds_kmh"], f[flat]["status"]) if st == "exceeded"]
@@ -152,19 +152,21 @@ def test_a_varied_study_is_drawn_by_selecting_a_variant_or_overlaid(tmp_path, ca
                  "--select", f"{key}=200e6"]) == 0
     capsys.readouterr()
     one = ds.sel({key: 2e8})
-    fig = figures.fig6(study=path, select={key: 2e8})
-    assert fig.findings == figures.fig6_findings(one)
-    assert fig.findings["rounded"]["max_force_kN"] == pytest.approx(
+    result = figures.fig6(study=path, select={key: 2e8})
+    fig = result.figure
+    assert result.findings == figures.fig6_findings(one)
+    assert result.findings["rounded"]["max_force_kN"] == pytest.approx(
         list(one["max_force"].sel(flat="rounded").isel(depth=0).max("position").values / 1e3))
     assert "track.pad_stiffness = 2e+08 N/m" in fig.axes[0].get_title()
     plt.close(fig)
     # overlaid: one labelled line per flat type and variant (and one of the minima each)
-    fig = figures.fig6(study=path)
+    result = figures.fig6(study=path)
+    fig = result.figure
     lines = fig.axes[0].get_lines()
     labels = [ln.get_label() for ln in lines if not ln.get_label().startswith("_")]
     assert len(lines) == 2 * 2 * 2 and len(labels) == 4
     assert any("rounded flat" in s and "1e+08 N/m" in s for s in labels)
-    assert set(fig.findings) >= {f"{key} = 1e+08 N/m", f"{key} = 2e+08 N/m"}
+    assert set(result.findings) >= {f"{key} = 1e+08 N/m", f"{key} = 2e+08 N/m"}
     plt.close(fig)
     assert main(["figure", "fig6", "--from", str(path), "--out", out]) == 0
     capsys.readouterr()

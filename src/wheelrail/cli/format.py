@@ -134,7 +134,7 @@ def format_findings(findings, indent="  ") -> list:
     Parameters
     ----------
     findings : dict
-        ``Figure.findings`` of :mod:`wheelrail.figures.paper`.
+        ``FigureResult.findings`` of :mod:`wheelrail.figures`.
     indent : str
 
     Returns
@@ -164,7 +164,7 @@ def format_limit_depths(f) -> str:
     Parameters
     ----------
     f : dict
-        :func:`wheelrail.figures.paper.map_findings`.
+        :func:`wheelrail.figures.map_findings`.
     """
     lo, hi = f["depth_range_mm"]
     flats = [k for k in f if isinstance(f[k], dict)]

@@ -1,30 +1,31 @@
 """Figures of single results (matplotlib is imported only when a figure is drawn).
 
 No physics here: every function takes a result Dataset (or arrays computed elsewhere, see
-:mod:`wheelrail.figures.paper`) and draws it.  Axes follow the paper's conventions: forces in kN,
-speeds in km/h, depths in mm.
+:mod:`wheelrail.figures`) and draws it.  Axes follow the paper's conventions: forces in kN,
+speeds in km/h, depths in mm.  The figures of studies are drawn by
+:mod:`wheelrail.figures.study_plots`, with the helpers here (:func:`pyplot`,
+:func:`finish_figure`, :func:`model_title`, :func:`static_line`).
 """
 
 from __future__ import annotations
 
+from ..model.units import KMH_PER_M_S
+
 __all__ = [
     "model_description",
+    "model_title",
     "plot_result",
     "save_figure",
+    "finish_figure",
+    "pyplot",
+    "static_line",
     "plot_greens",
     "plot_receptance",
     "plot_results_side_by_side",
     "plot_spring_forces",
-    "plot_study_speed",
-    "plot_study_depth",
-    "plot_study_map",
     "plot_track_loads",
     "plot_force_spectrum",
-    "plot_contact_models",
-    "CONTACT_STYLES",
     "flat_description",
-    "FLAT_STYLES",
-    "STUDY_QUANTITIES",
     "SPECTRUM_F_MAX",
     "SPECTRUM_RANGE_DB",
 ]
@@ -36,7 +37,7 @@ SPECTRUM_F_MAX = 5000.0
 SPECTRUM_RANGE_DB = 80.0
 
 
-def _plt():
+def pyplot():
     """``matplotlib.pyplot``, imported on first use.
 
     The backend is left to matplotlib (``MPLBACKEND``, matplotlibrc, or its own default,
@@ -50,7 +51,13 @@ def _plt():
 
 
 def save_figure(fig, path) -> None:
-    """Save ``fig`` to ``path``; the format (PNG, PDF, SVG) follows the extension."""
+    """Save ``fig`` to ``path``; the format (PNG, PDF, SVG) follows the extension.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or Path
+    """
     fig.savefig(path, dpi=150, bbox_inches="tight")
 
 
@@ -100,15 +107,23 @@ def model_description(attrs) -> str:
             "halfspace": "elastic half-space"}.get(model, model)
 
 
-def _with_model(title: str, attrs) -> str:
-    """``title`` with the model of ``attrs`` (:func:`model_description`) on a line of its own."""
+def model_title(title: str, attrs) -> str:
+    """``title`` with the model of ``attrs`` (:func:`model_description`) on a line of its own.
+
+    Parameters
+    ----------
+    title : str
+    attrs : dict
+        ``attrs`` of a result or study.
+    """
     words = model_description(attrs)
     return f"{title}\n{words}" if words else title
 
 
 def _run_description(attrs) -> str:
     """Speed and impact position of a result: "50 km/h, impact position 0.2 L_S"."""
-    return (f"{float(attrs.get('run_speed', float('nan'))) * 3.6:.0f} km/h, impact position "
+    speed_kmh = float(attrs.get('run_speed', float('nan'))) * KMH_PER_M_S
+    return (f"{speed_kmh:.0f} km/h, impact position "
             f"{float(attrs.get('run_impact_position', 0)):g} L_S")
 
 
@@ -137,7 +152,7 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
+    plt = pyplot()
     if axes is None:
         fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 6), layout="constrained")
     else:
@@ -151,7 +166,7 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     ax1.invert_yaxis()
     ax1.legend(loc="best")
     ax2.plot(x, ds["contact_force"].values / 1e3, "k-", label="contact force")
-    _static_line(ax2, ds)
+    static_line(ax2, ds)
     ax2.set_ylabel("contact force [kN]")
     ax2.set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)")
     for ax in axes:
@@ -161,7 +176,7 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
         ax.grid(True, lw=0.3)
     ax2.legend(loc="best", fontsize=8)
     if title is None:
-        title = _with_model(f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}",
+        title = model_title(f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}",
                             ds.attrs)
     ax1.set_title(title, fontsize=11)
     if isinstance(xlim, str) and xlim == "impact" and x_imp is not None:
@@ -205,7 +220,7 @@ def plot_track_loads(ds, path=None, title=None, xlim="sleepers"):
         raise ParameterError("the result holds no track loads: run it with "
                              "wheelrail.simulate(model, track_loads=True) (wheelrail figure "
                              "track-loads)")
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5), layout="constrained")
     x = ds["x"].values
     sx = ds["sleeper_x"].values
@@ -234,7 +249,7 @@ def plot_track_loads(ds, path=None, title=None, xlim="sleepers"):
         ax.legend(loc="best", fontsize=7)
     axes[1].set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)")
     if title is None:
-        title = _with_model(f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}",
+        title = model_title(f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}",
                             ds.attrs)
     axes[0].set_title(title, fontsize=11)
     if isinstance(xlim, str) and xlim == "sleepers":
@@ -243,32 +258,17 @@ def plot_track_loads(ds, path=None, title=None, xlim="sleepers"):
         xlim = (lo, hi) if hi > lo else None
     if xlim is not None and not isinstance(xlim, str):
         axes[1].set_xlim(*xlim)
-    return _finish(fig, path)
+    return finish_figure(fig, path)
 
 
-# ---------------------------------------------------------------------------- paper figures
-#: what a study figure over speed can draw: name -> (the study's variables, drawn per impact
-#: position, the axis label, the static variable of the study or None for the preload, the
-#: static line's label)
-STUDY_QUANTITIES = {
-    "contact_force": (("max_force", "min_force"), "contact force [kN]", None, "static load"),
-    "pad_force": (("max_pad_force", "min_pad_force"), "rail-seat (pad) force [kN]",
-                  "static_pad_force", "static, preload above the sleeper"),
-    "ballast_force": (("max_ballast_force",), "ballast force [kN]", "static_ballast_force",
-                      "static, preload above the sleeper"),
-    "bending_moment": (("max_bending_moment",), "rail bending moment [kN m]",
-                       "static_bending_moment", "static, preload above the rail point"),
-}
+def finish_figure(fig, path):
+    """``fig``, saved to ``path`` first unless ``path`` is None (:func:`save_figure`).
 
-#: marker and grey level per flat type, as in the paper's Figures 6 and 9
-FLAT_STYLES = {
-    "rounded": dict(marker="o", color="0.25", label="rounded flat"),
-    "new": dict(marker="s", color="0.6", label="new flat"),
-    "none": dict(marker="^", color="0.0", label="round wheel"),
-}
-
-
-def _finish(fig, path):
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or Path, optional
+    """
     if path is not None:
         save_figure(fig, path)
     return fig
@@ -293,7 +293,7 @@ def plot_greens(t_wheel, g_wheel, curves, path=None, x0=None):
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
+    plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 7), layout="constrained")
     ax1.plot(t_wheel * 1e3, g_wheel * 1e6, "k-")
     ax1.set_title("(a) wheel, at the contact point")
@@ -319,7 +319,7 @@ def plot_greens(t_wheel, g_wheel, curves, path=None, x0=None):
         ax.set_xlabel("time t [ms]")
         ax.grid(True, lw=0.3)
         ax.axhline(0.0, color="0.5", lw=0.5)
-    return _finish(fig, path)
+    return finish_figure(fig, path)
 
 
 def plot_receptance(frequency, curves, path=None, marks=()):
@@ -340,7 +340,7 @@ def plot_receptance(frequency, curves, path=None, marks=()):
     """
     import numpy as np
 
-    plt = _plt()
+    plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5), layout="constrained",
                                    gridspec_kw=dict(height_ratios=[2, 1]))
     styles = ["-", "--", "-.", ":"]
@@ -358,7 +358,7 @@ def plot_receptance(frequency, curves, path=None, marks=()):
     ax1.set_title("track point receptance")
     for ax in (ax1, ax2):
         ax.grid(True, which="both", lw=0.3)
-    return _finish(fig, path)
+    return finish_figure(fig, path)
 
 
 def plot_results_side_by_side(results, path=None, titles=None, xlim=None):
@@ -377,7 +377,7 @@ def plot_results_side_by_side(results, path=None, titles=None, xlim=None):
     -------
     matplotlib.figure.Figure
     """
-    plt = _plt()
+    plt = pyplot()
     n = len(results)
     fig, axes = plt.subplots(2, n, figsize=(5.5 * n, 6.5), squeeze=False, layout="constrained")
     for j, ds in enumerate(results):
@@ -392,7 +392,7 @@ def plot_results_side_by_side(results, path=None, titles=None, xlim=None):
         words = model_description(results[0].attrs)
         fig.suptitle(f"{wheels.pop()}, impact position {ip:g} L_S" + (f"; {words}" if words
                                                                         else ""))
-    return _finish(fig, path)
+    return finish_figure(fig, path)
 
 
 def plot_spring_forces(panels, path=None, xlim=None, title=None):
@@ -418,7 +418,7 @@ def plot_spring_forces(panels, path=None, xlim=None, title=None):
     """
     import numpy as np
 
-    plt = _plt()
+    plt = pyplot()
     n = len(panels)
     fig, axes = plt.subplots(n, 1, figsize=(7, 3.2 * n + 0.6), squeeze=False,
                              layout="constrained")
@@ -449,347 +449,22 @@ def plot_spring_forces(panels, path=None, xlim=None, title=None):
     axes[-1].set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)")
     if im is not None:
         fig.colorbar(im, ax=list(axes), label="contact force per unit length [kN/mm]")
-    return _finish(fig, path)
+    return finish_figure(fig, path)
 
 
-def _static_line(ax, ds):
+def static_line(ax, ds):
+    """The static load of ``ds`` (its ``static_force`` or ``wheel_preload`` attribute [N]) as a
+    dashed horizontal line in kN on ``ax``; nothing where ``ds`` records neither.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    ds : xarray.Dataset
+        A result or study.
+    """
     P = ds.attrs.get("static_force", ds.attrs.get("wheel_preload"))
     if P is not None:
         ax.axhline(float(P) / 1e3, color="0.5", lw=0.8, ls="--", label="static load")
-
-
-def _series(ds):
-    """(flat, depth) combinations of a study with their label suffix (depth and length)."""
-    out = []
-    for flat in ds["flat"].values:
-        for depth in ds["depth"].values:
-            suffix = ""
-            if str(flat) != "none":
-                suffix = f" {depth * 1e3:g} mm deep"
-                if "length" in ds.coords:
-                    length = float(ds["length"].sel(flat=flat, depth=depth))
-                    suffix += f", {length * 1e3:.3g} mm long"
-            out.append((str(flat), depth, suffix))
-    return out
-
-
-def _plot_study(ds, dim, scale, xlabel, series, title, path, title_size=None,
-                quantity="contact_force"):
-    """Max and min force of every impact position over ``dim`` for each (flat, depth) series
-    (or another of :data:`STUDY_QUANTITIES`)."""
-    import numpy as np
-
-    from ..errors import ParameterError
-
-    names, ylabel, static, static_label = _study_quantity(ds, quantity)
-
-    varied = [d for d in ds["max_force"].dims if d not in ("flat", "depth", "speed", "position")]
-    if varied:
-        raise ParameterError(
-            f"the study varies {', '.join(varied)}: plot one variant at a time, e.g. "
-            f"ds.sel({{{varied[0]!r}: value}}) or ds.isel({{{varied[0]!r}: 0}})")
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7.5, 5.5), layout="constrained")
-    xv = ds[dim].values * scale
-    n_pos = ds.sizes["position"]
-    xx = np.repeat(xv[:, None], n_pos, axis=1)
-    for flat, sub, suffix in series:
-        st = FLAT_STYLES.get(flat, dict(marker="x", color="k", label=flat))
-        which = "max and min" if len(names) == 2 else "max"
-        for var in names:
-            F = sub[var].transpose(dim, "position").values / 1e3
-            ax.plot(xx.ravel(), F.ravel(), ls="none", marker=st["marker"], ms=4, mfc="none",
-                    mec=st["color"],
-                    label=f"{st['label']}{suffix} ({which})" if var == names[0] else None)
-    if static is None:
-        _static_line(ax, ds)
-    elif static in ds and ds[static].ndim == 0:
-        ax.axhline(float(ds[static]) / 1e3, color="0.5", lw=0.8, ls="--", label=static_label)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
-    ax.grid(True, lw=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(title, fontsize=title_size)
-    return _finish(fig, path)
-
-
-def _study_quantity(ds, quantity):
-    """The entry of ``quantity`` in :data:`STUDY_QUANTITIES` (the study's variables, axis
-    label, static variable and its label); ParameterError when the quantity is unknown or
-    the study lacks it."""
-    from ..errors import ParameterError
-
-    if quantity not in STUDY_QUANTITIES:
-        raise ParameterError(f"quantity = {quantity!r}: not one of "
-                             f"{', '.join(STUDY_QUANTITIES)}")
-    names = STUDY_QUANTITIES[quantity][0]
-    missing = [n for n in names if n not in ds]
-    if missing:
-        raise ParameterError(f"the study holds no {', '.join(missing)}: run it with track "
-                             f"loads (wheelrail sweep --track-loads, sweep(track_loads=True)) "
-                             f"to draw the {quantity.replace('_', ' ')}")
-    return STUDY_QUANTITIES[quantity]
-
-
-def _points_words(ds, quantity) -> str:
-    """Where a study's track load ``quantity`` is taken, from its attributes: "sleepers at
-    x = -0.65, 0, 0.65, 1.3 m" ("" for the contact force or when not recorded)."""
-    key, what = (("track_load_rail_points", "rail points") if quantity == "bending_moment"
-                 else ("track_load_sleepers", "sleepers"))
-    if quantity == "contact_force" or key not in ds.attrs:
-        return ""
-    import numpy as np
-
-    xs = ", ".join(f"{float(v):g}" for v in np.atleast_1d(ds.attrs[key]))
-    return f", {what} at x = {xs} m"
-
-
-#: how a study figure's title names each quantity (the highest and lowest over its points)
-_QUANTITY_TITLES = {
-    "contact_force": "maximum and minimum contact force",
-    "pad_force": "maximum and minimum rail-seat (pad) force",
-    "ballast_force": "maximum ballast force",
-    "bending_moment": "maximum rail bending moment",
-}
-
-
-def plot_study_speed(ds, path=None, title=None, quantity="contact_force", variants=None):
-    """Maximum and minimum contact force of every impact position over speed (paper Fig. 6).
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A result of :func:`wheelrail.studies.sweep` with a ``speed`` dimension.
-    path : str or Path, optional
-    title : str, optional
-    quantity : str
-        What is drawn (:data:`STUDY_QUANTITIES`): ``"contact_force"`` (the maximum and the
-        minimum [kN]), ``"pad_force"`` (the highest and the lowest over the sleepers [kN]),
-        ``"ballast_force"`` [kN] or ``"bending_moment"`` [kN m] (the highest over the
-        sleepers or rail points) of a study with track loads, with its static value dashed.
-    variants : list of (str, xarray.Dataset), optional
-        Of a study that varies model fields, its variants with their labels
-        (:func:`wheelrail.studies.study_variants`): drawn overlaid, per flat type and variant
-        the highest value over the positions at each speed (and the lowest of a two-sided
-        quantity, dotted), one line each, labelled.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    _study_quantity(ds, quantity)
-    variants = [("", ds)] if variants is None else list(variants)
-    if title is None:
-        title = (f"{_QUANTITY_TITLES[quantity]} over speed\n"
-                 f"{ds.sizes['position']} impact positions per speed"
-                 f"{_points_words(ds, quantity)}{_selected_words(ds)}")
-        if variants[0][0]:
-            title = title.replace(" per speed", " per speed, highest (and lowest) of each "
-                                                 "variant", 1)
-        title = _with_model(title, ds.attrs)
-    if variants[0][0]:
-        return _plot_variants(variants, quantity, title, path)
-    series = [(flat, ds.sel(flat=flat, depth=depth), suffix) for flat, depth, suffix in _series(ds)]
-    return _plot_study(ds, "speed", 3.6, "train speed v [km/h]", series, title, path,
-                       title_size=10 if quantity != "contact_force" or _selected_words(ds)
-                       else None, quantity=quantity)
-
-
-def _selected_words(ds) -> str:
-    """The variant a study was reduced to (its varied fields left as scalar coordinates,
-    :func:`wheelrail.studies.select_variant`): "; track.pad_stiffness = 2e+08 N/m"."""
-    words = []
-    for name, c in ds.coords.items():
-        if "." in str(name) and c.ndim == 0:
-            unit = c.attrs.get("units", "")
-            unit = "" if unit in ("", "1", "-") else f" {unit}"
-            words.append(f"{name} = {float(c):g}{unit}")
-    return "; " + ", ".join(words) if words else ""
-
-
-def _plot_variants(variants, quantity, title, path):
-    """A study over speed that varies model fields: per flat type and variant the highest
-    value over the positions at each speed (solid), and of a two-sided quantity the lowest
-    (dotted), one colour per variant, one marker per flat type, labelled."""
-    names, ylabel, static, static_label = STUDY_QUANTITIES[quantity]
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(8.0, 5.8), layout="constrained")
-    colours = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["k"])
-    for i, (label, sub) in enumerate(variants):
-        colour = colours[i % len(colours)]
-        for flat, depth, suffix in _series(sub):
-            one = sub.sel(flat=flat, depth=depth)
-            st = FLAT_STYLES.get(flat, dict(marker="x", label=flat))
-            v = one["speed"].values * 3.6
-            for k, var in enumerate(names):
-                y = one[var].max("position") if k == 0 else one[var].min("position")
-                ax.plot(v, y.values / 1e3, color=colour, marker=st["marker"], ms=4, mfc="none",
-                        ls="-" if k == 0 else ":", lw=1.2,
-                        label=f"{st['label']}{suffix}, {label}" if k == 0 else None)
-    ax.set_xlabel("train speed v [km/h]")
-    ax.set_ylabel(ylabel)
-    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
-    ax.grid(True, lw=0.3)
-    ax.legend(loc="best", fontsize=7)
-    ax.set_title(title, fontsize=9)
-    return _finish(fig, path)
-
-
-def plot_study_depth(ds, path=None, title=None):
-    """Maximum and minimum contact force of every impact position over depth (paper Fig. 9).
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A result of :func:`wheelrail.studies.sweep` with one speed.
-    path : str or Path, optional
-    title : str, optional
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    series = [(str(flat), ds.sel(flat=flat).isel(speed=0), "") for flat in ds["flat"].values]
-    if title is None:
-        v = float(ds["speed"].values[0]) * 3.6
-        ratio = ds.attrs.get("length_ratio")
-        extra = (f"; rounded flats {ratio:g} times as long as a new flat of their depth"
-                 if ratio is not None else "")
-        title = _with_model(f"maximum and minimum contact force over flat depth at {v:g} km/h\n"
-                            f"{ds.sizes['position']} impact positions per depth{extra}"
-                            f"{_selected_words(ds)}", ds.attrs)
-    return _plot_study(ds, "depth", 1e3, "flat depth d [mm]", series, title, path, title_size=10)
-
-
-def _map_lengths(ds, flat) -> str:
-    """The lengths of one flat type of a study in words: "l = l0", "l = 1.76 l0", "l = 100 mm"."""
-    if flat == "none":
-        return "no flat"
-    if flat == "new":
-        return "l = l0 of its depth"
-    ratio = ds.attrs.get("length_ratio")
-    if ratio is not None:
-        return f"l = {float(ratio):.3g} l0"
-    if "length" not in ds.coords:
-        return "length not recorded"
-    mm = ds["length"].sel(flat=flat).values * 1e3
-    lo, hi = float(mm.min()), float(mm.max())
-    return f"l = {lo:.3g} mm" if f"{lo:.3g}" == f"{hi:.3g}" else f"l = {lo:.3g}-{hi:.3g} mm"
-
-
-def plot_study_map(ds, path=None, limit=None, title=None, limit_status=None):
-    """Highest contact force over the impact positions as filled contours over speed and depth.
-
-    One panel per flat type of the study, x: train speed [km/h], y: flat depth [mm], one
-    shared colour scale [kN]; with ``limit`` the contour line of that force, labelled.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A result of :func:`wheelrail.studies.sweep` over at least 2 speeds and 2 depths.
-    path : str or Path, optional
-    limit : float, N, optional
-        Force whose contour line is drawn (e.g. 250e3).
-    title : str, optional
-        Figure title; default says what is drawn and over how many impact positions.
-    limit_status : dict, optional
-        With ``limit``: per flat type the status of the limit at each speed (in the study's
-        order; :func:`wheelrail.studies.limit_depths`): a speed where it is ``"not
-        reached"`` is marked at the deepest depth (a red triangle up), one where it is
-        ``"exceeded"`` at the shallowest depth already at the shallowest (down).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        With ``map_data``: ``speed_kmh`` (n_speed,), ``depth_mm`` (n_depth,), ``max_force_kN``
-        ({flat: (n_depth, n_speed) array}, the highest maximum over the positions, i.e.
-        ``envelopes(ds)["max_force"]``), ``limit_kN`` and ``filled`` / ``limit_lines``
-        ({flat: QuadContourSet}, no entry where the limit lies outside a panel's forces).
-    """
-    import math
-
-    import numpy as np
-    from matplotlib.ticker import MaxNLocator
-
-    from ..errors import ParameterError
-
-    varied = [d for d in ds["max_force"].dims if d not in ("flat", "depth", "speed", "position")]
-    if varied:
-        raise ParameterError(
-            f"the study varies {', '.join(varied)}: plot one variant at a time, e.g. "
-            f"ds.sel({{{varied[0]!r}: value}}) or ds.isel({{{varied[0]!r}: 0}})")
-    few = [f"{ds.sizes[d]} {d}{'s' if ds.sizes[d] != 1 else ''}" for d in ("speed", "depth")
-           if ds.sizes[d] < 2]
-    if few:
-        raise ParameterError(f"the study has {' and '.join(few)}: a speed-by-depth map needs at "
-                             f"least 2 speeds and 2 depths")
-    if limit is not None and not (math.isfinite(limit) and limit > 0):
-        raise ParameterError(f"limit = {limit!r} N: outside the valid range (0, inf) N")
-    order = np.argsort(ds["speed"].values)
-    speed = ds["speed"].values[order] * 3.6
-    dorder = np.argsort(ds["depth"].values)
-    depth = ds["depth"].values[dorder] * 1e3
-    top = ds["max_force"].max("position")
-    flats = [str(f) for f in ds["flat"].values]
-    forces = {f: top.sel(flat=f).transpose("depth", "speed").values[dorder][:, order] / 1e3
-              for f in flats}
-    every = np.concatenate([z.ravel() for z in forces.values()])
-    lo, hi = float(np.nanmin(every)), float(np.nanmax(every))
-    if hi <= lo:
-        hi = lo + 1.0
-    levels = MaxNLocator(nbins=14).tick_values(lo, hi)
-    plt = _plt()
-    fig, axes = plt.subplots(1, len(flats), figsize=(4.6 * len(flats) + 1.2, 4.8),
-                             layout="constrained", sharey=True, squeeze=False)
-    axes = list(axes[0])
-    vv, dd = np.meshgrid(speed, depth)
-    filled, lines = {}, {}
-    limit_kn = None if limit is None else float(limit) / 1e3
-    for ax, flat in zip(axes, flats):
-        z = forces[flat]
-        filled[flat] = ax.contourf(speed, depth, z, levels=levels, cmap="viridis", extend="neither")
-        ax.plot(vv.ravel(), dd.ravel(), ls="none", marker=".", ms=1.5, color="k", alpha=0.35)
-        if limit_kn is not None:
-            if np.nanmin(z) < limit_kn < np.nanmax(z):
-                cs = ax.contour(speed, depth, z, levels=[limit_kn], colors="red", linewidths=2.0)
-                text = f"limit {limit_kn:g} kN"
-                ax.clabel(cs, fmt={limit_kn: text}, fontsize=9, colors="red", inline=True)
-                ax.plot([], [], color="red", lw=2.0, label=text)   # where clabel finds no room
-                ax.legend(loc="lower left", fontsize=8, framealpha=0.8)
-                lines[flat] = cs
-            else:
-                side = "below" if np.nanmax(z) <= limit_kn else "above"
-                ax.text(0.03, 0.97, f"{side} the limit {limit_kn:g} kN everywhere",
-                        transform=ax.transAxes, va="top", fontsize=9, color="red",
-                        bbox=dict(fc="white", ec="none", alpha=0.8))
-        if limit_kn is not None and limit_status and flat in limit_status and flat != "none":
-            st = np.asarray(limit_status[flat])[order]
-            said = []
-            for state, y, marker, words in (
-                    ("not reached", depth[-1], "^", f"\u25b2 not reached by {depth[-1]:g} mm"),
-                    ("exceeded", depth[0], "v", f"\u25bc reached at {depth[0]:g} mm already")):
-                at = speed[st == state]
-                if at.size:
-                    ax.plot(at, np.full(at.size, y), ls="none", marker=marker, ms=7,
-                            color="red", clip_on=False, gid=f"limit {state}")
-                    said.append(words)
-            if said:
-                ax.text(0.97, 0.97, "\n".join(said), transform=ax.transAxes, ha="right",
-                        va="top", fontsize=8, color="red",
-                        bbox=dict(fc="white", ec="none", alpha=0.8))
-        label = FLAT_STYLES.get(flat, dict(label=flat))["label"]
-        ax.set_title(f"{label}, {_map_lengths(ds, flat)}", fontsize=10)
-        ax.set_xlabel("train speed v [km/h]")
-    axes[0].set_ylabel("flat depth d [mm]")
-    fig.colorbar(filled[flats[0]], ax=axes, label="highest contact force [kN]")
-    if title is None:
-        title = _with_model(f"highest contact force over {ds.sizes['position']} impact "
-                            f"positions, by speed and flat depth{_selected_words(ds)}", ds.attrs)
-    fig.suptitle(title, fontsize=11)
-    fig.map_data = dict(speed_kmh=speed, depth_mm=depth, max_force_kN=forces, limit_kN=limit_kn,
-                        filled=filled, limit_lines=lines)
-    return _finish(fig, path)
 
 
 def plot_force_spectrum(spec, path=None, title=None, f_range=None):
@@ -815,7 +490,7 @@ def plot_force_spectrum(spec, path=None, title=None, f_range=None):
     """
     import numpy as np
 
-    plt = _plt()
+    plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5), layout="constrained")
     f = spec["frequency"].values
     psd = spec["psd"].values
@@ -847,67 +522,11 @@ def plot_force_spectrum(spec, path=None, title=None, f_range=None):
         ax.grid(True, which="both", lw=0.3)
     if title is None:
         a = spec.attrs
-        v = a.get("speed", float("nan")) * 3.6
+        v = a.get("speed", float("nan")) * KMH_PER_M_S
         title = (f"contact force spectrum: {flat_description(a)}, {v:.0f} km/h\n"
                  f"x = {a.get('x_start', 0):.2f} .. {a.get('x_end', 0):.2f} m, "
                  f"rms {a.get('rms_force', 0) / 1e3:.2f} kN")
     ax1.set_title(title, fontsize=10)
-    return _finish(fig, path)
+    return finish_figure(fig, path)
 
-
-#: line style of each series of the contact-models figure (wheelrail.figures.paper.CONTACT_SERIES)
-CONTACT_STYLES = {
-    "winkler paper": dict(color="tab:blue", ls="-", label="Winkler bedding (paper mapping)"),
-    "winkler time-preserving": dict(color="tab:cyan", ls="-",
-                                    label="Winkler bedding (time-preserving mapping)"),
-    "hertz": dict(color="tab:red", ls="-", label="Hertz spring on the wheel-centre trajectory"),
-    "hertz-profile": dict(color="tab:orange", ls=":", label="Hertz spring on the flat's profile"),
-    "halfspace": dict(color="k", ls="-", label="elastic half-space (non-Hertzian)"),
-}
-
-
-def plot_contact_models(ds, path=None, title=None):
-    """Figure 6 for each contact model: per flat type, the highest and lowest maximum force
-    over the impact positions (a band around a line of the highest) and the lowest minimum
-    force (thin) over speed, one colour per series.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        Over (contact, flat, depth, speed, position), e.g.
-        :func:`wheelrail.figures.paper.contact_models_study`.
-    path : str or Path, optional
-    title : str, optional
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    plt = _plt()
-    flats = [str(f) for f in ds["flat"].values]
-    fig, axes = plt.subplots(1, len(flats), figsize=(6.0 * len(flats), 6.0),
-                             layout="constrained", squeeze=False)
-    v = ds["speed"].values * 3.6
-    for ax, flat in zip(axes[0], flats):
-        for label in ds["contact"].values:
-            st = CONTACT_STYLES.get(str(label), dict(color="0.4", ls="-", label=str(label)))
-            sub = ds.sel(contact=label, flat=flat).isel(depth=0)
-            top = sub["max_force"].max("position").values / 1e3
-            low = sub["max_force"].min("position").values / 1e3
-            fmin = sub["min_force"].min("position").values / 1e3
-            ax.fill_between(v, low, top, color=st["color"], alpha=0.15, lw=0)
-            ax.plot(v, top, color=st["color"], ls=st["ls"], lw=1.6, label=st["label"])
-            ax.plot(v, fmin, color=st["color"], ls=st["ls"], lw=0.8)
-        _static_line(ax, ds)
-        depth = float(ds["depth"].values[0]) * 1e3
-        ax.set_title(f"{flat} flat, {depth:g} mm deep" if flat != "none" else "round wheel")
-        ax.set_xlabel("train speed v [km/h]")
-        ax.grid(True, lw=0.3)
-        ax.set_ylim(bottom=0.0)
-    axes[0][0].set_ylabel("contact force [kN]: max (band over the positions), min (thin)")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=3, fontsize=8)
-    fig.suptitle(title or f"maximum and minimum contact force over speed for each contact model, "
-                          f"{ds.sizes['position']} impact positions per speed", fontsize=11)
-    return _finish(fig, path)
 
