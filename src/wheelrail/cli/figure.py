@@ -1,4 +1,4 @@
-"""``wheelrail figure``: draw one of the paper's figures (:func:`wheelrail.figures.paper.make_figure`)."""
+"""``wheelrail figure``: draw one of the paper's figures (:func:`wheelrail.figures.make_figure`)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from .values import grid_from_args, limits_from_args, parse_values, split_assign
 
 __all__ = ["FIGURE_NAMES", "QUANTITIES", "add_parser", "cmd_figure", "select_from_args"]
 
-#: the option of each keyword of :func:`wheelrail.figures.paper.make_figure` that the command passes
+#: the option of each keyword of :func:`wheelrail.figures.make_figure` that the command passes
 _OPTION = {"study": "--from", "save": "--save", "workers": "--workers",
            "scheduler": "--scheduler", "impact_position": "--impact-position",
            "frequencies": "--frequencies", "limits": "--max-memory/--max-time",
@@ -25,11 +25,11 @@ _OPTION = {"study": "--from", "save": "--save", "workers": "--workers",
            "speeds": "--speeds", "positions": "--positions", "depths": "--depths",
            "quantity": "--quantity", "sleepers": "--sleepers", "select": "--select"}
 
-#: the figures of ``wheelrail figure`` (wheelrail.figures.paper.FigureName; not imported for --help)
+#: the figures of ``wheelrail figure`` (wheelrail.figures.FigureName; not imported for --help)
 FIGURE_NAMES = ["greens", "receptance", "fig6", "fig7", "fig8", "fig9", "map", "track-loads",
                 "contact-models"]
 
-#: what ``figure fig6 --quantity`` draws (wheelrail.figures.paper.FIG6_QUANTITIES)
+#: what ``figure fig6 --quantity`` draws (wheelrail.figures.FIG6_QUANTITIES)
 QUANTITIES = ["contact_force", "pad_force", "ballast_force", "bending_moment"]
 
 
@@ -101,8 +101,8 @@ def add_parser(sub):
 
 def _refuse_what_the_figure_sets(args) -> None:
     """A model option for a field that the figure sets itself (its speeds, flats, contact
-    models: :data:`wheelrail.figures.paper.FIGURE_SETS`) would have no effect: an error."""
-    from ..figures.paper import FIGURE_SETS, FigureName
+    models: :data:`wheelrail.figures.FIGURE_SETS`) would have no effect: an error."""
+    from ..figures import FIGURE_SETS, FigureName
 
     sets = FIGURE_SETS[FigureName(args.name)]
     for key, origin in (getattr(args, "origins", None) or {}).items():
@@ -155,7 +155,7 @@ def cmd_figure(args) -> int:
                                  f"the valid range (0, {sys.float_info.max / KN:.4g}] kN")
     select = select_from_args(args.select)
     limits = limits_from_args(args, study=True)
-    from ..figures.paper import PAPER_FIGURES, figure_options, make_figure
+    from ..figures import PAPER_FIGURES, figure_options, make_figure
 
     sleepers = None
     if args.sleepers is not None:
@@ -191,15 +191,15 @@ def cmd_figure(args) -> int:
     if args.quiet:
         opts["progress"] = False
     try:
-        fig = make_figure(args.name, args.out, **opts)
+        drawn = make_figure(args.name, args.out, **opts)
     except ParameterError as exc:
         if getattr(exc, "field", None) == "TrackLoads.sleepers":
             raise ParameterError(f"--sleepers {args.sleepers}: {exc}") from None
         raise
-    findings = getattr(fig, "findings", None)
+    findings = drawn.findings
     import matplotlib.pyplot as plt
 
-    plt.close(fig)
+    plt.close(drawn.figure)
     if paper_note:                    # after the work: an error before it stays one line
         print(paper_note, file=sys.stderr)
     if args.json:

@@ -33,7 +33,7 @@ NO_ROUGHNESS = RoughnessRecord(values=np.zeros(0), x0=0.0, dx=1.0, max=0.0)
 
 @dataclasses.dataclass(frozen=True)
 class ContactSeries:
-    """One series of the contact-models figure (:data:`wheelrail.figures.paper.CONTACT_SERIES`).
+    """One series of the contact-models figure (:data:`wheelrail.figures.contact_models.CONTACT_SERIES`).
 
     Attributes
     ----------
