@@ -33,7 +33,7 @@ from wheelrail.track import greens
 from wheelrail.assembly.assemble import FORCE_LIMIT_FACTOR
 from wheelrail.plan.checks import Limits
 from wheelrail.errors import ParameterError, StudyError, WheelrailWarning
-from wheelrail.studies import backends, store
+from wheelrail.studies import backends, processes, sidecar
 from wheelrail.studies.grid import apply_overrides
 from conftest import coarse_model
 
@@ -135,7 +135,7 @@ def test_study_memory_refused_with_estimate_and_fix(reference, monkeypatch):
     gives the estimate, the limit, the tables and the workers, and what to change."""
     monkeypatch.setattr(sweep_mod, "moving_greens", boom)
     monkeypatch.setattr(backends, "_run_batch", boom)
-    monkeypatch.setattr(sweep_mod, "_cpu_count", lambda: 64)
+    monkeypatch.setattr(backends, "cpu_count", lambda: 64)
     with pytest.raises(ParameterError) as info:
         studies.sweep(coarse_model(), speeds=SPEEDS, positions=32, workers=64, progress=False,
                       limits=Limits(study_memory=2 ** 30))
@@ -184,7 +184,7 @@ def test_study_time_and_run_limits(monkeypatch):
 
 def test_workers_capped_at_the_cores(reference, monkeypatch):
     """32 workers on one core: a warning naming both numbers, and the study runs serially."""
-    monkeypatch.setattr(sweep_mod, "_cpu_count", lambda: 1)
+    monkeypatch.setattr(backends, "cpu_count", lambda: 1)
     with pytest.warns(WheelrailWarning, match=r"workers = 32 is more than the 1 CPU core\(s\) "
                                               r"this process may run on; using 1 worker"):
         ds = studies.sweep(coarse_model(), **dict(STUDY, workers=32))
@@ -203,7 +203,7 @@ def test_workers_capped_at_the_cores(reference, monkeypatch):
 ])
 def test_bad_scheduler_address_is_one_line_before_work(monkeypatch, address, words):
     monkeypatch.setattr(sweep_mod, "moving_greens", boom)
-    monkeypatch.setattr(sweep_mod, "connect", boom)
+    monkeypatch.setattr(backends, "connect", boom)
     t0 = time.perf_counter()
     with pytest.raises(ParameterError) as info:
         studies.sweep(coarse_model(), **dict(STUDY, scheduler=address))
@@ -340,7 +340,7 @@ def test_cli_overwrite(tmp_path, capsys):
 # ------------------------------------------------------------------------------ 8. stored results
 def _forged_line(key, idx, r):
     """A record with a correct checksum of whatever ``r`` holds (a deliberate forgery)."""
-    return json.dumps({"i": idx, "r": r, "c": store._record_checksum(key, idx, r)}).encode()
+    return json.dumps({"i": idx, "r": r, "c": sidecar.record_checksum(key, idx, r)}).encode()
 
 
 @pytest.mark.parametrize("r, words", [
@@ -374,7 +374,7 @@ def test_record_of_another_study_is_not_used(tmp_path):
     key = grid.key(m)
     side = studies.sidecar_path(tmp_path / "s.nc", key)
     r = [2e5, 9e4, 0, 0.4]
-    head = json.dumps(store._header(key, grid.shape, grid.dims)).encode()
+    head = json.dumps(sidecar.header(key, grid.shape, grid.dims)).encode()
     side.write_bytes(head + b"\n" + _forged_line("0" * 64, [0, 0, 0, 0], r) + b"\n"
                      + _forged_line(key, [0, 0, 0, 1], r) + b"\n")
     limit = FORCE_LIMIT_FACTOR * m.wheel.preload
@@ -523,8 +523,8 @@ def _child_folder(tmp_path, exit_normally):
     without removing it (sys.exit) or is killed (SIGKILL); returns the folder."""
     script = textwrap.dedent(f"""
         import sys, time
-        from wheelrail.studies.backends import _greens_folder
-        print(_greens_folder(), flush=True)
+        from wheelrail.studies.processes import study_folder
+        print(study_folder(), flush=True)
         if {exit_normally!r}:
             sys.exit(0)
         time.sleep(60)
@@ -545,7 +545,7 @@ def test_temporary_folders_are_removed(tmp_path, monkeypatch):
     assert gone.startswith(str(tmp_path)) and not os.path.exists(gone)
     killed = _child_folder(tmp_path, exit_normally=False)
     assert os.path.isdir(killed)
-    host = backends._host_tag()
+    host = processes._host_tag()
     alive = tmp_path / f"wheelrail-sweep-{host}-{os.getppid()}-abc"
     other = tmp_path / "wheelrail-sweep-otherhost-999999-abc"
     alive.mkdir()

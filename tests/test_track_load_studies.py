@@ -22,7 +22,7 @@ import wheelrail
 from wheelrail import cli, studies
 from wheelrail.errors import ParameterError, WheelrailWarning
 from wheelrail.results.dataset import track_load_extrema
-from wheelrail.studies import backends, store
+from wheelrail.studies import backends, sidecar, store
 from wheelrail.track.loads import TrackLoads, static_loads
 from conftest import coarse_model
 
@@ -251,7 +251,7 @@ def test_wrong_track_load_record_is_not_used(reference, tmp_path, monkeypatch, r
     key = json.loads(lines[0])["key"]
     idx = json.loads(lines[1])["i"]
     try:
-        c = store._record_checksum(key, idx, r)
+        c = sidecar.record_checksum(key, idx, r)
     except ValueError:                        # infinity is not JSON: no valid checksum
         c = "0" * 16
     lines[1] = json.dumps({"i": idx, "r": r, "c": c}).encode()

@@ -6,8 +6,6 @@ Lengths are shown in mm, speeds in km/h, forces in kN, as on the command line.
 
 from __future__ import annotations
 
-import sys
-
 from ..model.units import KMH, MM
 
 __all__ = ["format_summary", "model_text", "format_verify", "format_findings",
@@ -193,7 +191,8 @@ def format_limit_depths(f) -> str:
 
 
 def progress_printer(label):
-    """A ``progress(done, total)`` callback that shows a percentage on a terminal's stderr.
+    """A ``progress(done, total)`` callback that shows a percentage on a terminal's stderr
+    (a :class:`wheelrail.studies.progress.PercentPrinter` with one decimal).
 
     Nothing is written when stderr is not a terminal (logs, pipes).
 
@@ -202,10 +201,6 @@ def progress_printer(label):
     label : str
         What is being computed, written before the percentage.
     """
-    def progress(done, total):
-        if sys.stderr.isatty():
-            sys.stderr.write(f"\r{label}: {100 * done / total:5.1f} %")
-            if done >= total:
-                sys.stderr.write("\n")
-            sys.stderr.flush()
-    return progress
+    from ..studies.progress import PercentPrinter
+
+    return PercentPrinter(label, decimals=1)

@@ -96,24 +96,39 @@ Modules (each imports only from those above it)
 -----------------------------------------------
 * :mod:`~wheelrail.studies.grid`: :class:`StudyGrid`, :func:`make_grid`, the study key, the
   keys ``vary`` accepts (:func:`vary_keys`);
-* :mod:`~wheelrail.studies.store`: the sidecar, the result arrays, the Dataset, NetCDF;
-* :mod:`~wheelrail.studies.progress`: :class:`ProgressBar` and the other progress reporters;
+* :mod:`~wheelrail.studies.records`: a run's numbers and their checks, the checksums of a
+  finished study;
+* :mod:`~wheelrail.studies.sidecar`: the sidecar of finished runs;
+* :mod:`~wheelrail.studies.store`: :class:`Store`, the result arrays, the Dataset, NetCDF,
+  the lock of the output file;
+* :mod:`~wheelrail.studies.progress`: :class:`Progress`, :class:`ProgressBar` and the other
+  progress reporters;
+* :mod:`~wheelrail.studies.processes`: the local machine (cores, worker pool, temporary
+  folders);
 * :mod:`~wheelrail.studies.backends`: :class:`Backend`, serial / process pool / Dask;
-* :mod:`~wheelrail.studies.sweep`: :func:`sweep`;
+* :mod:`~wheelrail.studies.study`: :class:`Study`, the grid of runs with its checks and
+  cost;
+* :mod:`~wheelrail.studies.sweep`: :func:`sweep`, their composition;
 * :mod:`~wheelrail.studies.envelopes`: :func:`envelopes`, :func:`envelope_table`.
 """
 
 from .grid import MAX_RUNS, STUDY_SCHEMA, StudyGrid, make_grid, vary_keys
-from .store import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, check_results,
-                    attrs_checksum, check_study, read_sidecar, sidecar_path, study_checksum)
-from .progress import ProgressBar
+from .records import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS, attrs_checksum,
+                      check_results, check_study, study_checksum)
+from .sidecar import read_sidecar, sidecar_path
+from .store import Store
+from .progress import Progress, ProgressBar
 from .backends import Backend
+from .study import Study
 from .sweep import StudyInterrupted, sweep
 from .envelopes import (LIMIT_STATUS, envelope_table, envelopes, limit_depths, select_variant,
                         study_variants)
 
 __all__ = [
+    "Study",
+    "Store",
     "Backend",
+    "Progress",
     "StudyGrid",
     "ProgressBar",
     "sweep",

@@ -1,10 +1,16 @@
 """Execution of a parameter study's batches: serial, a local process pool, Dask.
 
+:class:`Backend` is the contract the study uses: made from ``workers``, ``client`` and
+``scheduler`` (checked before any work), it says how many local processes the study's
+estimate counts (:attr:`Backend.n_local`), makes the batches of the runs to do and starts
+its workers (:meth:`Backend.start`), runs them (:meth:`Backend.run`) and stops its workers
+(:meth:`Backend.close`).
+
 A batch is a list of runs that share one table of moving Green's functions (one speed of
 one track variant), ``[(index, overrides), ...]`` (index (flat, depth, speed, position,
 *vary) into the grid, overrides the run's values for
 :func:`wheelrail.studies.grid.apply_overrides`: the grid's fields and the varied ones).
-:func:`_run_batch` simulates it with that table and returns per run ``(index, max_force [N],
+``_run_batch`` simulates it with that table and returns per run ``(index, max_force [N],
 min_force [N], loss_of_contact (bool), x_max_force [m])``
 (:func:`wheelrail.results.dataset.force_extrema`), with track loads followed by ``max_pad_force,
 min_pad_force, max_ballast_force [N], max_bending_moment [N m]``
@@ -22,40 +28,33 @@ The backends take the tables as a dict ``{table key: MovingGreens}`` and the bat
 ``[(table key, batch), ...]``; a table key is any hashable (the study uses (track variant,
 speed index)).
 
-* ``_run_serial``: in this process;
-* ``_run_processes``: a local process pool (``forkserver`` or ``spawn``) started in the
-  background by ``_PoolStarter`` while the Green's functions are computed; each table is
-  written once to a temporary file that a worker reads at most once (``_run_batch_file``, a
-  per-worker cache of a few files keyed by the file's path); a worker ignores Ctrl-C and
-  exits when the study's process has died (``_worker_init``).  The files lie in a temporary
-  folder ``wheelrail-sweep-HOST-PID-*`` (``_greens_folder``), removed when the study ends
-  (also by an exception, Ctrl-C or ``sys.exit``: try/finally and atexit); the folders of
-  studies that were killed (their process no longer runs) are removed by the next study;
-* ``_run_dask``: a Dask distributed cluster; each table is scattered once to the workers,
-  lost ones are sent again.  :func:`check_scheduler_address` checks a scheduler's address
-  before any work and :func:`connect` gives up after :data:`SCHEDULER_TIMEOUT` seconds.
+* serial: in this process;
+* processes: a local process pool (:class:`wheelrail.studies.processes.PoolStarter`); each
+  table is written once to a temporary file that a worker reads at most once
+  (``_run_batch_file``, a per-worker cache of a few files keyed by the file's path).  The
+  files lie in a temporary folder (:func:`wheelrail.studies.processes.study_folder`),
+  removed when the study ends (also by an exception, Ctrl-C or ``sys.exit``: try/finally and
+  atexit);
+* Dask: a Dask distributed cluster; each table is scattered once to the workers, lost ones
+  are sent again.  :func:`check_scheduler_address` checks a scheduler's address before any
+  work and :func:`connect` gives up after :data:`SCHEDULER_TIMEOUT` seconds.
 
 Each backend hands every finished batch to a recorder (``record(records)``, see
-:mod:`wheelrail.studies.store`).
+:class:`wheelrail.studies.store.Recorder`).
 """
 
 from __future__ import annotations
 
-import atexit
 import enum
-import multiprocessing as mp
-import os
 import re
-import shutil
-import signal
-import socket
-import tempfile
 import threading
 import time
+import warnings
 from pathlib import Path
 
+import numpy as np
 
-from ..errors import ParameterError, StudyError, WheelrailError
+from ..errors import ParameterError, StudyError, WheelrailError, WheelrailWarning
 from ..plan.timeline import run_time_step, uses_steady_start
 from ..track.greens import MovingGreens, read_npz, write_npz
 from ..model.parameters import Model
@@ -64,20 +63,145 @@ from ..solvers.fast import contact_forces
 from ..solvers.steady import read_steady, remember, steady_state, write_steady
 from ..track.loads import prepare_tables, table_kinds
 from .grid import apply_overrides
+from .processes import PoolStarter, cpu_count, remove_folder, study_folder, unguarded_script
 
-__all__ = ["run_one", "point_tables", "Backend", "check_scheduler_address",
-           "connect", "SCHEDULER_TIMEOUT"]
+__all__ = ["Backend", "Execution", "run_one", "point_tables", "check_scheduler_address",
+           "connect", "SCHEDULER_TIMEOUT", "WORKER_GREENS_MAX"]
 
 #: seconds [s] to wait for a Dask scheduler (``sweep(scheduler=...)``) before giving up
 SCHEDULER_TIMEOUT = 5.0
 
 
-class Backend(str, enum.Enum):
+class Execution(str, enum.Enum):
     """How the runs of a study are executed."""
 
     SERIAL = "serial"        #: one after the other in this process
     PROCESSES = "processes"  #: a local pool of worker processes
     DASK = "dask"            #: a Dask distributed cluster
+
+
+class Backend:
+    """Where the batches of a study run: serially, on a local process pool or on a Dask
+    cluster.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local worker processes; default one per core; more than the cores this process may
+        run on are capped at them (with a warning).  Ignored with a Dask cluster.
+    client : dask.distributed.Client, optional
+        Run on this Dask cluster.
+    scheduler : str, optional
+        Address of a Dask scheduler to connect to (checked now, connected to by
+        :meth:`start`).
+
+    Raises
+    ------
+    ParameterError
+        Both ``client`` and ``scheduler``, ``workers`` not an integer >= 1, or a scheduler
+        address of the wrong form.
+    """
+
+    def __init__(self, workers=None, client=None, scheduler=None):
+        if client is not None and scheduler is not None:
+            raise ParameterError("give either client or scheduler, not both")
+        if workers is not None and (isinstance(workers, bool) or not isinstance(
+                workers, (int, np.integer)) or workers < 1):
+            raise ParameterError(f"workers = {workers!r} must be an integer >= 1")
+        if scheduler is not None:
+            scheduler = check_scheduler_address(scheduler)
+        self.client = client
+        self.scheduler = scheduler
+        #: whether the runs go to a Dask cluster (whose workers this process does not hold)
+        self.remote = client is not None or scheduler is not None
+        #: local processes at most [-] (1 with a cluster: this process)
+        self.n_local = 1 if self.remote else _n_workers(workers)
+        #: how the runs are executed, once :meth:`start` has chosen
+        self.kind: Execution | None = None
+        self._own_client = None
+        self._pool = None
+
+    def start(self, study, todo) -> list:
+        """Choose the execution for the runs ``todo``, start its workers (a pool starts in
+        the background) and return the batches ``[(table key, batch), ...]``.
+
+        A cluster's threads are checked against the study's time limit; local workers that
+        would run a script's top level again (:func:`wheelrail.studies.processes.
+        unguarded_script`) make the study run serially, with a warning.
+
+        Parameters
+        ----------
+        study : Study
+            The study (:meth:`wheelrail.studies.study.Study.batches`,
+            :meth:`~wheelrail.studies.study.Study.check_time`).
+        todo : list of tuple of int
+            The indices of the runs to compute.
+        """
+        if self.client is None and self.scheduler is not None:
+            self.client = self._own_client = connect(self.scheduler)
+        if self.client is not None:
+            self.kind = Execution.DASK
+            n_threads = max(1, sum(self.client.nthreads().values()))
+            study.check_time(n_threads)
+            return study.batches(todo, n_threads)
+        batches = study.batches(todo, self.n_local)
+        n = min(self.n_local, len(batches))
+        script = unguarded_script() if n > 1 else None
+        if script is not None:           # workers would run the script again
+            warnings.warn(f"sweep runs serially: {script} calls it outside `if "
+                          f"__name__ == \"__main__\":`, and each worker process would "
+                          f"run the script again; put the call under that guard to "
+                          f"use {n} workers", WheelrailWarning, stacklevel=4)
+            n = 1
+        self.kind = Execution.SERIAL if n <= 1 else Execution.PROCESSES
+        if self.kind is Execution.PROCESSES:
+            self._pool = PoolStarter(n)
+        return batches
+
+    def run(self, greens: dict, model: Model, batches, rec, loads=None) -> None:
+        """Run the batches, handing each finished one to ``rec.record``.
+
+        Parameters
+        ----------
+        greens : dict
+            {table key: MovingGreens} of the batches.
+        model : Model
+            The base model.
+        batches : list of (table key, batch)
+            From :meth:`start`.
+        rec : Recorder
+            Records every finished batch (:class:`wheelrail.studies.store.Recorder`).
+        loads : (TrackLoads, str), optional
+            The points of the track loads [m] and the folder of their raw point tables.
+        """
+        if self.kind is Execution.DASK:
+            _run_dask(greens, model, batches, self.client, rec, loads)
+        elif self.kind is Execution.PROCESSES:
+            _run_processes(greens, model, batches, self._pool.get(), rec, loads)
+        else:
+            _run_serial(greens, model, batches, rec, loads)
+
+    def close(self) -> None:
+        """Stop the local pool and close a client this backend connected itself."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+        if self._own_client is not None:
+            self._own_client.close()
+            self._own_client = None
+
+
+def _n_workers(workers) -> int:
+    """The local workers [-]: ``workers`` (default one per core), at most one per core (a
+    warning says so)."""
+    cores = cpu_count()
+    if workers is None:
+        return cores
+    if workers > cores:
+        warnings.warn(f"workers = {workers} is more than the {cores} CPU core(s) this process "
+                      f"may run on; using {cores} worker(s)", WheelrailWarning, stacklevel=4)
+        return cores
+    return int(workers)
 
 
 # ---------------------------------------------------------------------------------- runs
@@ -171,7 +295,8 @@ def _load_greens(path: str) -> MovingGreens:
 
 
 _WORKER_GREENS: dict[str, MovingGreens] = {}
-_WORKER_GREENS_MAX = 4
+#: tables of Green's functions a worker process keeps [-]
+WORKER_GREENS_MAX = 4
 
 
 def _worker_table(path: str) -> MovingGreens:
@@ -179,7 +304,7 @@ def _worker_table(path: str) -> MovingGreens:
     written beside them, :func:`_steady_file`, if there is one)."""
     mg = _WORKER_GREENS.get(path)
     if mg is None:
-        if len(_WORKER_GREENS) >= _WORKER_GREENS_MAX:
+        if len(_WORKER_GREENS) >= WORKER_GREENS_MAX:
             _WORKER_GREENS.pop(next(iter(_WORKER_GREENS)))
         mg = _WORKER_GREENS[path] = _load_greens(path)
         st = read_steady(path + ".steady.npz")
@@ -205,165 +330,6 @@ def _steady_file(path: str, model: Model) -> list:
     read the table later); no runs (an empty list of records)."""
     write_steady(steady_state(model, _worker_table(path), cache=False), path + ".steady.npz")
     return []
-
-
-# ---------------------------------------------------------------------------------- workers
-def _process_alive(pid: int) -> bool:
-    """Whether process ``pid`` exists and is not a zombie."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        with open(f"/proc/{pid}/stat", "rb") as fh:
-            state = fh.read().rsplit(b")", 1)[1].split()[0]
-        return state not in (b"Z", b"X")
-    except (OSError, IndexError):
-        return True
-
-
-def _worker_init(main_pid: int) -> None:
-    """Pool worker set-up: leave Ctrl-C to the study's process; exit when it has died.
-
-    Without the watch a worker of a SIGKILLed study would wait for work forever (its parent
-    is the forkserver, which in turn waits for its workers).
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-    def watch():
-        while True:
-            time.sleep(1.0)
-            if not _process_alive(main_pid):
-                os._exit(1)
-
-    threading.Thread(target=watch, daemon=True, name="wheelrail-parent-watch").start()
-
-
-def _is_main_guard(node) -> bool:
-    """Whether the ast node is ``if __name__ == "__main__":`` (either side)."""
-    import ast
-
-    t = getattr(node, "test", None)
-    if not (isinstance(node, ast.If) and isinstance(t, ast.Compare) and len(t.ops) == 1
-            and isinstance(t.ops[0], ast.Eq)):
-        return False
-    sides = [t.left, t.comparators[0]]
-    names = [x.id for x in sides if isinstance(x, ast.Name)]
-    consts = [x.value for x in sides if isinstance(x, ast.Constant)]
-    return names == ["__name__"] and consts == ["__main__"]
-
-
-def unguarded_script() -> str | None:
-    """The main script [path] when this call comes from its top-level code outside an
-    ``if __name__ == "__main__":`` block, else None.
-
-    Worker processes (spawn, forkserver) import the main script again; such a call would run
-    there again and fail, so the study runs serially instead (:func:`wheelrail.sweep`).  The
-    script's source is parsed (:mod:`ast`) to find its guard blocks; a script that cannot be
-    read counts as guarded.
-    """
-    import ast
-    import sys
-
-    main = sys.modules.get("__main__")
-    path = getattr(main, "__file__", None)
-    if main is None or not path:
-        return None                        # python -c, an interactive session, a notebook
-    frame = sys._getframe(1)
-    line = None
-    while frame is not None:
-        if frame.f_globals is vars(main) and frame.f_code.co_name == "<module>":
-            line = frame.f_lineno
-        frame = frame.f_back
-    if line is None:
-        return None
-    try:
-        tree = ast.parse(Path(path).read_text(), filename=str(path))
-    except (OSError, SyntaxError, ValueError, UnicodeDecodeError):
-        return None
-    for node in tree.body:
-        if _is_main_guard(node) and node.lineno <= line <= (node.end_lineno or node.lineno):
-            return None
-    return str(path)
-
-
-def _mp_context():
-    if "forkserver" in mp.get_all_start_methods():
-        ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["wheelrail.studies"])
-        return ctx
-    return mp.get_context("spawn")
-
-
-def _cpu_count() -> int:
-    """CPU cores [-] this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
-def _worker_ready() -> int:
-    return os.getpid()
-
-
-# ---------------------------------------------------------------------------------- temporary files
-_FOLDER_PREFIX = "wheelrail-sweep-"
-_OWN_FOLDERS: set = set()
-
-
-def _host_tag() -> str:
-    """This machine's name as it appears in the temporary folders (letters, digits, -)."""
-    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:32] or "host"
-
-
-def _remove_own_folders() -> None:
-    for path in list(_OWN_FOLDERS):
-        _remove_folder(path)
-
-
-atexit.register(_remove_own_folders)
-
-
-def _remove_folder(path: Path) -> None:
-    shutil.rmtree(path, ignore_errors=True)
-    _OWN_FOLDERS.discard(path)
-
-
-def _remove_stale_folders(root=None) -> list:
-    """Remove the temporary folders of studies on this machine whose process no longer runs
-    (killed); returns them.  A folder of another user or machine is left alone."""
-    root = Path(tempfile.gettempdir() if root is None else root)
-    pattern = re.compile(re.escape(_FOLDER_PREFIX + _host_tag()) + r"-(\d+)-[A-Za-z0-9_]+")
-    removed = []
-    try:
-        entries = list(root.iterdir())
-    except OSError:
-        return removed
-    for p in entries:
-        m = pattern.fullmatch(p.name)
-        if m is None or int(m.group(1)) == os.getpid():
-            continue
-        try:
-            if not p.is_dir() or p.stat().st_uid != os.getuid():
-                continue
-        except OSError:
-            continue
-        if not _process_alive(int(m.group(1))):
-            shutil.rmtree(p, ignore_errors=True)
-            removed.append(p)
-    return removed
-
-
-def _greens_folder() -> Path:
-    """A new temporary folder for the study's table files, ``wheelrail-sweep-HOST-PID-*``,
-    removed at exit if the study does not remove it itself; stale ones go first."""
-    _remove_stale_folders()
-    path = Path(tempfile.mkdtemp(prefix=f"{_FOLDER_PREFIX}{_host_tag()}-{os.getpid()}-"))
-    _OWN_FOLDERS.add(path)
-    return path
 
 
 # ---------------------------------------------------------------------------------- Dask
@@ -484,41 +450,6 @@ def connect(address: str, timeout: float | None = None):
                          f"the address") from None
 
 
-class _PoolStarter(threading.Thread):
-    """Starts a process pool in the background (while the Green's functions are computed)."""
-
-    def __init__(self, workers: int):
-        super().__init__(daemon=True, name="wheelrail-pool-start")
-        self.workers = workers
-        self.pool = None
-        self.error = None
-        self.start()
-
-    def run(self):
-        from concurrent.futures import ProcessPoolExecutor
-
-        try:
-            ex = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(),
-                                     initializer=_worker_init, initargs=(os.getpid(),))
-            self.pool = ex
-            for _ in range(self.workers):
-                ex.submit(_worker_ready)
-        except BaseException as exc:   # re-raised in the main thread by get()
-            self.error = exc
-
-    def get(self):
-        """The pool, once started."""
-        self.join()
-        if self.error is not None:
-            raise self.error
-        return self.pool
-
-    def shutdown(self):
-        self.join()
-        if self.pool is not None:
-            self.pool.shutdown(wait=True, cancel_futures=True)
-
-
 # ---------------------------------------------------------------------------------- backends
 def _run_serial(greens, model, batches, rec, loads=None):
     for gk, batch in batches:
@@ -541,7 +472,7 @@ def _run_processes(greens, model, batches, ex, rec, loads=None):
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    tmp = _greens_folder()
+    tmp = study_folder()
     try:
         paths = {}
         for n, (gk, mg) in enumerate(greens.items()):
@@ -578,7 +509,7 @@ def _run_processes(greens, model, batches, ex, rec, loads=None):
             _harvest(futures, rec)
             raise
     finally:
-        _remove_folder(tmp)
+        remove_folder(tmp)
 
 
 def _run_dask(greens, model, batches, client, rec, loads=None):

@@ -35,7 +35,7 @@ from ..plan.track_loads import track_load_spec
 from ..track.loads import TrackLoads
 
 __all__ = ["StudyGrid", "make_grid", "vary_keys", "vary_metadata", "apply_overrides",
-           "STUDY_SCHEMA", "GRID_DIMS", "MAX_RUNS"]
+           "STUDY_SCHEMA", "GRID_DIMS", "MAX_RUNS", "SWEPT_FIELDS"]
 
 #: bump when the meaning of a study's numbers or of its sidecar records changes, so that old
 #: sidecars are not used (2: records index (flat, depth, speed, position, *vary); 3: header
@@ -49,8 +49,8 @@ STUDY_SCHEMA = 4
 MAX_RUNS = 10_000_000
 
 #: model fields that the grid sets for every run (left out of the study's key and attrs)
-_SWEPT = {("run", "speed"), ("run", "impact_position"), ("flat", "kind"), ("flat", "depth"),
-          ("flat", "length")}
+SWEPT_FIELDS = {("run", "speed"), ("run", "impact_position"), ("flat", "kind"),
+                ("flat", "depth"), ("flat", "length")}
 
 #: the argument of :func:`sweep` (and option of ``wheelrail sweep``) that sets each swept field
 _SWEPT_ARGUMENT = {
@@ -73,7 +73,7 @@ def _vary_fields() -> dict:
     out = {}
     for s, cls in _VARY_SECTIONS.items():
         for f in dataclasses.fields(cls):
-            if "unit" in f.metadata and (s, f.name) not in _SWEPT:
+            if "unit" in f.metadata and (s, f.name) not in SWEPT_FIELDS:
                 out[f"{s}.{f.name}"] = f
     return out
 
@@ -253,7 +253,7 @@ class StudyGrid:
     def key(self, model: Model) -> str:
         """Hash [hex] of the grid, of every model parameter that the grid does not set and of
         the wheelrail version and schemas (a sidecar of another version is not used)."""
-        fixed = _SWEPT | {tuple(k.split(".", 1)) for k in self.vary_keys}
+        fixed = SWEPT_FIELDS | {tuple(k.split(".", 1)) for k in self.vary_keys}
         base = {s: {k: v for k, v in sec.items() if (s, k) not in fixed}
                 for s, sec in model.to_dict().items()}
         payload = dict(
@@ -276,7 +276,7 @@ class StudyGrid:
 
 
 #: the section of each field the grid sets (the bare names of :meth:`StudyGrid.overrides`)
-_BARE_SECTION = {f: s for s, f in _SWEPT}
+_BARE_SECTION = {f: s for s, f in SWEPT_FIELDS}
 
 
 def apply_overrides(model: Model, over: dict) -> Model:
@@ -352,7 +352,7 @@ def _resolve_vary(model: Model, vary) -> tuple:
     for raw, values in vary.items():
         key = str(raw).strip().lower()
         section, _, name = key.rpartition(".")
-        if (section, name) in _SWEPT:
+        if (section, name) in SWEPT_FIELDS:
             raise ParameterError(
                 f"vary {raw!r}: {key} is a dimension of every study; give its values with "
                 f"{_SWEPT_ARGUMENT[(section, name)]}, not vary")

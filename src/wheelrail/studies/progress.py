@@ -1,12 +1,17 @@
 """Progress reporting of a parameter study.
 
+:class:`Progress` is the contract: a study calls :meth:`~Progress.restart` when its runs
+begin, :meth:`~Progress.update` after every finished batch [runs], :meth:`~Progress.message`
+for a line of text and :meth:`~Progress.close` at the end, and :meth:`~Progress.tables` for a
+``progress(done, total)`` callback of each Green's-function integration.  The base class
+reports nothing (``progress=False``).
+
 * :class:`ProgressBar`: runs done, rate [runs/s], elapsed time and time left [h:mm:ss] on a
   text stream (redrawn in place on a terminal, a line every 10 % otherwise);
-* ``_Quiet``: no output (``progress=False``);
-* ``_CallbackProgress``: calls ``fn(done, total)`` [runs] after every finished batch;
-* ``_greens_progress``: a printer of the Green's-function integration [% done].
-
-Every variant has the methods ``restart``, ``update(n)``, ``message(text)`` and ``close``.
+* :class:`CallbackProgress`: calls ``fn(done, total)`` [runs] after every finished batch;
+* :class:`PercentPrinter`: a ``progress(done, total)`` callback that prints a percentage
+  (the Green's-function integration of a study; the command line's runs and verifications);
+* :func:`study_progress`: the reporter of ``sweep(progress=...)``.
 """
 
 from __future__ import annotations
@@ -15,7 +20,8 @@ import math
 import sys
 import time
 
-__all__ = ["ProgressBar", "ETA_MIN_RUNS", "ETA_MIN_FRACTION", "ETA_MIN_SECONDS"]
+__all__ = ["Progress", "ProgressBar", "CallbackProgress", "PercentPrinter", "study_progress",
+           "ETA_MIN_RUNS", "ETA_MIN_FRACTION", "ETA_MIN_SECONDS"]
 
 #: the time left is shown once this many runs are done since the start ...
 ETA_MIN_RUNS = 3
@@ -34,7 +40,42 @@ def _hms(seconds: float) -> str:
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
 
 
-class ProgressBar:
+class Progress:
+    """The progress of a study's runs: the contract of a reporter, which reports nothing.
+
+    Subclasses override what they show; a study calls only these methods.
+    """
+
+    def restart(self) -> None:
+        """Start the clock now (when the runs begin, after the Green's functions)."""
+
+    def update(self, n: int = 1) -> None:
+        """Count ``n`` more finished runs.
+
+        Parameters
+        ----------
+        n : int
+            Runs finished since the last call [-].
+        """
+
+    def message(self, text: str) -> None:
+        """Show a line of text.
+
+        Parameters
+        ----------
+        text : str
+        """
+
+    def close(self) -> None:
+        """End the report (the study has ended, finished or not)."""
+
+    def tables(self):
+        """A ``progress(done, total)`` callback for one Green's-function integration, or
+        None (nothing shown)."""
+        return None
+
+
+class ProgressBar(Progress):
     """A progress bar on a text stream: runs done, rate and time left.
 
     On a terminal the bar is redrawn in place; otherwise a line is written every 10 % (and at
@@ -131,43 +172,104 @@ class ProgressBar:
             self.stream.flush()
             self._last = -math.inf
 
-
-class _Quiet:
-    def restart(self):
-        pass
-
-    def update(self, n=1):
-        pass
-
-    def message(self, text):
-        pass
-
-    def close(self):
-        pass
+    def tables(self):
+        """A :class:`PercentPrinter` of the Green's functions on the bar's stream (a line
+        every 25 % off a terminal)."""
+        return PercentPrinter("Green's functions", self.stream, every=25)
 
 
-class _CallbackProgress(_Quiet):
-    def __init__(self, fn, total, done):
+class CallbackProgress(Progress):
+    """Calls ``fn(done, total)`` [runs] after every finished batch.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(done, total)``.
+    total : int
+        Runs of the study.
+    done : int
+        Runs already finished (resumed).
+    """
+
+    def __init__(self, fn, total: int, done: int = 0):
         self.fn, self.total, self.done = fn, total, done
 
-    def update(self, n=1):
+    def update(self, n: int = 1) -> None:
+        """Count ``n`` more finished runs and call ``fn``.
+
+        Parameters
+        ----------
+        n : int
+            Runs finished since the last call [-].
+        """
         self.done += n
         self.fn(self.done, self.total)
 
 
-def _greens_progress(stream):
-    state = {"last": -1}
-    tty = bool(getattr(stream, "isatty", lambda: False)())
+class PercentPrinter:
+    """A ``progress(done, total)`` callback that writes ``LABEL: PCT %`` to a text stream.
 
-    def progress(done, total):
-        pct = int(100 * done / total)
-        if tty:
-            stream.write(f"\rGreen's functions: {pct:3d} %")
+    On a terminal the line is redrawn in place (and ended when done); otherwise a line is
+    written at every ``every`` per cent passed, or nothing where ``every`` is None (logs,
+    pipes).
+
+    Parameters
+    ----------
+    label : str
+        What is being computed, written before the percentage.
+    stream : file, optional
+        Default ``sys.stderr`` (looked up at each call).
+    every : int, %, optional
+        Off a terminal, write a line each time this many per cent are passed; None: nothing.
+    decimals : int
+        Decimals of the percentage (0: a whole number).
+    """
+
+    def __init__(self, label: str, stream=None, every: int | None = None, decimals: int = 0):
+        self.label = label
+        self.stream = stream
+        self.every = every
+        self.decimals = decimals
+        self._last = -1
+
+    def _text(self, done, total) -> str:
+        pct = 100 * done / total
+        if self.decimals == 0:
+            return f"{self.label}: {int(pct):3d} %"
+        return f"{self.label}: {pct:{4 + self.decimals}.{self.decimals}f} %"
+
+    def __call__(self, done, total) -> None:
+        stream = sys.stderr if self.stream is None else self.stream
+        if bool(getattr(stream, "isatty", lambda: False)()):
+            stream.write("\r" + self._text(done, total))
             if done >= total:
                 stream.write("\n")
             stream.flush()
-        elif pct // 25 > state["last"]:
-            state["last"] = pct // 25
-            stream.write(f"Green's functions: {pct:3d} %\n")
-            stream.flush()
-    return progress
+        elif self.every is not None:
+            step = int(100 * done / total) // self.every
+            if step > self._last:
+                self._last = step
+                stream.write(self._text(done, total) + "\n")
+                stream.flush()
+
+
+def study_progress(progress, total: int, done: int = 0, stream=None) -> Progress:
+    """The reporter of ``sweep(progress=...)``.
+
+    Parameters
+    ----------
+    progress : bool or callable
+        True: a :class:`ProgressBar` on ``stream``; a callable: a :class:`CallbackProgress`;
+        False: a :class:`Progress` (nothing).
+    total : int
+        Runs of the study (those computed).
+    done : int
+        Runs already finished (resumed).
+    stream : file, optional
+        Default ``sys.stderr``.
+    """
+    if progress is True:
+        return ProgressBar(total, done, stream=sys.stderr if stream is None else stream)
+    if callable(progress):
+        return CallbackProgress(progress, total, done)
+    return Progress()
