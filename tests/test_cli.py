@@ -209,7 +209,7 @@ def test_limits_options_raise_and_lower_the_limits(capsys, monkeypatch):
     import wheelrail.plan.checks as checks
 
     run = ["run", "--flat", "none", "--distance", "20", "--json"]
-    monkeypatch.setattr(checks, "_physical_memory", lambda: 0.016 * 2 ** 30)
+    monkeypatch.setattr(checks, "physical_memory", lambda: 0.016 * 2 ** 30)
     assert main(run) == 2
     err = capsys.readouterr().err
     assert "more than the limit of 0.008 GiB" in err and "--max-memory" in err

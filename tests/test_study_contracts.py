@@ -3,9 +3,8 @@
 A module may use its own private names (``_name``) but never another module's: neither
 ``from .store import _Sidecar`` nor ``store._Sidecar`` after ``from . import store``.  The
 check walks the syntax tree of every module under ``src/wheelrail`` (imports inside functions
-count too).  The studies (:mod:`wheelrail.studies`) are held to it without exception; the
-few uses elsewhere that are known today are listed in :data:`KNOWN` (each must still exist,
-so that the list only shrinks).
+count too).  An exception would be listed in :data:`KNOWN`, with its reason (each must still
+exist, so that the list only shrinks); there is none.
 """
 
 import ast
@@ -14,18 +13,8 @@ from pathlib import Path
 SRC = Path(__file__).resolve().parent.parent / "src"
 PACKAGE = SRC / "wheelrail"
 
-#: private names used across modules outside the studies, (module, "from-module.name");
-#: modules owned elsewhere, to be made public there
-KNOWN = {
-    ("wheelrail.cli.options", "wheelrail.plan.checks._physical_memory"),
-    ("wheelrail.figures.paper", "wheelrail.results.plotting._study_quantity"),
-    ("wheelrail.model.irregularities.collection", "wheelrail.model.irregularities.sources._SOURCES"),
-    ("wheelrail.model.irregularities.collection",
-     "wheelrail.model.irregularities.sources._source_from_dict"),
-    ("wheelrail.model.irregularities.wheel_defects",
-     "wheelrail.model.irregularities.sources._periodic_interp"),
-    ("wheelrail.plan.checks", "wheelrail.model.parameters._halfspace_grid"),
-}
+#: private names used across modules, (module, "from-module.name"), allowed for a reason
+KNOWN: set = set()
 
 
 def _private(name: str) -> bool:

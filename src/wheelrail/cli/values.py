@@ -69,14 +69,14 @@ def limits_from_args(args, study: bool = False):
     ParameterError
         A limit that is not a positive finite number, or more memory than this machine has.
     """
-    from ..plan.checks import Limits, _physical_memory
+    from ..plan.checks import Limits, physical_memory
 
     memory, seconds = getattr(args, "max_memory", None), getattr(args, "max_time", None)
     if memory is None and seconds is None:
         return None
     kwargs = {}
     if memory is not None:
-        physical = _physical_memory() / 2 ** 30
+        physical = physical_memory() / 2 ** 30
         if not (math.isfinite(memory) and 0 < memory <= physical):
             raise ParameterError(f"--max-memory {typed_text(memory)}: outside the valid range "
                                  f"(0, {physical:.4g}] GiB (this machine's memory)")

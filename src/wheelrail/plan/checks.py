@@ -29,7 +29,7 @@ from ..model.parameters import Model
 from .timeline import run_positions
 from ..model.validation import implausible, slip_message
 
-__all__ = ["check_model", "sized_window", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "Limits", "Estimate", "estimate", "check_resources", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
+__all__ = ["physical_memory", "check_model", "sized_window", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "Limits", "Estimate", "estimate", "check_resources", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
 
 #: time steps per period of the contact resonance required by :func:`check_time_step`
 STEPS_PER_CONTACT_PERIOD = 4
@@ -121,7 +121,7 @@ def check_time_step(model: Model) -> None:
             f"(0, {dt_max:.3g}] s (use --dt {dt_max / 2:.1e} or smaller)")
 
 
-def _physical_memory() -> float:
+def physical_memory() -> float:
     """Physical memory of this machine [bytes] (8 GiB where it cannot be read)."""
     try:
         return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
@@ -151,9 +151,9 @@ class Limits:
         Estimated wall-clock time of a whole parameter study with its workers.  Default 24 h.
     """
 
-    memory: float = field(default_factory=lambda: min(4.0 * 2 ** 30, 0.5 * _physical_memory()))
+    memory: float = field(default_factory=lambda: min(4.0 * 2 ** 30, 0.5 * physical_memory()))
     seconds: float = 120.0
-    study_memory: float = field(default_factory=lambda: 0.5 * _physical_memory())
+    study_memory: float = field(default_factory=lambda: 0.5 * physical_memory())
     study_seconds: float = 86400.0
 
     def __post_init__(self):

@@ -21,7 +21,7 @@ import numpy as np
 from ...errors import ConfigError, ParameterError
 from ..validation import from_table
 from .defects import RailDefect, RailJoint
-from .sources import _SOURCES, FileRoughness, _source_from_dict
+from .sources import SOURCE_TYPES, FileRoughness, source_from_dict
 from .wheel_defects import ExtraFlat, OutOfRoundness
 
 __all__ = ["Irregularities"]
@@ -65,12 +65,12 @@ class Irregularities:
     def __post_init__(self):
         for name in ("rail_roughness", "wheel_roughness"):
             items = getattr(self, name)
-            items = (items,) if isinstance(items, _SOURCES) else tuple(items)
+            items = (items,) if isinstance(items, SOURCE_TYPES) else tuple(items)
             for it in items:
-                if not isinstance(it, _SOURCES):
+                if not isinstance(it, SOURCE_TYPES):
                     raise ParameterError(
                         f"Irregularities.{name} holds {it!r}; valid items: "
-                        f"{', '.join(c.__name__ for c in _SOURCES)}")
+                        f"{', '.join(c.__name__ for c in SOURCE_TYPES)}")
             object.__setattr__(self, name, items)
         for name, cls in _ITEM_FIELDS.items():
             items = getattr(self, name)
@@ -159,7 +159,7 @@ class Irregularities:
             if not isinstance(items, list):
                 raise ConfigError(f"irregularities.{name} must be an array of tables "
                                   f"([[irregularities.{name}]])")
-            kw[name] = tuple(_source_from_dict(it, f"[[irregularities.{name}]] #{i + 1}", base_dir)
+            kw[name] = tuple(source_from_dict(it, f"[[irregularities.{name}]] #{i + 1}", base_dir)
                              for i, it in enumerate(items))
         for name, item_cls in _ITEM_FIELDS.items():
             items = data.get(name, [])

@@ -34,6 +34,9 @@ from .profile_files import read_profile_csv
 
 __all__ = [
     "SourceType",
+    "SOURCE_TYPES",
+    "source_from_dict",
+    "periodic_interp",
     "SineRoughness",
     "ROUGHNESS_UNITS",
     "SpectrumRoughness",
@@ -59,8 +62,27 @@ _DIRECT_WORK = 2_000_000
 _FFT_MAX_GRID = 2 ** 25
 
 
-def _periodic_interp(s, positions, values, period, where):
-    """Linear interpolation of one period of samples at s (any real, wrapped)."""
+def periodic_interp(s, positions, values, period, where):
+    """Linear interpolation of one period of samples at s (any real, wrapped).
+
+    Parameters
+    ----------
+    s : ndarray, m
+        Arc lengths on the wheel (any real; wrapped into one period).
+    positions : ndarray (n,), m
+        Sample positions within [0, period], increasing.
+    values : ndarray (n,), m
+        Samples at ``positions``.
+    period : float, m
+        The period (the wheel's circumference).
+    where : str
+        The irregularity, for the error message.
+
+    Returns
+    -------
+    ndarray, m
+        The interpolated values at ``s``.
+    """
     if positions[0] < -1e-12 or positions[-1] > period * (1 + 1e-9):
         raise ParameterError(
             f"{where} covers {positions[0]:.6g} .. {positions[-1]:.6g}; one revolution must lie "
@@ -502,7 +524,7 @@ class FileRoughness:
         """r [m] at ``X`` [m]; ``period`` [m]: the file is one revolution of a wheel;
         ``spacing`` [m] is ignored (the file is interpolated as it is)."""
         if period is not None:
-            return _periodic_interp(X, self.positions, self.values, period,
+            return periodic_interp(X, self.positions, self.values, period,
                                     f"wheel roughness file {self.path!r}")
         X = np.asarray(X, dtype=float)
         lo, hi = float(np.min(X)), float(np.max(X))
@@ -524,12 +546,22 @@ class FileRoughness:
 
 #: the source classes by their ``type`` key; the tuple of them for isinstance checks
 _SOURCE_TYPES = {c.type.value: c for c in (SineRoughness, SpectrumRoughness, FileRoughness)}
-_SOURCES = tuple(_SOURCE_TYPES.values())
+SOURCE_TYPES = tuple(_SOURCE_TYPES.values())
 
 
-def _source_from_dict(data, where: str, base_dir=None):
+def source_from_dict(data, where: str, base_dir=None):
     """The source of the TOML table ``data``, its class picked by the key ``type``; a relative
-    file path is taken relative to ``base_dir`` when given.  ConfigError names ``where``."""
+    file path is taken relative to ``base_dir`` when given.  ConfigError names ``where``.
+
+    Parameters
+    ----------
+    data : dict
+        The TOML table of one source.
+    where : str
+        Where the table stands in the file, for the error message.
+    base_dir : path, optional
+        Folder relative file paths are read from.
+    """
     if not isinstance(data, dict) or "type" not in data:
         raise ConfigError(f"{where} must be a table with a key 'type', one of {sorted(_SOURCE_TYPES)}")
     kind = data["type"]

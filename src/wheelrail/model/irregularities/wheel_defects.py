@@ -23,7 +23,7 @@ from ...errors import ParameterError
 from ..flats import MIN_FLAT_DEPTH, Flat, FlatKind
 from ..validation import coerce_enum, fields_dict, param, validate
 from .profile_files import read_profile_csv
-from .sources import _periodic_interp
+from .sources import periodic_interp
 
 __all__ = ["ExtraFlat", "OutOfRoundness"]
 
@@ -157,7 +157,7 @@ class OutOfRoundness:
         for n, a, p in self.harmonics:
             out += a * np.cos(n * theta + p)
         if self.path:
-            out += _periodic_interp(theta, self.angles, self.deviations, _TWO_PI,
+            out += periodic_interp(theta, self.angles, self.deviations, _TWO_PI,
                                     f"out-of-roundness file {self.path!r}")
         return out
 
