@@ -268,7 +268,7 @@ def estimate(model: Model, *, solver: str = "fast", spring_forces: bool = False,
     rough_memory, rough_seconds = _roughness_cost(model)
     contact_seconds = 0.0
     if model.contact.model.value == "halfspace":
-        from ..model.parameters import _halfspace_grid
+        from ..model.contact import _halfspace_grid
 
         ct = model.contact
         n_hs = math.prod(_halfspace_grid(ct.half_window, ct.half_width, ct.element_size))

@@ -27,7 +27,7 @@ import scipy.linalg
 import scipy.sparse
 
 from ..errors import ParameterError
-from ..model.parameters import Track
+from ..model.track import Track
 
 __all__ = [
     "shape_functions",

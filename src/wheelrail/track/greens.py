@@ -50,7 +50,7 @@ import scipy.sparse
 
 from ..core.newmark import newmark_step
 from ..errors import NumericalInstabilityError, ParameterError, WheelrailWarning
-from ..model.parameters import Track
+from ..model.track import Track
 from .fe import TrackModel, bay_waves, shape_functions
 
 __all__ = ["MovingGreens", "compute_moving_greens", "compute_tables", "moving_greens", "cache_dir", "SCHEMA",
