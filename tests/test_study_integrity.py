@@ -29,7 +29,7 @@ import xarray as xr
 
 import wheelrail
 from wheelrail import cli, studies
-from wheelrail.track import greens
+from wheelrail.track import greens, storage
 from wheelrail.assembly.assemble import FORCE_LIMIT_FACTOR
 from wheelrail.plan.checks import Limits
 from wheelrail.errors import ParameterError, StudyError, WheelrailWarning
@@ -444,7 +444,7 @@ def _forge(path, mg, *, key=None, scalars=None):
     arrays = dict(x0=mg.x0, g=mg.g, interior=mg.interior, g_near=mg.g_near,
                   scalars=np.array([mg.speed, mg.dt, mg.sleeper_spacing, mg.element_length]
                                    if scalars is None else scalars, dtype=float))
-    checksum = greens._checksum(*(arrays[n] for n in greens._ARRAYS))
+    checksum = storage._checksum(*(arrays[n] for n in greens._ARRAYS))
     np.savez(path, key=np.array(json.dumps(mg.key if key is None else key, sort_keys=True)),
              checksum=np.array(checksum), **arrays)
 

@@ -3,7 +3,7 @@
 Waves reflected at the free rail ends of the finite-element track come back into the fast
 solver's moving Green's functions; every tabulated impulse sits in the same middle bay, so
 they add up.  On a lightly damped track (pad damping 5 kN s/m) 70 bays gave +0.66 % in the
-peak force against the direct solver.  ``wheelrail.track.greens.check_ends`` estimates the reflected
+peak force against the direct solver.  ``wheelrail.track.ends.check_ends`` estimates the reflected
 part from the track's Floquet waves (decay per bay and group velocity) before any work and
 refuses with the number of bays that suffices; that number must bring the solvers into
 test_direct.py's agreement.
@@ -15,7 +15,7 @@ import time
 import numpy as np
 import pytest
 
-import wheelrail.track.greens as greens
+import wheelrail.track.ends as ends
 from wheelrail import Model
 from wheelrail.plan.checks import check_model
 from wheelrail.cli import main
@@ -77,7 +77,7 @@ def test_suggested_bays_bring_fast_and_direct_into_agreement(monkeypatch):
     assert abs(r["max_force_diff_pct"]) <= PEAK_TOL_PCT, r
     assert r["rms_diff_pct"] <= RMS_TOL_PCT, r
     # the refusal is warranted: at 70 bays the solvers disagree beyond the tolerance
-    monkeypatch.setattr(greens, "MAX_END_RETURN", 1.0)
+    monkeypatch.setattr(ends, "MAX_END_RETURN", 1.0)
     r70 = verify(_light(), cache=False)
     assert abs(r70["max_force_diff_pct"]) > 2 * PEAK_TOL_PCT, r70
 
@@ -91,14 +91,14 @@ def test_paper_track_and_its_variants_pass(over, kmh):
     m = Model().replace(speed=kmh / 3.6, **over)
     check_model(m)
     if not over:
-        got = greens.end_return(m.track, m.run.speed, m.run.greens_duration)
-        assert got < greens.MAX_END_RETURN / 3
+        got = ends.end_return(m.track, m.run.speed, m.run.greens_duration)
+        assert got < ends.MAX_END_RETURN / 3
 
 
 def test_check_is_cheap():
-    greens._end_waves.cache_clear()
+    ends._end_waves.cache_clear()
     t0 = time.perf_counter()
-    greens.check_ends(Model().track, 138 / 3.6, 0.04)
+    ends.check_ends(Model().track, 138 / 3.6, 0.04)
     assert time.perf_counter() - t0 < 0.05
 
 
@@ -106,5 +106,5 @@ def test_waves_that_return_after_the_greens_functions_do_not_count():
     """40 bays: a 25 m round trip, which the waves (about 1-2.2 km/s above 400 Hz) do not
     make in 0.01 s; within 0.04 s they come back."""
     tr = Track(n_bays=40)
-    assert greens.end_return(tr, 1.0, 0.01) < greens.MAX_END_RETURN / 10
-    assert greens.end_return(tr, 1.0, 0.04) > greens.MAX_END_RETURN
+    assert ends.end_return(tr, 1.0, 0.01) < ends.MAX_END_RETURN / 10
+    assert ends.end_return(tr, 1.0, 0.04) > ends.MAX_END_RETURN

@@ -23,7 +23,7 @@ from ..core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
 from .coverage import warn_irregularities_outside
 from ..errors import ImplausibleValueWarning, NumericalInstabilityError, ParameterError
 from ..model.flats import FlatKind
-from ..track.greens import check_ends, check_reach
+from ..track.ends import check_ends, check_reach
 from ..model.parameters import Model
 from .timeline import run_positions
 from ..model.validation import implausible, slip_message
@@ -357,8 +357,8 @@ def check_track_length(model: Model, solver: str = "fast") -> None:
     """Raise ParameterError if the finite-element track is too short for the run.
 
     Fast solver: the moving load of the Green's functions must stay in the model
-    (:func:`wheelrail.track.greens.check_reach`), and the waves reflected at the rail ends must
-    have decayed (:func:`wheelrail.track.greens.check_ends`).  Direct solver: the whole run, with the contact
+    (:func:`wheelrail.track.ends.check_reach`), and the waves reflected at the rail ends must
+    have decayed (:func:`wheelrail.track.ends.check_ends`).  Direct solver: the whole run, with the contact
     window, must stay END_MARGIN_BAYS bays from either end of the model.
 
     Parameters

@@ -37,7 +37,6 @@ __all__ = [
     "pinned_pinned_frequency",
     "receptance_peaks",
     "receptance",
-    "bay_waves",
 ]
 
 
@@ -550,63 +549,3 @@ def receptance(track: Track, x, frequency):
     """
     tm = TrackModel(track)
     return tm.receptance(tm.origin + float(x), frequency)
-
-
-def bay_waves(track: Track, frequency):
-    """Decay and phase per sleeper bay of the least attenuated free wave of the infinite track.
-
-    Floquet waves of the periodic track: one bay (its rail elements, the pad, sleeper and
-    ballast at its first node) has the dynamic stiffness K - w^2 M + i w C; condensed to the
-    rail DOFs (w, theta) at its two ends it reads S = [[S_LL, S_LR], [S_RL, S_RR]].  A wave
-    u_{j+1} = lam u_j satisfies (S_RL / lam + S_LL + S_RR + S_LR lam) u_j = 0, a quadratic
-    eigenproblem whose four roots come in pairs (lam, 1/lam).  Of the two roots with
-    |lam| < 1 the one nearest the unit circle is the wave that travels furthest.
-
-    Parameters
-    ----------
-    track : Track
-    frequency : array_like, Hz
-        Positive frequencies.
-
-    Returns
-    -------
-    decay : ndarray, Np per bay
-        -ln |lam| of that wave (its amplitude falls by exp(-decay) per bay).
-    phase : ndarray, rad per bay
-        |arg lam| in [0, pi] (the Bloch wavenumber times L_S, folded into the first zone).
-    """
-    t = track
-    n_el = t.elements_per_bay
-    le = t.sleeper_spacing / n_el
-    Ke, Me = element_matrices(t.bending_stiffness, t.shear_stiffness, t.mass_per_length,
-                              t.rotary_inertia, le)
-    n = 2 * (n_el + 1) + 1                       # rail (w, theta) per node, then the sleeper
-    K, M, C = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-    for e in range(n_el):
-        d = slice(2 * e, 2 * e + 4)
-        K[d, d] += Ke
-        M[d, d] += Me
-    s = n - 1
-    for A, v in ((K, t.pad_stiffness), (C, t.pad_damping)):
-        A[0, 0] += v
-        A[s, s] += v
-        A[0, s] -= v
-        A[s, 0] -= v
-    K[s, s] += t.ballast_stiffness
-    C[s, s] += t.ballast_damping
-    M[s, s] += t.sleeper_mass
-    w = 2 * np.pi * np.atleast_1d(np.asarray(frequency, dtype=float))[:, None, None]
-    D = K - w ** 2 * M + 1j * w * C
-    ends = np.array([0, 1, 2 * n_el, 2 * n_el + 1])
-    inner = np.setdiff1d(np.arange(n), ends)
-    Dbi = D[:, ends][:, :, inner]
-    S = D[:, ends][:, :, ends] - Dbi @ np.linalg.solve(D[:, inner][:, :, inner],
-                                                       np.swapaxes(Dbi, 1, 2))
-    LL, LR, RL, RR = S[:, :2, :2], S[:, :2, 2:], S[:, 2:, :2], S[:, 2:, 2:]
-    inv = np.linalg.inv(LR)
-    Z = np.zeros_like(LL)
-    eye = np.broadcast_to(np.eye(2), LL.shape)
-    lam = np.linalg.eigvals(np.block([[Z, eye], [-inv @ RL, -inv @ (LL + RR)]]))
-    lam = np.where(np.abs(lam) < 1, lam, 1 / lam)          # the decaying root of each pair
-    best = np.take_along_axis(lam, np.argmax(np.abs(lam), axis=1)[:, None], axis=1)[:, 0]
-    return -np.log(np.abs(best)), np.abs(np.angle(best))

@@ -35,13 +35,8 @@ file that does not match is recomputed.
 
 from __future__ import annotations
 
-import hashlib
-import json
-import os
-import tempfile
 import warnings
-from dataclasses import asdict, dataclass, replace
-from functools import lru_cache
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -51,11 +46,13 @@ import scipy.sparse
 from ..core.newmark import newmark_step
 from ..errors import NumericalInstabilityError, ParameterError, WheelrailWarning
 from ..model.track import Track
-from .fe import TrackModel, bay_waves, shape_functions
+from .ends import check_reach
+from .fe import TrackModel, shape_functions
+from .storage import cache_dir, key_hash, load_checked, save_checked
 
-__all__ = ["MovingGreens", "compute_moving_greens", "compute_tables", "moving_greens", "cache_dir", "SCHEMA",
+__all__ = ["MovingGreens", "compute_moving_greens", "compute_tables", "moving_greens", "SCHEMA",
            "NEAR_DURATION", "NEAR_REFINEMENT", "write_npz", "read_npz", "greens_key",
-           "check_reach", "check_ends", "end_return", "END_BAND", "MAX_END_RETURN", "table_memory", "key_hash", "save_checked", "load_checked"]
+           "table_memory"]
 
 #: bump when the computation changes, so that old cache files are not used
 SCHEMA = 2
@@ -63,16 +60,6 @@ SCHEMA = 2
 NEAR_DURATION = 2e-3
 #: excitation positions of the near-field table per position of the main table
 NEAR_REFINEMENT = 4
-#: frequency band [Hz] (and its number of points, evenly spaced) over which
-#: :func:`end_return` averages the waves reflected at the rail ends: the band of a wheel's
-#: impacts on the rail (P2 to above the pinned-pinned resonance)
-END_BAND = (50.0, 2000.0, 100)
-#: largest mean amplitude of the reflected waves that a track model may return into its
-#: Green's functions (:func:`check_ends`).  Calibrated with ``wheelrail verify --flat none
-#: --speed 138 --start static`` at 70 bays (fast against direct, peak): pad damping 16 kN s/m
-#: (the paper's) 0.012, +0.057 %; 10 kN s/m 0.048, +0.088 %; 8 kN s/m 0.078, +0.22 %;
-#: 5 kN s/m 0.17, +0.66 % (at 110 bays -0.072 %, 145 bays +0.056 %); the tolerance is 0.12 %
-MAX_END_RETURN = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,125 +147,6 @@ class MovingGreens:
         return (1 - a) * self.g[i] + a * self.g[(i + 1) % n]
 
 
-def cache_dir() -> Path:
-    """Cache folder: ``$WHEELRAIL_CACHE``, else ``~/.cache/wheelrail``."""
-    env = os.environ.get("WHEELRAIL_CACHE")
-    return Path(env) if env else Path.home() / ".cache" / "wheelrail"
-
-
-def _bays_needed(track: Track, speed: float, duration: float) -> int:
-    """Fewest bays n with (n // 2 + 1) L + v T <= (n - 5) L (see :func:`check_reach`) whose
-    rail ends return at most MAX_END_RETURN (see :func:`check_ends`); 1001 if none of the
-    valid 13 .. 1000 does."""
-    n = 13
-    while (n // 2 + 1) * track.sleeper_spacing + speed * duration > (n - 5) * track.sleeper_spacing:
-        n += 1
-    while n <= 1000 and end_return(track, speed, duration, n) > MAX_END_RETURN:
-        n += 1
-    return n
-
-
-@lru_cache(maxsize=64)
-def _end_waves(track: Track):
-    """Decay [Np/bay] and group velocity [m/s] of the least attenuated wave over END_BAND."""
-    f = np.linspace(*END_BAND)
-    decay, phase = bay_waves(track, f)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cg = track.sleeper_spacing * np.abs(np.gradient(2 * np.pi * f, phase))
-    return decay, np.where(np.isfinite(cg), cg, np.inf)
-
-
-def end_return(track: Track, speed: float, duration: float, n_bays: int | None = None) -> float:
-    """Mean amplitude [-] of the waves that the free rail ends reflect back into the
-    Green's functions, relative to the waves sent out.
-
-    An impulse in the middle bay sends waves to both ends; the one towards the end the
-    moving load approaches comes back after d = n_bays - 1 - v T / L_S bays there and back.
-    Over the frequencies of END_BAND, the least attenuated Floquet wave of the track
-    (:func:`wheelrail.track.fe.bay_waves`: decay alpha per bay, group velocity c_g) returns
-    with exp(-alpha d) of its amplitude if it arrives within the Green's functions'
-    duration (d L_S / c_g <= T), with nothing otherwise; this is the mean over the band.
-    The free end reflects a bending wave fully, so this is the part of a table that the
-    infinite track it stands for does not have.
-
-    Parameters
-    ----------
-    track : Track
-    speed : float, m/s
-    duration : float, s
-        Length of the Green's functions.
-    n_bays : int, optional
-        Model length [bays] (default ``track.n_bays``).
-    """
-    n = track.n_bays if n_bays is None else n_bays
-    decay, cg = _end_waves(replace(track, n_bays=70))       # the waves do not depend on it
-    L = track.sleeper_spacing
-    d = max(n - 1 - speed * duration / L, 1.0)
-    return float(np.mean(np.where(d * L <= cg * duration, np.exp(-decay * d), 0.0)))
-
-
-def check_ends(track: Track, speed: float, duration: float) -> None:
-    """Raise ParameterError if the track model is too short for its damping.
-
-    Waves reflected at the free rail ends come back into the moving Green's functions, and
-    since every tabulated impulse sits in the same middle bay the fast solver adds them up
-    (a lightly damped track of 70 bays: +0.66 % in the peak force against the direct
-    solver).  Refused when their mean amplitude (:func:`end_return`) exceeds
-    MAX_END_RETURN; the message gives the number of bays that suffices.
-
-    Parameters
-    ----------
-    track : Track
-    speed : float, m/s
-    duration : float, s
-        Length of the Green's functions.
-    """
-    got = end_return(track, speed, duration)
-    if got <= MAX_END_RETURN:
-        return
-    need = _bays_needed(track, speed, duration)
-    decay = float(np.median(_end_waves(replace(track, n_bays=70))[0]))
-    undamped = ("the track has no damping (Track.pad_damping = 0 N s/m, Track.ballast_damping "
-                "= 0 N s/m): " if track.pad_damping == 0 and track.ballast_damping == 0 else "")
-    what = (f"{undamped}Track.n_bays = {track.n_bays!r} is too few for this track's damping: "
-            f"the waves "
-            f"reflected at the free rail ends come back into the Green's functions with "
-            f"{got:.2g} of their amplitude (mean over {END_BAND[0]:g}-{END_BAND[1]:g} Hz, at "
-            f"most {MAX_END_RETURN:g} is accepted; they decay by only {decay:.3g} Np per bay)")
-    if need > 1000:
-        raise ParameterError(
-            f"{what}, and no model of up to 1000 bays is long enough; add damping "
-            f"(Track.pad_damping, Track.ballast_damping) or shorten the Green's functions "
-            f"(Run.greens_duration)")
-    raise ParameterError(
-        f"{what}; use at least {need} bays (Track.n_bays, --set track.n_bays={need}) or "
-        f"shorter Green's functions (Run.greens_duration)")
-
-
-def check_reach(track: Track, speed: float, duration: float) -> None:
-    """Raise ParameterError if the moving load leaves the track model within ``duration``.
-
-    The excitation starts in the middle bay (index n_bays // 2, from the model coordinate
-    (n_bays // 2) L) and moves v T during the Green's function; it must stay 5 bays from the
-    model's end: (n_bays // 2 + 1) L + v T <= (n_bays - 5) L.
-
-    Parameters
-    ----------
-    track : Track
-    speed : float, m/s
-    duration : float, s
-        Length of the Green's functions.
-    """
-    L, n = track.sleeper_spacing, track.n_bays
-    if (n // 2 + 1) * L + speed * duration > (n - 5) * L:
-        raise ParameterError(
-            f"Track.n_bays = {n!r} is too few for the Green's functions: the moving load "
-            f"travels speed * greens_duration = {speed * duration:.3g} m from the middle bay, "
-            f"but only {(n - 5 - n // 2 - 1) * L:.3g} m of track lie beyond it (5 bays are "
-            f"kept free at the end); use at least {_bays_needed(track, speed, duration)} bays "
-            f"(Track.n_bays) or shorter Green's functions (Run.greens_duration)")
-
-
 def greens_key(track: Track, speed: float, dt: float, duration: float, n_positions: int,
                integration_dt: float | None = None) -> dict:
     """What a table depends on (the cache key): schema, track, speed [m/s], dt [s],
@@ -303,76 +171,6 @@ def greens_key(track: Track, speed: float, dt: float, duration: float, n_positio
     if integration_dt is not None and float(integration_dt) != float(dt):
         key["integration_dt"] = float(integration_dt)
     return key
-
-
-def key_hash(key: dict) -> str:
-    """A short hash of a cache key (the file name of its cache entry)."""
-    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:32]
-
-
-def _checksum(*arrays) -> str:
-    h = hashlib.sha256()
-    for a in arrays:
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()
-
-
-def save_checked(path, key: dict, arrays: dict) -> None:
-    """Write ``arrays`` to an ``.npz`` file atomically, with ``key`` (as JSON) and a checksum.
-
-    The one writer of the disk caches (Green's functions, steady states); read back with
-    :func:`load_checked`.
-
-    Parameters
-    ----------
-    path : str or Path
-    key : dict
-        What the arrays were computed for.
-    arrays : dict of str to ndarray
-        In the order :func:`load_checked` is given their names.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    checksum = _checksum(*arrays.values())
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
-    os.close(fd)
-    try:
-        np.savez(tmp, key=np.array(json.dumps(key, sort_keys=True)),
-                 checksum=np.array(checksum), **arrays)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
-def load_checked(path, names, key: dict | None = None):
-    """The stored key and arrays of a file of :func:`save_checked`, or None.
-
-    None when the file cannot be read, its checksum fails, or (with ``key``) its stored key
-    differs.  Never unpickles.
-
-    Parameters
-    ----------
-    path : str or Path
-    names : sequence of str
-        The arrays to read, in the order they were written.
-    key : dict, optional
-
-    Returns
-    -------
-    (dict, dict of str to ndarray) or None
-    """
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            stored = json.loads(str(z["key"]))
-            if key is not None and stored != key:
-                return None
-            arrays = {n: np.array(z[n]) for n in names}
-            if str(z["checksum"]) != _checksum(*(arrays[n] for n in names)):
-                return None
-    except Exception:
-        return None
-    return stored, arrays
 
 
 def _n_samples(duration: float, dt: float) -> int:

@@ -46,10 +46,11 @@ import scipy.sparse
 
 from ..core.trackloads import accumulate_spectra, resample_rows
 from ..errors import ParameterError
-from .greens import (MovingGreens, SCHEMA, cache_dir, compute_tables, greens_key, key_hash,
-                     load_checked, moving_greens, read_npz, save_checked, write_npz)
-from ..model.parameters import Model, Track
+from ..model.parameters import Model
+from ..model.track import Track
 from .fe import TrackModel, shape_functions
+from .greens import SCHEMA, MovingGreens, compute_tables, greens_key, moving_greens, read_npz, write_npz
+from .storage import cache_dir, key_hash, load_checked, save_checked
 
 __all__ = ["TrackLoads", "PointTables", "REACH", "SLEEPER_QUANTITIES", "RAIL_QUANTITIES",
            "QUANTITY_UNITS", "QUANTITY_NAMES", "default_points", "table_kinds",
