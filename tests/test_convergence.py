@@ -155,8 +155,8 @@ def time_step_series():
         k = int(round(dt / FINE_DT))
         m = base.replace(time_step=float(dt))
         n_near = max(1, int(round(NEAR_DURATION / dt)))
-        g = dataclasses.replace(gf, dt=float(dt), g=np.ascontiguousarray(gf.g[:, ::k]),
-                                g_near=np.ascontiguousarray(gf.g_near[:, ::k][:, :n_near + 1]),
+        g = dataclasses.replace(gf, dt=float(dt), g=np.ascontiguousarray(gf.g[..., ::k]),
+                                g_near=np.ascontiguousarray(gf.g_near[..., ::k][..., :n_near + 1]),
                                 key=greens_key(m.track, r.speed, float(dt), r.greens_duration,
                                                r.n_positions))
         peaks.append(_peak(simulate(m, greens=g)))

@@ -53,8 +53,8 @@ def steady_deflection(mg, x):
         j = np.arange(len(tt))
         return (1 - a) * tab[i, j] + a * tab[(i + 1) % npos, j]
 
-    nn = mg.g_near.shape[1]
-    g = np.concatenate([along(mg.g_near, t[:nn]), along(mg.g, t)[nn:]])
+    nn = mg.g_near.shape[-1]
+    g = np.concatenate([along(mg.g_near[0], t[:nn]), along(mg.g[0], t)[nn:]])
     n_int = len(mg.interior)
     c_int = mg.interior[int(round((x % mg.element_length) / mg.element_length * n_int)) % n_int]
     return g.sum() * mg.dt + c_int

@@ -64,7 +64,7 @@ def _compare(kind, kmh):
     first, _ = stepped_range(m, x)
     d = np.abs(ds["contact_force"].values - F_ref)
     gap = float(np.max(d[:first]))
-    roundoff = 10 * g.g.shape[1] * np.finfo(float).eps * m.wheel.preload
+    roundoff = 10 * g.g.shape[-1] * np.finfo(float).eps * m.wheel.preload
     return float(np.max(d)), 2 * gap + roundoff, gap, int(ds.attrs["stepped_steps"])
 
 

@@ -441,7 +441,7 @@ def test_finished_study_checksum_covers_coordinates(tmp_path, monkeypatch):
 
 def _forge(path, mg, *, key=None, scalars=None):
     """Write ``mg`` as a cache file with another key and/or scalars and a valid checksum."""
-    arrays = dict(x0=mg.x0, g=mg.g, interior=mg.interior, g_near=mg.g_near,
+    arrays = dict(x0=mg.x0, offsets=mg.offsets, g=mg.g, interior=mg.interior, g_near=mg.g_near,
                   scalars=np.array([mg.speed, mg.dt, mg.sleeper_spacing, mg.element_length]
                                    if scalars is None else scalars, dtype=float))
     checksum = storage._checksum(*(arrays[n] for n in greens._ARRAYS))

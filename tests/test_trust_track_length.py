@@ -21,7 +21,7 @@ from wheelrail.plan.checks import check_model
 from wheelrail.cli import main
 from wheelrail.errors import ParameterError
 from wheelrail.model.parameters import Track
-from wheelrail.track.fe import bay_waves
+from wheelrail.track.ends import bay_waves
 from wheelrail.solvers.verification import verify
 
 from test_direct import PEAK_TOL_PCT, RMS_TOL_PCT

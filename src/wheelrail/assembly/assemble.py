@@ -287,8 +287,8 @@ def convolution_weights(mg: MovingGreens):
     W_near : ndarray, shape (n_near_positions + 1, n_near)
         Weights of lags 0 .. n_near - 1 at the near-field positions.
     """
-    n_near = mg.g_near.shape[1] - 1
-    return _foh_weights(mg.g, mg.dt, mg.g.shape[1]), _foh_weights(mg.g_near, mg.dt, n_near)
+    g, g_near = mg.g[0], mg.g_near[0]                # offset 0: at the load point
+    return _foh_weights(g, mg.dt, g.shape[1]), _foh_weights(g_near, mg.dt, g_near.shape[1] - 1)
 
 
 def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool = False,
