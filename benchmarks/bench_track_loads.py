@@ -25,6 +25,7 @@ import time  # noqa: E402
 
 from wheelrail import Model, simulate, summary  # noqa: E402
 from wheelrail.track import loads as tl  # noqa: E402
+from wheelrail.track import point_tables  # noqa: E402
 from wheelrail.plan.timeline import run_time_step  # noqa: E402
 
 #: a run with track loads may take at most this many times the run without
@@ -34,9 +35,9 @@ TARGET_RATIO = 2.0
 def main():
     with tempfile.TemporaryDirectory() as cache:
         m0 = Model()
-        kinds = tl.table_kinds(tl.TrackLoads().resolve(m0)[1], m0.track.sleeper_spacing)
+        kinds = point_tables.table_kinds(tl.TrackLoads().resolve(m0)[1], m0.track.sleeper_spacing)
         t0 = time.perf_counter()
-        tl.prepare_tables(m0, kinds, run_time_step(m0), cache=cache)
+        point_tables.prepare_tables(m0, kinds, run_time_step(m0), cache=cache)
         print(f"point tables and moving Green's functions from scratch: "
               f"{time.perf_counter() - t0:.2f} s (one integration)")
         worst = 0.0

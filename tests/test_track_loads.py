@@ -22,8 +22,9 @@ from wheelrail.errors import ParameterError
 from wheelrail.track.greens import compute_tables
 from wheelrail.plan.timeline import run_time_step
 from wheelrail.track.fe import TrackModel, shape_functions
-from wheelrail.track.loads import (REACH, TrackLoads, convolve, nodal_tables, prepare_tables,
-                                   readout_matrices, static_loads, table_kinds)
+from wheelrail.track.loads import TrackLoads, convolve, static_loads
+from wheelrail.track.point_tables import (REACH, nodal_tables, prepare_tables, readout_matrices,
+                                          table_kinds)
 
 L = Track().sleeper_spacing
 P = Model().wheel.preload

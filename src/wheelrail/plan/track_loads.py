@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from ..errors import ParameterError
 from ..model.parameters import Model
-from ..track.loads import REACH, TAPER_BAYS, TrackLoads, points_memory
+from ..track.loads import TrackLoads, points_memory
+from ..track.point_tables import REACH, TAPER_BAYS
 from .checks import Limits, estimate
 from .timeline import run_positions
 

@@ -24,7 +24,8 @@ from ..track.greens import MovingGreens, moving_greens
 from ..model.parameters import Model
 from ..results.dataset import add_track_loads, make_dataset
 from ..plan.track_loads import track_load_spec
-from ..track.loads import fast_track_loads, prepare_tables, static_loads, table_kinds
+from ..track.loads import fast_track_loads, static_loads
+from ..track.point_tables import prepare_tables, table_kinds
 from .steady import SteadyState, assemble_steady, fill_steady, round_model, steady_state
 
 __all__ = ["simulate", "prepare_greens", "prepare_steady", "start_attrs", "contact_forces"]
@@ -271,7 +272,7 @@ def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=Non
         fast_track_loads`, the same post-process as :func:`simulate`'s).
     tables : PointTables, optional
         With ``track_loads``: the point tables at the runs' time step
-        (:func:`wheelrail.track.loads.prepare_tables`).
+        (:func:`wheelrail.track.point_tables.prepare_tables`).
 
     Yields
     ------
@@ -286,7 +287,7 @@ def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=Non
     """
     if track_loads is not None and tables is None:
         raise ParameterError("contact_forces(track_loads=...) needs the point tables "
-                             "(tables=, wheelrail.track.loads.prepare_tables)")
+                             "(tables=, wheelrail.track.point_tables.prepare_tables)")
     states = {}
     for model in models:
         check_model(model, solver="fast")

@@ -12,7 +12,7 @@ min_pad_force, max_ballast_force [N], max_bending_moment [N m]``
 
 Track loads: the backends take ``loads = (TrackLoads, folder)`` (None: none).  A batch gets
 the point tables of its table's time step from
-:func:`wheelrail.track.loads.prepare_tables` with the batch's Green's functions and the
+:func:`wheelrail.track.point_tables.prepare_tables` with the batch's Green's functions and the
 cache folder ``folder``, where the study has put the raw point tables of every track variant
 before any run (the user's cache, the study's ``cache`` path or a temporary folder of the
 study's); ``prepare_tables`` keeps the last few in memory, so a worker computes the spectra
@@ -62,7 +62,7 @@ from ..model.parameters import Model
 from ..results.dataset import force_extrema, track_load_peaks
 from ..solvers.fast import contact_forces
 from ..solvers.steady import read_steady, remember, steady_state, write_steady
-from ..track.loads import prepare_tables, table_kinds
+from ..track.point_tables import prepare_tables, table_kinds
 from .grid import apply_overrides
 
 __all__ = ["run_one", "point_tables", "Backend", "check_scheduler_address",
@@ -142,7 +142,7 @@ def run_one(model: Model, *, greens: MovingGreens, track_loads=None, tables=None
 def point_tables(model: Model, spec, folder, greens: MovingGreens, progress=None):
     """The point tables of the track loads of a run of ``model`` at its time step.
 
-    :func:`wheelrail.track.loads.prepare_tables` with ``greens`` and the cache folder
+    :func:`wheelrail.track.point_tables.prepare_tables` with ``greens`` and the cache folder
     ``folder`` (read from it, and kept in memory for the next batches of this process).
 
     Parameters

@@ -80,7 +80,7 @@ _SECONDS_PER_RUN = 1e-3
 #: without, the point tables of each speed included; the kernel estimate is about 4 times
 #: the kernel's time)
 _TRACK_LOADS_COST = 2.0
-#: point tables a process keeps (:data:`wheelrail.track.loads._MEMO_SIZE`)
+#: point tables a process keeps (:data:`wheelrail.track.point_tables._MEMO_SIZE`)
 _POINT_TABLES_KEPT = 4
 
 
