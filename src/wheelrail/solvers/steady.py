@@ -29,7 +29,7 @@ position, flat type and depth of a speed.  The steady start therefore
    asked for is the periodic solution.
 
 The steady state is cached beside the Green's functions (``steady-<hash>.npz`` in
-:func:`wheelrail.track.greens.cache_dir`, with its key and a checksum, never unpickled), keyed by
+:func:`wheelrail.track.storage.cache_dir`, with its key and a checksum, never unpickled), keyed by
 the Green's functions it was computed with (their key and a checksum of their arrays), the
 wheel, the contact and the tolerance; in a process it is kept for as long as its table of
 Green's functions lives, so the runs of a study share it.
@@ -61,7 +61,8 @@ from ..core.stepping import periodic_wheel, reference_rail, run_fast
 from ..errors import NumericalInstabilityError
 from ..contact.rules import window_half_length
 from ..model.flats import Flat, FlatKind, angle_scale, flat_geometry
-from ..track.greens import MovingGreens, cache_dir, load_checked, save_checked
+from ..track.greens import MovingGreens
+from ..track.storage import cache_dir, load_checked, save_checked
 from ..model.irregularities import Irregularities
 from ..model.parameters import Model, Start
 
@@ -510,7 +511,7 @@ def steady_state(model: Model, greens: MovingGreens, cache=True) -> SteadyState:
     model : Model
     greens : MovingGreens
     cache : bool or path
-        As for :func:`wheelrail.track.greens.moving_greens` (True: :func:`~wheelrail.track.greens.cache_dir`).
+        As for :func:`wheelrail.track.greens.moving_greens` (True: :func:`~wheelrail.track.storage.cache_dir`).
     """
     rm = round_model(model)
     key = steady_key(rm, greens)

@@ -44,7 +44,8 @@ from ..core.jit import in_disk_cache
 from ..core.stepping import run_fast
 from ..plan.timeline import run_time_step
 from ..errors import ParameterError, StudyError, WheelrailWarning
-from ..track.greens import cache_dir, greens_key, moving_greens, table_memory
+from ..track.greens import greens_key, moving_greens, table_memory
+from ..track.storage import cache_dir
 from ..model.parameters import Model
 from ..plan.track_loads import check_track_loads
 from ..track.loads import points_memory, static_loads
@@ -258,7 +259,7 @@ def _static_loads(grid: StudyGrid, model: Model) -> dict:
 
 def _points_folder(cache):
     """Where the study's raw point tables go: the cache folder (``cache`` True: the user's,
-    :func:`wheelrail.track.greens.cache_dir`; a path), or None for a temporary folder."""
+    :func:`wheelrail.track.storage.cache_dir`; a path), or None for a temporary folder."""
     if cache is False or cache is None:
         return None
     return str(cache_dir() if cache is True else Path(cache))

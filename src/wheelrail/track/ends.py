@@ -121,7 +121,7 @@ def end_return(track: Track, speed: float, duration: float, n_bays: int | None =
     An impulse in the middle bay sends waves to both ends; the one towards the end the
     moving load approaches comes back after d = n_bays - 1 - v T / L_S bays there and back.
     Over the frequencies of END_BAND, the least attenuated Floquet wave of the track
-    (:func:`wheelrail.track.fe.bay_waves`: decay alpha per bay, group velocity c_g) returns
+    (:func:`bay_waves`: decay alpha per bay, group velocity c_g) returns
     with exp(-alpha d) of its amplitude if it arrives within the Green's functions'
     duration (d L_S / c_g <= T), with nothing otherwise; this is the mean over the band.
     The free end reflects a bending wave fully, so this is the part of a table that the
