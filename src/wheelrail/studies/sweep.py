@@ -31,7 +31,8 @@ from ..core.jit import in_disk_cache
 from ..core.stepping import run_fast
 from ..model.parameters import Model
 from ..plan.timeline import run_time_step
-from ..track.greens import cache_dir, moving_greens
+from ..track.greens import moving_greens
+from ..track.storage import cache_dir
 from .backends import Backend, Execution, point_tables
 from .processes import process_alive, remove_folder, remove_stale_folders, study_folder
 from .progress import study_progress
@@ -43,7 +44,7 @@ __all__ = ["sweep", "StudyInterrupted"]
 
 def _points_folder(cache):
     """Where the study's raw point tables go: the cache folder (``cache`` True: the user's,
-    :func:`wheelrail.track.greens.cache_dir`; a path), or None for a temporary folder."""
+    :func:`wheelrail.track.storage.cache_dir`; a path), or None for a temporary folder."""
     if cache is False or cache is None:
         return None
     return str(cache_dir() if cache is True else Path(cache))
