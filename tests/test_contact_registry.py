@@ -1,6 +1,6 @@
 """One class per contact model (wheelrail.contact.registry), and no branch on a model's name
 elsewhere: outside the kernels, a model's name appears only in its enum
-(wheelrail/model/parameters.py) and in its own class's module."""
+(wheelrail/model/contact.py) and in its own class's module."""
 
 import re
 from pathlib import Path
@@ -16,7 +16,7 @@ from wheelrail.model.flats import Flat, FlatKind, FlatMapping
 from wheelrail.model.parameters import Contact, ContactModel
 
 PACKAGE = Path(__file__).resolve().parent.parent / "src" / "wheelrail"
-ENUM_MODULE = PACKAGE / "model" / "parameters.py"
+ENUM_MODULE = PACKAGE / "model" / "contact.py"
 #: the command line's --contact choices: the parser starts without numba, which the enum's
 #: module loads, so it spells the names out (test_cli_choices_are_the_enum checks them)
 CLI_OPTIONS = PACKAGE / "cli" / "options.py"

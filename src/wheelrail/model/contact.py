@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
+from .flats import FlatMapping
 from .validation import coerce_enum, param, validate
 
 __all__ = ["ContactModel", "MAX_HALFSPACE_ELEMENTS", "Contact"]
@@ -169,6 +170,24 @@ class Contact:
     def reduced_wheel(self) -> bool:
         """Whether the model acts on the reduced wheel R* = R/2 (the Winkler bedding)."""
         return self.model is ContactModel.WINKLER
+
+    def check_mapping(self, mapping) -> None:
+        """Raise ParameterError if the flat ``mapping`` (a :class:`FlatMapping`) does not apply
+        to this contact model: the paper's mapping is for the reduced wheel only.
+
+        Parameters
+        ----------
+        mapping : FlatMapping
+        """
+        if FlatMapping(mapping) is FlatMapping.PAPER and not self.reduced_wheel:
+            raise ParameterError(
+                f"Flat.mapping = 'paper' maps the flat onto the reduced wheel of the Winkler "
+                f"bedding; Contact.model = {self.model.value!r} acts on the true wheel, "
+                f"where every flat passes in its true time; use Flat.mapping = "
+                f"'time-preserving' (the default) or Contact.model = 'winkler'",
+                field="Flat.mapping",
+                reason=f"applies to the Winkler bedding only (Contact.model = "
+                       f"{self.model.value!r})")
 
     @property
     def halfspace_grid(self) -> tuple:

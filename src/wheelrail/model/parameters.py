@@ -226,15 +226,7 @@ class Model:
                         f"{where}.length = {ef.length!r} m: a rounded flat must be longer than "
                         f"the new flat of the same depth and fit on the reduced wheel; "
                         f"valid range ({l0:.6g}, {l_max:.6g}) m")
-        if fl.mapping is FlatMapping.PAPER and not self.contact.reduced_wheel:
-            raise ParameterError(
-                f"Flat.mapping = 'paper' maps the flat onto the reduced wheel of the Winkler "
-                f"bedding; Contact.model = {self.contact.model.value!r} acts on the true wheel, "
-                f"where every flat passes in its true time; use Flat.mapping = "
-                f"'time-preserving' (the default) or Contact.model = 'winkler'",
-                field="Flat.mapping",
-                reason=f"applies to the Winkler bedding only (Contact.model = "
-                       f"{self.contact.model.value!r})")
+        self.contact.check_mapping(fl.mapping)
         limit = run_in_limit(fl, R, self.irregularities)
         if limit <= 0:
             # no run-in fits: every one would hold an impact of the flat(s)
