@@ -24,7 +24,8 @@ from wheelrail.core.stepping import run_fast
 from wheelrail.errors import ParameterError
 from wheelrail.model.flats import contour, flat_geometry
 from wheelrail.solvers.fast import prepare_greens, prepare_steady
-from wheelrail.solvers.steady import assemble_steady, fill_steady, steady_key
+from wheelrail.solvers.start import assemble_steady, fill_steady
+from wheelrail.solvers.steady import steady_key
 
 MODELS = ("winkler", "hertz", "hertz-profile", "halfspace")
 R = 0.45

@@ -40,7 +40,7 @@ import pytest
 import wheelrail.solvers.steady as steady_mod
 from wheelrail import FlatKind, simulate
 from wheelrail.solvers.fast import prepare_greens
-from wheelrail.solvers.steady import stepped_range
+from wheelrail.plan.runplan import stepped_range
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from test_steady_start import _model, settled_static  # noqa: E402

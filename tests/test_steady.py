@@ -21,8 +21,9 @@ from wheelrail.core.stepping import run_fast
 from wheelrail.model.flats import flat_geometry
 from wheelrail.track.greens import compute_moving_greens, greens_key
 from wheelrail.solvers.fast import prepare_greens, prepare_steady
-from wheelrail.solvers.steady import (STEADY_TOLERANCE, assemble_steady, read_steady, steady_key,
-                              steady_state, write_steady)
+from wheelrail.solvers.start import assemble_steady
+from wheelrail.solvers.steady import (STEADY_TOLERANCE, read_steady, steady_key, steady_state,
+                                      write_steady)
 
 KMH = 1 / 3.6
 L = 0.65

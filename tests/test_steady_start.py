@@ -28,7 +28,8 @@ from wheelrail.plan.timeline import run_positions
 from wheelrail.core.stepping import run_fast
 from wheelrail.model.irregularities import Irregularities
 from wheelrail.solvers.fast import prepare_greens, prepare_steady
-from wheelrail.solvers.steady import SETTLE_FORCE, assemble_steady, fill_steady
+from wheelrail.solvers.start import assemble_steady, fill_steady
+from wheelrail.solvers.steady import SETTLE_FORCE
 from wheelrail.solvers.verification import IMPACT_WINDOW_BEFORE
 
 KMH = 1 / 3.6

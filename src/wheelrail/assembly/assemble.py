@@ -10,7 +10,8 @@ same code; only the track and the wheel differ: tabulated moving Green's functio
 wheel's exact discretisation for the fast kernel, finite-element matrices along the contact
 path and the wheel's Newmark matrices for the direct one.
 
-Where a run starts and the positions it covers come from :mod:`wheelrail.plan.timeline`.
+Where a run starts, its time step and the positions it covers come from its plan
+(:class:`wheelrail.plan.runplan.RunPlan`), which the solvers compute once and hand down.
 """
 
 from __future__ import annotations
@@ -36,10 +37,10 @@ from ..track.greens import MovingGreens
 from ..model.irregularities import roughness_table
 from ..model.irregularities.profile_files import MAX_PROFILE_VALUE
 from ..model.parameters import Model
-from ..plan.timeline import run_positions, run_time_step
+from ..plan.runplan import RunPlan, extra_flat_arrays, plan_run
 from ..track.fe import TrackModel
 
-__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "excitation_arrays", "extra_flat_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
+__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "excitation_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
 
 #: a contact force above this many times the preload is taken as numerical divergence: no
 #: wheel/rail impact comes near it (the paper's largest is 2.7 P), and a run-away must be
@@ -87,32 +88,6 @@ def static_history(n_pre: int, preload: float) -> HistoryRecord:
 
 
 
-def extra_flat_arrays(model: Model):
-    """The extra flats of ``model`` as kernel arrays on the reduced wheel.
-
-    Returns
-    -------
-    kinds : ndarray (n_f,), int64
-    depths : ndarray (n_f,), m
-    half_angles : ndarray (n_f,), rad
-    angles : ndarray (n_f,), rad
-    scales : ndarray (n_f,)
-        Each flat's angle scale under the main flat's mapping
-        (:func:`wheelrail.model.flats.angle_scale`).  See
-        :func:`wheelrail.core.profile.extra_flats_below`.
-    """
-    extra = model.irregularities.extra_flats
-    reduced = model.contact.reduced_wheel
-    R = model.wheel.radius
-    geoms = [flat_geometry(ef.flat, R, reduced=reduced) for ef in extra]
-    return (np.array([g.code for g in geoms], dtype=np.int64),
-            np.array([g.depth for g in geoms], dtype=float),
-            np.array([g.half_angle for g in geoms], dtype=float),
-            np.array([ef.wrapped_angle for ef in extra], dtype=float),
-            np.array([angle_scale(ef.flat, R, reduced, model.flat.mapping) for ef in extra],
-                     dtype=float))
-
-
 def excitation_arrays(model: Model, x_start: float, x_end: float, roughness=None):
     """Roughness table and extra flats of ``model`` (a Model) as the kernels take them.
 
@@ -127,7 +102,7 @@ def excitation_arrays(model: Model, x_start: float, x_end: float, roughness=None
         Combined roughness (empty: none).
     r_x0, r_dx : float, m
     extra : tuple of five ndarrays
-        See :func:`extra_flat_arrays`.
+        See :func:`wheelrail.plan.runplan.extra_flat_arrays`.
     """
     ct = model.contact
     xp = ct.positions
@@ -291,24 +266,24 @@ def convolution_weights(mg: MovingGreens):
     return _foh_weights(mg.g, mg.dt, mg.g.shape[1]), _foh_weights(mg.g_near, mg.dt, n_near)
 
 
-def _shared(model: Model, roughness, spring_forces: bool, x=None, contour: bool = False,
-            n_loads: int = 0):
+def _shared(model: Model, plan: RunPlan, roughness, spring_forces: bool, x=None,
+            contour: bool = False, n_loads: int = 0):
     """The records both kernels take: run, contact, profile, roughness and outputs.
 
-    ``x`` [m]: the wheel-centre positions of the steps (default :func:`run_positions`);
+    ``plan``: the run's plan (time step, impact position and positions);
+    ``x`` [m]: the wheel-centre positions of the steps (default ``plan.x``);
     ``contour``: give a rounded main flat its contour table (the steady start's profile);
     ``n_loads``: the track loads the output holds per step (:mod:`wheelrail.track.loads`).
     """
     run, w, ct = model.run, model.wheel, model.contact
-    x_impact, x_run = run_positions(model)
-    x = x_run if x is None else np.asarray(x, dtype=float)
+    x = plan.x if x is None else np.asarray(x, dtype=float)
     n_steps = len(x)
     rough, r_x0, r_dx, extra = excitation_arrays(model, float(x[0]), float(x[-1]), roughness)
     geom = flat_geometry(model.flat, w.radius, reduced=ct.reduced_wheel)
     contact = kernel_record(ct, w.radius)
     run_rec = RunRecord(
-        n_steps=int(n_steps), dt=float(run_time_step(model)), speed=float(run.speed),
-        x_start=float(x[0]), x_impact=float(x_impact), preload=float(w.preload),
+        n_steps=int(n_steps), dt=float(plan.dt), speed=float(run.speed),
+        x_start=float(x[0]), x_impact=float(plan.x_impact), preload=float(w.preload),
         static_approach=float(start_approach(model, float(x[0]), rough, r_x0, r_dx)),
         force_limit=float(FORCE_LIMIT_FACTOR * w.preload))
     table = np.zeros((0, 4))
@@ -373,24 +348,28 @@ def fast_track_wheel(model: Model, greens: MovingGreens):
     return track, wheel
 
 
-def check_greens(model: Model, greens: MovingGreens) -> None:
+def check_greens(model: Model, greens: MovingGreens, plan: RunPlan | None = None) -> None:
     """Raise ParameterError unless ``greens`` is the table a run of ``model`` needs.
 
-    Sampled at :func:`run_time_step`, integrated at ``Run.time_step``.
+    Sampled at the run's time step (``plan.dt``), integrated at ``Run.time_step``.
 
     Parameters
     ----------
     model : Model
     greens : MovingGreens
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     r = model.run
-    greens.check_for(model.track, r.speed, run_time_step(model), r.greens_duration,
+    dt = (plan_run(model) if plan is None else plan).dt
+    greens.check_for(model.track, r.speed, dt, r.greens_duration,
                      r.n_positions, r.time_step)
 
 
 def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
                   spring_forces: bool = False, x=None, history: HistoryRecord | None = None,
-                  contour: bool = False, first: int = 0) -> Assembly:
+                  contour: bool = False, first: int = 0,
+                  plan: RunPlan | None = None) -> Assembly:
     """The fast kernel's inputs (:func:`wheelrail.core.stepping.run_fast`).
 
     Parameters
@@ -404,17 +383,21 @@ def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
     spring_forces : bool
         Allocate the output of the force in each spring.
     x : ndarray, m, optional
-        Wheel-centre positions of the output (default :func:`run_positions`).
+        Wheel-centre positions of the output (default ``plan.x``).
     history : HistoryRecord, optional
         Where the kernel starts from (default the static start, :func:`static_history`).
     contour : bool
         Read a rounded main flat's profile from its contour table.
     first : int
         The kernel steps the positions ``x[first:]`` only (the output arrays cover all).
+    plan : RunPlan, optional
+        The run's plan: time step, impact position, positions (default
+        :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
-    check_greens(model, greens)
+    plan = plan_run(model) if plan is None else plan
+    check_greens(model, greens, plan)
     track, wheel = fast_track_wheel(model, greens)
-    shared = _shared(model, roughness, spring_forces, x=x, contour=contour)
+    shared = _shared(model, plan, roughness, spring_forces, x=x, contour=contour)
     if history is None:
         history = static_history(track.W.shape[1], model.wheel.preload)
     xs = shared["x"]
@@ -443,12 +426,12 @@ def _csr(A):
 
 
 def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False,
-                    x=None, readout=None) -> Assembly:
+                    x=None, readout=None, plan: RunPlan | None = None) -> Assembly:
     """The direct kernel's inputs (:func:`wheelrail.core.direct.run_direct`).
 
     Assembles the finite-element track, factorises its Newmark matrix
     K + (4/dt^2) M + (2/dt) C (banded Cholesky) at the run's time step dt
-    (:func:`wheelrail.plan.timeline.run_time_step`, the step the kernel takes), locates the contact path in the elements and
+    (``plan.dt``, the step the kernel takes), locates the contact path in the elements and
     sets the initial state: the static deflection under P at the start position, the wheel
     at rest in its static equilibrium.
 
@@ -461,13 +444,16 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     spring_forces : bool
         Allocate the output of the force in each spring.
     x : ndarray, m, optional
-        Wheel-centre positions of the steps (default :func:`run_positions`).
+        Wheel-centre positions of the steps (default ``plan.x``).
     readout : (D, V), optional
         Loads at fixed points of the track to record at every step: sparse matrices
         (n_points, n_dof) over the model's displacements and velocities
         (:meth:`wheelrail.track.fe.TrackModel.readout`), into ``out.track_loads``.
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
-    shared = _shared(model, roughness, spring_forces, x=x,
+    plan = plan_run(model) if plan is None else plan
+    shared = _shared(model, plan, roughness, spring_forces, x=x,
                      n_loads=0 if readout is None else readout[0].shape[0])
     x = shared["x"]
     # the run's time step (the steady start's grid step where it is shorter than
@@ -494,7 +480,8 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     return Assembly(track=track, wheel=wheel, state=state, **shared)
 
 
-def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = False) -> Assembly:
+def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = False,
+                    plan: RunPlan | None = None) -> Assembly:
     """The direct kernel's inputs to go on from the state of ``before`` with ``model``.
 
     The same finite-element matrices and state (updated in place by the kernel); the
@@ -509,8 +496,12 @@ def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = 
         From :func:`assemble_direct`, after the kernel ran to its end.
     x : ndarray (n,), m
     spring_forces : bool
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
-    shared = _shared(model, None, spring_forces, x=x, n_loads=before.out.track_loads.shape[1])
+    plan = plan_run(model) if plan is None else plan
+    shared = _shared(model, plan, None, spring_forces, x=x,
+                     n_loads=before.out.track_loads.shape[1])
     tm = TrackModel(model.track)
     dofs, Nw, cint = tm.contact_path(tm.origin + shared["x"])
     track = before.track._replace(dofs=dofs, Nw=Nw, cint=cint,

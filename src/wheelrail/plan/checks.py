@@ -25,7 +25,7 @@ from ..errors import ImplausibleValueWarning, NumericalInstabilityError, Paramet
 from ..model.flats import FlatKind
 from ..track.greens import check_ends, check_reach
 from ..model.parameters import Model
-from .timeline import run_positions
+from .runplan import RunPlan, plan_run
 from ..model.validation import implausible, slip_message
 
 __all__ = ["check_model", "sized_window", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "Limits", "Estimate", "estimate", "check_resources", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
@@ -353,7 +353,7 @@ def check_resources(model: Model, limits: Limits | None = None, *, solver: str =
     return est
 
 
-def check_track_length(model: Model, solver: str = "fast") -> None:
+def check_track_length(model: Model, solver: str = "fast", plan: RunPlan | None = None) -> None:
     """Raise ParameterError if the finite-element track is too short for the run.
 
     Fast solver: the moving load of the Green's functions must stay in the model
@@ -366,19 +366,22 @@ def check_track_length(model: Model, solver: str = "fast") -> None:
     model : Model
     solver : str
         ``"fast"`` or ``"direct"``.
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     tr = model.track
     if solver != "direct":
         check_reach(tr, model.run.speed, model.run.greens_duration)
         check_ends(tr, model.run.speed, model.run.greens_duration)
         return
-    _, x = run_positions(model)
+    plan = plan_run(model) if plan is None else plan
+    x0, x1 = plan.x_start, plan.x_end
     L = tr.sleeper_spacing
     origin, length = (tr.n_bays // 2) * L, tr.n_bays * L      # as TrackModel lays them out
     margin = END_MARGIN_BAYS * L + model.contact.half_window
-    if origin + x[0] < margin or origin + x[-1] > length - margin:
+    if origin + x0 < margin or origin + x1 > length - margin:
         raise ParameterError(
-            f"the run from x = {x[0]:.4g} m to {x[-1]:.4g} m leaves the track model (origin "
+            f"the run from x = {x0:.4g} m to {x1:.4g} m leaves the track model (origin "
             f"{origin:g} m, length {length:g} m, {END_MARGIN_BAYS} bays kept free at "
             f"either end); shorten Run.run_in / Run.run_out or use more bays (Track.n_bays = "
             f"{tr.n_bays})")
@@ -412,7 +415,7 @@ def direct_start_range(model: Model, x_first: float, want: float) -> float:
 
 
 def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fast",
-                spring_forces: bool = False) -> None:
+                spring_forces: bool = False, plan: RunPlan | None = None) -> None:
     """All checks that must pass before any heavy work: time step, contact window, track
     length, size.
 
@@ -429,6 +432,8 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
         ``"fast"`` or ``"direct"``.
     spring_forces : bool
         Whether the spring forces are stored.
+    plan : RunPlan, optional
+        The run's plan (:func:`wheelrail.plan.runplan.plan_run`; default: planned here).
     """
     if limits is not None and not isinstance(limits, Limits):
         raise ParameterError(f"limits = {limits!r} must be a wheelrail.plan.checks.Limits, e.g. "
@@ -441,9 +446,9 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
             f"half-space's result holds its contact area and peak pressure)")
     check_time_step(model)
     check_window(model)
-    check_track_length(model, solver)
+    check_track_length(model, solver, plan)
     check_resources(model, limits, solver=solver, spring_forces=spring_forces)
-    warn_irregularities_outside(model)   # discrete irregularities the run misses: a warning
+    warn_irregularities_outside(model, plan)   # discrete irregularities the run misses: a warning
     check_plausible(model)               # values far outside the usual (unit slips): warnings
 
 

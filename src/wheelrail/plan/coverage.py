@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from ..errors import ParameterError, WheelrailWarning
 from ..model.parameters import Model
-from .timeline import run_positions
+from .runplan import RunPlan, plan_run
 
 __all__ = ["MAX_EXTENDED_RUN_OUT", "TrackIrregularity", "discrete_irregularities", "run_stretch", "irregularities_outside", "cover_irregularities", "warn_irregularities_outside"]
 
@@ -75,18 +75,20 @@ def discrete_irregularities(model: Model) -> list[TrackIrregularity]:
     return out
 
 
-def run_stretch(model: Model) -> tuple[float, float]:
-    """First and last wheel-centre position [m] of the run (:func:`run_positions`).
+def run_stretch(model: Model, plan: RunPlan | None = None) -> tuple[float, float]:
+    """First and last wheel-centre position [m] of the run (its plan's, :class:`RunPlan`).
 
     Parameters
     ----------
     model : Model
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
-    _, x = run_positions(model)
-    return float(x[0]), float(x[-1])
+    plan = plan_run(model) if plan is None else plan
+    return float(plan.x_start), float(plan.x_end)
 
 
-def irregularities_outside(model: Model):
+def irregularities_outside(model: Model, plan: RunPlan | None = None):
     """The discrete irregularities (:func:`discrete_irregularities`) that the run misses.
 
     One lies *before* the run when it ends before the run starts, *after* it when it ends
@@ -95,6 +97,8 @@ def irregularities_outside(model: Model):
     Parameters
     ----------
     model : Model
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
 
     Returns
     -------
@@ -103,12 +107,12 @@ def irregularities_outside(model: Model):
     items = discrete_irregularities(model)
     if not items:
         return [], []
-    x0, x1 = run_stretch(model)
+    x0, x1 = run_stretch(model, plan)
     return [it for it in items if it.end < x0], [it for it in items if it.end > x1]
 
 
-def _stretch_text(model: Model) -> str:
-    x0, x1 = run_stretch(model)
+def _stretch_text(model: Model, plan: RunPlan | None = None) -> str:
+    x0, x1 = run_stretch(model, plan)
     r = model.run
     return (f"the run goes over x = {x0:.4g} .. {x1:.4g} m (run_in = {r.run_in:g} m before and "
             f"run_out = {r.run_out:g} m after x_impact = "
@@ -167,7 +171,7 @@ def cover_irregularities(model: Model, *, extend: bool = True,
     return model.replace(run_out=need)
 
 
-def warn_irregularities_outside(model: Model) -> None:
+def warn_irregularities_outside(model: Model, plan: RunPlan | None = None) -> None:
     """Warn (:class:`~wheelrail.errors.WheelrailWarning`) about discrete irregularities that
     the run misses, so that they are not ignored silently.
 
@@ -180,11 +184,13 @@ def warn_irregularities_outside(model: Model) -> None:
     Parameters
     ----------
     model : Model
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
-    before, after = irregularities_outside(model)
+    before, after = irregularities_outside(model, plan)
     if before or after:
         parts = ([f"{it.name} ({it.where()}) lies before the run's start" for it in before]
                  + [f"{it.name} ({it.where()}) lies after the run's end" for it in after])
-        warnings.warn(f"{'; '.join(parts)}: {_stretch_text(model)}, so "
+        warnings.warn(f"{'; '.join(parts)}: {_stretch_text(model, plan)}, so "
                       f"{'they have' if len(parts) > 1 else 'it has'} no effect on the result",
                       WheelrailWarning, stacklevel=4)

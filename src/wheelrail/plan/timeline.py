@@ -15,7 +15,8 @@ import numpy as np
 
 from ..model.parameters import Model, Start
 
-__all__ = ["uses_steady_start", "steps_per_bay", "run_time_step", "run_positions"]
+__all__ = ["uses_steady_start", "steps_per_bay", "run_time_step", "grid_time_step",
+           "run_positions", "steady_grid", "static_grid"]
 
 #: a bay of L / (v dt) steps counts as a whole number of steps within this fraction
 _WHOLE_STEPS_RTOL = 1e-9
@@ -79,10 +80,22 @@ def run_time_step(model: Model) -> float:
     ----------
     model : Model
     """
-    dt = model.run.time_step
     if not uses_steady_start(model)[0]:
-        return float(dt)
-    n = steps_per_bay(model)
+        return float(model.run.time_step)
+    return grid_time_step(model, steps_per_bay(model))
+
+
+def grid_time_step(model: Model, n: int) -> float:
+    """The steady start's time step [s] for ``n`` steps per sleeper bay: ``Run.time_step``
+    when the bay is that whole number of steps already, L_S / (v n) otherwise.
+
+    Parameters
+    ----------
+    model : Model
+    n : int
+        Steps per bay (:func:`steps_per_bay`).
+    """
+    dt = model.run.time_step
     q = model.track.sleeper_spacing / (model.run.speed * dt)
     if abs(q - n) <= _WHOLE_STEPS_RTOL * q:
         return float(dt)
@@ -109,13 +122,54 @@ def run_positions(model: Model):
     x_impact : float, m
     x : ndarray (n_steps,), m
     """
+    x_impact = model.run.impact_position * model.track.sleeper_spacing
+    if uses_steady_start(model)[0]:
+        k0, n_steps, h = steady_grid(model, steps_per_bay(model))
+        return x_impact, np.arange(k0, k0 + n_steps) * h
+    x0, h, n_steps = static_grid(model)
+    return x_impact, x0 + h * np.arange(n_steps)
+
+
+def steady_grid(model: Model, n: int) -> tuple[int, int, float]:
+    """The steady start's positions k h, k = k0 .. k0 + n_steps - 1, h = L_S / n [m]: from
+    the last grid point at or before ``x_impact - run_in`` to the first at or after
+    ``x_impact + run_out``.
+
+    Parameters
+    ----------
+    model : Model
+    n : int
+        Steps per bay (:func:`steps_per_bay`).
+
+    Returns
+    -------
+    k0 : int
+    n_steps : int
+    h : float, m
+    """
     r = model.run
     x_impact = r.impact_position * model.track.sleeper_spacing
-    if uses_steady_start(model)[0]:
-        n = steps_per_bay(model)
-        h = model.track.sleeper_spacing / n
-        k0 = math.floor((x_impact - r.run_in) / h + 1e-9)
-        k1 = math.ceil((x_impact + r.run_out) / h - 1e-9)
-        return x_impact, np.arange(k0, k1 + 1) * h
+    h = model.track.sleeper_spacing / n
+    k0 = math.floor((x_impact - r.run_in) / h + 1e-9)
+    k1 = math.ceil((x_impact + r.run_out) / h - 1e-9)
+    return int(k0), int(k1 - k0 + 1), h
+
+
+def static_grid(model: Model) -> tuple[float, float, int]:
+    """The static start's positions x0 + i h, i = 0 .. n_steps - 1: x0 = x_impact - run_in
+    [m], h = v Run.time_step [m], at least ``run_out`` past x_impact.
+
+    Parameters
+    ----------
+    model : Model
+
+    Returns
+    -------
+    x0 : float, m
+    h : float, m
+    n_steps : int
+    """
+    r = model.run
+    x_impact = r.impact_position * model.track.sleeper_spacing
     n_steps = int(math.ceil((r.run_in + r.run_out) / (r.speed * r.time_step))) + 1
-    return x_impact, x_impact - r.run_in + r.speed * r.time_step * np.arange(n_steps)
+    return x_impact - r.run_in, r.speed * r.time_step, n_steps

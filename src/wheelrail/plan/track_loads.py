@@ -11,13 +11,13 @@ from ..errors import ParameterError
 from ..model.parameters import Model
 from ..track.loads import REACH, TAPER_BAYS, TrackLoads, points_memory
 from .checks import Limits, estimate
-from .timeline import run_positions
+from .runplan import RunPlan, plan_run
 
 __all__ = ["check_track_loads", "track_load_spec"]
 
 
 def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
-                      limits=None) -> None:
+                      limits=None, plan: RunPlan | None = None) -> None:
     """Raise ParameterError, before any heavy work, if the loads of ``spec`` cannot be given
     for ``model``: a point is not where it may be, or farther from every wheel position of
     the run than the tables reach untapered (REACH - TAPER_BAYS bays), or (fast solver) the
@@ -31,6 +31,8 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
     solver : {"fast", "direct"}
     limits : Limits, optional
         Default :class:`~wheelrail.plan.checks.Limits`.
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     tr = model.track
     E = tr.elements_per_bay
@@ -41,8 +43,8 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
             f"Track.elements_per_bay (= {E!r}) with at least 3 positions per element, e.g. "
             f"{4 * E} (--set run.n_positions={4 * E})", field="Run.n_positions")
     s, r = spec.resolve(model)
-    _, x = run_positions(model)
-    lo, hi = float(x[0]), float(x[-1])
+    plan = plan_run(model) if plan is None else plan
+    lo, hi = float(plan.x_start), float(plan.x_end)
     reach = (REACH - TAPER_BAYS) * tr.sleeper_spacing
     for name, pts in (("sleepers", s), ("rail_points", r)):
         for p in pts:
@@ -75,7 +77,7 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
 
 
 def track_load_spec(track_loads, model: Model | None = None, solver: str = "fast",
-                    limits=None) -> TrackLoads | None:
+                    limits=None, plan: RunPlan | None = None) -> TrackLoads | None:
     """The points of ``track_loads``, checked for ``model`` when it is given
     (:func:`check_track_loads`, before any heavy work).
 
@@ -86,6 +88,8 @@ def track_load_spec(track_loads, model: Model | None = None, solver: str = "fast
     model : Model, optional
     solver : {"fast", "direct"}
     limits : Limits, optional
+    plan : RunPlan, optional
+        The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     if track_loads is None or track_loads is False:
         return None
@@ -97,5 +101,5 @@ def track_load_spec(track_loads, model: Model | None = None, solver: str = "fast
         raise ParameterError(f"track_loads = {track_loads!r}: True, False or a "
                              f"wheelrail.track.loads.TrackLoads")
     if model is not None:
-        check_track_loads(model, spec, solver=solver, limits=limits)
+        check_track_loads(model, spec, solver=solver, limits=limits, plan=plan)
     return spec

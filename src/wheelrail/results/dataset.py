@@ -24,41 +24,35 @@ __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load
            "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO"]
 
 
-def make_dataset(model, x, dt, F, xiw, xir, clen, xp, springs, *, greens_time, wall_time,
-                 x_impact, static_wheel, compile_time=0.0, contact_area=None,
-                 peak_pressure=None, roughness=None) -> xr.Dataset:
-    """Label the kernel's output arrays as a Dataset (see :func:`wheelrail.solvers.fast.simulate`).
+def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.Dataset:
+    """Label the kernel's output as a Dataset (see :func:`wheelrail.solvers.fast.simulate`).
 
     Parameters
     ----------
-    model : Model
-        Stored in ``attrs``.
-    x : ndarray (n,), m
-        Wheel centre positions.
-    dt : float, s
-        Time step.
-    F, xiw, xir, clen : ndarray (n,)
-        Contact force [N], wheel and rail displacement [m], contact length [m].
-    xp : ndarray (n_springs,), m
-        Spring positions x'.
-    springs : ndarray (n, n_springs) or None, N
-        Spring forces, if requested.
+    plan : RunPlan
+        The run's plan (:func:`wheelrail.plan.runplan.plan_run`): its model (stored in
+        ``attrs``), positions ``x`` [m], time step ``dt`` [s] and ``x_impact`` [m] (where
+        phi = 0).
+    asm : Assembly
+        The run's kernel records after the kernel ran, their output ``out`` over the plan's
+        positions: contact force [N], wheel and rail displacement [m], contact length [m],
+        the spring forces [N] when allocated (``spring_force`` over the spring positions
+        x' [m] of ``asm.contact.xp``), contact area [m2] and largest pressure [Pa] when not
+        empty (the half-space contact model), the static wheel position xi_W0 [m]; and the
+        combined roughness table ``asm.roughness`` the kernel read (when it is not empty,
+        the variables of :func:`roughness_variables`).
     greens_time, wall_time : float, s
         Time spent on the Green's functions and on the time stepping.
     compile_time : float, s
         Time numba spent compiling the kernel (or loading it from its disk cache) before the
         time stepping; stored as ``compile_time_s`` when not zero.
-    contact_area, peak_pressure : ndarray (n,) or None, m2 and Pa
-        Contact area and largest contact pressure (the half-space contact model): the
-        variables ``contact_area`` and ``peak_pressure`` when given (and not empty).
-    x_impact : float, m
-        Where phi = 0.
-    static_wheel : float, m
-        Static wheel position xi_W0.
-    roughness : RoughnessRecord or tuple (values, x0, dx), optional
-        The combined roughness table the kernel read (values [m] at x0 + i dx [m]); when it
-        is not empty, the variables of :func:`roughness_variables`.
     """
+    model, x, dt, out = plan.model, plan.x, plan.dt, asm.out
+    F, xiw, xir, clen = out.force, out.xi_wheel, out.xi_rail, out.contact_length
+    springs = out.springs if out.springs.shape[0] else None
+    xp, roughness = asm.contact.xp, asm.roughness
+    contact_area, peak_pressure = out.contact_area, out.peak_pressure
+    x_impact, static_wheel = plan.x_impact, float(out.xi_wheel0[0])
     t = np.arange(len(F)) * dt
     ds = xr.Dataset(
         data_vars=dict(

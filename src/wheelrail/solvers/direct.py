@@ -12,10 +12,10 @@ moving contact force is applied to the track model directly, at the model positi
 evaluated with the exact formula at every step (the fast solver interpolates a sampled copy).
 
 Scheme: Newmark average acceleration for track and wheel together at the run's time step
-(:func:`wheelrail.plan.timeline.run_time_step`), with the contact force converged within each
+(:attr:`wheelrail.plan.runplan.RunPlan.dt`), with the contact force converged within each
 step (see :mod:`wheelrail.core.direct` for the equations).
 
-Start (``Run.start``, as in the fast solver):
+Start (``Run.start``, as in the fast solver; one strategy each, :mod:`wheelrail.solvers.start`):
 
 * ``"static"``: from static equilibrium under the preload P at the start of the run-in:
   the static finite-element deflection under P there, the wheel at rest in its static
@@ -25,7 +25,7 @@ Start (``Run.start``, as in the fast solver):
 * ``"steady"``: from the round wheel's steady state, which the direct solver reaches by
   rolling: from static equilibrium above a sleeper ``DIRECT_SETTLE_TIME`` of travel (whole
   bays, as far as the track model allows) before the step at which the fast solver's steady
-  start begins stepping (:func:`wheelrail.solvers.steady.stepped_range`), on the same grid, a round
+  start begins stepping (:attr:`wheelrail.plan.runplan.RunPlan.stepped`), on the same grid, a round
   wheel up to that step, the model's wheel from there on.  The output covers the same
   stretch as the fast solver's; ``steady_residual_N`` says how far the last round bay
   repeats the one before.  No periodic state is assumed: this is the fast steady start's
@@ -38,9 +38,9 @@ import time
 
 import numpy as np
 
-from ..assembly.assemble import assemble_direct, compile_note, continue_direct
-from ..plan.checks import Limits, check_model, sized_window, direct_start_range, raise_for_status
-from ..plan.timeline import run_positions, steps_per_bay, uses_steady_start
+from ..assembly.assemble import compile_note
+from ..plan.checks import Limits, check_model, sized_window, raise_for_status
+from ..plan.runplan import plan_run
 from ..core.direct import run_direct
 from ..core.jit import ensure_compiled
 from ..errors import NumericalInstabilityError
@@ -48,16 +48,12 @@ from ..model.parameters import Model
 from ..results.dataset import add_track_loads, make_dataset
 from ..plan.track_loads import track_load_spec
 from ..track.loads import direct_readout, split_direct, static_loads
-from .steady import round_model, stepped_range
+from .start import DIRECT_SETTLE_TIME, start_for
 
 __all__ = ["simulate_direct", "DIRECT_SETTLE_TIME"]
 
 #: number of chunks a run is split into for ``progress`` reports
 _N_CHUNKS = 20
-
-#: travel time [s] of round-wheel rolling before the steady start's first step: the fast
-#: solver's steady states converge to 0.01 N within 0.13-0.4 s at 20-200 km/h
-DIRECT_SETTLE_TIME = 0.4
 
 
 def _integrate(asm, n_first, n_total, done, progress):
@@ -120,122 +116,46 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     elif not isinstance(model, Model):
         raise TypeError(f"simulate_direct() takes a wheelrail.Model, got {type(model).__name__}")
     model = sized_window(model)
-    check_model(model, limits, solver="direct", spring_forces=spring_forces)
-    spec = track_load_spec(track_loads, model, solver="direct")
+    plan = plan_run(model, roughness)
+    check_model(model, limits, solver="direct", spring_forces=spring_forces, plan=plan)
+    spec = track_load_spec(track_loads, model, solver="direct", plan=plan)
     readout = None if spec is None else direct_readout(model, spec)
-    use_steady, note = uses_steady_start(model)
-    if roughness is not None and use_steady:
-        use_steady, note = False, ("an explicit roughness table (roughness=) is not periodic "
-                                   "over a sleeper bay: the run starts from static equilibrium "
-                                   "run_in before the impact position")
-        model = model.replace(start="static")
-    if use_steady:
-        ds, loads = _simulate_direct_steady(model, spring_forces, progress, readout)
-        return _with_loads(ds, model, spec, readout, loads)
+    start = start_for(plan)
     t0 = time.perf_counter()
-    asm = assemble_direct(model, roughness=roughness, spring_forces=spring_forces,
-                          readout=None if readout is None else readout[0])
+    first = start.assemble_direct(roughness=roughness, spring_forces=spring_forces,
+                                  readout=None if readout is None else readout[0])
     setup = time.perf_counter() - t0
-    n_steps, dt = asm.run.n_steps, asm.run.dt
+    n_total = start.direct_steps
     # compiled before the clock
-    compile_time = ensure_compiled(run_direct, (0, 0, *asm.kernel_args()), compile_note)
+    compile_time = ensure_compiled(run_direct, (0, 0, *first.kernel_args()), compile_note)
     t1 = time.perf_counter()
-    status, step = _integrate(asm, 0, n_steps, 0, progress)
+    _march(first, 0, n_total, 0, progress, plan.model)
+    t2 = time.perf_counter()
+    then = start.continue_direct(first, spring_forces=spring_forces)
+    if then is not None:
+        setup += time.perf_counter() - t2
+        t1 += time.perf_counter() - t2
+        _march(then, 1, n_total, len(first.x), progress, plan.model)
     wall = time.perf_counter() - t1
-    raise_for_status(status, step, asm.x, dt, asm.run.force_limit, model.contact,
-                     asm.geometry, "direct time integration", roughness=asm.roughness)
+    asm, attrs = start.finish_direct(first, then, spring_forces)
     out = asm.out
     if not all(np.all(np.isfinite(a)) for a in (out.force, out.xi_wheel, out.xi_rail)):
         raise NumericalInstabilityError(
             f"the direct time integration produced non-finite values; reduce the time step "
-            f"(Run.time_step = {dt:g} s), e.g. to {dt / 2:.2g} s")
-    ds = make_dataset(model, asm.x, dt, out.force, out.xi_wheel, out.xi_rail,
-                      out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
-                      greens_time=0.0, wall_time=wall, x_impact=asm.run.x_impact,
-                      static_wheel=float(out.xi_wheel0[0]), compile_time=compile_time,
-                      contact_area=out.contact_area, peak_pressure=out.peak_pressure,
-                      roughness=asm.roughness)
+            f"(Run.time_step = {plan.model.run.time_step:g} s), e.g. to {plan.dt / 2:.2g} s")
+    ds = make_dataset(plan, asm, greens_time=0.0, wall_time=wall, compile_time=compile_time)
     ds.attrs["solver"] = "direct"
     ds.attrs["setup_time_s"] = float(setup)
-    ds.attrs.update(start="static", time_step=float(dt))
-    if note:
-        ds.attrs["start_note"] = note
-    return _with_loads(ds, model, spec, readout, out.track_loads)
-
-
-def _with_loads(ds, model: Model, spec, readout, values):
-    """``ds`` with the track loads of the kernel's readout (unchanged without)."""
+    ds.attrs.update(attrs)
     if spec is None:
         return ds
     _, s, r = readout
-    return add_track_loads(ds, split_direct(values, s, r), static_loads(model, spec))
+    return add_track_loads(ds, split_direct(out.track_loads, s, r),
+                           static_loads(plan.model, spec))
 
 
-def _simulate_direct_steady(model: Model, spring_forces: bool, progress, readout=None):
-    """The steady start of the direct solver (module docstring)."""
-    t0 = time.perf_counter()
-    x_impact, x = run_positions(model)
-    n = steps_per_bay(model)
-    L = model.track.sleeper_spacing
-    h = L / n
-    first, _ = stepped_range(model, x)
-    k0 = int(round(x[0] / h))
-    k_sw = k0 + first                     # grid index at which the model's wheel takes over
-    x_a = direct_start_range(model, k_sw * h, DIRECT_SETTLE_TIME * model.run.speed)
-    k_a = int(round(x_a / h))
-    k_end = k0 + len(x) - 1
-    # rolling with the round wheel from static equilibrium above a sleeper ...
-    roll = assemble_direct(round_model(model), x=np.arange(k_a, k_sw) * h,
-                           readout=None if readout is None else readout[0])
-    setup = time.perf_counter() - t0
-    dt = roll.run.dt
-    n_total = (k_sw - k_a) + (k_end - k_sw + 1)
-    compile_time = ensure_compiled(run_direct, (0, 0, *roll.kernel_args()), compile_note)
-    t1 = time.perf_counter()
-    status, step = _integrate(roll, 0, n_total, 0, progress)
-    raise_for_status(status, step, roll.x, dt, roll.run.force_limit, model.contact,
-                     roll.geometry, "direct time integration")
-    # ... and on with the model's wheel from the last rolling position
-    t2 = time.perf_counter()
-    on = continue_direct(model, roll, np.arange(k_sw - 1, k_end + 1) * h,
-                         spring_forces=spring_forces)
-    setup += time.perf_counter() - t2
-    t1 += time.perf_counter() - t2
-    status, step = _integrate(on, 1, n_total, k_sw - k_a, progress)
-    raise_for_status(status, step, on.x, dt, on.run.force_limit, model.contact, on.geometry,
-                     "direct time integration")
-    wall = time.perf_counter() - t1
-    # the stretch: rolling steps before the take-over, then the model's
-    ra, oa = roll.out, on.out
-    n_roll = min(first, len(x))
-    i_roll = np.arange(k0, k0 + n_roll) - k_a
-    i_on = np.arange(k0 + n_roll, k_end + 1) - (k_sw - 1)
-
-    def join(a, b):
-        return np.concatenate([a[i_roll], b[i_on]])
-
-    F, xiw, xir = join(ra.force, oa.force), join(ra.xi_wheel, oa.xi_wheel), join(ra.xi_rail, oa.xi_rail)
-    clen = join(ra.contact_length, oa.contact_length)
-    springs = None
-    if spring_forces:
-        xp, R = on.contact.xp, on.profile.radius
-        base = R - np.sqrt(R * R - xp * xp)           # the round profile, as the kernel's
-        delta = (ra.xi_wheel - ra.xi_rail)[i_roll]
-        springs = np.concatenate([on.contact.kdx * np.maximum(delta[:, None] - base[None, :], 0.0),
-                                  oa.springs[i_on]])
-    if not all(np.all(np.isfinite(a)) for a in (F, xiw, xir)):
-        raise NumericalInstabilityError(
-            f"the direct time integration produced non-finite values; reduce the time step "
-            f"(Run.time_step = {model.run.time_step:g} s), e.g. to {dt / 2:.2g} s")
-    area = {a: join(getattr(ra, a), getattr(oa, a)) if getattr(oa, a).shape[0] else None
-            for a in ("contact_area", "peak_pressure")}
-    ds = make_dataset(model, x, dt, F, xiw, xir, clen, on.contact.xp, springs, greens_time=0.0,
-                      wall_time=wall, x_impact=x_impact, static_wheel=float(ra.xi_wheel0[0]),
-                      compile_time=compile_time, **area)
-    Fr = ra.force
-    residual = float(np.max(np.abs(Fr[-n:] - Fr[-2 * n:-n]))) if len(Fr) >= 2 * n else float("inf")
-    ds.attrs.update(solver="direct", setup_time_s=float(setup), start="steady",
-                    time_step=float(dt), steady_steps_per_bay=int(n),
-                    steady_residual_N=residual, steady_distance_m=float((k_sw - k_a) * h))
-    loads = join(ra.track_loads, oa.track_loads) if ra.track_loads.shape[0] else None
-    return ds, loads
+def _march(asm, n_first, n_total, done, progress, model: Model) -> None:
+    """:func:`_integrate` one stage and raise for a kernel that failed."""
+    status, step = _integrate(asm, n_first, n_total, done, progress)
+    raise_for_status(status, step, asm.x, asm.run.dt, asm.run.force_limit, model.contact,
+                     asm.geometry, "direct time integration", roughness=asm.roughness)

@@ -1,12 +1,11 @@
 """The fast solver: time stepping of the Green's-function model (paper eqs 16-20).
 
 :func:`simulate` checks the model (:func:`wheelrail.plan.checks.check_model`), loads or computes
-the track's moving Green's functions (:mod:`wheelrail.track.greens`) and, for the steady start,
-the periodic steady state of the round wheel (:mod:`wheelrail.solvers.steady`), builds the kernel
-records (:func:`wheelrail.assembly.assemble.assemble_fast`,
-:func:`wheelrail.solvers.steady.assemble_steady`), calls the numba kernel
-:func:`wheelrail.core.stepping.run_fast`, fills the stretch it did not step from the steady
-state and labels the result as an xarray Dataset (:mod:`wheelrail.results.dataset`).
+the track's moving Green's functions (:mod:`wheelrail.track.greens`), plans the run once
+(:func:`wheelrail.plan.runplan.plan_run`: start, time step, positions, stepped span) and asks
+the plan's start (:mod:`wheelrail.solvers.start`) for the kernel records, calls the numba
+kernel :func:`wheelrail.core.stepping.run_fast`, lets the start fill the stretch the kernel did
+not step and labels the result as an xarray Dataset (:mod:`wheelrail.results.dataset`).
 """
 
 from __future__ import annotations
@@ -14,10 +13,10 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from ..assembly.assemble import assemble_fast, compile_note
+from ..assembly.assemble import compile_note
 from ..plan.checks import Limits, check_model, sized_window, raise_for_status
 from ..errors import ParameterError
-from ..plan.timeline import run_time_step, uses_steady_start
+from ..plan.runplan import RunPlan, plan_run
 from ..core.jit import ensure_compiled
 from ..core.stepping import run_fast
 from ..track.greens import MovingGreens, moving_greens
@@ -25,12 +24,14 @@ from ..model.parameters import Model
 from ..results.dataset import add_track_loads, make_dataset
 from ..plan.track_loads import track_load_spec
 from ..track.loads import fast_track_loads, prepare_tables, static_loads, table_kinds
-from .steady import SteadyState, assemble_steady, fill_steady, round_model, steady_state
+from .start import StartStrategy, start_for
+from .steady import SteadyState, round_model, steady_state
 
-__all__ = ["simulate", "prepare_greens", "prepare_steady", "start_attrs", "contact_forces"]
+__all__ = ["simulate", "prepare_greens", "prepare_steady", "contact_forces"]
 
 
-def prepare_greens(model: Model, cache=True, progress=None) -> MovingGreens:
+def prepare_greens(model: Model, cache=True, progress=None,
+                   plan: RunPlan | None = None) -> MovingGreens:
     """Moving Green's functions for the model's track and speed (cached on disk).
 
     Parameters
@@ -40,10 +41,14 @@ def prepare_greens(model: Model, cache=True, progress=None) -> MovingGreens:
         See :func:`wheelrail.track.greens.moving_greens`.
     progress : callable, optional
         ``progress(done, total)`` while computing.
+    plan : RunPlan, optional
+        The run's plan, whose time step the table is sampled at (default
+        :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     r = model.run
+    dt = (plan_run(model) if plan is None else plan).dt
     return moving_greens(model.track, [r.speed], r.time_step, r.greens_duration, r.n_positions,
-                         cache=cache, progress=progress, sample_dts=[run_time_step(model)])[0]
+                         cache=cache, progress=progress, sample_dts=[dt])[0]
 
 
 def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True) -> SteadyState:
@@ -53,7 +58,7 @@ def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True)
     ----------
     model : Model
         Its round wheel (flats and irregularities left out) with the steady start (the
-        steady state's time step, :func:`wheelrail.plan.timeline.run_time_step`).
+        steady state's time step, :attr:`wheelrail.plan.runplan.RunPlan.dt`).
     greens : MovingGreens, optional
         The Green's functions at that step (default :func:`prepare_greens`).
     cache : bool or path
@@ -63,31 +68,6 @@ def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True)
     if greens is None:
         greens = prepare_greens(model, cache=cache)
     return steady_state(model, greens, cache=cache)
-
-
-def start_attrs(model: Model, steady: SteadyState | None, note: str = "") -> dict:
-    """The attributes that say how a run of ``model`` started (``start``, ``time_step``, ...).
-
-    Parameters
-    ----------
-    model : Model
-    steady : SteadyState or None
-        The steady state it started from (None: static equilibrium).
-    note : str
-        Why the static start was used although the steady one was asked for.
-    """
-    attrs = dict(start="steady" if steady is not None else "static",
-                 time_step=float(run_time_step(model)) if steady is not None
-                 else float(model.run.time_step))
-    if steady is not None:
-        attrs.update(steady.attrs())
-        attrs["time_step_note"] = (
-            f"the steady start steps at dt = L_S / (v N) = {steady.dt:.10g} s "
-            f"(N = {steady.steps_per_bay} steps per sleeper bay), the largest step not above "
-            f"Run.time_step = {model.run.time_step:g} s that makes a bay a whole number of steps")
-    if note:
-        attrs["start_note"] = note
-    return attrs
 
 
 def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=True,
@@ -107,7 +87,7 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     greens : MovingGreens, optional
         Precomputed track Green's functions (:func:`prepare_greens`); they must have been
         computed for this model's track, speed, time step (the run's,
-        :func:`wheelrail.plan.timeline.run_time_step`), duration and positions (ParameterError
+        :attr:`wheelrail.plan.runplan.RunPlan.dt`), duration and positions (ParameterError
         otherwise).
     roughness : tuple (x0, dx, values), optional
         Combined roughness r [m] sampled at track positions x0 + i dx [m] (positive for an
@@ -137,9 +117,10 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         ``attrs`` (:func:`wheelrail.results.dataset.make_dataset`): ``wall_time_s`` is the time
         stepping alone; the first run in a process also has ``compile_time_s``, numba
         compiling the kernel (or loading it from its disk cache) before the clock starts.
-        How it started: ``start`` ("steady" or "static"), ``time_step`` [s] (the step the
-        run took), with the steady start ``steady_*`` (:meth:`SteadyState.attrs`: steps
-        per bay, tolerance, residual, mean force, computing time ``steady_time_s``) and
+        How it started (:meth:`wheelrail.solvers.start.StartStrategy.attrs`): ``start``
+        ("steady" or "static"), ``time_step`` [s] (the step the run took), with the
+        steady start ``steady_*`` (:meth:`SteadyState.attrs`: steps per bay, tolerance,
+        residual, mean force, computing time ``steady_time_s``) and
         ``stepped_steps`` (the steps the kernel computed; the rest is the periodic
         solution), and ``start_note`` where the static start replaced the steady one.
         With ``track_loads``: ``pad_force``, ``ballast_force`` [N] and
@@ -161,79 +142,48 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     elif not isinstance(model, Model):
         raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
     model = sized_window(model)
-    check_model(model, limits, solver="fast", spring_forces=spring_forces)
-    spec = track_load_spec(track_loads, model, limits=limits)
+    plan = plan_run(model, roughness)
+    check_model(model, limits, solver="fast", spring_forces=spring_forces, plan=plan)
+    spec = track_load_spec(track_loads, model, limits=limits, plan=plan)
     if spec is not None:
         kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
     t0 = time.perf_counter()
     tables = None
     if spec is not None:
-        start_model = _start_model(model, roughness)[0]
-        greens, tables = prepare_tables(start_model, kinds, run_time_step(start_model),
-                                        cache=cache, progress=progress, greens=greens)
+        greens, tables = prepare_tables(plan.model, kinds, plan.dt, cache=cache,
+                                        progress=progress, greens=greens)
     elif greens is None:
-        greens = prepare_greens(_start_model(model, roughness)[0], cache=cache,
-                                progress=progress)
+        greens = prepare_greens(plan.model, cache=cache, progress=progress, plan=plan)
     greens_time = time.perf_counter() - t0
-    r = _run(model, greens, steady, cache, roughness, spring_forces, True)
-    asm, out = r.asm, r.asm.out
-    loads = None
+    start = start_for(plan, steady)
+    r = _run(plan, start, greens, cache, roughness, spring_forces, True)
+    ds = make_dataset(plan, r.asm, greens_time=greens_time, wall_time=r.wall,
+                      compile_time=r.compile_time)
+    ds.attrs.update(start.attrs(r.step))
     if spec is not None:
         t1 = time.perf_counter()
-        loads = fast_track_loads(r.model, asm.x, out.force, tables, spec, steady=r.steady,
-                                 first=asm.first, n_done=r.step)
-        loads_time = time.perf_counter() - t1
-    ds = make_dataset(r.model, asm.x, asm.run.dt, out.force, out.xi_wheel, out.xi_rail,
-                      out.contact_length, asm.contact.xp, out.springs if spring_forces else None,
-                      greens_time=greens_time, wall_time=r.wall, x_impact=asm.run.x_impact,
-                      static_wheel=float(out.xi_wheel0[0]), compile_time=r.compile_time,
-                      contact_area=out.contact_area, peak_pressure=out.peak_pressure,
-                      roughness=asm.roughness)
-    ds.attrs.update(start_attrs(r.model, r.steady, r.note))
-    if r.steady is not None:
-        ds.attrs["stepped_steps"] = int(r.step)
-    if loads is not None:
-        ds = add_track_loads(ds, loads, static_loads(r.model, spec))
-        ds.attrs["track_loads_time_s"] = float(loads_time)
+        loads = fast_track_loads(plan.model, r.asm.x, r.asm.out.force, tables, spec,
+                                 steady=getattr(start, "steady", None), first=r.asm.first,
+                                 n_done=r.step)
+        ds = add_track_loads(ds, loads, static_loads(plan.model, spec))
+        ds.attrs["track_loads_time_s"] = float(time.perf_counter() - t1)
     return ds
-
-
-
-def _start_model(model: Model, roughness):
-    """``model`` with the start it gets (an explicit roughness table has no steady state),
-    whether that is the steady one, and the note why not."""
-    use_steady, note = uses_steady_start(model)
-    if roughness is not None and use_steady:
-        use_steady, note = False, ("an explicit roughness table (roughness=) is not periodic "
-                                   "over a sleeper bay: the run starts from static equilibrium "
-                                   "run_in before the impact position")
-        model = model.replace(start="static")
-    return model, use_steady, note
 
 
 @dataclass
 class _Run:
-    model: Model
     asm: object
-    steady: SteadyState | None
-    note: str
     step: int
     wall: float
     compile_time: float
 
 
-def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_forces,
-         compile_first: bool) -> _Run:
+def _run(plan: RunPlan, start: StartStrategy, greens: MovingGreens, cache, roughness,
+         spring_forces, compile_first: bool) -> _Run:
     """Assemble, step and fill one run of a checked model: what :func:`simulate` and
     :func:`contact_forces` share."""
-    model, use_steady, note = _start_model(model, roughness)
-    if use_steady:
-        if steady is None:
-            steady = steady_state(model, greens, cache=cache)
-        asm = assemble_steady(model, greens, steady, spring_forces=spring_forces)
-    else:
-        steady = None
-        asm = assemble_fast(model, greens, roughness=roughness, spring_forces=spring_forces)
+    asm = start.assemble_fast(greens, roughness=roughness, spring_forces=spring_forces,
+                              cache=cache)
     args = asm.kernel_args()
     compile_time = 0.0
     if compile_first or not getattr(run_fast, "overloads", True):
@@ -243,11 +193,10 @@ def _run(model: Model, greens: MovingGreens, steady, cache, roughness, spring_fo
     status, step = run_fast(*args) if asm.run.n_steps > 0 else (0, 0)
     wall = time.perf_counter() - t1
     raise_for_status(status, step, asm.x[asm.first:], asm.run.dt, asm.run.force_limit,
-                     model.contact, asm.geometry, "time stepping", roughness=asm.roughness,
-                     preload=float(model.wheel.preload))
-    if steady is not None:
-        fill_steady(asm, steady, step)
-    return _Run(model, asm, steady, note, int(step), wall, compile_time)
+                     plan.model.contact, asm.geometry, "time stepping", roughness=asm.roughness,
+                     preload=float(plan.model.wheel.preload))
+    start.finish_fast(asm, step)
+    return _Run(asm, int(step), wall, compile_time)
 
 
 def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=None,
@@ -289,15 +238,17 @@ def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=Non
                              "(tables=, wheelrail.track.loads.prepare_tables)")
     states = {}
     for model in models:
-        check_model(model, solver="fast")
+        plan = plan_run(model)
+        check_model(model, solver="fast", plan=plan)
         key = (model.wheel, model.contact)
-        steady = states.get(key)
-        r = _run(model, greens, steady, cache, None, False, False)
-        if r.steady is not None:
-            states[key] = r.steady
+        start = start_for(plan, states.get(key))
+        r = _run(plan, start, greens, cache, None, False, False)
+        steady = getattr(start, "steady", None)
+        if steady is not None:
+            states[key] = steady
         if track_loads is None:
             yield r.asm.out.force, r.asm.x
             continue
-        loads = fast_track_loads(r.model, r.asm.x, r.asm.out.force, tables, track_loads,
-                                 steady=r.steady, first=r.asm.first, n_done=r.step)
+        loads = fast_track_loads(plan.model, r.asm.x, r.asm.out.force, tables, track_loads,
+                                 steady=steady, first=r.asm.first, n_done=r.step)
         yield r.asm.out.force, r.asm.x, loads

@@ -1,4 +1,4 @@
-"""The periodic steady state of the round wheel, the steady start of a run, and its cache.
+"""The periodic steady state of the round wheel and its cache.
 
 A round wheel rolling at constant speed on the discretely supported track settles into a
 response that repeats with every sleeper bay: the sleeper-passing response.  Before a flat
@@ -7,7 +7,7 @@ position, flat type and depth of a speed.  The steady start therefore
 
 1. computes the steady state once per model and speed (:func:`compute_steady_state`):
    on the time grid t_n = n dt_v with a whole number N of steps per bay
-   (:func:`wheelrail.plan.timeline.run_time_step`, dt_v <= Run.time_step), positions x_n = n L/N,
+   (:attr:`wheelrail.plan.runplan.RunPlan.dt`, dt_v <= Run.time_step), positions x_n = n L/N,
    the fast kernel marches the round wheel from static equilibrium above a sleeper, bay by
    bay, until the force of the last bay repeats the one before within
    :data:`STEADY_TOLERANCE` (max over the bay of |F_n - F_{n-N}|);  that last bay is the
@@ -19,10 +19,11 @@ position, flat type and depth of a speed.  The steady start therefore
    force lies from F_ss; the march goes on until that too is within the tolerance, since
    the wheel's state forgets the start more slowly than the force shows) and gives the
    displacements and contact lengths a run is filled with;
-2. starts each run from it (:func:`assemble_steady`, :func:`fill_steady`): track and wheel are
+2. starts each run from it (:class:`wheelrail.solvers.start.SteadyStart`): track and wheel are
    linear, so their displacements are the steady state's plus the convolution of the
    deviation F - F_ss, which is zero until the first flat enters the contact window.  The
-   kernel steps from ``ENTRY_MARGIN`` steps before that and stops once, after the last flat
+   kernel steps from ``ENTRY_MARGIN`` steps before that (the plan's stepped span,
+   :attr:`wheelrail.plan.runplan.RunPlan.stepped`) and stops once, after the last flat
    has left the window, |F - F_ss| <= :data:`SETTLE_FORCE` and the wheel's and rail's
    displacement deviations <= :data:`SETTLE_DISPLACEMENT` have held for
    :data:`SETTLE_TIME`, or at the end of the run-out.  The rest of the stretch the user
@@ -35,7 +36,7 @@ wheel, the contact and the tolerance; in a process it is kept for as long as its
 Green's functions lives, so the runs of a study share it.
 
 A model whose combined roughness is not empty has no steady state periodic over a bay: it
-starts from static equilibrium (:func:`wheelrail.plan.timeline.uses_steady_start`).
+starts from static equilibrium (:attr:`wheelrail.plan.runplan.RunPlan.start`).
 """
 
 from __future__ import annotations
@@ -50,25 +51,21 @@ from pathlib import Path
 
 import numpy as np
 
-from ..assembly.assemble import (Assembly, assemble_fast, check_greens, compile_note, extra_flat_arrays,
-                       fast_track_wheel, static_history)
+from ..assembly.assemble import (Assembly, assemble_fast, check_greens, compile_note,
+                                 fast_track_wheel, static_history)
 from ..plan.checks import plausibility, raise_for_status
-from ..plan.timeline import run_positions, steps_per_bay
+from ..plan.runplan import ENTRY_MARGIN, RunPlan, plan_run
 from ..core.jit import ensure_compiled
-from ..core.profile import KIND_NONE, window_half_angle
 from ..core.records import HistoryRecord
 from ..core.stepping import periodic_wheel, reference_rail, run_fast
 from ..errors import NumericalInstabilityError
-from ..contact.rules import window_half_length
-from ..model.flats import Flat, FlatKind, angle_scale, flat_geometry
+from ..model.flats import Flat, FlatKind
 from ..track.greens import MovingGreens, cache_dir, load_checked, save_checked
 from ..model.irregularities import Irregularities
 from ..model.parameters import Model, Start
 
 __all__ = ["SteadyState", "compute_steady_state", "steady_state", "steady_key",
-           "assemble_steady", "fill_steady", "stepped_range", "round_model", "remember",
-           "write_steady",
-           "read_steady", "STEADY_SCHEMA",
+           "round_model", "remember", "write_steady", "read_steady", "STEADY_SCHEMA",
            "STEADY_TOLERANCE", "SETTLE_FORCE", "SETTLE_DISPLACEMENT", "SETTLE_TIME",
            "ENTRY_MARGIN", "MAX_BAYS"]
 
@@ -86,8 +83,6 @@ SETTLE_FORCE = 1.0
 SETTLE_DISPLACEMENT = 1e-9
 #: ... at every step over SETTLE_TIME [s]
 SETTLE_TIME = 1e-3
-#: steps before the first flat can touch at which the kernel starts
-ENTRY_MARGIN = 2
 
 _ARRAYS = ("force", "contact_force", "wheel_displacement", "rail_displacement",
            "contact_length", "rail_history", "wheel_history", "scalars")
@@ -208,22 +203,27 @@ def _table_checksum(greens: MovingGreens) -> str:
 _CHECKSUMS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
-def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOLERANCE) -> dict:
+def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOLERANCE, *,
+               plan: RunPlan | None = None) -> dict:
     """What a steady state depends on: its schema, the Green's functions (key and a checksum
     of their arrays), the wheel, the contact, the steps per bay and the tolerance.
 
     Parameters
     ----------
     model : Model
+        The round wheel's model (:func:`round_model`).
     greens : MovingGreens
     tolerance : float, N
+    plan : RunPlan, optional
+        Its plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
+    plan = plan_run(model) if plan is None else plan
     cs = _CHECKSUMS.get(greens)
     if cs is None:
         cs = _CHECKSUMS[greens] = _table_checksum(greens)
     return dict(schema=STEADY_SCHEMA, greens=greens.key, greens_checksum=cs,
                 wheel=asdict(model.wheel), contact=asdict(model.contact),
-                steps_per_bay=steps_per_bay(model), tolerance=float(tolerance),
+                steps_per_bay=plan.steps_per_bay, tolerance=float(tolerance),
                 preload=float(model.wheel.preload))
 
 
@@ -362,7 +362,8 @@ def likely_causes(model: Model) -> str:
 
 
 def compute_steady_state(model: Model, greens: MovingGreens, *,
-                         tolerance: float = STEADY_TOLERANCE) -> SteadyState:
+                         tolerance: float = STEADY_TOLERANCE,
+                         plan: RunPlan | None = None) -> SteadyState:
     """The periodic steady state of the round wheel of ``model`` (see the module docstring).
 
     The march goes on bay by bay until the last bay repeats the one before within
@@ -377,8 +378,12 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
         A checked model; its flat and irregularities do not enter.
     greens : MovingGreens
         The track's Green's functions at the steady grid's step
-        (:func:`wheelrail.plan.timeline.run_time_step`).
+        (:attr:`wheelrail.plan.runplan.RunPlan.dt`).
     tolerance : float, N
+    plan : RunPlan, optional
+        A steady start's plan of the run: only its time step, steps per bay and impact
+        position are read, which the round wheel shares (default: the plan of
+        :func:`round_model` of ``model``).
 
     Raises
     ------
@@ -386,7 +391,7 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
         The march diverged or did not settle within MAX_BAYS bays.
     """
     try:
-        return _compute_steady_state(model, greens, tolerance)
+        return _compute_steady_state(model, greens, tolerance, plan)
     except NumericalInstabilityError as exc:
         slips = plausibility(model)
         if not slips or "unit slips" in str(exc):
@@ -396,19 +401,22 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
             f"slips: {'; '.join(str(w) for w in slips)}; correct them") from None
 
 
-def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float) -> SteadyState:
+def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float,
+                          plan: RunPlan | None) -> SteadyState:
     """The march of :func:`compute_steady_state`."""
     t0 = time.perf_counter()
     rm = round_model(model)
-    check_greens(rm, greens)
-    key = steady_key(rm, greens, tolerance)
-    n = steps_per_bay(rm)
+    if plan is None or not plan.steady:
+        plan = plan_run(rm)
+    check_greens(rm, greens, plan)
+    key = steady_key(rm, greens, tolerance, plan=plan)
+    n = plan.steps_per_bay
     L = rm.track.sleeper_spacing
     P = float(rm.wheel.preload)
     track, _ = fast_track_wheel(rm, greens)
     n_g = track.W.shape[1]
     asm = assemble_fast(rm, greens, x=np.arange(n) * (L / n),
-                        history=static_history(n_g, P))
+                        history=static_history(n_g, P), plan=plan)
     args = asm.kernel_args()
     ensure_compiled(run_fast, args, compile_note)
     hist = asm.state
@@ -499,7 +507,8 @@ def remember(greens: MovingGreens, steady: SteadyState) -> None:
     per_table[json.dumps(steady.key, sort_keys=True)] = steady
 
 
-def steady_state(model: Model, greens: MovingGreens, cache=True) -> SteadyState:
+def steady_state(model: Model, greens: MovingGreens, cache=True, *,
+                 plan: RunPlan | None = None) -> SteadyState:
     """The steady state of ``model`` with ``greens``: remembered, cached or computed.
 
     Remembered in this process for as long as ``greens`` lives; on disk in the cache folder
@@ -511,9 +520,15 @@ def steady_state(model: Model, greens: MovingGreens, cache=True) -> SteadyState:
     greens : MovingGreens
     cache : bool or path
         As for :func:`wheelrail.track.greens.moving_greens` (True: :func:`~wheelrail.track.greens.cache_dir`).
+    plan : RunPlan, optional
+        A steady start's plan of the run (:func:`wheelrail.plan.runplan.plan_run`): only its
+        time step, steps per bay and impact position are read, which the round wheel
+        shares (default: the plan of :func:`round_model` of ``model``).
     """
     rm = round_model(model)
-    key = steady_key(rm, greens)
+    if plan is None or not plan.steady:
+        plan = plan_run(rm)
+    key = steady_key(rm, greens, plan=plan)
     text = json.dumps(key, sort_keys=True)
     per_table = _MEMO.setdefault(greens, {})
     st = per_table.get(text)
@@ -525,7 +540,7 @@ def steady_state(model: Model, greens: MovingGreens, cache=True) -> SteadyState:
         path = folder / f"steady-{_hash(key)}.npz"
         st = read_steady(path, key)
     if st is None:
-        st = compute_steady_state(rm, greens)
+        st = compute_steady_state(rm, greens, plan=plan)
         if path is not None:
             try:
                 write_steady(st, path)
@@ -535,108 +550,3 @@ def steady_state(model: Model, greens: MovingGreens, cache=True) -> SteadyState:
         per_table.pop(next(iter(per_table)))
     per_table[text] = st
     return st
-
-
-# ----------------------------------------------------------------------------- the run
-def stepped_range(model: Model, x) -> tuple[int, int]:
-    """Which steps of a steady start must be time-stepped: ``first`` (ENTRY_MARGIN steps
-    before any flat can touch) and ``last`` (one past the last step at which one can; the
-    run may stop once settled after it).  Both len(x) when no flat touches.
-
-    The rule of when a flat can touch is the kernels' (|phi - theta_k| wrapped below
-    :func:`wheelrail.core.profile.window_half_angle`, as in
-    :func:`~wheelrail.core.profile.flat_in_window`); the solvers share this function.
-
-    Parameters
-    ----------
-    model : Model
-    x : ndarray (n,), m
-        Wheel-centre positions of the run.
-    """
-    x = np.asarray(x, dtype=float)
-    reduced = model.contact.reduced_wheel
-    geom = flat_geometry(model.flat, model.wheel.radius, reduced=reduced)
-    kinds, _, half_angles, angles, scales = extra_flat_arrays(model)
-    scale = angle_scale(model.flat, model.wheel.radius, reduced)
-    phi = ((x - model.run.impact_position * model.track.sleeper_spacing)
-           * (1.0 / model.wheel.radius))      # as the kernels: (x - x_impact) angle_rate
-    a = window_half_length(model.contact)
-    mask = np.zeros(len(x), dtype=bool)
-    for kind, half, theta, s in [(geom.code, geom.half_angle, 0.0, scale),
-                                 *zip(kinds, half_angles, angles, scales)]:
-        if kind != KIND_NONE:
-            d = np.abs((phi - theta + math.pi) % (2.0 * math.pi) - math.pi)
-            if s != 1.0:                    # the mapped angle (core.profile.mapped_angle)
-                d = np.minimum(d * s, math.pi)
-            mask |= d < window_half_angle(float(half), a, float(geom.radius))
-    touch = np.flatnonzero(mask)
-    if touch.size == 0:
-        return len(x), len(x)
-    return max(0, int(touch[0]) - ENTRY_MARGIN), int(touch[-1]) + 1
-
-
-def assemble_steady(model: Model, greens: MovingGreens, steady: SteadyState, *,
-                    spring_forces: bool = False) -> Assembly:
-    """The fast kernel's inputs for a run that starts from ``steady``.
-
-    The output covers :func:`wheelrail.plan.timeline.run_positions`; the kernel steps from
-    ENTRY_MARGIN steps before the first flat can touch (``Assembly.first``) and may stop once
-    the run has settled after the last one.
-
-    Parameters
-    ----------
-    model : Model
-        A checked model with the steady start (:func:`wheelrail.plan.timeline.uses_steady_start`).
-    greens : MovingGreens
-    steady : SteadyState
-        For this model and table (:func:`steady_state`).
-    spring_forces : bool
-    """
-    _, x = run_positions(model)
-    asm = assemble_fast(model, greens, spring_forces=spring_forces, x=x, contour=True)
-    first, last = stepped_range(model, x)
-    phase0 = int(steady.phases(x[:1])[0]) + first
-    hist = steady.history(phase0, settle_after=last - first, settle=last < len(x))
-    run = asm.run._replace(n_steps=int(len(x) - first),
-                           x_start=float(x[first]) if first < len(x) else float(x[-1]))
-    return Assembly(run=run, track=asm.track, wheel=asm.wheel, contact=asm.contact,
-                    profile=asm.profile, roughness=asm.roughness, out=asm.out, state=hist,
-                    x=x, geometry=asm.geometry, first=first)
-
-
-def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
-    """Fill the output outside the kernel's steps ``first .. first + n_done - 1`` from the
-    steady state (force, displacements, contact length, spring forces).
-
-    Parameters
-    ----------
-    asm : Assembly
-        From :func:`assemble_steady`, after the kernel ran.
-    steady : SteadyState
-    n_done : int
-        Steps the kernel computed.
-    """
-    o = asm.out
-    n = len(asm.x)
-    idx = np.r_[0:asm.first, asm.first + n_done:n]
-    if idx.size == 0:
-        return
-    p = steady.phases(asm.x[idx])
-    o.force[idx] = steady.contact_force[p]
-    o.xi_wheel[idx] = steady.wheel_displacement[p]
-    o.xi_rail[idx] = steady.rail_displacement[p]
-    o.contact_length[idx] = steady.contact_length[p]
-    if o.contact_area.shape[0] and steady.contact_area is not None:
-        o.contact_area[idx] = steady.contact_area[p]
-        o.peak_pressure[idx] = steady.peak_pressure[p]
-    if o.springs.shape[0]:
-        xp, R = asm.contact.xp, asm.profile.radius
-        base = R - np.sqrt(R * R - xp * xp)          # the round profile, as the kernel's
-        delta = (steady.wheel_displacement - steady.rail_displacement)[p]
-        block = 4096                                 # rows at a time: no full-size temporaries
-        for k in range(0, len(idx), block):
-            d = np.subtract.outer(delta[k:k + block], base)
-            np.maximum(d, 0.0, out=d)
-            d *= asm.contact.kdx
-            o.springs[idx[k:k + block]] = d
-    o.xi_wheel0[0] = steady.xi_wheel0

@@ -56,7 +56,7 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, StudyError, WheelrailError
-from ..plan.timeline import run_time_step, uses_steady_start
+from ..plan.runplan import plan_run
 from ..track.greens import MovingGreens, read_npz, write_npz
 from ..model.parameters import Model
 from ..results.dataset import force_extrema, track_load_peaks
@@ -159,7 +159,7 @@ def point_tables(model: Model, spec, folder, greens: MovingGreens, progress=None
         ``folder`` yet).
     """
     kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
-    return prepare_tables(model, kinds, run_time_step(model), cache=folder, greens=greens,
+    return prepare_tables(model, kinds, plan_run(model).dt, cache=folder, greens=greens,
                           progress=progress)[1]
 
 
@@ -555,7 +555,7 @@ def _run_processes(greens, model, batches, ex, rec, loads=None):
                 first.setdefault(gk, batch[0][1])
             futures = [ex.submit(_steady_file, paths[gk], apply_overrides(model, over))
                        for gk, over in first.items()
-                       if uses_steady_start(apply_overrides(model, over))[0]]
+                       if plan_run(apply_overrides(model, over)).steady]
             futures += [ex.submit(_run_batch_file, paths[gk], model, batch, loads)
                         for gk, batch in batches]
             pending = set(futures)

@@ -42,7 +42,7 @@ from ..assembly.assemble import compile_note
 from ..plan.checks import Limits, check_model, estimate, sized_window
 from ..core.jit import in_disk_cache
 from ..core.stepping import run_fast
-from ..plan.timeline import run_time_step
+from ..plan.runplan import plan_run
 from ..errors import ParameterError, StudyError, WheelrailWarning
 from ..track.greens import cache_dir, greens_key, moving_greens, table_memory
 from ..model.parameters import Model
@@ -658,7 +658,7 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
                 mgs = moving_greens(gm.track, [grid.speeds[i] for i in speed_ids], r.time_step,
                                     r.greens_duration, r.n_positions, cache=cache,
                                     progress=greens_progress(),
-                                    sample_dts=[run_time_step(gm.replace(speed=grid.speeds[i]))
+                                    sample_dts=[plan_run(gm.replace(speed=grid.speeds[i])).dt
                                                 for i in speed_ids])   # steady start: N per bay
                 greens.update({(gid, si): mg for si, mg in zip(speed_ids, mgs)})
             extra["greens_time_s"] = time.perf_counter() - t0
