@@ -415,7 +415,8 @@ def direct_start_range(model: Model, x_first: float, want: float) -> float:
 
 
 def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fast",
-                spring_forces: bool = False, plan: RunPlan | None = None) -> None:
+                spring_forces: bool = False, plan: RunPlan | None = None,
+                roughness=None) -> RunPlan:
     """All checks that must pass before any heavy work: time step, contact window, track
     length, size.
 
@@ -433,7 +434,15 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
     spring_forces : bool
         Whether the spring forces are stored.
     plan : RunPlan, optional
-        The run's plan (:func:`wheelrail.plan.runplan.plan_run`; default: planned here).
+        The run's plan (:func:`wheelrail.plan.runplan.plan_run`; default: planned here,
+        once the time step, the window and the size have passed).
+    roughness : tuple (x0, dx, values), optional
+        The run's explicit roughness table (for the plan's start).
+
+    Returns
+    -------
+    RunPlan
+        The checked run's plan.
     """
     if limits is not None and not isinstance(limits, Limits):
         raise ParameterError(f"limits = {limits!r} must be a wheelrail.plan.checks.Limits, e.g. "
@@ -446,10 +455,15 @@ def check_model(model: Model, limits: Limits | None = None, *, solver: str = "fa
             f"half-space's result holds its contact area and peak pressure)")
     check_time_step(model)
     check_window(model)
+    if solver == "direct" and plan is None:
+        plan = plan_run(model, roughness)
     check_track_length(model, solver, plan)
     check_resources(model, limits, solver=solver, spring_forces=spring_forces)
+    if plan is None:
+        plan = plan_run(model, roughness)
     warn_irregularities_outside(model, plan)   # discrete irregularities the run misses: a warning
     check_plausible(model)               # values far outside the usual (unit slips): warnings
+    return plan
 
 
 #: the plausibility band of a roughness amplitude (as the field metadata's ``band``): rail and

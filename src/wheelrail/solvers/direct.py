@@ -40,7 +40,6 @@ import numpy as np
 
 from ..assembly.assemble import compile_note
 from ..plan.checks import Limits, check_model, sized_window, raise_for_status
-from ..plan.runplan import plan_run
 from ..core.direct import run_direct
 from ..core.jit import ensure_compiled
 from ..errors import NumericalInstabilityError
@@ -116,8 +115,8 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     elif not isinstance(model, Model):
         raise TypeError(f"simulate_direct() takes a wheelrail.Model, got {type(model).__name__}")
     model = sized_window(model)
-    plan = plan_run(model, roughness)
-    check_model(model, limits, solver="direct", spring_forces=spring_forces, plan=plan)
+    plan = check_model(model, limits, solver="direct", spring_forces=spring_forces,
+                       roughness=roughness)
     spec = track_load_spec(track_loads, model, solver="direct", plan=plan)
     readout = None if spec is None else direct_readout(model, spec)
     start = start_for(plan)

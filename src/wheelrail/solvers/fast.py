@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from ..assembly.assemble import compile_note
+from ..assembly.assemble import Assembly, compile_note
 from ..plan.checks import Limits, check_model, sized_window, raise_for_status
 from ..errors import ParameterError
 from ..plan.runplan import RunPlan, plan_run
@@ -142,8 +142,8 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     elif not isinstance(model, Model):
         raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
     model = sized_window(model)
-    plan = plan_run(model, roughness)
-    check_model(model, limits, solver="fast", spring_forces=spring_forces, plan=plan)
+    plan = check_model(model, limits, solver="fast", spring_forces=spring_forces,
+                       roughness=roughness)
     spec = track_load_spec(track_loads, model, limits=limits, plan=plan)
     if spec is not None:
         kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
@@ -163,7 +163,7 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     if spec is not None:
         t1 = time.perf_counter()
         loads = fast_track_loads(plan.model, r.asm.x, r.asm.out.force, tables, spec,
-                                 steady=getattr(start, "steady", None), first=r.asm.first,
+                                 steady=start.steady, first=r.asm.first,
                                  n_done=r.step)
         ds = add_track_loads(ds, loads, static_loads(plan.model, spec))
         ds.attrs["track_loads_time_s"] = float(time.perf_counter() - t1)
@@ -172,7 +172,7 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
 
 @dataclass
 class _Run:
-    asm: object
+    asm: Assembly
     step: int
     wall: float
     compile_time: float
@@ -238,12 +238,11 @@ def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=Non
                              "(tables=, wheelrail.track.loads.prepare_tables)")
     states = {}
     for model in models:
-        plan = plan_run(model)
-        check_model(model, solver="fast", plan=plan)
+        plan = check_model(model, solver="fast")
         key = (model.wheel, model.contact)
         start = start_for(plan, states.get(key))
         r = _run(plan, start, greens, cache, None, False, False)
-        steady = getattr(start, "steady", None)
+        steady = start.steady
         if steady is not None:
             states[key] = steady
         if track_loads is None:

@@ -53,6 +53,8 @@ class StartStrategy:
 
     #: the setting this strategy serves
     kind: Start = Start.STATIC
+    #: the steady state the run starts from (None: the static start)
+    steady: SteadyState | None = None
 
     def __init__(self, plan: RunPlan):
         self.plan = plan
