@@ -30,7 +30,7 @@ from ..assembly.assemble import compile_note
 from ..core.jit import in_disk_cache
 from ..core.stepping import run_fast
 from ..model.parameters import Model
-from ..plan.timeline import run_time_step
+from ..plan.runplan import plan_run
 from ..track.greens import moving_greens
 from ..track.storage import cache_dir
 from .backends import Backend, Execution, point_tables
@@ -59,7 +59,7 @@ def _tables(study: Study, needed: dict, cache, bar) -> dict:
         r = gm.run
         mgs = moving_greens(gm.track, [study.grid.speeds[i] for i in speed_ids], r.time_step, r.greens_duration, r.n_positions, cache=cache,
                             progress=bar.tables(),
-                            sample_dts=[run_time_step(study.table_model(gid, i))
+                            sample_dts=[plan_run(study.table_model(gid, i)).dt
                                         for i in speed_ids])   # steady start: N per bay
         greens.update({(gid, si): mg for si, mg in zip(speed_ids, mgs)})
     return greens
