@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wheelrail import ConfigError, Model, ParameterError, simulate
-from wheelrail.core.contact import approach_for_force, bedding_force, solve_contact
+from wheelrail.core.winkler import approach_for_force, bedding_force, solve_contact
 from wheelrail.model.irregularities import FileRoughness, Irregularities
 
 

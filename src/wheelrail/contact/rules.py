@@ -30,14 +30,15 @@ import math
 
 import numpy as np
 
-from ..core.contact import approach_for_force, bedding_force
 from ..core.contact_models import static_contact_approach
 from ..core.halfspace import HS_N, HalfspaceRecord, halfspace_geometry, halfspace_solve, \
-    halfspace_workspace, influence_table
+    halfspace_workspace
 from ..core.hertz import EXCITATION_PROFILE, EXCITATION_TRAJECTORY, HertzRecord
+from ..core.influence import influence_table
 from ..core.profile import round_profile
 from ..core.records import ContactRecord, ProfileRecord, RoughnessRecord
 from ..core.roughness import sample_roughness
+from ..core.winkler import approach_for_force, bedding_force
 from ..model.flats import Flat, FlatKind, flat_geometry
 from ..model.parameters import Contact, ContactModel
 
@@ -504,8 +505,8 @@ def halfspace_pressure(contact: Contact, wheel_radius: float, force: float) -> H
     F, d, n = halfspace_solve(rec, ws, float(delta), 0.0)
     nx, ny = len(rec.xp), len(rec.yp)
     p = np.zeros(nx * ny)
-    m = int(ws[13][HS_N])
-    p[ws[5][:m]] = ws[6][:m] / rec.element_area
+    m = int(ws.ints[HS_N])
+    p[ws.elements[:m]] = ws.forces[:m] / rec.element_area
     return HalfspacePressure(x=rec.xp.copy(), y=rec.yp.copy(), pressure=p.reshape(nx, ny),
                              approach=float(d), force=float(F))
 

@@ -1,4 +1,4 @@
-"""Numba kernels: the contact models' one interface, and the Winkler bedding (paper eq. 19).
+"""Numba kernels: the contact models' one interface.
 
 The interface
 -------------
@@ -8,7 +8,8 @@ plain floats and arrays whose *type* selects the model when numba compiles a ker
 six functions registered for that type with :func:`register_model`:
 
 ``workspace(rec, prof) -> ws``
-    the model's scratch arrays for one kernel call (a tuple), ``prof`` the wheel profile;
+    the model's scratch for one kernel call, a namedtuple of arrays the model reads by
+    name (its workspace record), ``prof`` the wheel profile;
 ``geometry(rec, ws, phi, x, bound, prof, rough)``
     the current geometry: the gap between wheel and rail at the wheel angle ``phi`` [rad]
     and the wheel-centre position ``x`` [m], from the wheel profile ``prof`` (ProfileRecord)
@@ -39,158 +40,20 @@ The kernels call :func:`contact_workspace`, :func:`contact_geometry`, :func:`con
 (``numba.extending.overload``), so the time stepping compiles once per model and runs
 without any dispatch.  Without numba (``NUMBA_DISABLE_JIT=1``) the same functions dispatch
 in Python.  Adding a model means adding one kernel module that defines its record and
-registers its functions, and naming it in :mod:`wheelrail.core.contact_models`.  (numba's
+registers its functions, and naming it in :mod:`wheelrail.core.contact_models` (the
+Winkler bedding: :mod:`wheelrail.core.winkler`).  (numba's
 disk cache of a kernel checks only the kernel's own source file; :mod:`wheelrail.kernel_cache`
 removes the cached kernels whenever any kernel module changed.)
-
-The Winkler bedding
--------------------
-Spring j at x'_j has the deflection  dzeta_j = delta - s_j  with the gap function
-s_j = z_W(x'_j) - r(x + x'_j) (wheel profile on the reduced wheel minus combined
-roughness).  A spring carries k dx' dzeta_j when dzeta_j >= 0 and nothing in tension:
-
-    F_n = sum_j k dx' max(0, delta - s_j),   k = E / (2 (1 - nu^2)).
-
-Its record is :class:`~wheelrail.core.records.ContactRecord` (spring positions, spring
-stiffness).
 """
 
 import math
 
-import numpy as np
 from numba import njit
 from numba.extending import overload
 
-from .profile import gap_is_round, round_profile, window_gap
-from .records import ContactRecord
-
-__all__ = ["bedding_force", "solve_contact", "approach_for_force", "register_model",
-           "registered_models", "contact_workspace", "contact_geometry", "contact_force",
-           "contact_solve", "contact_approach", "contact_record", "solve_monotone",
-           "static_contact_approach", "winkler_workspace", "winkler_geometry",
-           "winkler_force", "winkler_solve", "winkler_approach", "winkler_record"]
-
-
-@njit(cache=True, fastmath=True)
-def bedding_force(delta, s, kdx):
-    """Normal force [N] and number of springs in contact for approach ``delta`` [m].
-
-    Parameters
-    ----------
-    delta : float, m
-    s : ndarray (n,), m
-        Gap function z_W - r at the springs.
-    kdx : float, N/m
-        Stiffness of one spring, k dx'.
-    """
-    f = 0.0
-    n = 0
-    for j in range(s.shape[0]):
-        d = delta - s[j]
-        f += max(d, 0.0)
-        n += 1 if d >= 0.0 else 0
-    return kdx * f, n
-
-
-@njit(cache=True)
-def solve_contact(delta_hist, c, s, kdx, work):
-    """Solve the implicit contact equation  delta = delta_hist - c F(delta).
-
-    ``c`` [m/N] is the compliance with which the current force moves wheel and rail apart
-    (the current-step weight of the convolutions plus the element-interior compliance).
-    The residual g(delta) = delta - delta_hist + c F(delta) is convex, increasing and
-    piecewise linear; Newton's method started at delta_hist (where g >= 0) decreases
-    monotonically to the root and is exact once the set of springs in contact repeats.
-    Since delta <= delta_hist, only springs with s_j < delta_hist can carry force; they are
-    gathered into ``work`` (length >= len(s)) first.
-
-    Each Newton step that does not end the iteration takes at least one spring out of
-    contact, so at most (number of candidates + 1) steps are needed; ``n_contact = -1``
-    reports that this bound was reached (only non-finite inputs can do that).
-
-    Parameters
-    ----------
-    delta_hist : float, m
-        Approach the past forces leave.
-    c : float, m/N
-        Compliance of the current force (>= 0).
-    s : ndarray (n,), m
-        Gap function at the springs.
-    kdx : float, N/m
-        Stiffness of one spring, k dx'.
-    work : ndarray (>= n,)
-        Scratch for the candidate springs.
-
-    Returns
-    -------
-    force : float, N
-    delta : float, m
-    n_contact : int
-        Springs in contact; -1 if the iteration did not converge.
-    """
-    m = 0
-    for j in range(s.shape[0]):
-        if s[j] < delta_hist:
-            work[m] = s[j]
-            m += 1
-    if m == 0:
-        return 0.0, delta_hist, 0
-    cand = work[:m]
-    delta = delta_hist
-    F, n = bedding_force(delta, cand, kdx)
-    if c == 0.0:
-        return F, delta, n
-    for _ in range(m + 2):
-        g = delta - delta_hist + c * F
-        delta = delta - g / (1.0 + c * kdx * n)
-        F_new, n_new = bedding_force(delta, cand, kdx)
-        if n_new == n:
-            return F_new, delta, n_new
-        F, n = F_new, n_new
-    return F, delta, -1
-
-
-@njit(cache=True)
-def approach_for_force(P, s, kdx):
-    """Approach delta [m] at which the bedding carries the force ``P`` [N] (P > 0).
-
-    Brackets the root from above by doubling (at most 200 times) and then follows Newton's
-    method down, which is exact once the set of springs in contact repeats (at most
-    len(s) + 2 steps).  Returns NaN when either bound is reached (non-finite or absurd
-    inputs) instead of looping.
-
-    Parameters
-    ----------
-    P : float, N
-        Load to carry.
-    s : ndarray (n,), m
-        Gap function at the springs.
-    kdx : float, N/m
-        Stiffness of one spring, k dx'.
-    """
-    lo = np.min(s)
-    if not (math.isfinite(lo) and P > 0.0 and kdx > 0.0):
-        return math.nan
-    step = max(1.0, 8.0 * 2.220446049250313e-16 * abs(lo))   # at least a few ulps of lo
-    hi = lo + step
-    bracketed = False
-    for _ in range(200):
-        if bedding_force(hi, s, kdx)[0] >= P:
-            bracketed = True
-            break
-        step *= 2.0
-        hi = lo + step
-    if not bracketed:
-        return math.nan
-    for _ in range(s.shape[0] + 2):
-        # exact in the linear piece: Newton from the upper side (F convex increasing)
-        F, n = bedding_force(hi, s, kdx)
-        new = hi - (F - P) / (kdx * n)
-        if abs(new - hi) <= 1e-16 + 1e-13 * abs(hi):
-            return new
-        hi = new
-    return math.nan
-
+__all__ = ["register_model", "registered_models", "contact_workspace", "contact_geometry",
+           "contact_force", "contact_solve", "contact_approach", "contact_record",
+           "solve_monotone", "static_contact_approach"]
 
 # ----------------------------------------------------------------------------- the interface
 #: record class -> {"workspace": ..., "geometry": ..., "force": ..., "solve": ...,
@@ -255,7 +118,7 @@ def contact_geometry(rec, ws, phi, x, bound, prof, rough):
     Parameters
     ----------
     rec : contact record
-    ws : tuple
+    ws : namedtuple
         From :func:`contact_workspace`.
     phi : float, rad
         Wheel angle.
@@ -275,7 +138,7 @@ def contact_force(rec, ws, delta):
     Parameters
     ----------
     rec : contact record
-    ws : tuple
+    ws : namedtuple
     delta : float, m
     """
     return _python("force", rec)(rec, ws, delta)
@@ -287,7 +150,7 @@ def contact_solve(rec, ws, delta_hist, c):
     Parameters
     ----------
     rec : contact record
-    ws : tuple
+    ws : namedtuple
     delta_hist : float, m
     c : float, m/N
     """
@@ -300,7 +163,7 @@ def contact_approach(rec, ws, P):
     Parameters
     ----------
     rec : contact record
-    ws : tuple
+    ws : namedtuple
     P : float, N
     """
     return _python("approach", rec)(rec, ws, P)
@@ -312,7 +175,7 @@ def contact_record(rec, ws, n, delta, n_c, out, store_springs):
     Parameters
     ----------
     rec : contact record
-    ws : tuple
+    ws : namedtuple
     n : int
     delta : float, m
     n_c : int
@@ -378,7 +241,7 @@ def solve_monotone(rec, ws, delta_hist, c):
     ----------
     rec : namedtuple
         The model's kernel record (its type selects the model's ``force``).
-    ws : tuple
+    ws : namedtuple
         The model's scratch (``workspace``), geometry already set.
     delta_hist : float, m
         Approach the past forces leave.
@@ -445,176 +308,3 @@ def static_contact_approach(rec, prof, rough, x, P):
     ws = contact_workspace(rec, prof)
     contact_geometry(rec, ws, 0.0, x, math.inf, prof, rough)
     return contact_approach(rec, ws, P)
-
-
-# ----------------------------------------------------------------------------- Winkler
-@njit(cache=True)
-def winkler_workspace(rec, prof):
-    """The bedding's scratch: round profile of the reduced wheel ``base``, the gap ``s``,
-    buffers, and ``ints`` = (gap is the round profile, first, one past the last spring that
-    can touch).
-
-    Parameters
-    ----------
-    rec : ContactRecord
-        The bedding (spring positions, spring stiffness).
-    prof : ProfileRecord
-        Wheel profile (its radius).
-    """
-    ns = rec.xp.shape[0]
-    base = np.empty(ns)
-    round_profile(rec.xp, prof.radius, base)
-    ints = np.zeros(3, dtype=np.int64)
-    ints[2] = ns
-    return (base, np.empty(ns), np.empty(ns), np.empty(ns), np.empty(ns), np.zeros(ns), ints)
-
-
-@njit(cache=True)
-def _below(base, bound):
-    """One past the last index j >= centre with base[j] < bound (base symmetric, increasing
-    away from the centre)."""
-    c = base.shape[0] // 2
-    if not base[c] < bound:
-        return c
-    lo, hi = c, base.shape[0]          # base[lo] < bound; base[hi] >= bound (or the end)
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if base[mid] < bound:
-            lo = mid
-        else:
-            hi = mid
-    return hi
-
-
-@njit(cache=True, inline="always")
-def winkler_geometry(rec, ws, phi, x, bound, prof, rough):
-    """The gap function s_j over the window (:func:`wheelrail.core.profile.window_gap`),
-    skipped while it stays the round profile, and the springs that can touch below
-    ``bound`` [m]: a central range without roughness (a flat only removes material), all
-    of them with it.
-
-    Parameters
-    ----------
-    rec : ContactRecord
-        The bedding.
-    ws : tuple
-        Its scratch (:func:`winkler_workspace`), written.
-    phi : float, rad
-        Wheel angle.
-    x : float, m
-        Wheel-centre position.
-    bound : float, m
-        Approaches up to which the gap must be exact (``math.inf``: everywhere).
-    prof : ProfileRecord
-        Wheel profile.
-    rough : RoughnessRecord
-        Combined roughness of rail and wheel.
-    """
-    base, s, z, zx, work, rbuf, ints = ws
-    xp = rec.xp
-    ns = xp.shape[0]
-    n_rough = rough.values.shape[0]
-    s_is_base = ints[0] == 1
-    if not (s_is_base and gap_is_round(phi, prof.kind, prof.half_angle, prof.scale, prof.radius,
-                                       prof.extra_kind.shape[0], n_rough, xp[ns - 1])):
-        s_is_base = window_gap(phi, x, xp, prof, rough, base, bound, rbuf, z, zx, s, s_is_base)
-    ints[0] = 1 if s_is_base else 0
-    j0, j1 = 0, ns
-    if n_rough == 0:
-        j1 = _below(base, bound)
-        j0 = ns - j1
-    ints[1] = j0
-    ints[2] = j1
-
-
-@njit(cache=True, inline="always")
-def winkler_force(rec, ws, delta):
-    """The bedding's force [N], slope [N/m] and springs in contact at ``delta`` [m].
-
-    Parameters
-    ----------
-    rec : ContactRecord
-        The bedding.
-    ws : tuple
-        Its scratch, geometry set (:func:`winkler_geometry`).
-    delta : float, m
-        Approach.
-    """
-    s, ints = ws[1], ws[6]
-    F, n = bedding_force(delta, s[ints[1]:ints[2]], rec.kdx)
-    return F, rec.kdx * n, n
-
-
-@njit(cache=True, inline="always")
-def winkler_solve(rec, ws, delta_hist, c):
-    """:func:`solve_contact` on the springs that can touch.
-
-    Parameters
-    ----------
-    rec : ContactRecord
-        The bedding.
-    ws : tuple
-        Its scratch, geometry set (:func:`winkler_geometry`).
-    delta_hist : float, m
-        Approach the past forces leave.
-    c : float, m/N
-        Compliance of the current force.
-    """
-    s, work, ints = ws[1], ws[4], ws[6]
-    return solve_contact(delta_hist, c, s[ints[1]:ints[2]], rec.kdx, work)
-
-
-@njit(cache=True, inline="always")
-def winkler_approach(rec, ws, P):
-    """:func:`approach_for_force` on the springs that can touch.
-
-    Parameters
-    ----------
-    rec : ContactRecord
-        The bedding.
-    ws : tuple
-        Its scratch, geometry set (:func:`winkler_geometry`).
-    P : float, N
-        Load to carry.
-    """
-    s, ints = ws[1], ws[6]
-    return approach_for_force(P, s[ints[1]:ints[2]], rec.kdx)
-
-
-@njit(cache=True, inline="always")
-def winkler_record(rec, ws, n, delta, n_c, out, store_springs):
-    """Contact length [m] (and the spring forces [N]) of step ``n``; True when a spring at
-    either edge of the window is in contact.
-
-    Parameters
-    ----------
-    rec : ContactRecord
-        The bedding.
-    ws : tuple
-        Its scratch, geometry set (:func:`winkler_geometry`).
-    n : int
-        Step.
-    delta : float, m
-        Approach of the step.
-    n_c : int
-        Springs in contact.
-    out : OutputRecord
-        Output arrays, written at step ``n``.
-    store_springs : bool
-        Whether to write the spring forces (``out.springs``).
-    """
-    s = ws[1]
-    xp = rec.xp
-    kdx = rec.kdx
-    ns = s.shape[0]
-    out.contact_length[n] = n_c * (xp[1] - xp[0])
-    if store_springs:
-        for j in range(ns):
-            d = delta - s[j]
-            out.springs[n, j] = kdx * d if d > 0.0 else 0.0
-    return n_c > 0 and (delta - s[0] > 0.0 or delta - s[ns - 1] > 0.0)
-
-
-register_model(ContactRecord, workspace=winkler_workspace, geometry=winkler_geometry,
-               force=winkler_force, solve=winkler_solve, approach=winkler_approach,
-               record=winkler_record)

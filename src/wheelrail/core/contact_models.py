@@ -2,12 +2,12 @@
 
 Importing this module registers every model with the interface of
 :mod:`wheelrail.core.contact` (each model module registers itself): the Winkler bedding
-(:mod:`wheelrail.core.contact`), the Hertz spring (:mod:`wheelrail.core.hertz`) and the
+(:mod:`wheelrail.core.winkler`), the Hertz spring (:mod:`wheelrail.core.hertz`) and the
 elastic half-space (:mod:`wheelrail.core.halfspace`).  A new model is one more module and
 one more line here.
 """
 
-from . import halfspace, hertz  # noqa: F401  (registers the models)
+from . import winkler, halfspace, hertz  # noqa: F401  (registers the models, in this order)
 from .contact import (contact_approach, contact_force, contact_geometry, contact_record,
                       contact_solve, contact_workspace, registered_models,
                       static_contact_approach)

@@ -13,7 +13,8 @@ material; the approach of their surfaces at the centre of element e is (Boussine
             = F(x + a, y + b) - F(x + a, y - b) - F(x - a, y + b) + F(x - a, y - b),
     F(X, Y) = X ln(Y + sqrt(X^2 + Y^2)) + Y ln(X + sqrt(X^2 + Y^2)),
 
-a = h_x / 2, b = h_y / 2.  C depends on the index offsets only (one table, n_x x n_y).
+a = h_x / 2, b = h_y / 2.  C depends on the index offsets only (one table, n_x x n_y:
+:func:`wheelrail.core.influence.influence_table`).
 The gap between the undeformed surfaces at element e is
 
     h_e = s(x'_i) + z_y(y_j),
@@ -55,7 +56,7 @@ from numba import njit
 from .contact import register_model
 from .profile import gap_is_round, round_profile, window_gap
 
-__all__ = ["HalfspaceRecord", "rectangle_integral", "influence_table", "halfspace_workspace",
+__all__ = ["HalfspaceRecord", "HalfspaceWorkspace", "halfspace_workspace",
            "halfspace_geometry", "halfspace_solve", "halfspace_force", "halfspace_approach",
            "halfspace_record", "HS_N", "HS_W_VALID", "HS_S_IS_BASE", "HS_SUM_Y"]
 
@@ -68,6 +69,29 @@ HalfspaceRecord = namedtuple("HalfspaceRecord", [
 ])
 HalfspaceRecord.__doc__ = "The half-space contact: element grid, transverse gap, influence table."
 
+HalfspaceWorkspace = namedtuple("HalfspaceWorkspace", [
+    "base",           # ndarray (n_x,), m: round profile of the true wheel at x'
+    "s",              # ndarray (n_x,), m: gap along the rail at x'
+    "rbuf",           # ndarray (n_x,), m: roughness under the elements
+    "z",              # ndarray (n_x,), m: buffer of the wheel profile
+    "zx",             # ndarray (n_x,): buffer of its slope
+    "elements",       # ndarray (n_e,), int64: the contact set S, element ids e = i n_y + j
+                      # in factor order
+    "forces",         # ndarray (n_e,), N: the forces f of S
+    "in_set",         # ndarray (n_e,), bool: whether element e is in S
+    "factor",         # ndarray (n_e, n_e), m/N: Cholesky factor L of C_SS (lower)
+    "w",              # ndarray (n_e,): L^-1 1
+    "v",              # ndarray (n_e,): L^-1 h_S
+    "solution",       # ndarray (n_e,), N: forces of the equality problem on S
+    "tmp",            # ndarray (n_e,): scratch (a new row of the factor, a deleted column)
+    "ints",           # ndarray (3,), int64: the HS_N, HS_W_VALID, HS_S_IS_BASE slots
+    "floats",         # ndarray (1,): the HS_SUM_Y slot
+    "si", "sj",       # ndarray (n_e,), int64: indices i (along) and j (across) of S
+    "added",          # ndarray (n_e,), int64: elements to add to S
+    "u",              # ndarray (n_y,), m: approach u of a row's candidates
+])
+HalfspaceWorkspace.__doc__ = "The half-space's scratch of one kernel call (arrays, written)."
+
 #: slots of the workspace's integer array
 HS_N = 0            # elements in the contact set S
 HS_W_VALID = 1      # leading entries of w = L^-1 1 that are up to date
@@ -77,67 +101,9 @@ HS_SUM_Y = 0        # 1^T C_SS^-1 1 [N/m]: the contact stiffness dF/d delta of t
 
 
 @njit(cache=True)
-def _F(X, Y):
-    """X ln(Y + r) + Y ln(X + r), r = sqrt(X^2 + Y^2), without cancellation (0 ln 0 = 0)."""
-    r = math.sqrt(X * X + Y * Y)
-    if r == 0.0:
-        return 0.0
-    t = 0.0
-    if X != 0.0:
-        yr = Y + r if Y >= 0.0 else X * X / (r - Y)
-        t += X * math.log(yr)
-    if Y != 0.0:
-        xr = X + r if X >= 0.0 else Y * Y / (r - X)
-        t += Y * math.log(xr)
-    return t
-
-
-@njit(cache=True)
-def rectangle_integral(x, y, a, b):
-    """I(x, y) [m]: the integral of 1 / distance over the rectangle |x'| <= a, |y'| <= b
-    seen from the point (x, y) on the surface (module docstring; Love 1929).
-
-    Parameters
-    ----------
-    x, y : float, m
-        Position of the point.
-    a, b : float, m
-        Half-sides of the rectangle.
-    """
-    x = abs(x)
-    y = abs(y)
-    return _F(x + a, y + b) - _F(x + a, y - b) - _F(x - a, y + b) + _F(x - a, y - b)
-
-
-@njit(cache=True)
-def influence_table(nx, ny, hx, hy, e_star, out):
-    """The influence coefficients C [m/N] of the element grid, per index offset.
-
-    out[di, dj] = I(di h_x, dj h_y) / (pi E* h_x h_y): the approach of the two surfaces at
-    an element's centre per unit force spread uniformly over an element di, dj away.
-
-    Parameters
-    ----------
-    nx, ny : int
-        Elements along and across the rail.
-    hx, hy : float, m
-        Element sides.
-    e_star : float, Pa
-        Contact modulus E* = E / (2 (1 - nu^2)) of two equal bodies.
-    out : ndarray (nx, ny), m/N
-    """
-    scale = 1.0 / (math.pi * e_star * hx * hy)
-    for i in range(nx):
-        for j in range(ny):
-            out[i, j] = rectangle_integral(i * hx, j * hy, 0.5 * hx, 0.5 * hy) * scale
-
-
-@njit(cache=True)
 def halfspace_workspace(rec, prof):
-    """Scratch of one kernel call: the gap along the rail and its buffers, the contact set
-    S (element ids e = i n_y + j in factor order, their indices i and j, their forces,
-    membership), the Cholesky factor L of C_SS, the vectors w = L^-1 1 and L^-1 h_S,
-    integer and float slots (HS_*).
+    """Scratch of one kernel call (:class:`HalfspaceWorkspace`): the gap along the rail, the
+    contact set S with its forces and the Cholesky factor of C_SS, the HS_* slots.
 
     Parameters
     ----------
@@ -151,16 +117,17 @@ def halfspace_workspace(rec, prof):
     ne = nx * ny
     base = np.empty(nx)
     round_profile(rec.xp, prof.radius, base)
-    return (base, np.empty(nx), np.zeros(nx), np.empty(nx), np.empty(nx),   # base s rbuf z zx
-            np.zeros(ne, dtype=np.int64),     # 5 S: element ids in factor order
-            np.zeros(ne),                     # 6 f: forces of S [N]
-            np.zeros(ne, dtype=np.bool_),     # 7 in S
-            np.empty((ne, ne)),               # 8 L: Cholesky factor of C_SS (lower)
-            np.empty(ne), np.empty(ne), np.empty(ne), np.empty(ne),   # 9-12 w, v, z, tmp
-            np.zeros(3, dtype=np.int64), np.zeros(1),                 # 13 ints, 14 floats
-            np.zeros(ne, dtype=np.int64), np.zeros(ne, dtype=np.int64),   # 15 i, 16 j of S
-            np.zeros(ne, dtype=np.int64),     # 17 elements to add
-            np.zeros(ny))                     # 18 approach u of a row's candidates
+    return HalfspaceWorkspace(
+        base, np.empty(nx), np.zeros(nx), np.empty(nx), np.empty(nx),   # base s rbuf z zx
+        np.zeros(ne, dtype=np.int64),         # elements
+        np.zeros(ne),                         # forces
+        np.zeros(ne, dtype=np.bool_),         # in_set
+        np.empty((ne, ne)),                   # factor
+        np.empty(ne), np.empty(ne), np.empty(ne), np.empty(ne),   # w, v, solution, tmp
+        np.zeros(3, dtype=np.int64), np.zeros(1),                 # ints, floats
+        np.zeros(ne, dtype=np.int64), np.zeros(ne, dtype=np.int64),   # si, sj
+        np.zeros(ne, dtype=np.int64),         # added
+        np.zeros(ny))                         # u
 
 
 @njit(cache=True)
@@ -171,7 +138,7 @@ def halfspace_geometry(rec, ws, phi, x, bound, prof, rough):
     ----------
     rec : HalfspaceRecord
         The elastic half-space.
-    ws : tuple
+    ws : HalfspaceWorkspace
         Its scratch (:func:`halfspace_workspace`), written.
     phi : float, rad
         Wheel angle.
@@ -184,8 +151,8 @@ def halfspace_geometry(rec, ws, phi, x, bound, prof, rough):
     rough : RoughnessRecord
         Combined roughness of rail and wheel.
     """
-    base, s, rbuf, z, zx = ws[0], ws[1], ws[2], ws[3], ws[4]
-    ints = ws[13]
+    base, s, rbuf, z, zx = ws.base, ws.s, ws.rbuf, ws.z, ws.zx
+    ints = ws.ints
     xp = rec.xp
     nx = xp.shape[0]
     s_is_base = ints[HS_S_IS_BASE] == 1
@@ -227,7 +194,8 @@ def _backward(L, n, b):
 def _append(rec, ws, e):
     """Add element e at the end of S (force 0): one new row of the factor.  False when the
     factor would lose positive definiteness (rounding)."""
-    S, f, inS, L, tmp, ints, si, sj = ws[5], ws[6], ws[7], ws[8], ws[12], ws[13], ws[15], ws[16]
+    S, f, inS, L, tmp = ws.elements, ws.forces, ws.in_set, ws.factor, ws.tmp
+    ints, si, sj = ws.ints, ws.si, ws.sj
     C = rec.influence
     ny = rec.yp.shape[0]
     n = ints[HS_N]
@@ -249,7 +217,7 @@ def _append(rec, ws, e):
     inS[e] = True
     ints[HS_N] = n + 1
     if ints[HS_W_VALID] == n:                 # w = L^-1 1 gains one entry
-        w = ws[9]
+        w = ws.w
         w[n] = (1.0 - _dot(row, w, n)) / row[n]
         ints[HS_W_VALID] = n + 1
     return True
@@ -259,7 +227,8 @@ def _append(rec, ws, e):
 def _delete(ws, m):
     """Remove position m of S: delete row and column m of the factor and restore the
     trailing block by a rank-one update (L33' L33'^T = L33 L33^T + l l^T)."""
-    S, f, inS, L, x, ints, si, sj = ws[5], ws[6], ws[7], ws[8], ws[12], ws[13], ws[15], ws[16]
+    S, f, inS, L, x = ws.elements, ws.forces, ws.in_set, ws.factor, ws.tmp
+    ints, si, sj = ws.ints, ws.si, ws.sj
     n = ints[HS_N]
     inS[S[m]] = False
     for i in range(m + 1, n):
@@ -299,8 +268,8 @@ def _equality(rec, ws, delta_hist, c):
     With C_SS = L L^T, w = L^-1 1 and v = L^-1 h_S: 1^T C_SS^-1 1 = w.w, 1^T C_SS^-1 h_S =
     w.v, so F = (delta_hist w.w - w.v) / (1 + c w.w) and z = L^-T (delta w - v): one
     forward and one backward substitution (w is kept up to date as the set changes)."""
-    s, L, w, v, z, ints, fl, si, sj = (ws[1], ws[8], ws[9], ws[10], ws[11], ws[13], ws[14],
-                                       ws[15], ws[16])
+    s, L, w, v, z = ws.s, ws.factor, ws.w, ws.v, ws.solution
+    ints, fl, si, sj = ws.ints, ws.floats, ws.si, ws.sj
     n = ints[HS_N]
     if n == 0:
         return 0.0, delta_hist
@@ -326,7 +295,7 @@ def _equality(rec, ws, delta_hist, c):
 def _step_back(ws):
     """Move the forces f of S towards the equality solution z as far as f >= 0 allows and
     drop the elements whose force reaches zero there.  False when z > 0 already (f = z)."""
-    f, z, ints = ws[6], ws[11], ws[13]
+    f, z, ints = ws.forces, ws.solution, ws.ints
     n = ints[HS_N]
     alpha = 1.0
     m_out = -1
@@ -364,7 +333,8 @@ def _add_violators(rec, ws, delta, tol, single):
     The approach u of a row's candidates is accumulated element of S by element of S over
     the row's contiguous range of columns (the influence table read forwards and backwards
     from the element's column), which vectorises."""
-    s, f, inS, ints, si, sj, g_buf, u = ws[1], ws[6], ws[7], ws[13], ws[15], ws[16], ws[17], ws[18]
+    s, f, inS, ints, si, sj = ws.s, ws.forces, ws.in_set, ws.ints, ws.si, ws.sj
+    g_buf, u = ws.added, ws.u
     C = rec.influence
     zy = rec.zy
     nx = rec.xp.shape[0]
@@ -419,7 +389,7 @@ def _cold_start(rec, ws, delta):
     """An empty set starts from the elements whose rigid overlap exceeds half the deepest
     one, h < (delta + h_min) / 2: for a smooth (Hertzian) contact exactly the contact area,
     a^2 = R delta against the overlap's 2 R delta."""
-    s, zy = ws[1], rec.zy
+    s, zy = ws.s, rec.zy
     nx = rec.xp.shape[0]
     ny = rec.yp.shape[0]
     hmin = math.inf
@@ -449,7 +419,7 @@ def halfspace_solve(rec, ws, delta_hist, c):
     ----------
     rec : HalfspaceRecord
         The elastic half-space.
-    ws : tuple
+    ws : HalfspaceWorkspace
         Its scratch, geometry set (:func:`halfspace_geometry`); keeps the contact set.
     delta_hist : float, m
         Approach the past forces leave.
@@ -463,7 +433,7 @@ def halfspace_solve(rec, ws, delta_hist, c):
     n_contact : int
         Elements in contact; -1 when the active-set iteration did not converge (or c < 0).
     """
-    s, S, ints = ws[1], ws[5], ws[13]
+    s, S, ints = ws.s, ws.elements, ws.ints
     zy = rec.zy
     ny = rec.yp.shape[0]
     if not (c >= 0.0 and math.isfinite(delta_hist)):
@@ -510,13 +480,13 @@ def halfspace_force(rec, ws, delta):
     ----------
     rec : HalfspaceRecord
         The elastic half-space.
-    ws : tuple
+    ws : HalfspaceWorkspace
         Its scratch, geometry set (:func:`halfspace_geometry`).
     delta : float, m
         Approach.
     """
     F, d, n = halfspace_solve(rec, ws, delta, 0.0)
-    k = ws[14][HS_SUM_Y] if n > 0 else 0.0
+    k = ws.floats[HS_SUM_Y] if n > 0 else 0.0
     return F, k, n
 
 
@@ -530,12 +500,12 @@ def halfspace_approach(rec, ws, P):
     ----------
     rec : HalfspaceRecord
         The elastic half-space.
-    ws : tuple
+    ws : HalfspaceWorkspace
         Its scratch, geometry set (:func:`halfspace_geometry`).
     P : float, N
         Load to carry.
     """
-    s = ws[1]
+    s = ws.s
     hmin = math.inf
     for i in range(s.shape[0]):
         hmin = min(hmin, s[i])
@@ -588,7 +558,7 @@ def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
     ----------
     rec : HalfspaceRecord
         The elastic half-space.
-    ws : tuple
+    ws : HalfspaceWorkspace
         Its scratch, contact set of the step (:func:`halfspace_solve`).
     n : int
         Step.
@@ -601,7 +571,7 @@ def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
     store_springs : bool
         Whether to store spring forces (unused: the half-space has no springs).
     """
-    f, ints, si, sj = ws[6], ws[13], ws[15], ws[16]
+    f, ints, si, sj = ws.forces, ws.ints, ws.si, ws.sj
     nx = rec.xp.shape[0]
     ny = rec.yp.shape[0]
     m = ints[HS_N]

@@ -43,8 +43,8 @@ from .contact import register_model
 from .profile import KIND_NEW, KIND_NONE, KIND_ROUNDED
 from .roughness import sample_roughness
 
-__all__ = ["HertzRecord", "EXCITATION_TRAJECTORY", "EXCITATION_PROFILE", "flat_drop",
-           "profile_depth", "excitation", "hertz_workspace", "hertz_geometry", "hertz_force",
+__all__ = ["HertzRecord", "HertzWorkspace", "EXCITATION_TRAJECTORY", "EXCITATION_PROFILE",
+           "flat_drop", "profile_depth", "excitation", "hertz_workspace", "hertz_geometry", "hertz_force",
            "hertz_approach_kernel", "hertz_record"]
 
 EXCITATION_TRAJECTORY = 0
@@ -57,6 +57,12 @@ HertzRecord = namedtuple("HertzRecord", [
     "excitation",     # int: EXCITATION_TRAJECTORY or EXCITATION_PROFILE
 ])
 HertzRecord.__doc__ = "A Hertz spring: its constant, the contact radius and its excitation."
+
+HertzWorkspace = namedtuple("HertzWorkspace", [
+    "s",              # ndarray (1,), m: the excitation less the roughness
+    "rbuf",           # ndarray (1,), m: roughness at the nominal contact point
+])
+HertzWorkspace.__doc__ = "The Hertz spring's scratch of one kernel call (arrays, written)."
 
 _SAMPLES = 64
 
@@ -199,7 +205,8 @@ def excitation(mode, phi, prof):
 
 @njit(cache=True)
 def hertz_workspace(rec, prof):
-    """The spring's scratch: the excitation s [m] (1,) and a roughness buffer (1,).
+    """The spring's scratch (:class:`HertzWorkspace`): the excitation s [m] (1,) and a
+    roughness buffer (1,).
 
     Parameters
     ----------
@@ -208,7 +215,7 @@ def hertz_workspace(rec, prof):
     prof : ProfileRecord
         Wheel profile (unused).
     """
-    return (np.zeros(1), np.zeros(1))
+    return HertzWorkspace(np.zeros(1), np.zeros(1))
 
 
 @njit(cache=True)
@@ -219,7 +226,7 @@ def hertz_geometry(rec, ws, phi, x, bound, prof, rough):
     ----------
     rec : HertzRecord
         The Hertz spring.
-    ws : tuple
+    ws : HertzWorkspace
         Its scratch (:func:`hertz_workspace`), written.
     phi : float, rad
         Wheel angle.
@@ -232,7 +239,7 @@ def hertz_geometry(rec, ws, phi, x, bound, prof, rough):
     rough : RoughnessRecord
         Combined roughness of rail and wheel.
     """
-    s, rbuf = ws
+    s, rbuf = ws.s, ws.rbuf
     e = excitation(rec.excitation, phi, prof)
     if rough.values.shape[0] > 0:
         sample_roughness(rough.values, rough.x0, rough.dx, x, rec.xp, rbuf)
@@ -248,12 +255,12 @@ def hertz_force(rec, ws, delta):
     ----------
     rec : HertzRecord
         The Hertz spring.
-    ws : tuple
+    ws : HertzWorkspace
         Its scratch, geometry set (:func:`hertz_geometry`).
     delta : float, m
         Approach.
     """
-    u = delta - ws[0][0]
+    u = delta - ws.s[0]
     if not u > 0.0:
         return 0.0, 0.0, 0
     r = math.sqrt(u)
@@ -268,14 +275,14 @@ def hertz_approach_kernel(rec, ws, P):
     ----------
     rec : HertzRecord
         The Hertz spring.
-    ws : tuple
+    ws : HertzWorkspace
         Its scratch, geometry set (:func:`hertz_geometry`).
     P : float, N
         Load to carry.
     """
-    if not (P > 0.0 and rec.constant > 0.0 and math.isfinite(ws[0][0])):
+    if not (P > 0.0 and rec.constant > 0.0 and math.isfinite(ws.s[0])):
         return math.nan
-    return ws[0][0] + (P / rec.constant) ** (2.0 / 3.0)
+    return ws.s[0] + (P / rec.constant) ** (2.0 / 3.0)
 
 
 @njit(cache=True)
@@ -286,7 +293,7 @@ def hertz_record(rec, ws, n, delta, n_c, out, store_springs):
     ----------
     rec : HertzRecord
         The Hertz spring.
-    ws : tuple
+    ws : HertzWorkspace
         Its scratch, geometry set (:func:`hertz_geometry`).
     n : int
         Step.
@@ -299,7 +306,7 @@ def hertz_record(rec, ws, n, delta, n_c, out, store_springs):
     store_springs : bool
         Whether spring forces are stored (unused: the spring has none).
     """
-    u = delta - ws[0][0]
+    u = delta - ws.s[0]
     out.contact_length[n] = 2.0 * math.sqrt(rec.radius * u) if u > 0.0 else 0.0
     return False
 
