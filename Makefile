@@ -1,6 +1,7 @@
 # Two commands do everything on a fresh machine with Python >= 3.11 and pip:
 #   make demo   set up .venv with pinned dependencies, run the paper's default case, write its figure
 #   make test   the same set-up, then the test suite
+#   make test-nojit  the tests marked nojit with numba's JIT disabled (the kernels as Python)
 # and the documentation:
 #   make docs        the same set-up and the pinned docs tools (requirements/docs.txt), then the
 #                    HTML site into build/docs/html (offline; examples run, warnings are errors)
@@ -30,7 +31,7 @@ ifneq ($(shell $(PY) $(IS_311) >/dev/null 2>&1 && echo ok),ok)
 $(STAMP): FORCE
 endif
 
-.PHONY: demo test bench setup docs docs-check chromium clean FORCE
+.PHONY: demo test test-nojit bench setup docs docs-check chromium clean FORCE
 
 setup: $(STAMP)
 
@@ -54,6 +55,11 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -n 2 -q
+
+# the kernels' Python paths: the tests marked nojit (small models) with numba's JIT disabled,
+# so that every kernel runs as the Python it is written in (a few minutes on 2 cores)
+test-nojit: $(STAMP)
+	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -n 2 -q -m nojit tests
 
 $(DOCS_STAMP): $(STAMP) requirements/docs.txt
 	$(PY) -m pip install --quiet -r requirements/docs.txt
