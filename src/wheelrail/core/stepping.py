@@ -51,7 +51,6 @@ table of rail and wheel over track position (:mod:`wheelrail.model.irregularitie
 """
 
 import math
-from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -132,24 +131,9 @@ def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
     return acc
 
 
-ForceHistory = namedtuple("ForceHistory", [
-    "row", "alpha",          # ndarray (n_pre + n_steps,): main table's interval and weight
-    "row_n", "alpha_n",      # ... of the near-field table
-    "Fa", "Fb",              # ndarray, N: the force history split for the main table,
-                             # (1 - alpha) F and alpha F
-    "Fa_n", "Fb_n",          # ... for the near-field table
-    "seg_id", "seg_lo",      # ndarray, int64: runs of steps in one interval of the main table
-    "seg_id_n", "seg_lo_n",  # ... of the near-field table
-    "Wrev", "Wrev_n",        # ndarray, m/N: the main and near-field weights time-reversed
-])
-ForceHistory.__doc__ = ("The force history of the track's convolution: table rows, the force "
-                        "split between rows, its runs and the time-reversed weights.")
-
-
 @njit(cache=True)
 def _history_arrays(run, track, pre_force, n_steps):
-    """Table rows and the split force history of the main and the near-field table
-    (:class:`ForceHistory`)."""
+    """Table rows and the split force history of the main and the near-field table."""
     W = track.W
     n_pre = pre_force.shape[0]
     tot = n_pre + n_steps
@@ -176,10 +160,7 @@ def _history_arrays(run, track, pre_force, n_steps):
     seg_lo_n = np.zeros(tot + 1, dtype=np.int64)
     _segments(row, seg_id, seg_lo)
     _segments(row_n, seg_id_n, seg_lo_n)
-    Wrev = np.ascontiguousarray(W[:, ::-1])
-    Wrev_n = np.ascontiguousarray(track.W_near[:, ::-1])
-    return ForceHistory(row, alpha, row_n, alpha_n, Fa, Fb, Fa_n, Fb_n, seg_id, seg_lo,
-                        seg_id_n, seg_lo_n, Wrev, Wrev_n)
+    return row, alpha, row_n, alpha_n, Fa, Fb, Fa_n, Fb_n, seg_id, seg_lo, seg_id_n, seg_lo_n
 
 
 @njit(cache=True)
@@ -204,13 +185,15 @@ def reference_rail(run, track, force, out_hist, out_now):
         pre[k] = force[k % n_ref]
     # the n_pre steps of history (a whole number of periods) end at phase n_ref - 1
     (row, alpha, row_n, alpha_n, Fa, Fb, Fa_n, Fb_n, seg_id, seg_lo, seg_id_n,
-     seg_lo_n, Wrev, Wrev_n) = _history_arrays(run, track, pre, n_ref)
+     seg_lo_n) = _history_arrays(run, track, pre, n_ref)
     for p in range(n_ref):
         kk = n_pre + p
         Fa[kk] = (1.0 - alpha[kk]) * force[p]
         Fb[kk] = alpha[kk] * force[p]
         Fa_n[kk] = (1.0 - alpha_n[kk]) * force[p]
         Fb_n[kk] = alpha_n[kk] * force[p]
+    Wrev = np.ascontiguousarray(track.W[:, ::-1])
+    Wrev_n = np.ascontiguousarray(track.W_near[:, ::-1])
     for p in range(n_ref):
         kk = n_pre + p
         out_hist[p] = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
@@ -263,86 +246,6 @@ def periodic_wheel(wheel, u, x_start, out_hist):
 
 
 @njit(cache=True)
-def _rail_step(fh, track, kk, x, n_near, n_g, n_int):
-    """The rail at step ``kk`` of the force history ``fh`` (ForceHistory), the wheel centre
-    at ``x`` [m]: the convolution of the past forces with the moving Green's functions
-    [m] (the near field, lags 1 .. n_near - 1, from the fine table, the rest from the main
-    one), the table's weight of the current force [m/N] and the element-interior
-    compliance [m/N] there."""
-    conv = (_convolve(fh.Fa_n, fh.Fb_n, fh.row_n, fh.seg_id_n, fh.seg_lo_n, fh.Wrev_n, kk, 1,
-                      n_near)
-            + _convolve(fh.Fa, fh.Fb, fh.row, fh.seg_id, fh.seg_lo, fh.Wrev, kk, n_near, n_g))
-    W_near = track.W_near
-    interior = track.interior
-    i0 = fh.row_n[kk]
-    a0 = fh.alpha_n[kk]
-    w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
-    e = (x / track.element_length) % 1.0 * n_int
-    ie = int(math.floor(e))
-    if ie >= n_int:
-        ie = n_int - 1
-    ae = e - ie
-    c_int = (1.0 - ae) * interior[ie] + ae * interior[ie + 1]
-    return conv, w_now, c_int
-
-
-@njit(cache=True)
-def _wheel_predict(wheel, state, u_prev, tmp):
-    """The wheel's state deviation ``state`` (4,) propagated over the step with the previous
-    input ``u_prev`` [N], written into ``tmp``; returns the wheel displacement from it [m]
-    (the current force enters with the weight C G1)."""
-    Phi, G0, Cw = wheel.Phi, wheel.G0, wheel.C
-    y_dev = 0.0
-    for q in range(state.shape[0]):
-        t = G0[q] * u_prev
-        for r in range(state.shape[0]):
-            t += Phi[q, r] * state[r]
-        tmp[q] = t
-        y_dev += Cw[q] * t
-    return y_dev
-
-
-@njit(cache=True)
-def _contact_step(contact, ws, prof, rough, x, x_impact, delta_hist, c, force_limit):
-    """The geometry at ``x`` [m] (the approach cannot exceed ``delta_hist`` [m]) and the
-    contact equation with the compliance ``c`` [m/N]: force [N], approach [m], elements in
-    contact and the status (STATUS_OK, or why the run stops at this step)."""
-    phi = (x - x_impact) * prof.angle_rate
-    contact_geometry(contact, ws, phi, x, delta_hist, prof, rough)
-    F, delta, n_c = contact_solve(contact, ws, delta_hist, c)
-    status = STATUS_OK
-    if n_c < 0:
-        # with a compliance c <= 0 of the current force (a track or wheel that feeds the
-        # force back on itself) the contact equation has no unique root: a divergence
-        status = STATUS_UNSTABLE if not c > 0.0 else STATUS_NO_CONVERGENCE
-    elif not (F <= force_limit) or not math.isfinite(delta):
-        status = STATUS_UNSTABLE
-    return F, delta, n_c, status
-
-
-@njit(cache=True)
-def _advance(fh, wheel, state, tmp, kk, dF, du):
-    """The wheel's state after the step (input deviation ``du`` [N]) and the force
-    deviation ``dF`` [N] of step ``kk`` into the force history, split between table rows."""
-    G1 = wheel.G1
-    for q in range(state.shape[0]):
-        state[q] = tmp[q] + G1[q] * du
-    fh.Fa[kk] = (1.0 - fh.alpha[kk]) * dF
-    fh.Fb[kk] = fh.alpha[kk] * dF
-    fh.Fa_n[kk] = (1.0 - fh.alpha_n[kk]) * dF
-    fh.Fb_n[kk] = fh.alpha_n[kk] * dF
-
-
-@njit(cache=True)
-def _quiet(hist, quiet, dF, dev_w, dev_r):
-    """Steps in a row [-] with the force deviation ``dF`` [N] and the wheel's and rail's
-    displacement deviations ``dev_w``, ``dev_r`` [m] within the history's settle bounds."""
-    if abs(dF) <= hist.settle_force and dev_w <= hist.settle_disp and dev_r <= hist.settle_disp:
-        return quiet + 1
-    return 0
-
-
-@njit(cache=True)
 def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     """Integrate the contact force over ``run.n_steps`` steps.
 
@@ -388,11 +291,23 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     v = run.speed
     x_start = run.x_start
     P = run.preload
+    W = track.W
+    W_near = track.W_near
+    interior = track.interior
+    Phi = wheel.Phi
+    G0 = wheel.G0
     G1 = wheel.G1
     Cw = wheel.C
-    n_g = track.W.shape[1]
-    n_near = track.W_near.shape[1]
-    n_int = track.interior.shape[0] - 1
+    force_limit = run.force_limit
+    x_impact = run.x_impact
+    angle_rate = prof.angle_rate
+    element_length = track.element_length
+    F_out = out.force
+    xiw_out = out.xi_wheel
+    xir_out = out.xi_rail
+    n_g = W.shape[1]
+    n_near = W_near.shape[1]
+    n_int = interior.shape[0] - 1
     store_springs = out.springs.shape[0] == n_steps
     n_pre = hist.pre_force.shape[0]
     ref_force = hist.ref_force
@@ -402,10 +317,13 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     n_ref = ref_force.shape[0]
     # force history (n_pre steps before step 0, then the steps' F - F_ref), split for the
     # linear interpolation between the rows of each table: Fa = (1 - alpha) F, Fb = alpha F
-    fh = _history_arrays(run, track, hist.pre_force, n_steps)
+    (row, alpha, row_n, alpha_n, Fa, Fb, Fa_n, Fb_n, seg_id, seg_lo, seg_id_n,
+     seg_lo_n) = _history_arrays(run, track, hist.pre_force, n_steps)
+    Wrev = np.ascontiguousarray(W[:, ::-1])
+    Wrev_n = np.ascontiguousarray(W_near[:, ::-1])
     ws = contact_workspace(contact, prof)
     state = hist.wheel_state.copy()
-    tmp = np.zeros(wheel.Phi.shape[0])
+    tmp = np.zeros(Phi.shape[0])
     cW = 0.0
     for q in range(Cw.shape[0]):
         cW += Cw[q] * G1[q]
@@ -422,10 +340,28 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         kk = n_pre + n
         ph = (hist.phase0 + n) % n_ref
         x = x_start + n * v * dt
-        # --- rail: the past forces convolved; the wheel: its state propagated
-        conv, w_now, c_int = _rail_step(fh, track, kk, x, n_near, n_g, n_int)
+        # --- rail: convolution of the past forces with the moving Green's functions, the
+        # near field (lags 1 .. n_near-1) from the fine table, the rest from the main one
+        conv = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+                + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
         acc = ref_rail[ph] + conv
-        y_dev = _wheel_predict(wheel, state, u_prev, tmp)
+        i0 = row_n[kk]
+        a0 = alpha_n[kk]
+        w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
+        e = (x / element_length) % 1.0 * n_int
+        ie = int(math.floor(e))
+        if ie >= n_int:
+            ie = n_int - 1
+        ae = e - ie
+        c_int = (1.0 - ae) * interior[ie] + ae * interior[ie + 1]
+        # --- wheel: state propagated with the previous input; current force enters via cW
+        y_dev = 0.0
+        for q in range(state.shape[0]):
+            t = G0[q] * u_prev
+            for r in range(state.shape[0]):
+                t += Phi[q, r] * state[r]
+            tmp[q] = t
+            y_dev += Cw[q] * t
         y_hist = ref_wheel[ph] + y_dev
         # xi_W = xi_w0 - (y_hist + cW (F - P));  xi_R = acc + (w_now + c_int) F
         if n == 0 and static_w0:
@@ -433,27 +369,44 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
             out.xi_wheel0[0] = xi_w0
         delta_hist = xi_w0 - y_hist + cW * P - acc
         c = cW + w_now + c_int
-        # --- geometry and the contact equation
-        F, delta, n_c, status = _contact_step(contact, ws, prof, rough, x, run.x_impact,
-                                              delta_hist, c, run.force_limit)
-        if status != STATUS_OK:
+        # --- geometry (the approach cannot exceed delta_hist) and the contact equation
+        phi = (x - x_impact) * angle_rate
+        contact_geometry(contact, ws, phi, x, delta_hist, prof, rough)
+        F, delta, n_c = contact_solve(contact, ws, delta_hist, c)
+        if n_c < 0:
+            # with a compliance c <= 0 of the current force (a track or wheel that feeds the
+            # force back on itself) the contact equation has no unique root: a divergence
+            status = STATUS_UNSTABLE if not c > 0.0 else STATUS_NO_CONVERGENCE
             n_done = n
             break
-        # --- advance the wheel state and the force history, store
+        if not (F <= force_limit) or not math.isfinite(delta):
+            status, n_done = STATUS_UNSTABLE, n
+            break
+        # --- store, advance the wheel state
         dF = F - ref_force[ph]
         du = F - P - ref_input[ph]
-        _advance(fh, wheel, state, tmp, kk, dF, du)
+        for q in range(state.shape[0]):
+            state[q] = tmp[q] + G1[q] * du
         u_prev = du
-        out.force[n] = F
-        out.xi_wheel[n] = xi_w0 - y_hist - cW * (F - P)
-        out.xi_rail[n] = acc + (w_now + c_int) * F
+        Fa[kk] = (1.0 - alpha[kk]) * dF
+        Fb[kk] = alpha[kk] * dF
+        Fa_n[kk] = (1.0 - alpha_n[kk]) * dF
+        Fb_n[kk] = alpha_n[kk] * dF
+        F_out[n] = F
+        xiw_out[n] = xi_w0 - y_hist - cW * (F - P)
+        xir_out[n] = acc + (w_now + c_int) * F
         if contact_record(contact, ws, n, delta, n_c, out, store_springs):
             status, n_done = STATUS_EDGE, n
             break
         # --- back at the reference: the rest of the run is the reference itself
         if settle and n >= hist.settle_after:
-            quiet = _quiet(hist, quiet, dF, abs(y_dev + cW * du),
-                           abs(conv + (w_now + c_int) * dF))
+            dev_w = abs(y_dev + cW * du)
+            dev_r = abs(conv + (w_now + c_int) * dF)
+            if (abs(dF) <= hist.settle_force and dev_w <= hist.settle_disp
+                    and dev_r <= hist.settle_disp):
+                quiet += 1
+            else:
+                quiet = 0
             if quiet >= hist.settle_steps:
                 n_done = n + 1
                 break
