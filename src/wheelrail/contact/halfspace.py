@@ -17,7 +17,8 @@ import math
 import numpy as np
 
 from ..core.halfspace import HS_N, HalfspaceRecord, halfspace_geometry, halfspace_solve, \
-    halfspace_workspace, influence_table
+    halfspace_workspace
+from ..core.influence import influence_table
 from ..model.flats import FlatMapping
 from ..model.parameters import Contact, ContactModel
 from .base import MATERIAL_FIELDS, NO_ROUGHNESS, ContactLaw, ContactSeries, round_profile_record
@@ -204,7 +205,7 @@ def halfspace_pressure(contact: Contact, wheel_radius: float, force: float) -> H
     F, d, n = halfspace_solve(rec, ws, float(delta), 0.0)
     nx, ny = len(rec.xp), len(rec.yp)
     p = np.zeros(nx * ny)
-    m = int(ws[13][HS_N])
-    p[ws[5][:m]] = ws[6][:m] / rec.element_area
+    m = int(ws.ints[HS_N])
+    p[ws.elements[:m]] = ws.forces[:m] / rec.element_area
     return HalfspacePressure(x=rec.xp.copy(), y=rec.yp.copy(), pressure=p.reshape(nx, ny),
                              approach=float(d), force=float(F))

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.contact import approach_for_force, bedding_force
+from ..core.winkler import approach_for_force, bedding_force
 from ..core.profile import round_profile
 from ..core.records import ContactRecord
 from ..core.roughness import sample_roughness
