@@ -246,6 +246,37 @@ def periodic_wheel(wheel, u, x_start, out_hist):
 
 
 @njit(cache=True)
+def _rail_step(Fa, Fb, row, seg_id, seg_lo, Wrev, Fa_n, Fb_n, row_n, alpha_n, seg_id_n,
+               seg_lo_n, Wrev_n, W_near, interior, element_length, kk, x):
+    """The rail under the contact at history step ``kk`` (wheel centre at ``x`` [m]).
+
+    Returns
+    -------
+    conv : float, m
+        Rail displacement from the past forces: the near field (lags 1 .. n_near - 1) from
+        the fine table, the rest from the main one.
+    w_now : float, m/N
+        Compliance of the moving Green's function at lag 0 (the current force).
+    c_int : float, m/N
+        Element-interior compliance at ``x``.
+    """
+    n_near = W_near.shape[1]
+    n_int = interior.shape[0] - 1
+    conv = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+            + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, Wrev.shape[1]))
+    i0 = row_n[kk]
+    a0 = alpha_n[kk]
+    w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
+    e = (x / element_length) % 1.0 * n_int
+    ie = int(math.floor(e))
+    if ie >= n_int:
+        ie = n_int - 1
+    ae = e - ie
+    c_int = (1.0 - ae) * interior[ie] + ae * interior[ie + 1]
+    return conv, w_now, c_int
+
+
+@njit(cache=True)
 def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     """Integrate the contact force over ``run.n_steps`` steps.
 
@@ -286,34 +317,16 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         Step at which the run stopped: n_steps when ok, fewer when it settled back to the
         reference (steps ``step`` .. n_steps - 1 are not written).
     """
-    n_steps = run.n_steps
-    dt = run.dt
-    v = run.speed
-    x_start = run.x_start
-    P = run.preload
-    W = track.W
-    W_near = track.W_near
-    interior = track.interior
-    Phi = wheel.Phi
-    G0 = wheel.G0
-    G1 = wheel.G1
-    Cw = wheel.C
-    force_limit = run.force_limit
-    x_impact = run.x_impact
-    angle_rate = prof.angle_rate
-    element_length = track.element_length
-    F_out = out.force
-    xiw_out = out.xi_wheel
-    xir_out = out.xi_rail
-    n_g = W.shape[1]
-    n_near = W_near.shape[1]
-    n_int = interior.shape[0] - 1
+    n_steps, dt, v, x_start, P = run.n_steps, run.dt, run.speed, run.x_start, run.preload
+    force_limit, x_impact, angle_rate = run.force_limit, run.x_impact, prof.angle_rate
+    W, W_near, interior, element_length = (track.W, track.W_near, track.interior,
+                                           track.element_length)
+    Phi, G0, G1, Cw = wheel.Phi, wheel.G0, wheel.G1, wheel.C
+    F_out, xiw_out, xir_out = out.force, out.xi_wheel, out.xi_rail
     store_springs = out.springs.shape[0] == n_steps
     n_pre = hist.pre_force.shape[0]
-    ref_force = hist.ref_force
-    ref_input = hist.ref_input
-    ref_rail = hist.ref_rail
-    ref_wheel = hist.ref_wheel
+    ref_force, ref_input, ref_rail, ref_wheel = (hist.ref_force, hist.ref_input, hist.ref_rail,
+                                                 hist.ref_wheel)
     n_ref = ref_force.shape[0]
     # force history (n_pre steps before step 0, then the steps' F - F_ref), split for the
     # linear interpolation between the rows of each table: Fa = (1 - alpha) F, Fb = alpha F
@@ -342,18 +355,10 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         x = x_start + n * v * dt
         # --- rail: convolution of the past forces with the moving Green's functions, the
         # near field (lags 1 .. n_near-1) from the fine table, the rest from the main one
-        conv = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
-                + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
+        conv, w_now, c_int = _rail_step(Fa, Fb, row, seg_id, seg_lo, Wrev, Fa_n, Fb_n, row_n,
+                                        alpha_n, seg_id_n, seg_lo_n, Wrev_n, W_near,
+                                        interior, element_length, kk, x)
         acc = ref_rail[ph] + conv
-        i0 = row_n[kk]
-        a0 = alpha_n[kk]
-        w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
-        e = (x / element_length) % 1.0 * n_int
-        ie = int(math.floor(e))
-        if ie >= n_int:
-            ie = n_int - 1
-        ae = e - ie
-        c_int = (1.0 - ae) * interior[ie] + ae * interior[ie + 1]
         # --- wheel: state propagated with the previous input; current force enters via cW
         y_dev = 0.0
         for q in range(state.shape[0]):
