@@ -206,10 +206,10 @@ def test_limits_options_raise_and_lower_the_limits(capsys, monkeypatch):
     8 MiB) it is refused, and --max-memory 0.014 [GiB] lets it through; --max-time refuses
     it below its estimate (the Green's functions and 72,000 steps: about 3.4 s) and lets it
     through above."""
-    import wheelrail.plan.checks as checks
+    import wheelrail.plan.resources as resources
 
     run = ["run", "--flat", "none", "--distance", "20", "--json"]
-    monkeypatch.setattr(checks, "physical_memory", lambda: 0.016 * 2 ** 30)
+    monkeypatch.setattr(resources, "physical_memory", lambda: 0.016 * 2 ** 30)
     assert main(run) == 2
     err = capsys.readouterr().err
     assert "more than the limit of 0.008 GiB" in err and "--max-memory" in err

@@ -435,7 +435,7 @@ def test_library_bounds_of_absurd_values():
     sleeper (LinAlgError, ValueError), a speed of 1e-320 m/s (ZeroDivisionError in the
     estimate), limits that are not positive."""
     from wheelrail import Flat, Model, ParameterError, Track, Wheel
-    from wheelrail.plan.checks import Limits, check_resources
+    from wheelrail.plan.resources import Limits, check_resources
     from wheelrail.model.irregularities import ExtraFlat
 
     for make in (lambda: Flat(depth=5e-321), lambda: ExtraFlat(angle=1.0, depth=5e-321),

@@ -15,7 +15,8 @@ import time
 import pytest
 
 from wheelrail import Limits, Model, ParameterError, simulate, simulate_direct
-from wheelrail.plan.checks import check_model, estimate
+from wheelrail.plan.checks import check_model
+from wheelrail.plan.resources import estimate
 
 
 def test_step_counts_follow_from_the_run_settings():
@@ -29,7 +30,7 @@ def test_step_counts_follow_from_the_run_settings():
 _RSS = """
 import sys, threading, time
 from wheelrail import Model, simulate
-from wheelrail.plan.checks import estimate
+from wheelrail.plan.resources import estimate
 from wheelrail.solvers.fast import prepare_greens
 
 def rss():

@@ -31,7 +31,7 @@ import wheelrail
 from wheelrail import cli, studies
 from wheelrail.track import greens, storage
 from wheelrail.assembly.assemble import FORCE_LIMIT_FACTOR
-from wheelrail.plan.checks import Limits
+from wheelrail.plan.resources import Limits
 from wheelrail.errors import ParameterError, StudyError, WheelrailWarning
 from wheelrail.studies import backends, processes, sidecar
 from wheelrail.studies.grid import apply_overrides
@@ -178,7 +178,7 @@ def test_study_time_and_run_limits(monkeypatch):
     with pytest.raises(ParameterError, match="the run would take about .* more than the "
                                              "limit of 1e-06 s"):
         studies.sweep(coarse_model(), **dict(STUDY, limits=Limits(seconds=1e-6)))
-    with pytest.raises(ParameterError, match="limits must be a wheelrail.plan.checks.Limits"):
+    with pytest.raises(ParameterError, match="limits must be a wheelrail.plan.resources.Limits"):
         studies.sweep(coarse_model(), **dict(STUDY, limits={"memory": 1e9}))
 
 

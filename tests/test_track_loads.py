@@ -323,7 +323,7 @@ def test_too_few_positions_per_element_are_refused():
 
 
 def test_point_tables_beyond_the_memory_limit_are_refused_before_any_work():
-    from wheelrail.plan.checks import Limits, estimate
+    from wheelrail.plan.resources import Limits, estimate
     from wheelrail.track.loads import points_memory
 
     m = Model()

@@ -467,7 +467,7 @@ def test_scheduler_at_a_web_server_stops_after_the_timeout(monkeypatch):
 def test_simulate_with_limits_not_a_limits_names_the_argument():
     from wheelrail import simulate
 
-    with pytest.raises(ParameterError, match="limits = 'big' must be a wheelrail.plan.checks.Limits"):
+    with pytest.raises(ParameterError, match="limits = 'big' must be a wheelrail.plan.resources.Limits"):
         simulate(coarse_model(), limits="big")
 
 

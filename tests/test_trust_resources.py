@@ -9,7 +9,7 @@ import math
 import pytest
 
 from wheelrail import Model
-from wheelrail.plan.checks import Limits, check_resources, estimate
+from wheelrail.plan.resources import Limits, check_resources, estimate
 from wheelrail.errors import ConfigError, ParameterError
 from wheelrail.model.irregularities import Irregularities
 from wheelrail.model.irregularities.profile_files import MAX_PROFILE_FILE_BYTES, read_profile_csv
@@ -76,7 +76,7 @@ def test_spring_forces_and_their_netcdf_write_are_counted():
     """100 m with every spring's force: n_steps x n_springs x 8 bytes, once for the run and
     a quarter more while the NetCDF write holds its buffers (measured: 1.37 GiB for the run,
     0.11 GiB more for the write)."""
-    from wheelrail.plan.checks import _NETCDF_SPRING_COPIES, _SPRING_COPIES
+    from wheelrail.plan.resources import _NETCDF_SPRING_COPIES, _SPRING_COPIES
 
     m = Model().replace(run_out=98.0)
     r = m.run

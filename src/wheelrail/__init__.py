@@ -38,7 +38,7 @@ _kernel_cache.refresh()          # numba's cached kernels match the kernel sourc
 #: neither numba nor xarray; ``import wheelrail.results.dataset`` (or any call of the API that makes
 #: a result) registers the ``ds.wheelrail`` accessor of xarray Datasets.
 _LAZY = {
-    "Limits": "plan.checks",
+    "Limits": "plan.resources",
     "MovingGreens": "track.greens", "moving_greens": "track.greens",
     "Contact": "model.parameters", "ContactModel": "model.parameters", "Flat": "model.parameters",
     "FlatKind": "model.parameters", "FlatMapping": "model.parameters",

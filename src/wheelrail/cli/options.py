@@ -169,7 +169,7 @@ def add_no_cache_option(p) -> None:
 
 def add_limit_options(p, study: bool = False) -> None:
     """``--max-memory GB`` and ``--max-time S``: how much one run (and a study) may take
-    (:class:`wheelrail.plan.checks.Limits`; read by :func:`wheelrail.cli.values.limits_from_args`).
+    (:class:`wheelrail.plan.resources.Limits`; read by :func:`wheelrail.cli.values.limits_from_args`).
 
     Parameters
     ----------

@@ -117,7 +117,7 @@ def cmd_run(args) -> int:
     model = model_from_args(args)
     loads = track_loads_from_args(args, model)
     if args.out:                  # the NetCDF write's buffers, while the result is in memory
-        from ..plan.checks import check_resources
+        from ..plan.resources import check_resources
 
         check_resources(model, limits, solver=args.solver, spring_forces=args.springs,
                         netcdf=True)

@@ -4,7 +4,7 @@
 :func:`parse_positions` a count of impact positions or a list of them,
 :func:`split_assignment` the ``SECTION.FIELD=...`` of ``--vary`` and ``--select``;
 :func:`grid_from_args` turns the grid options into SI lists, :func:`limits_from_args` the
-limits into :class:`wheelrail.plan.checks.Limits`.  :func:`typed_text` and
+limits into :class:`wheelrail.plan.resources.Limits`.  :func:`typed_text` and
 :func:`option_range` write a value and a valid range in the user's terms.  Heavy modules are
 imported inside the functions, so that ``--help`` stays fast.
 """
@@ -54,7 +54,7 @@ def option_range(valid, factor, offset, unit) -> str:
 
 
 def limits_from_args(args, study: bool = False):
-    """The :class:`wheelrail.plan.checks.Limits` of ``--max-memory`` and ``--max-time``; None
+    """The :class:`wheelrail.plan.resources.Limits` of ``--max-memory`` and ``--max-time``; None
     when neither is given (the library's defaults).
 
     Parameters
@@ -69,7 +69,7 @@ def limits_from_args(args, study: bool = False):
     ParameterError
         A limit that is not a positive finite number, or more memory than this machine has.
     """
-    from ..plan.checks import Limits, physical_memory
+    from ..plan.resources import Limits, physical_memory
 
     memory, seconds = getattr(args, "max_memory", None), getattr(args, "max_time", None)
     if memory is None and seconds is None:

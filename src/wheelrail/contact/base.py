@@ -250,7 +250,7 @@ class ContactLaw:
 
     def cost_seconds(self, contact: Contact, n_steps: int) -> float:
         """Estimated seconds [s] the model's contact adds to a run of ``n_steps`` steps
-        (:func:`wheelrail.plan.checks.estimate`; 0 where the kernels' step cost covers it).
+        (:func:`wheelrail.plan.resources.estimate`; 0 where the kernels' step cost covers it).
 
         Parameters
         ----------
@@ -261,7 +261,7 @@ class ContactLaw:
 
     def resource_hint(self, contact: Contact):
         """What of the model makes a run expensive and how to make it cheaper, as
-        ``(what, fix)`` (:func:`wheelrail.plan.checks.check_resources`), or None.
+        ``(what, fix)`` (:func:`wheelrail.plan.resources.check_resources`), or None.
 
         Parameters
         ----------

@@ -27,7 +27,7 @@ __all__ = ["HalfSpace", "transverse_gap", "halfspace_pressure", "HalfspacePressu
            "SECONDS_PER_STEP_ELEMENT2"]
 
 #: seconds [s] per time step and squared element of the potential contact area, the cost of
-#: the exact solve (:func:`wheelrail.plan.checks.estimate`), measured on the development
+#: the exact solve (:func:`wheelrail.plan.resources.estimate`), measured on the development
 #: machine (benchmarks/bench_single.py; a round wheel: 0.52 ms a step at 1 mm, 7.1 ms at
 #: 0.5 mm; an impact costs up to twice as much for the few centimetres it lasts)
 SECONDS_PER_STEP_ELEMENT2 = 2e-10

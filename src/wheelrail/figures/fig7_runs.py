@@ -29,8 +29,8 @@ def fig7_results(model=None, *, speeds=(50 * KMH, 150 * KMH), impact_position=0.
     spring_forces : bool
         Also return the force in each contact spring.
     cache : bool or path
-    limits : wheelrail.plan.checks.Limits, optional
-        How much each run may take (:func:`wheelrail.plan.checks.check_resources`); every run
+    limits : wheelrail.plan.resources.Limits, optional
+        How much each run may take (:func:`wheelrail.plan.resources.check_resources`); every run
         is checked before the Green's functions are integrated.
 
     Returns
@@ -70,7 +70,7 @@ def fig7(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position
     speeds : sequence of float, m/s
     impact_position : float, -
     cache : bool or path
-    limits : wheelrail.plan.checks.Limits, optional
+    limits : wheelrail.plan.resources.Limits, optional
         See :func:`fig7_results`.
 
     Returns
@@ -116,7 +116,7 @@ def fig8(path=None, *, model=None, speeds=(50 * KMH, 150 * KMH), impact_position
     x_range : (float, float), m
         Range of x shown, relative to the position where phi = 0.
     cache : bool or path
-    limits : wheelrail.plan.checks.Limits, optional
+    limits : wheelrail.plan.resources.Limits, optional
         See :func:`fig7_results`.
 
     Returns

@@ -31,9 +31,9 @@ def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * K
         Excitation position from a sleeper; default midspan L_S / 2.
     cache : bool or path
         Green's function cache.
-    limits : wheelrail.plan.checks.Limits, optional
+    limits : wheelrail.plan.resources.Limits, optional
         Memory [bytes] and time [s] the integration may take (the Green's-function part of
-        :func:`wheelrail.plan.checks.estimate`); refused before any work beyond them.
+        :func:`wheelrail.plan.resources.estimate`); refused before any work beyond them.
 
     Returns
     -------
@@ -56,7 +56,7 @@ def greens_figure(path=None, *, model=None, speeds=(50 * KMH, 100 * KMH, 150 * K
 def _check_greens_size(m, n_speeds, limits) -> None:
     """Raise ParameterError if the Green's-function integration of ``n_speeds`` speeds of
     the model ``m`` needs more memory or time than ``limits`` allow."""
-    from ..plan.checks import Limits, estimate
+    from ..plan.resources import Limits, estimate
 
     limits = Limits() if limits is None else limits
     est = estimate(m)

@@ -41,8 +41,8 @@ def track_loads_figure(path=None, *, model=None, speeds=(50 * KMH,), impact_posi
         nearest the impact, two before and two after (:class:`~wheelrail.track.loads.
         TrackLoads`).
     cache : bool or path
-    limits : wheelrail.plan.checks.Limits, optional
-        How much the run may take (:func:`wheelrail.plan.checks.check_resources`).
+    limits : wheelrail.plan.resources.Limits, optional
+        How much the run may take (:func:`wheelrail.plan.resources.check_resources`).
 
     Returns
     -------

@@ -11,7 +11,7 @@ from ..errors import ParameterError
 from ..model.parameters import Model
 from ..track.loads import TrackLoads, points_memory
 from ..track.point_tables import REACH, TAPER_BAYS
-from .checks import Limits, estimate
+from .resources import Limits, estimate
 from .runplan import RunPlan, plan_run
 
 __all__ = ["check_track_loads", "track_load_spec"]
@@ -31,7 +31,7 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
     spec : TrackLoads
     solver : {"fast", "direct"}
     limits : Limits, optional
-        Default :class:`~wheelrail.plan.checks.Limits`.
+        Default :class:`~wheelrail.plan.resources.Limits`.
     plan : RunPlan, optional
         The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """

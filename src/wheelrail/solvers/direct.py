@@ -39,7 +39,8 @@ import time
 import numpy as np
 
 from ..assembly.assemble import compile_note
-from ..plan.checks import Limits, check_model, sized_window, raise_for_status
+from ..plan.checks import check_model, sized_window, raise_for_status
+from ..plan.resources import Limits
 from ..core.direct import run_direct
 from ..core.jit import ensure_compiled
 from ..errors import NumericalInstabilityError

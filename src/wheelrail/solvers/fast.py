@@ -14,7 +14,8 @@ import time
 from dataclasses import dataclass
 
 from ..assembly.assemble import Assembly, compile_note
-from ..plan.checks import Limits, check_model, sized_window, raise_for_status
+from ..plan.checks import check_model, sized_window, raise_for_status
+from ..plan.resources import Limits
 from ..errors import ParameterError
 from ..plan.runplan import RunPlan, plan_run
 from ..core.jit import ensure_compiled
@@ -98,8 +99,8 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
         ``progress(done, total)`` while Green's functions are computed.
     limits : Limits, optional
         Memory [bytes] and time [s] one run may take; a model that needs more is refused
-        before any work (:func:`wheelrail.plan.checks.check_resources`).  Default
-        :class:`~wheelrail.plan.checks.Limits`.
+        before any work (:func:`wheelrail.plan.resources.check_resources`).  Default
+        :class:`~wheelrail.plan.resources.Limits`.
     steady : SteadyState, optional
         The steady state to start from (:func:`prepare_steady`; default: remembered with
         ``greens``, cached or computed).  Only with the steady start.

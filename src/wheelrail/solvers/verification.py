@@ -89,9 +89,9 @@ def verify(model: Model | None = None, *, cache=True, progress=None, limits=None
         Green's function cache of the fast solver.
     progress : callable, optional
         ``progress(done, total)`` while Green's functions are computed.
-    limits : wheelrail.plan.checks.Limits, optional
+    limits : wheelrail.plan.resources.Limits, optional
         Memory [bytes] and time [s] one run of each solver may take; a model that needs more
-        is refused before any work (:func:`wheelrail.plan.checks.check_resources`).
+        is refused before any work (:func:`wheelrail.plan.resources.check_resources`).
 
     Returns
     -------
@@ -104,7 +104,8 @@ def verify(model: Model | None = None, *, cache=True, progress=None, limits=None
         the case (``speed_kmh``, ``flat``, ``impact_position``) and the solvers' wall times
         [s].
     """
-    from ..plan.checks import check_resources, check_track_length
+    from ..plan.checks import check_track_length
+    from ..plan.resources import check_resources
     from .direct import simulate_direct
     from .fast import simulate
 

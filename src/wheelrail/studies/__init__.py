@@ -36,7 +36,7 @@ Before any work
 ---------------
 Every argument, varied value and model of the grid is checked (:func:`wheelrail.assembly.assemble.
 check_model`, with ``limits``), and the whole study is estimated and refused beyond
-``limits`` (:class:`wheelrail.plan.checks.Limits`) with the estimate, the limit and what to
+``limits`` (:class:`wheelrail.plan.resources.Limits`) with the estimate, the limit and what to
 change: a grid of more than :data:`MAX_RUNS` runs (before any of its values is converted),
 the memory of this process (about 0.6 kB of bookkeeping a run), of the Green's-function
 tables of all speeds and track variants and of the worker processes

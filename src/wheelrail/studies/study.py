@@ -4,7 +4,7 @@
 the limits and makes the grid (:func:`wheelrail.studies.grid.make_grid`); the study's key
 (:meth:`wheelrail.studies.grid.StudyGrid.key`, the hash that names its sidecar and is
 stored with it) and the force limit of its runs follow from it.  :meth:`Study.check`
-validates every model of the grid against the :class:`~wheelrail.plan.checks.Limits` of a
+validates every model of the grid against the :class:`~wheelrail.plan.resources.Limits` of a
 run, groups the variants of ``vary`` by what the track's Green's functions depend on (the
 Track section, the time step, duration and positions of the tables) and estimates the
 whole study (:class:`StudyCost`: memory of its bookkeeping, of the Green's-function tables
@@ -25,7 +25,8 @@ import xarray as xr
 
 from ..errors import ParameterError, StudyError
 from ..model.parameters import Model
-from ..plan.checks import Limits, check_model, estimate, sized_window
+from ..plan.checks import check_model, sized_window
+from ..plan.resources import Limits, estimate
 from ..plan.track_loads import check_track_loads
 from ..track.greens import greens_key, table_memory
 from ..track.loads import points_memory, static_loads
@@ -90,7 +91,7 @@ class StudyCost:
     n_groups, n_tables : int
         Green's-function integrations (track variants) and tables (speeds x variants).
     run_memory : float, bytes
-        Largest memory of one run (:func:`wheelrail.plan.checks.estimate`).
+        Largest memory of one run (:func:`wheelrail.plan.resources.estimate`).
     tables_memory : float, bytes
         All tables together (the study's process holds them all).
     table_max : float, bytes
@@ -362,7 +363,7 @@ class Study:
         length_ratio : float, -, optional
         vary : mapping of str to sequence of float, SI, optional
         limits : Limits, optional
-            Default :class:`~wheelrail.plan.checks.Limits`.
+            Default :class:`~wheelrail.plan.resources.Limits`.
         track_loads : bool or TrackLoads
 
         Raises
@@ -375,7 +376,7 @@ class Study:
             raise ParameterError(f"model must be a wheelrail.Model, got {type(model).__name__}")
         limits = Limits() if limits is None else limits
         if not isinstance(limits, Limits):
-            raise ParameterError(f"limits must be a wheelrail.plan.checks.Limits, got "
+            raise ParameterError(f"limits must be a wheelrail.plan.resources.Limits, got "
                                  f"{type(limits).__name__}")
         if "new" in [str(getattr(f, "value", f)) for f in np.atleast_1d(flats)]:
             # a default window is sized for the deepest new flat, as in a single run

@@ -168,7 +168,7 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
     limits : Limits, optional
         How much one run (:func:`wheelrail.plan.checks.check_model`) and the whole study may
         take (``study_memory``, ``study_seconds``: :meth:`wheelrail.studies.study.Study.
-        check`); default :class:`~wheelrail.plan.checks.Limits`.
+        check`); default :class:`~wheelrail.plan.resources.Limits`.
     progress : bool or callable
         True: a progress bar on stderr; a callable is called as ``progress(done, total)``
         after every finished batch.
