@@ -18,7 +18,7 @@ PACKAGE = SRC / "wheelrail"
 
 #: (layer, module prefixes), lowest first
 LAYERS = [
-    ("foundation", ["wheelrail.errors", "wheelrail.kernel_cache",
+    ("foundation", ["wheelrail.errors", "wheelrail.kernel_cache", "wheelrail.memo",
                     "wheelrail._version"]),
     ("kernels", ["wheelrail.core"]),
     ("model", ["wheelrail.model"]),

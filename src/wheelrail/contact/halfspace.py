@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from ..memo import BoundedCache
 from ..core.halfspace import HS_N, HalfspaceRecord, halfspace_geometry, halfspace_solve, \
     halfspace_workspace
 from ..core.influence import influence_table
@@ -50,7 +51,8 @@ def transverse_gap(contact: Contact, y) -> np.ndarray:
     return out
 
 
-_HALFSPACE_MEMO: dict = {}
+#: the half-space records of the last few grids and materials
+_HALFSPACE_RECORDS = BoundedCache(8)
 
 
 def _halfspace_record(contact: Contact) -> HalfspaceRecord:
@@ -59,7 +61,7 @@ def _halfspace_record(contact: Contact) -> HalfspaceRecord:
     nx, ny = contact.halfspace_grid
     key = (nx, ny, h, contact.bedding_stiffness, contact.rail_transverse_radius,
            contact.wheel_transverse_radius)
-    rec = _HALFSPACE_MEMO.get(key)
+    rec = _HALFSPACE_RECORDS.get(key)
     if rec is None:
         xp = (np.arange(nx) - nx // 2) * h
         yp = (np.arange(ny) - ny // 2) * h
@@ -68,9 +70,7 @@ def _halfspace_record(contact: Contact) -> HalfspaceRecord:
         rec = HalfspaceRecord(xp=np.ascontiguousarray(xp), yp=np.ascontiguousarray(yp),
                               zy=np.ascontiguousarray(transverse_gap(contact, yp)),
                               influence=table, element_area=float(h * h))
-        if len(_HALFSPACE_MEMO) >= 8:
-            _HALFSPACE_MEMO.pop(next(iter(_HALFSPACE_MEMO)))
-        _HALFSPACE_MEMO[key] = rec
+        _HALFSPACE_RECORDS.put(key, rec)
     return rec
 
 

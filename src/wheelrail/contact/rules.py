@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from ..model.units import KMH_PER_M_S
 from ..model.flats import Flat, FlatKind
 from ..model.parameters import Contact
 from .halfspace import HalfspacePressure, halfspace_pressure, transverse_gap
@@ -65,8 +66,8 @@ def reach_note(contact_model, flat_kind, speed, depth):
     outside = []
     (v0, v1), (d0, d1) = COMPARED_SPEEDS, COMPARED_DEPTHS
     if not v0 - 1e-9 <= speed <= v1 + 1e-9:
-        outside.append(f"the speed {speed * 3.6:.4g} km/h lies outside {v0 * 3.6:.0f}-"
-                       f"{v1 * 3.6:.0f} km/h")
+        outside.append(f"the speed {speed * KMH_PER_M_S:.4g} km/h lies outside {v0 * KMH_PER_M_S:.0f}-"
+                       f"{v1 * KMH_PER_M_S:.0f} km/h")
     if not d0 - 1e-12 <= depth <= d1 + 1e-12:
         outside.append(f"the flat depth {depth * 1e3:.4g} mm lies outside {d0 * 1e3:g}-"
                        f"{d1 * 1e3:g} mm")

@@ -14,6 +14,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..model.units import KMH_PER_M_S
 from .._version import __version__
 from ..contact.rules import reach_note
 from ..model.html import figures_table, format_value
@@ -86,7 +87,7 @@ def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.D
         wheelrail_version=__version__,
         solver="fast",
         x_impact=float(x_impact),
-        speed_kmh=round(float(model.run.speed) * 3.6, 9),     # run_speed [m/s] in field units
+        speed_kmh=round(float(model.run.speed) * KMH_PER_M_S, 9),     # run_speed [m/s] in field units
         static_force=float(model.wheel.preload),
         static_wheel_position=float(static_wheel),
         greens_time_s=float(greens_time),
@@ -302,7 +303,7 @@ def summary(ds: xr.Dataset) -> dict:
         loss_of_contact=loss,
         static_force_kN=float(ds.attrs["static_force"] / 1e3),
         x_max_force_m=x_max,
-        speed_kmh=round(float(ds.attrs["run_speed"]) * 3.6, 9),   # no 150.00000000000003
+        speed_kmh=round(float(ds.attrs["run_speed"]) * KMH_PER_M_S, 9),   # no 150.00000000000003
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),
         **_contact_summary(ds),
@@ -447,7 +448,7 @@ def study_figures(ds: xr.Dataset) -> dict:
     for dim, i in zip(peak.dims, index):
         value = ds[dim].values[i]
         if dim == "speed":
-            at["speed_kmh"] = round(float(value) * 3.6, 9)
+            at["speed_kmh"] = round(float(value) * KMH_PER_M_S, 9)
         elif isinstance(value, (float, np.floating)):
             at[dim] = float(value)
         else:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.units import KMH_PER_M_S
 from ..errors import ParameterError
 from ..model.parameters import Model
 
@@ -47,7 +48,7 @@ def compare(fast, direct) -> dict:
     diff = Ff[window] - Fd[window]
     rms = float(np.sqrt(np.mean(diff ** 2)))
     return dict(
-        speed_kmh=float(fast.attrs["run_speed"] * 3.6),
+        speed_kmh=float(fast.attrs["run_speed"] * KMH_PER_M_S),
         flat=str(fast.attrs["flat_kind"]),
         impact_position=float(fast.attrs["run_impact_position"]),
         max_force_fast_kN=peak_f / 1e3,

@@ -54,6 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..memo import BoundedCache
 from ..errors import ParameterError, StudyError, WheelrailError, WheelrailWarning
 from ..plan.runplan import plan_run
 from ..track.greens import MovingGreens, read_npz, write_npz
@@ -294,9 +295,9 @@ def _load_greens(path: str) -> MovingGreens:
     return mg
 
 
-_WORKER_GREENS: dict[str, MovingGreens] = {}
 #: tables of Green's functions a worker process keeps [-]
 WORKER_GREENS_MAX = 4
+_WORKER_GREENS = BoundedCache(WORKER_GREENS_MAX)
 
 
 def _worker_table(path: str) -> MovingGreens:
@@ -304,9 +305,7 @@ def _worker_table(path: str) -> MovingGreens:
     written beside them, :func:`_steady_file`, if there is one)."""
     mg = _WORKER_GREENS.get(path)
     if mg is None:
-        if len(_WORKER_GREENS) >= WORKER_GREENS_MAX:
-            _WORKER_GREENS.pop(next(iter(_WORKER_GREENS)))
-        mg = _WORKER_GREENS[path] = _load_greens(path)
+        mg = _WORKER_GREENS.put(path, _load_greens(path))
         st = read_steady(path + ".steady.npz")
         if st is not None:
             remember(mg, st)

@@ -20,6 +20,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..model.units import KMH_PER_M_S
 from .grid import GRID_DIMS
 from .store import STATIC_LOAD_VARIABLES
 
@@ -193,7 +194,7 @@ def _block(env: xr.Dataset) -> list:
                     else f"{depth * 1e3:6.2f} {length * 1e3:7.1f}")
             for v in env["speed"].values:
                 s = e.sel(speed=v)
-                row = (f"{str(flat):8s} {size} {v * 3.6:7.1f} "
+                row = (f"{str(flat):8s} {size} {v * KMH_PER_M_S:7.1f} "
                        f"{float(s['max_force']) / 1e3:8.1f} "
                        f"{float(s['max_force_lowest']) / 1e3:8.1f} "
                        f"{float(s['min_force']) / 1e3:8.1f} {int(s['n_loss_of_contact']):6d}")
@@ -203,7 +204,7 @@ def _block(env: xr.Dataset) -> list:
                         "max_bending_moment"))
                 lines.append(row)
             fl = float(e["first_loss_speed"])
-            where = "never" if math.isnan(fl) else f"{fl * 3.6:g} km/h"
+            where = "never" if math.isnan(fl) else f"{fl * KMH_PER_M_S:g} km/h"
             what = "round wheel" if round_wheel else f"{flat} flat {depth * 1e3:g} mm"
             firsts.append(f"first loss of contact, {what}: {where}")
     return lines + [""] + firsts
@@ -231,7 +232,7 @@ def _matrix_block(env: xr.Dataset) -> list:
         else:
             lines.append(f"{flat} flat")
             depths = e["depth"].values
-        lines.append(f"{'d / v':>6s}" + "".join(f"{v * 3.6:>6g} " for v in speeds))
+        lines.append(f"{'d / v':>6s}" + "".join(f"{v * KMH_PER_M_S:>6g} " for v in speeds))
         for depth in depths:
             s = e.sel(depth=depth)
             cells = "".join(

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..model.units import KMH_PER_M_S
 from .._version import __version__
 from ..errors import ParameterError, WheelrailWarning
 from ..model.flats import FlatKind
@@ -172,7 +173,7 @@ def study_dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict,
             depth=("depth", np.array(grid.depths), dict(units="m", long_name="flat depth")),
             speed=("speed", np.array(grid.speeds), dict(
                 units="m/s", long_name="train speed",
-                speed_kmh=np.round(np.array(grid.speeds, dtype=float) * 3.6, 9))),
+                speed_kmh=np.round(np.array(grid.speeds, dtype=float) * KMH_PER_M_S, 9))),
             position=("position", np.array(grid.positions), dict(
                 units="1", long_name="impact position, fraction of a sleeper bay from a sleeper")),
             length=(*length, dict(

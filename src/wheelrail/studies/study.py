@@ -30,6 +30,7 @@ from ..plan.resources import Limits, estimate
 from ..plan.track_loads import check_track_loads
 from ..track.greens import greens_key, table_memory
 from ..track.loads import points_memory, static_loads
+from ..track.point_tables import TABLES_KEPT
 from .backends import WORKER_GREENS_MAX
 from .grid import StudyGrid, apply_overrides, make_grid
 from .records import STATIC_LOAD_VARIABLES, force_limits
@@ -56,8 +57,6 @@ _SECONDS_PER_RUN = 1e-3
 #: without, the point tables of each speed included; the kernel estimate is about 4 times
 #: the kernel's time)
 _TRACK_LOADS_COST = 2.0
-#: point tables a process keeps (:data:`wheelrail.track.point_tables._MEMO_SIZE`)
-_POINT_TABLES_KEPT = 4
 
 
 def _greens_signature(m: Model) -> str:
@@ -229,8 +228,8 @@ def _check_loads_at(grid: StudyGrid, model: Model, abc, vidx, limits: Limits) ->
 
 def _points_memory(model: Model, spec) -> float:
     """Memory [bytes] of the track loads' point tables in one worker process
-    (:func:`wheelrail.track.loads.points_memory`, ``_POINT_TABLES_KEPT`` kept at once)."""
-    return points_memory(model, spec, kept=_POINT_TABLES_KEPT)
+    (:func:`wheelrail.track.loads.points_memory`, ``TABLES_KEPT`` kept at once)."""
+    return points_memory(model, spec, kept=TABLES_KEPT)
 
 
 

@@ -30,6 +30,7 @@ import scipy.fft
 import scipy.linalg
 import scipy.sparse
 
+from ..memo import BoundedCache
 from ..core.trackloads import accumulate_spectra
 from ..errors import ParameterError
 from ..model.parameters import Model
@@ -216,8 +217,7 @@ def convolve(tables: PointTables, force: np.ndarray, x_src: np.ndarray, kind: np
 
 
 #: influence lines of the steady states, per steady state and table (a few kept)
-_INFLUENCE: dict = {}
-_INFLUENCE_SIZE = 8
+_INFLUENCE = BoundedCache(8)
 
 
 def _influence(steady, tables: PointTables):
@@ -241,10 +241,7 @@ def _influence(steady, tables: PointTables):
     n_k = len(tables.kinds)
     out = convolve(tables, force, k_src * h, np.arange(n_k, dtype=np.int64), np.zeros(n_k),
                    n_g - 1, len(k_src))
-    if len(_INFLUENCE) >= _INFLUENCE_SIZE:
-        _INFLUENCE.pop(next(iter(_INFLUENCE)))
-    _INFLUENCE[memo] = (k_lo, np.ascontiguousarray(out.T))
-    return _INFLUENCE[memo]
+    return _INFLUENCE.put(memo, (k_lo, np.ascontiguousarray(out.T)))
 
 
 def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: PointTables,
@@ -369,13 +366,12 @@ def static_loads(model: Model, spec: TrackLoads) -> dict:
         u = scipy.linalg.cho_solve_banded((cb, False), tm.load_vector(xs) * P)
         D, _ = tm.readout(q, xs)
         out[q] = np.asarray((D @ u).diagonal()).ravel()
-    if len(_STATIC) >= 16:
-        _STATIC.pop(next(iter(_STATIC)))
-    _STATIC[memo] = out
+    _STATIC.put(memo, out)
     return {k: v.copy() for k, v in out.items()}
 
 
-_STATIC: dict = {}
+#: the static loads of the last few tracks, preloads and points
+_STATIC = BoundedCache(16)
 
 
 def points_memory(model: Model, spec: TrackLoads, kept: int = 1) -> float:

@@ -29,6 +29,7 @@ import numpy as np
 import scipy.fft
 import scipy.sparse
 
+from ..memo import BoundedCache
 from ..core.trackloads import resample_rows
 from ..model.parameters import Model
 from ..model.track import Track
@@ -37,7 +38,7 @@ from .greens import SCHEMA, MovingGreens, compute_tables, greens_key, moving_gre
 from .storage import cache_dir, key_hash, load_checked, save_checked
 
 __all__ = ["REACH", "TAPER_BAYS", "SLEEPER_QUANTITIES", "RAIL_QUANTITIES", "PointTables",
-           "table_kinds", "readout_matrices", "points_key", "nodal_tables", "reach_taper",
+           "table_kinds", "readout_matrices", "points_key", "nodal_tables", "reach_taper", "TABLES_KEPT",
            "prepare_tables"]
 
 #: bays either side of a fixed point within which the contact force counts
@@ -281,11 +282,11 @@ def _spectra(H: np.ndarray, dt_raw: float, dt: float, duration: float):
     return n_g, n_fft, S
 
 
-_MEMO: dict = {}
-_MEMO_SIZE = 4
+#: point tables a process keeps at once (one per time step)
+TABLES_KEPT = 4
+_TABLES = BoundedCache(TABLES_KEPT)
 #: nodal tables (before resampling) per raw table: shared by the speeds of a study
-_NODAL: dict = {}
-_NODAL_SIZE = 2
+_NODAL = BoundedCache(2)
 
 
 def prepare_tables(model: Model, kinds, dt: float, cache=True, progress=None,
@@ -325,7 +326,7 @@ def prepare_tables(model: Model, kinds, dt: float, cache=True, progress=None,
     gpath = None if folder is None else Path(folder) / f"greens-{key_hash(gkey)}.npz"
     if greens is None and gpath is not None:
         greens = read_npz(gpath, gkey)
-    tables = _MEMO.get(memo_key)
+    tables = _TABLES.get(memo_key)
     H = _NODAL.get(memo_key[0])          # the nodal tables do not depend on the speed
     raw = None
     ppath = None if folder is None else Path(folder) / f"points-{key_hash(pkey)}.npz"
@@ -366,9 +367,7 @@ def prepare_tables(model: Model, kinds, dt: float, cache=True, progress=None,
             H = nodal_tables(raw, tr, r.n_positions)
             H *= reach_taper(tr)[None, :, :, None, None]
             H = H.reshape(n_k, n_off * (tr.elements_per_bay + 1), 2, H.shape[-1])
-            if len(_NODAL) >= _NODAL_SIZE:
-                _NODAL.pop(next(iter(_NODAL)))
-            _NODAL[memo_key[0]] = H
+            _NODAL.put(memo_key[0], H)
         n_g, n_fft, S = _spectra(H, r.time_step, dt_run, r.greens_duration)
         le = tr.sleeper_spacing / tr.elements_per_bay
         tables = PointTables(dt=float(dt_run), kinds=list(kinds), reach=REACH,
@@ -377,7 +376,5 @@ def prepare_tables(model: Model, kinds, dt: float, cache=True, progress=None,
                              / (tr.shear_stiffness * le * le),
                              sleeper_spacing=tr.sleeper_spacing, n_g=n_g, n_fft=n_fft, S=S,
                              key=pkey)
-        if len(_MEMO) >= _MEMO_SIZE:
-            _MEMO.pop(next(iter(_MEMO)))
-        _MEMO[memo_key] = tables
+        _TABLES.put(memo_key, tables)
     return greens, tables
