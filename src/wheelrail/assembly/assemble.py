@@ -415,16 +415,8 @@ def _readout_csr(readout) -> dict:
         return dict(R_ptr=np.zeros(1, dtype=np.int64), R_ind=np.zeros(0, dtype=np.int64),
                     R_dat=np.zeros(0))
     R = scipy.sparse.hstack([scipy.sparse.csr_matrix(a) for a in readout]).tocsr()
-    p, i, d = _csr(R)
+    p, i, d = TrackModel.csr_arrays(R)
     return dict(R_ptr=p, R_ind=i, R_dat=d)
-
-
-def _csr(A):
-    A = A.tocsr()
-    A.sort_indices()
-    return (np.ascontiguousarray(A.indptr, dtype=np.int64),
-            np.ascontiguousarray(A.indices, dtype=np.int64),
-            np.ascontiguousarray(A.data, dtype=float))
 
 
 def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False,
@@ -462,11 +454,10 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     # Run.time_step): the Newmark matrices must be those of the step the kernel takes
     tr, dt = model.track, shared["run"].dt
     tm = TrackModel(tr)
-    bw = tm.bandwidth
-    a0, a1 = 4.0 / dt ** 2, 2.0 / dt
-    U = scipy.linalg.cholesky_banded(tm.banded(tm.K + a0 * tm.M + a1 * tm.C, bw))
-    Mp, Mi, Md = _csr(tm.M)
-    Cp, Ci, Cd = _csr(tm.C)
+    a0, a1 = 4.0 / dt ** 2, 2.0 / dt                 # the wheel's Newmark matrix, as the track's
+    U = tm.newmark_factor(dt)
+    Mp, Mi, Md = tm.csr_arrays(tm.M)
+    Cp, Ci, Cd = tm.csr_arrays(tm.C)
     dofs, Nw, cint = tm.contact_path(tm.origin + x)
     track = FETrack(U=np.ascontiguousarray(U), M_ptr=Mp, M_ind=Mi, M_dat=Md, C_ptr=Cp,
                     C_ind=Ci, C_dat=Cd, dofs=dofs, Nw=Nw, cint=cint,

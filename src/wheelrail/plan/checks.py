@@ -23,20 +23,17 @@ from ..core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
 from .coverage import warn_irregularities_outside
 from ..errors import ImplausibleValueWarning, NumericalInstabilityError, ParameterError
 from ..model.flats import FlatKind
-from ..track.ends import check_ends, check_reach
+from ..track.ends import END_MARGIN_BAYS, check_ends, check_reach
 from ..model.parameters import Model
 from .resources import Limits, check_resources
 from .runplan import RunPlan, plan_run
 from ..model.validation import implausible, slip_message
 
-__all__ = ["check_model", "sized_window", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD", "END_MARGIN_BAYS"]
+__all__ = ["check_model", "sized_window", "check_plausible", "plausibility", "ROUGHNESS_BAND", "check_time_step", "check_window", "max_time_step", "check_track_length", "direct_start_range", "raise_for_status", "roughness_half_window", "STEPS_PER_CONTACT_PERIOD"]
 
 #: time steps per period of the contact resonance required by :func:`check_time_step`
 STEPS_PER_CONTACT_PERIOD = 4
 
-#: bays of track that must stay between the contact window and either end of the
-#: finite-element model in the direct solver
-END_MARGIN_BAYS = 5
 
 
 def max_time_step(model: Model) -> float:

@@ -18,7 +18,11 @@ from ..errors import ParameterError
 from ..model.track import Track
 from .fe import element_matrices
 
-__all__ = ["bay_waves", "end_return", "check_ends", "check_reach", "END_BAND", "MAX_END_RETURN"]
+__all__ = ["END_MARGIN_BAYS", "bay_waves", "end_return", "check_ends", "check_reach", "END_BAND", "MAX_END_RETURN"]
+
+#: bays of track kept free between what a computation uses (the moving load of the Green's
+#: functions, the direct solver's contact window) and either end of the finite-element model
+END_MARGIN_BAYS = 5
 
 #: frequency band [Hz] (and its number of points, evenly spaced) over which
 #: :func:`end_return` averages the waves reflected at the rail ends: the band of a wheel's
@@ -93,11 +97,12 @@ def bay_waves(track: Track, frequency):
 
 
 def _bays_needed(track: Track, speed: float, duration: float) -> int:
-    """Fewest bays n with (n // 2 + 1) L + v T <= (n - 5) L (see :func:`check_reach`) whose
+    """Fewest bays n with (n // 2 + 1) L + v T <= (n - END_MARGIN_BAYS) L (see :func:`check_reach`) whose
     rail ends return at most MAX_END_RETURN (see :func:`check_ends`); 1001 if none of the
     valid 13 .. 1000 does."""
     n = 13
-    while (n // 2 + 1) * track.sleeper_spacing + speed * duration > (n - 5) * track.sleeper_spacing:
+    while ((n // 2 + 1) * track.sleeper_spacing + speed * duration
+           > (n - END_MARGIN_BAYS) * track.sleeper_spacing):
         n += 1
     while n <= 1000 and end_return(track, speed, duration, n) > MAX_END_RETURN:
         n += 1
@@ -185,8 +190,8 @@ def check_reach(track: Track, speed: float, duration: float) -> None:
     """Raise ParameterError if the moving load leaves the track model within ``duration``.
 
     The excitation starts in the middle bay (index n_bays // 2, from the model coordinate
-    (n_bays // 2) L) and moves v T during the Green's function; it must stay 5 bays from the
-    model's end: (n_bays // 2 + 1) L + v T <= (n_bays - 5) L.
+    (n_bays // 2) L) and moves v T during the Green's function; it must stay END_MARGIN_BAYS bays from
+    the model's end: (n_bays // 2 + 1) L + v T <= (n_bays - END_MARGIN_BAYS) L.
 
     Parameters
     ----------
@@ -196,11 +201,12 @@ def check_reach(track: Track, speed: float, duration: float) -> None:
         Length of the Green's functions.
     """
     L, n = track.sleeper_spacing, track.n_bays
-    if (n // 2 + 1) * L + speed * duration > (n - 5) * L:
+    if (n // 2 + 1) * L + speed * duration > (n - END_MARGIN_BAYS) * L:
         raise ParameterError(
             f"Track.n_bays = {n!r} is too few for the Green's functions: the moving load "
             f"travels speed * greens_duration = {speed * duration:.3g} m from the middle bay, "
-            f"but only {(n - 5 - n // 2 - 1) * L:.3g} m of track lie beyond it (5 bays are "
+            f"but only {(n - END_MARGIN_BAYS - n // 2 - 1) * L:.3g} m of track lie beyond it "
+            f"({END_MARGIN_BAYS} bays are "
             f"kept free at the end); use at least {_bays_needed(track, speed, duration)} bays "
             f"(Track.n_bays) or shorter Green's functions (Run.greens_duration)")
 

@@ -435,6 +435,35 @@ class TrackModel:
         A = (self.K + self.M + self.C).tocoo()
         return int(np.max(np.abs(A.col - A.row)))
 
+    def newmark_factor(self, dt: float):
+        """Upper banded Cholesky factor of the Newmark matrix K_eff = K + 4 M / dt^2 + 2 C / dt
+        of the time step ``dt`` [s] (the trapezoidal rule both the Green's functions and the
+        direct solver integrate with; ``cho_solve_banded`` form).
+
+        Parameters
+        ----------
+        dt : float, s
+        """
+        u = self.bandwidth
+        a0, a1 = 4.0 / dt ** 2, 2.0 / dt
+        Keff = self.banded(self.K, u) + a0 * self.banded(self.M, u) + a1 * self.banded(self.C, u)
+        return np.ascontiguousarray(scipy.linalg.cholesky_banded(Keff))
+
+    @staticmethod
+    def csr_arrays(A):
+        """The CSR arrays (indptr, indices, data) of the sparse matrix ``A`` as the kernels take
+        them (sorted indices, int64 and float64).
+
+        Parameters
+        ----------
+        A : scipy.sparse matrix
+        """
+        A = A.tocsr()
+        A.sort_indices()
+        return (np.ascontiguousarray(A.indptr, dtype=np.int64),
+                np.ascontiguousarray(A.indices, dtype=np.int64),
+                np.ascontiguousarray(A.data, dtype=float))
+
     def static_factor(self):
         """Upper banded Cholesky factor of the static stiffness K (``cho_solve_banded``).
 

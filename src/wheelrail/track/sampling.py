@@ -36,20 +36,9 @@ def newmark_system(tm: TrackModel, dt: float):
     cM : ndarray
         Banded Cholesky factor of M.
     """
-    u = tm.bandwidth
-    Mb = tm.banded(tm.M, u)
-    cM = scipy.linalg.cholesky_banded(Mb)
-    a0, a1 = 4.0 / dt ** 2, 2.0 / dt
-    Keff = tm.banded(tm.K, u) + a0 * Mb + a1 * tm.banded(tm.C, u)
-    cK = np.ascontiguousarray(scipy.linalg.cholesky_banded(Keff))
-    csr = []
-    for A in (tm.M, tm.C):
-        A = A.tocsr()
-        A.sort_indices()
-        csr += [np.ascontiguousarray(A.indptr, dtype=np.int64),
-                np.ascontiguousarray(A.indices, dtype=np.int64),
-                np.ascontiguousarray(A.data, dtype=float)]
-    return csr, cK, cM
+    cM = scipy.linalg.cholesky_banded(tm.banded(tm.M, tm.bandwidth))
+    csr = [*tm.csr_arrays(tm.M), *tm.csr_arrays(tm.C)]
+    return csr, tm.newmark_factor(dt), cM
 
 
 def sample_plan(dt: float, sdt: float, n: int):
