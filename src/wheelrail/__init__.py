@@ -1,27 +1,29 @@
 """wheelrail: fast time-domain simulation of vertical wheel/rail interaction.
 
-Data flow, one way::
+The sub-packages are the pipeline, in the order the data flows::
 
-    parameters       Model = Wheel, Track, Contact, Flat, Run, Irregularities
-                     (parameters, flats, irregularities/, validation)
-    subsystems       the 2-DOF wheel (wheel), the finite-element track (track), the contact
-                     models: Winkler bedding, Hertz springs, elastic half-space (contact),
-                     the track's moving Green's functions (greens)
-    checks           where a run starts and what it covers (timeline, coverage), every
-                     check before heavy work and the kernels' status (checks)
-    assembly         Model (+ Green's functions, roughness) -> kernel records (assembly)
-    kernels          numba time stepping on plain arrays (core/): fast Green's-function
-                     kernel and the direct finite-element kernel, one gap function, one
-                     contact solve
-    solvers          simulate (solver: fast), simulate_direct (direct: verification),
-                     verify (verify: both, compared)
-    results          labelled xarray Datasets, summary (results), force spectra (spectra)
-    studies          parameter studies over a grid, resumable, local or Dask (studies/)
-    figures          plotting (plotting) and the paper's figures (figures)
-    command line     wheelrail run | verify | sweep | figure (cli/)
+    model/       Model = Wheel, Track, Contact, Flat, Run, Irregularities: frozen
+                 dataclasses with units and valid ranges, presets, the TOML file
+    wheel/       the 2-DOF wheel as a linear system (Green's function, receptance)
+    track/       the finite-element track, its moving Green's functions (over the offset
+                 between observed point and load) and the loads on the track
+    contact/     one class per contact model (Winkler bedding, Hertz springs, elastic
+                 half-space), what each supports, the contact window's rule
+    plan/        the run plan, computed once (start, time step, positions, window), every
+                 check before heavy work, the memory and time a run needs
+    assembly/    Model + plan + Green's functions -> the kernels' records
+    core/        numba kernels on plain arrays and named records: the fast
+                 Green's-function kernel, the direct finite-element kernel, the contact
+                 models' kernels behind one interface
+    solvers/     simulate (fast), simulate_direct (direct), the start strategies
+                 (steady, static), the periodic steady state, verify (both compared)
+    results/     labelled xarray Datasets, summary, force spectra, plots
+    studies/     parameter studies: Study, Store, Backend (local or Dask), Progress
+    figures/     the paper's figures, each a FigureResult(figure, findings)
+    cli/         wheelrail run | verify | sweep | figure | config
 
 The numba kernels import nothing from the rest of the package, and no module imports from
-a layer after its own (``tests/test_architecture.py`` holds the layers and checks it).  All
+a folder after its own (``tests/test_architecture.py`` holds the order and checks it).  All
 quantities are SI.
 """
 
