@@ -17,9 +17,6 @@ from wheelrail.model.parameters import Contact, ContactModel
 
 PACKAGE = Path(__file__).resolve().parent.parent / "src" / "wheelrail"
 ENUM_MODULE = PACKAGE / "model" / "contact.py"
-#: the command line's --contact choices: the parser starts without numba, which the enum's
-#: module loads, so it spells the names out (test_cli_choices_are_the_enum checks them)
-CLI_OPTIONS = PACKAGE / "cli" / "options.py"
 
 
 def _files_naming(member) -> set:
@@ -32,7 +29,7 @@ def _files_naming(member) -> set:
 
 @pytest.mark.parametrize("member", list(ContactModel), ids=lambda m: m.value)
 def test_a_model_is_named_in_its_enum_and_its_own_module_only(member):
-    files = _files_naming(member) - {CLI_OPTIONS}
+    files = _files_naming(member)
     own = Path(__import__(type(CONTACT_LAWS[member]).__module__, fromlist=["_"]).__file__)
     assert files <= {ENUM_MODULE, own}, sorted(str(p.relative_to(PACKAGE)) for p in files)
     assert len(files) <= 2
@@ -48,10 +45,11 @@ def test_the_name_search_finds_a_branch():
 
 
 def test_cli_choices_are_the_enum():
-    text = CLI_OPTIONS.read_text()
-    m = re.search(r'add_argument\("--contact", choices=\[([^\]]*)\]', text)
-    assert m is not None
-    assert [c.strip().strip('"') for c in m.group(1).split(",")] == [c.value for c in ContactModel]
+    from wheelrail.cli import build_parser
+
+    run = build_parser()._subparsers._group_actions[0].choices["run"]
+    contact = next(a for a in run._actions if "--contact" in a.option_strings)
+    assert list(contact.choices) == [c.value for c in ContactModel]
 
 
 @pytest.mark.parametrize("member", list(ContactModel), ids=lambda m: m.value)

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..model.contact import ContactModel
+
 __all__ = [
     "add_model_options",
     "add_irregularity_options",
@@ -114,7 +116,7 @@ def add_field_options(p) -> None:
                         "default: right by default (each flat passes the contact in its true "
                         "time: --mapping time-preserving); paper: the paper's settings exactly "
                         "(--mapping paper), which reproduce its figures")
-    g.add_argument("--contact", choices=["winkler", "hertz", "hertz-profile", "halfspace"],
+    g.add_argument("--contact", choices=[m.value for m in ContactModel],
                    help="contact model: winkler (default): the paper's bedding on the reduced "
                         "wheel R/2; hertz: one Hertz spring on the rigid wheel's centre "
                         "trajectory; hertz-profile: one Hertz spring on the flat's depth at the "

@@ -189,7 +189,7 @@ class ContactLaw:
         return wheel_radius / 2 if self.reduced_wheel else wheel_radius
 
     def window_half_length(self, contact: Contact) -> float:
-        """The largest |x'| [m] at which the model reads the wheel profile (the last
+        """The largest abs(x') [m] at which the model reads the wheel profile (the last
         position of the contact window).
 
         Parameters

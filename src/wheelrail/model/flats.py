@@ -34,7 +34,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED, wheel_profile
 from ..errors import ParameterError
 from .validation import coerce_enum, param, validate
 
@@ -157,7 +156,12 @@ class Flat:
         validate(self)
 
 
-_KIND_CODE = {FlatKind.NONE: KIND_NONE, FlatKind.NEW: KIND_NEW, FlatKind.ROUNDED: KIND_ROUNDED}
+def _kind_code(kind: FlatKind) -> int:
+    """The kernels' code of a flat kind (core.profile; the kernels are imported on first use,
+    so that the command line's parser, which lists the models' choices, loads no numba)."""
+    from ..core.profile import KIND_NEW, KIND_NONE, KIND_ROUNDED
+
+    return {FlatKind.NONE: KIND_NONE, FlatKind.NEW: KIND_NEW, FlatKind.ROUNDED: KIND_ROUNDED}[kind]
 
 
 @dataclass(frozen=True)
@@ -199,7 +203,7 @@ def flat_geometry(flat: Flat, wheel_radius: float, reduced: bool = True) -> Flat
     """
     R = wheel_radius / 2 if reduced else wheel_radius
     if flat.kind is FlatKind.NONE:
-        return FlatGeometry(flat.kind, KIND_NONE, R, 0.0, 0.0, 0.0)
+        return FlatGeometry(flat.kind, _kind_code(flat.kind), R, 0.0, 0.0, 0.0)
     d = flat.depth
     half0 = math.acos(1.0 - d / R)
     if flat.kind is FlatKind.NEW:
@@ -213,7 +217,7 @@ def flat_geometry(flat: Flat, wheel_radius: float, reduced: bool = True) -> Flat
                 f"wheel of radius {R:g} m (its length there, {l_here:.4g} m, exceeds the "
                 f"diameter)")
         half = math.asin(l_here / (2 * R))
-    return FlatGeometry(flat.kind, _KIND_CODE[flat.kind], R, d, half, 2 * R * math.sin(half))
+    return FlatGeometry(flat.kind, _kind_code(flat.kind), R, d, half, 2 * R * math.sin(half))
 
 
 def contour(geom: FlatGeometry, psi) -> np.ndarray:
@@ -247,6 +251,8 @@ def profile(geom: FlatGeometry, phi: float, x_prime) -> np.ndarray:
     x_prime : array_like, m
         Positions in the contact window.
     """
+    from ..core.profile import wheel_profile
+
     xp = np.ascontiguousarray(x_prime, dtype=float)
     out = np.empty_like(xp)
     wheel_profile(float(phi), xp, geom.radius, geom.code, geom.depth, geom.half_angle, out)

@@ -113,7 +113,7 @@ class RunPlan:
 
     @property
     def window(self) -> float:
-        """The largest |x'| [m] at which the contact reads the wheel profile
+        """The largest abs(x') [m] at which the contact reads the wheel profile
         (:func:`wheelrail.contact.rules.window_half_length`)."""
         return window_half_length(self.model.contact)
 
