@@ -70,7 +70,7 @@ def breakdown(model, speeds, positions: int) -> dict:
                 models = [model.replace(speed=v, kind=k, impact_position=i / positions)
                           for k in ("rounded", "new") for i in range(positions)]
                 for F, x in solver.contact_forces(models, g):
-                    force_extrema(F, x)
+                    force_extrema(F[:, 0], x)
                     n += 1
         finally:
             solver.run_fast = real

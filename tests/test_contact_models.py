@@ -224,10 +224,11 @@ def test_halfspace_result_carries_area_and_peak_pressure(fast_and_direct):
     status, step = run_fast(*asm.kernel_args())
     assert status == 0
     fill_steady(asm, st, step)
-    i = int(np.argmax(asm.out.force))
-    assert asm.out.peak_pressure[i] == pytest.approx(direct.peak_pressure.values[i], rel=2e-3)
-    assert np.max(asm.out.peak_pressure) > 1.1 * np.max(direct.peak_pressure.values[before])
-    assert np.all(asm.out.contact_area > 0)
+    i = int(np.argmax(asm.out.force[:, 0]))                  # the one wheel: column 0
+    peak = asm.out.peak_pressure[:, 0]
+    assert peak[i] == pytest.approx(direct.peak_pressure.values[i], rel=2e-3)
+    assert np.max(peak) > 1.1 * np.max(direct.peak_pressure.values[before])
+    assert np.all(asm.out.contact_area[:, 0] > 0)
 
 
 # ---------------------------------------------------------------- the smooth wheel, rolling

@@ -148,8 +148,9 @@ def test_the_steady_start_strategy_is_the_settled_static_start():
     start.finish_fast(asm, step)
     x, F_ref = settled_static(m, g)
     np.testing.assert_allclose(asm.x, x, rtol=0, atol=1e-12)
-    assert np.max(np.abs(asm.out.force - F_ref)) < SETTLED_TOL_N
-    assert asm.out.force.max() > 1.3 * m.wheel.preload       # the impact is there
+    F = asm.out.force[:, 0]                                  # the one wheel
+    assert np.max(np.abs(F - F_ref)) < SETTLED_TOL_N
+    assert F.max() > 1.3 * m.wheel.preload       # the impact is there
     attrs = start.attrs(step)
     assert attrs["start"] == "steady" and attrs["stepped_steps"] == step
     assert attrs["time_step"] == plan.dt and attrs["steady_steps_per_bay"] == plan.steps_per_bay

@@ -85,7 +85,7 @@ def test_steady_state_is_periodic(states, kmh):
                               run=asm.run._replace(n_steps=len(asm.x), x_start=float(asm.x[0])))
     status, step = run_fast(*asm.kernel_args())
     assert status == 0 and step == len(asm.x)
-    F = asm.out.force
+    F = asm.out.force[:, 0]
     assert np.max(np.abs(F[n:] - F[:-n])) < 1.0
     assert np.max(np.abs(F - st.contact_force[st.phases(asm.x)])) < 1.0
     assert np.ptp(F) > 500.0                         # there is a sleeper-passing response

@@ -65,13 +65,13 @@ def settled_static(model, greens, distance=25.0):
     rm = model.replace(flat=Flat(kind="none"), irregularities=Irregularities())
     a = assemble_fast(rm, greens, x=np.arange(k_start, k0) * h)
     assert run_fast(*a.kernel_args())[0] == 0
-    n_g = a.track.W.shape[1]
-    past = np.concatenate([np.full(n_g, model.wheel.preload), a.out.force])[-n_g:]
+    n_g = a.track.W.shape[2]
+    past = np.concatenate([np.full(n_g, model.wheel.preload), a.out.force[:, 0]])[-n_g:]
     hist = a.state._replace(pre_force=past, wheel_state=a.out.state[:4].copy(),
                             wheel_input=float(a.out.state[4]), xi_wheel0=float(a.out.xi_wheel0[0]))
     b = assemble_fast(model, greens, x=x, history=hist)
     assert run_fast(*b.kernel_args())[0] == 0
-    return x, b.out.force.copy()
+    return x, b.out.force[:, 0].copy()
 
 
 @pytest.fixture(scope="module")
@@ -176,7 +176,7 @@ def test_run_stops_once_settled_and_the_rest_is_the_steady_state():
     status, step = run_fast(*asm.kernel_args())
     assert status == 0 and step == n_out - asm.first
     fill_steady(asm, st, step)
-    assert np.max(np.abs(ds.contact_force.values - asm.out.force)) < SETTLE_FORCE
+    assert np.max(np.abs(ds.contact_force.values - asm.out.force[:, 0])) < SETTLE_FORCE
 
 
 def test_spring_forces_of_the_steady_start_add_up():

@@ -302,13 +302,17 @@ def _shared(model: Model, plan: RunPlan, roughness, spring_forces: bool, x=None,
     rough_rec = RoughnessRecord(values=rough, x0=r_x0, dx=r_dx,
                                 max=float(rough.max()) if rough.shape[0] else 0.0)
     added = contact_law(ct).result_variables          # the model's result variables
-    out = OutputRecord(force=np.zeros(n_steps), xi_wheel=np.zeros(n_steps),
-                       xi_rail=np.zeros(n_steps), contact_length=np.zeros(n_steps),
+    n_wheels = 1                                      # the per-wheel outputs' columns
+    per_wheel = (n_steps, n_wheels)
+    out = OutputRecord(force=np.zeros(per_wheel), xi_wheel=np.zeros(per_wheel),
+                       xi_rail=np.zeros(per_wheel), contact_length=np.zeros(per_wheel),
                        springs=np.zeros((n_steps if spring_forces else 0, len(contact.xp))),
                        xi_wheel0=np.zeros(1), state=np.zeros(5),
                        track_loads=np.zeros((n_steps if n_loads else 0, int(n_loads))),
-                       contact_area=np.zeros(n_steps if "contact_area" in added else 0),
-                       peak_pressure=np.zeros(n_steps if "peak_pressure" in added else 0))
+                       contact_area=np.zeros((n_steps if "contact_area" in added else 0,
+                                              n_wheels)),
+                       peak_pressure=np.zeros((n_steps if "peak_pressure" in added else 0,
+                                               n_wheels)))
     return dict(run=run_rec, contact=contact, profile=profile, roughness=rough_rec, out=out,
                 x=x, geometry=geom)
 
@@ -336,8 +340,9 @@ def fast_track_wheel(model: Model, greens: MovingGreens):
     key = (model.wheel, float(greens.dt))
     if key in per_table:
         return per_table[key]
-    W, W_near = convolution_weights(greens)
-    track = GreensTrack(W=W, W_near=W_near,
+    W, W_near = convolution_weights(greens)          # pair 0 only: one wheel
+    track = GreensTrack(W=np.ascontiguousarray(W[np.newaxis]),
+                        W_near=np.ascontiguousarray(W_near[np.newaxis]),
                         interior=np.ascontiguousarray(np.append(greens.interior, greens.interior[0])),
                         element_length=float(greens.element_length),
                         sleeper_spacing=float(greens.sleeper_spacing))
@@ -401,7 +406,7 @@ def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
     track, wheel = fast_track_wheel(model, greens)
     shared = _shared(model, plan, roughness, spring_forces, x=x, contour=contour)
     if history is None:
-        history = static_history(track.W.shape[1], model.wheel.preload)
+        history = static_history(track.W.shape[2], model.wheel.preload)
     xs = shared["x"]
     if first:
         shared["run"] = shared["run"]._replace(

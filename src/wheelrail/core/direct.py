@@ -282,9 +282,9 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
                 zd[q] = zd_new
                 z[q] = zn
             xir = r_pred + c_rail * F
-        out.force[n] = F
-        out.xi_wheel[n] = xi_w0 - z[1]
-        out.xi_rail[n] = xir
+        out.force[n, 0] = F                       # one wheel: column 0
+        out.xi_wheel[n, 0] = xi_w0 - z[1]
+        out.xi_rail[n, 0] = xir
         if out.track_loads.shape[0]:
             _read_loads(track, u, ud, n_dof, out.track_loads[n])
         if contact_record(contact, ws, n, delta, n_c, out, store_springs):

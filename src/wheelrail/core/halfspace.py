@@ -567,7 +567,7 @@ def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
     n_c : int
         Elements in contact (unused).
     out : OutputRecord
-        Output arrays, written at step ``n``.
+        Output arrays, written at step ``n`` in column 0 (one wheel).
     store_springs : bool
         Whether to store spring forces (unused: the half-space has no springs).
     """
@@ -586,10 +586,10 @@ def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
         fmax = max(fmax, f[p])
         if i == 0 or i == nx - 1 or j == 0 or j == ny - 1:
             edge = True
-    out.contact_length[n] = (i_hi - i_lo + 1) * (rec.xp[1] - rec.xp[0]) if m > 0 else 0.0
+    out.contact_length[n, 0] = (i_hi - i_lo + 1) * (rec.xp[1] - rec.xp[0]) if m > 0 else 0.0
     if out.contact_area.shape[0] > n:
-        out.contact_area[n] = m * rec.element_area
-        out.peak_pressure[n] = fmax / rec.element_area
+        out.contact_area[n, 0] = m * rec.element_area
+        out.peak_pressure[n, 0] = fmax / rec.element_area
     return edge
 
 

@@ -302,12 +302,12 @@ def hertz_record(rec, ws, n, delta, n_c, out, store_springs):
     n_c : int
         Springs in contact (unused).
     out : OutputRecord
-        Output arrays, written at step ``n``.
+        Output arrays, written at step ``n`` in column 0 (one wheel).
     store_springs : bool
         Whether spring forces are stored (unused: the spring has none).
     """
     u = delta - ws.s[0]
-    out.contact_length[n] = 2.0 * math.sqrt(rec.radius * u) if u > 0.0 else 0.0
+    out.contact_length[n, 0] = 2.0 * math.sqrt(rec.radius * u) if u > 0.0 else 0.0
     return False
 
 

@@ -9,6 +9,10 @@ steady state or any earlier run), the direct kernel's state (:class:`DirectState
 namedtuples: numba compiles functions that take them, caches them on disk, and reading a
 field costs nothing in the loop.  :mod:`wheelrail.assembly.assemble` builds them from a Model; the
 same name means the same quantity in both kernels.
+
+Axes for several wheels: the per-wheel outputs of :class:`OutputRecord` are (n_steps, n_wheels)
+and the Green's-function tables of :class:`GreensTrack` (n_pairs, ...), pair 0 the wheel on
+itself.  The kernels run one wheel (n_wheels = 1): they write column 0 and read pair 0.
 """
 
 from collections import namedtuple
@@ -68,25 +72,33 @@ RoughnessRecord = namedtuple("RoughnessRecord", [
 RoughnessRecord.__doc__ = "The combined roughness table of rail and wheel over track position."
 
 OutputRecord = namedtuple("OutputRecord", [
-    "force",          # ndarray (n_steps,), N: contact force
-    "xi_wheel",       # ndarray (n_steps,), m: wheel displacement at the contact (downward)
-    "xi_rail",        # ndarray (n_steps,), m: rail displacement at the contact (downward)
-    "contact_length",  # ndarray (n_steps,), m
-    "springs",        # ndarray (n_steps or 0, n_springs), N: force in each spring if stored
+    "force",          # ndarray (n_steps, n_wheels), N: contact force of each wheel
+    "xi_wheel",       # ndarray (n_steps, n_wheels), m: wheel displacement at the contact
+                      # (downward)
+    "xi_rail",        # ndarray (n_steps, n_wheels), m: rail displacement at the contact
+                      # (downward)
+    "contact_length",  # ndarray (n_steps, n_wheels), m
+    "springs",        # ndarray (n_steps or 0, n_springs), N: force in each spring of the
+                      # first wheel's contact if stored
     "xi_wheel0",      # ndarray (1,), m: written with the static wheel position xi_W0
     "state",          # ndarray (5,): written by the fast kernel with the wheel's state
                       # deviation (4, m and m/s) and input deviation [N] after its last step
     "track_loads",    # ndarray (n_steps or 0, n_points): loads at fixed points of the track
                       # (wheelrail.track.loads), written by the direct kernel with its
                       # readout (FETrack.R_*); the fast solver fills it after its kernel
-    "contact_area",   # ndarray (n_steps or 0,), m2: contact area (half-space contact model)
-    "peak_pressure",  # ndarray (n_steps or 0,), Pa: largest contact pressure (half-space)
+    "contact_area",   # ndarray (n_steps or 0, n_wheels), m2: contact area (half-space
+                      # contact model)
+    "peak_pressure",  # ndarray (n_steps or 0, n_wheels), Pa: largest contact pressure
+                      # (half-space)
 ])
-OutputRecord.__doc__ = "Output arrays, written by the kernel."
+OutputRecord.__doc__ = ("Output arrays, written by the kernel; the per-wheel ones are "
+                        "(n_steps, n_wheels), column 0 the first wheel.")
 
 GreensTrack = namedtuple("GreensTrack", [
-    "W",              # ndarray (n_pos + 1, n_g), m/N: convolution weights, last row = first
-    "W_near",         # ndarray (n_fine + 1, n_near), m/N: near-field weights
+    "W",              # ndarray (n_pairs, n_pos + 1, n_g), m/N: convolution weights of the
+                      # rail at wheel i under a load at wheel j per pair (pair 0: a wheel on
+                      # itself, offset 0), last row of each = first
+    "W_near",         # ndarray (n_pairs, n_fine + 1, n_near), m/N: near-field weights
     "interior",       # ndarray (n_int + 1,), m/N: element-interior compliance, last = first
     "element_length",  # float, m
     "sleeper_spacing",  # float, m

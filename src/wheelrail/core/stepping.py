@@ -142,8 +142,8 @@ def _history_arrays(run, track, pre_force, n_steps):
     row_n = np.zeros(tot, dtype=np.int64)
     alpha_n = np.zeros(tot)
     step = run.speed * run.dt
-    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, W.shape[0] - 1, row, alpha)
-    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, track.W_near.shape[0] - 1,
+    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, W.shape[1] - 1, row, alpha)
+    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, track.W_near.shape[1] - 1,
                 row_n, alpha_n)
     Fa = np.zeros(tot)
     Fb = np.zeros(tot)
@@ -176,8 +176,8 @@ def reference_rail(run, track, force, out_hist, out_now):
     ``track`` (GreensTrack) the tabulated Green's functions.
     """
     n_ref = force.shape[0]
-    n_g = track.W.shape[1]
-    n_near = track.W_near.shape[1]
+    n_g = track.W.shape[2]
+    n_near = track.W_near.shape[2]
     n_int = track.interior.shape[0] - 1
     n_pre = ((n_g + n_ref - 1) // n_ref) * n_ref
     pre = np.empty(n_pre)
@@ -192,8 +192,9 @@ def reference_rail(run, track, force, out_hist, out_now):
         Fb[kk] = alpha[kk] * force[p]
         Fa_n[kk] = (1.0 - alpha_n[kk]) * force[p]
         Fb_n[kk] = alpha_n[kk] * force[p]
-    Wrev = np.ascontiguousarray(track.W[:, ::-1])
-    Wrev_n = np.ascontiguousarray(track.W_near[:, ::-1])
+    W_near = track.W_near[0]                          # pair 0: the wheel on itself
+    Wrev = np.ascontiguousarray(track.W[0, :, ::-1])
+    Wrev_n = np.ascontiguousarray(W_near[:, ::-1])
     for p in range(n_ref):
         kk = n_pre + p
         out_hist[p] = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
@@ -206,7 +207,7 @@ def reference_rail(run, track, force, out_hist, out_now):
         if ie >= n_int:
             ie = n_int - 1
         ae = e - ie
-        out_now[p] = ((1.0 - a0) * track.W_near[i0, 0] + a0 * track.W_near[i0 + 1, 0]
+        out_now[p] = ((1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
                       + (1.0 - ae) * track.interior[ie] + ae * track.interior[ie + 1])
 
 
@@ -319,10 +320,11 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
     """
     n_steps, dt, v, x_start, P = run.n_steps, run.dt, run.speed, run.x_start, run.preload
     force_limit, x_impact, angle_rate = run.force_limit, run.x_impact, prof.angle_rate
-    W, W_near, interior, element_length = (track.W, track.W_near, track.interior,
+    # one wheel: the tables' pair 0 (the wheel on itself), the outputs' column 0
+    W, W_near, interior, element_length = (track.W[0], track.W_near[0], track.interior,
                                            track.element_length)
     Phi, G0, G1, Cw = wheel.Phi, wheel.G0, wheel.G1, wheel.C
-    F_out, xiw_out, xir_out = out.force, out.xi_wheel, out.xi_rail
+    F_out, xiw_out, xir_out = out.force[:, 0], out.xi_wheel[:, 0], out.xi_rail[:, 0]
     store_springs = out.springs.shape[0] == n_steps
     n_pre = hist.pre_force.shape[0]
     ref_force, ref_input, ref_rail, ref_wheel = (hist.ref_force, hist.ref_input, hist.ref_rail,

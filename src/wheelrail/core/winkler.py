@@ -311,7 +311,7 @@ def winkler_record(rec, ws, n, delta, n_c, out, store_springs):
     n_c : int
         Springs in contact.
     out : OutputRecord
-        Output arrays, written at step ``n``.
+        Output arrays, written at step ``n`` in column 0 (one wheel).
     store_springs : bool
         Whether to write the spring forces (``out.springs``).
     """
@@ -319,7 +319,7 @@ def winkler_record(rec, ws, n, delta, n_c, out, store_springs):
     xp = rec.xp
     kdx = rec.kdx
     ns = s.shape[0]
-    out.contact_length[n] = n_c * (xp[1] - xp[0])
+    out.contact_length[n, 0] = n_c * (xp[1] - xp[0])
     if store_springs:
         for j in range(ns):
             d = delta - s[j]

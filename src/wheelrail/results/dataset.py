@@ -48,10 +48,12 @@ def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.D
         time stepping; stored as ``compile_time_s`` when not zero.
     """
     model, x, dt, out = plan.model, plan.x, plan.dt, asm.out
-    F, xiw, xir, clen = out.force, out.xi_wheel, out.xi_rail, out.contact_length
+    # the kernel's per-wheel outputs are (n_steps, n_wheels): one wheel, column 0
+    F, xiw, xir, clen = (out.force[:, 0], out.xi_wheel[:, 0], out.xi_rail[:, 0],
+                         out.contact_length[:, 0])
     springs = out.springs if out.springs.shape[0] else None
     xp, roughness = asm.contact.xp, asm.roughness
-    contact_area, peak_pressure = out.contact_area, out.peak_pressure
+    contact_area, peak_pressure = out.contact_area[:, 0], out.peak_pressure[:, 0]
     x_impact, static_wheel = plan.x_impact, float(out.xi_wheel0[0])
     t = np.arange(len(F)) * dt
     ds = xr.Dataset(

@@ -225,8 +225,9 @@ def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=Non
 
     Yields
     ------
-    force : ndarray (n_steps,), N
-        Contact force of a run, in the order of ``models``.
+    force : ndarray (n_steps, n_wheels), N
+        Contact force of a run per wheel (one wheel: n_wheels = 1), in the order of
+        ``models``.
     x : ndarray (n_steps,), m
         Its wheel-centre positions.
     loads : dict

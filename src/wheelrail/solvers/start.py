@@ -350,7 +350,7 @@ class SteadyStart(StartStrategy):
         springs = oa.springs
         if spring_forces:
             base = round_profile_values(then.contact.xp, then.profile.radius)
-            delta = (ra.xi_wheel - ra.xi_rail)[i_roll]
+            delta = (ra.xi_wheel - ra.xi_rail)[i_roll, 0]     # the one wheel
             springs = np.concatenate([bedding_spring_forces(delta, base, then.contact.kdx),
                                       oa.springs[i_on]])
         out = oa._replace(
@@ -364,7 +364,7 @@ class SteadyStart(StartStrategy):
                            if oa.peak_pressure.shape[0] else oa.peak_pressure),
             track_loads=(join(ra.track_loads, oa.track_loads) if ra.track_loads.shape[0]
                          else oa.track_loads))
-        n, Fr = p.steps_per_bay, ra.force
+        n, Fr = p.steps_per_bay, ra.force[:, 0]
         residual = (float(np.max(np.abs(Fr[-n:] - Fr[-2 * n:-n]))) if len(Fr) >= 2 * n
                     else float("inf"))
         attrs = dict(start="steady", time_step=float(first.run.dt),
@@ -442,13 +442,13 @@ def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
     if idx.size == 0:
         return
     p = steady.phases(asm.x[idx])
-    o.force[idx] = steady.contact_force[p]
-    o.xi_wheel[idx] = steady.wheel_displacement[p]
-    o.xi_rail[idx] = steady.rail_displacement[p]
-    o.contact_length[idx] = steady.contact_length[p]
+    o.force[idx, 0] = steady.contact_force[p]        # the one wheel: column 0
+    o.xi_wheel[idx, 0] = steady.wheel_displacement[p]
+    o.xi_rail[idx, 0] = steady.rail_displacement[p]
+    o.contact_length[idx, 0] = steady.contact_length[p]
     if o.contact_area.shape[0] and steady.contact_area is not None:
-        o.contact_area[idx] = steady.contact_area[p]
-        o.peak_pressure[idx] = steady.peak_pressure[p]
+        o.contact_area[idx, 0] = steady.contact_area[p]
+        o.peak_pressure[idx, 0] = steady.peak_pressure[p]
     if o.springs.shape[0]:
         base = round_profile_values(asm.contact.xp, asm.profile.radius)
         delta = (steady.wheel_displacement - steady.rail_displacement)[p]

@@ -306,19 +306,22 @@ def _sweep(asm: Assembly, st: SteadyState, contact) -> SteadyState:
     """One bay of the kernel from the periodic history of ``st``: ``st`` with the bay's
     force, displacements and contact lengths, and its consistency."""
     n = st.steps_per_bay
-    out = asm.out._replace(force=np.zeros(n), xi_wheel=np.zeros(n), xi_rail=np.zeros(n),
-                           contact_length=np.zeros(n), xi_wheel0=np.zeros(1), state=np.zeros(5))
+    out = asm.out._replace(force=np.zeros((n, 1)), xi_wheel=np.zeros((n, 1)),
+                           xi_rail=np.zeros((n, 1)), contact_length=np.zeros((n, 1)),
+                           xi_wheel0=np.zeros(1), state=np.zeros(5))
     run = asm.run._replace(x_start=0.0, n_steps=n)
     status, step = run_fast(run, asm.track, asm.wheel, asm.contact, asm.profile,
                             asm.roughness, st.history(0, settle=False), out)
     raise_for_status(status, step, asm.x, run.dt, run.force_limit, contact, asm.geometry,
                      "steady-state computation")
-    area = {a: getattr(out, a).copy() if getattr(out, a).shape[0] else None
+    # the kernel's outputs are (n, n_wheels), the one wheel in column 0
+    area = {a: getattr(out, a)[:, 0].copy() if getattr(out, a).shape[0] else None
             for a in _AREA_ARRAYS}
-    return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, out.force,
-                       out.xi_wheel, out.xi_rail, out.contact_length, st.rail_history,
-                       st.wheel_history, st.xi_wheel0, st.residual,
-                       float(np.max(np.abs(out.force - st.force))), st.distance, 0.0, st.key,
+    force = out.force[:, 0]
+    return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, force,
+                       out.xi_wheel[:, 0], out.xi_rail[:, 0], out.contact_length[:, 0],
+                       st.rail_history, st.wheel_history, st.xi_wheel0, st.residual,
+                       float(np.max(np.abs(force - st.force))), st.distance, 0.0, st.key,
                        **area)
 
 
@@ -415,7 +418,7 @@ def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float,
     L = rm.track.sleeper_spacing
     P = float(rm.wheel.preload)
     track, _ = fast_track_wheel(rm, greens)
-    n_g = track.W.shape[1]
+    n_g = track.W.shape[2]
     asm = assemble_fast(rm, greens, x=np.arange(n) * (L / n),
                         history=static_history(n_g, P), plan=plan)
     args = asm.kernel_args()
@@ -428,14 +431,15 @@ def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float,
     check_at = 1
     st = None
     for b in range(MAX_BAYS):
-        out = asm.out._replace(force=np.zeros(n), xi_wheel=np.zeros(n), xi_rail=np.zeros(n),
-                               contact_length=np.zeros(n), state=np.zeros(5))
+        out = asm.out._replace(force=np.zeros((n, 1)), xi_wheel=np.zeros((n, 1)),
+                               xi_rail=np.zeros((n, 1)), contact_length=np.zeros((n, 1)),
+                               state=np.zeros(5))
         run = asm.run._replace(x_start=b * L)
         status, step = run_fast(run, asm.track, asm.wheel, asm.contact, asm.profile,
                                 asm.roughness, hist, out)
         raise_for_status(status, step, asm.x + b * L, run.dt, run.force_limit, rm.contact,
                          asm.geometry, "steady-state computation", preload=P)
-        F = out.force
+        F = out.force[:, 0]                           # the one wheel
         if b == 0:
             xi_w0 = float(out.xi_wheel0[0])
         if prev is not None:

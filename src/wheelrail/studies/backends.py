@@ -226,9 +226,11 @@ def _run_batch(greens: MovingGreens, model: Model, batch, loads=None) -> list:
         ``max_ballast_force`` [N] and ``max_bending_moment`` [N m].
     """
     if loads is None:
-        return [(tuple(idx), *force_extrema(*run_one(apply_overrides(model, over),
-                                                     greens=greens)))
-                for idx, over in batch]
+        out = []
+        for idx, over in batch:
+            force, x = run_one(apply_overrides(model, over), greens=greens)
+            out.append((tuple(idx), *force_extrema(force[:, 0], x)))   # the one wheel
+        return out
     spec, folder = loads
     out = []
     tables = None
@@ -237,13 +239,13 @@ def _run_batch(greens: MovingGreens, model: Model, batch, loads=None) -> list:
         if tables is None:          # one table for the batch: one track, time step, speed
             tables = point_tables(m, spec, folder, greens)
         force, x, tl = run_one(m, greens=greens, track_loads=spec, tables=tables)
-        out.append((tuple(idx), *force_extrema(force, x), *track_load_peaks(tl)))
+        out.append((tuple(idx), *force_extrema(force[:, 0], x), *track_load_peaks(tl)))
     return out
 
 
 def run_one(model: Model, *, greens: MovingGreens, track_loads=None, tables=None):
-    """One run of a study: its contact force [N] and wheel-centre positions [m] (and its
-    track loads).
+    """One run of a study: its contact force [N] over (step, wheel) and wheel-centre
+    positions [m] (and its track loads).
 
     The one place where a study runs the solver (:func:`wheelrail.solvers.fast.contact_forces`);
     tests wrap it to count or interrupt runs.

@@ -256,8 +256,9 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
     model : Model
     x : ndarray (n,), m
         Wheel-centre positions of the run (equally spaced by v dt).
-    force : ndarray (n,), N
-        Its contact force.
+    force : ndarray (n, n_wheels), N
+        Its contact force per wheel (the kernel's output, :class:`~wheelrail.core.records.
+        OutputRecord`); one wheel (n_wheels = 1).
     tables : PointTables
         At the run's time step.
     spec : TrackLoads
@@ -272,6 +273,10 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
         ``sleeper_x``, ``rail_point_x`` [m] and, over (time, point), the quantities of
         :data:`SLEEPER_QUANTITIES` and :data:`RAIL_QUANTITIES`.
     """
+    if force.ndim != 2 or force.shape[1] != 1:
+        raise ValueError(f"fast_track_loads: the force must be (n, 1), one wheel; got the "
+                         f"shape {force.shape}")
+    force = force[:, 0]
     s, r, kind, base = channels(model, spec, tables)
     n = len(x)
     L = tables.sleeper_spacing
