@@ -4,6 +4,18 @@ A result Dataset has the dimension ``time`` [s] (and ``x_prime`` [m] for spring 
 variables with ``units`` and ``long_name``, and the model parameters in ``attrs`` (as
 ``section_field``).  The accessor ``ds.wheelrail`` gives :meth:`summary`, :meth:`plot` and
 :meth:`to_netcdf`; plotting is imported only when called.
+
+The wheel: the per-wheel variables (:data:`PER_WHEEL_VARIABLES`: the contact force, the
+wheel's and the rail's displacement at the contact, the contact length, and the half-space's
+contact area and peak pressure) belong to a wheel of the vehicle.  A result of one wheel holds
+them over ``time`` with the scalar coordinates ``wheel`` (1: wheels are counted from 1) and
+``wheel_offset`` [m] (0: the wheel's position along the rail from the first wheel, negative
+behind it).  That is the squeezed form of the layout over ``(time, wheel)`` that a result of
+several wheels has, the layout of the kernels' outputs (n_steps, n_wheels):
+``ds.expand_dims("wheel", axis=-1)`` gives it (``wheel_offset`` stays a scalar there; over
+several wheels it is a coordinate over ``wheel``), and ``ds.sel(wheel=1)`` reads either.
+The spring forces and the track loads are not per wheel: the springs are the first
+wheel's, the track loads those under the whole vehicle.
 """
 
 from __future__ import annotations
@@ -21,7 +33,34 @@ from ..model.html import figures_table, format_value
 __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load_extrema",
            "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
            "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT",
-           "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO"]
+           "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO",
+           "PER_WHEEL_VARIABLES", "wheel_coords"]
+
+#: the result variables that belong to one wheel (module docstring)
+PER_WHEEL_VARIABLES = ("contact_force", "wheel_displacement", "rail_displacement",
+                       "contact_length", "contact_area", "peak_pressure")
+
+
+def wheel_coords(number: int = 1, offset: float = 0.0) -> dict:
+    """The scalar coordinates that name the wheel of a one-wheel result.
+
+    Parameters
+    ----------
+    number : int
+        The wheel, counted from 1 along the vehicle.
+    offset : float, m
+        Its position along the rail from the first wheel (negative behind it).
+
+    Returns
+    -------
+    dict
+        ``wheel`` and ``wheel_offset`` as xarray coordinate tuples with their attributes.
+    """
+    return dict(
+        wheel=((), np.int64(number), dict(long_name="wheel of the vehicle, counted from 1")),
+        wheel_offset=((), float(offset), dict(
+            units="m", long_name="position of the wheel along the rail from the first wheel "
+                                 "(negative behind it)")))
 
 
 def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.Dataset:
@@ -68,6 +107,7 @@ def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.D
         coords=dict(
             time=("time", t, dict(units="s", long_name="time")),
             x=("time", x, dict(units="m", long_name="wheel centre position (0 at a sleeper)")),
+            **wheel_coords(),                        # one wheel, the first (module docstring)
         ),
     )
     for name, values, unit, long_name in (

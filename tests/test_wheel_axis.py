@@ -1,0 +1,67 @@
+"""The wheel axis of a one-wheel result: the scalar coordinates ``wheel`` and ``wheel_offset``.
+
+A one-wheel result is the squeezed form of the layout over (time, wheel) of a result with
+several wheels (:mod:`wheelrail.results.dataset`); these tests pin the coordinates on the
+fast, the steady-state-filled and the direct result, the expanded layout, that the values do
+not change, and that NetCDF keeps the coordinates.
+"""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from conftest import coarse_model
+from wheelrail import simulate, simulate_direct
+from wheelrail.results.dataset import PER_WHEEL_VARIABLES
+
+
+@pytest.fixture(scope="module")
+def fast_static():
+    return simulate(coarse_model().replace(start="static"))
+
+
+@pytest.fixture(scope="module")
+def fast_steady():
+    ds = simulate(coarse_model().replace(start="steady"))
+    assert ds.attrs["start"] == "steady"                 # filled from the steady state
+    return ds
+
+
+@pytest.fixture(scope="module")
+def direct():
+    return simulate_direct(coarse_model().replace(start="static", run_in=0.3))
+
+
+@pytest.mark.parametrize("name", ["fast_static", "fast_steady", "direct"])
+def test_one_wheel_carries_its_wheel_coordinates(name, request):
+    ds = request.getfixturevalue(name)
+    assert ds["wheel"].dims == () and int(ds["wheel"]) == 1
+    assert ds["wheel"].dtype.kind == "i"
+    assert ds["wheel_offset"].dims == () and float(ds["wheel_offset"]) == 0.0
+    assert ds["wheel_offset"].attrs["units"] == "m"
+    assert "wheel" not in ds.dims                        # squeezed: over time only
+    assert ds.contact_force.dims == ("time",)
+
+
+@pytest.mark.parametrize("name", ["fast_static", "fast_steady", "direct"])
+def test_expanded_layout_is_time_by_wheel_with_the_same_values(name, request):
+    ds = request.getfixturevalue(name)
+    e = ds.expand_dims("wheel", axis=-1)
+    for var in PER_WHEEL_VARIABLES:
+        if var in ds:
+            assert e[var].dims == ("time", "wheel"), var
+            np.testing.assert_array_equal(e[var].values[:, 0], ds[var].values)
+    assert e.sizes["wheel"] == 1 and list(e["wheel"].values) == [1]
+    back = e.sel(wheel=1)                                # the first wheel, squeezed again
+    xr.testing.assert_identical(back.contact_force, ds.contact_force)
+
+
+def test_netcdf_keeps_the_wheel_coordinates(fast_steady, tmp_path):
+    path = tmp_path / "one.nc"
+    fast_steady.wheelrail.to_netcdf(path)
+    with xr.open_dataset(path) as back:
+        back.load()
+    assert "wheel" in back.coords and "wheel_offset" in back.coords
+    assert int(back["wheel"]) == 1 and float(back["wheel_offset"]) == 0.0
+    assert back["wheel"].attrs == fast_steady["wheel"].attrs
+    np.testing.assert_array_equal(back.contact_force.values, fast_steady.contact_force.values)
