@@ -3,8 +3,10 @@
 A one-wheel result is the squeezed form of the layout over (time, wheel) of a result with
 several wheels (:mod:`wheelrail.results.dataset`); these tests pin the coordinates on the
 fast, the steady-state-filled and the direct result, the expanded layout, that the values do
-not change, and that NetCDF keeps the coordinates.
+not change, that NetCDF keeps the coordinates, and the summary's and ``--json``'s ``wheels``.
 """
+
+import json
 
 import numpy as np
 import pytest
@@ -12,7 +14,8 @@ import xarray as xr
 
 from conftest import coarse_model
 from wheelrail import simulate, simulate_direct
-from wheelrail.results.dataset import PER_WHEEL_VARIABLES
+from wheelrail.cli import main
+from wheelrail.results.dataset import PER_WHEEL_VARIABLES, summary, wheel_summaries
 
 
 @pytest.fixture(scope="module")
@@ -65,3 +68,38 @@ def test_netcdf_keeps_the_wheel_coordinates(fast_steady, tmp_path):
     assert int(back["wheel"]) == 1 and float(back["wheel_offset"]) == 0.0
     assert back["wheel"].attrs == fast_steady["wheel"].attrs
     np.testing.assert_array_equal(back.contact_force.values, fast_steady.contact_force.values)
+
+
+@pytest.mark.parametrize("name", ["fast_static", "direct"])
+def test_summary_has_one_wheel_entry_equal_to_the_top_level(name, request):
+    ds = request.getfixturevalue(name)
+    s = summary(ds)
+    assert isinstance(s["wheels"], list) and len(s["wheels"]) == 1
+    (w,) = s["wheels"]
+    assert set(w) == {"offset_m", "max_force_kN", "min_force_kN", "loss_of_contact"}
+    assert w["offset_m"] == 0.0
+    assert w["max_force_kN"] == s["max_force_kN"] == float(ds.contact_force.max()) / 1e3
+    assert w["min_force_kN"] == s["min_force_kN"] == float(ds.contact_force.min()) / 1e3
+    assert w["loss_of_contact"] is s["loss_of_contact"]
+
+
+def test_summary_reads_a_result_over_several_wheels(fast_static):
+    """Over the dimension ``wheel`` (here the one wheel and a copy at -2.5 m with half the
+    force), one entry per wheel in order, each with its own offset and extremes."""
+    e = fast_static.expand_dims("wheel", axis=-1)
+    half = e.assign_coords(wheel=[2], wheel_offset=-2.5)
+    half["contact_force"] = half.contact_force / 2
+    two = xr.concat([e.assign_coords(wheel_offset=0.0), half], dim="wheel",
+                    data_vars=["contact_force"], coords="different", compat="equals")
+    two = two.assign_coords(wheel_offset=("wheel", [0.0, -2.5]))
+    s = wheel_summaries(two)
+    assert [w["offset_m"] for w in s] == [0.0, -2.5]
+    assert s[1]["max_force_kN"] == pytest.approx(s[0]["max_force_kN"] / 2, rel=1e-15)
+
+
+def test_run_json_lists_the_wheels(capsys):
+    assert main(["run", "--preset", "paper", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["wheels"] == [dict(offset_m=0.0, max_force_kN=out["max_force_kN"],
+                                  min_force_kN=out["min_force_kN"],
+                                  loss_of_contact=out["loss_of_contact"])]

@@ -34,7 +34,7 @@ __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load
            "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
            "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT",
            "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO",
-           "PER_WHEEL_VARIABLES", "wheel_coords"]
+           "PER_WHEEL_VARIABLES", "wheel_coords", "wheel_summaries"]
 
 #: the result variables that belong to one wheel (module docstring)
 PER_WHEEL_VARIABLES = ("contact_force", "wheel_displacement", "rail_displacement",
@@ -321,7 +321,8 @@ def summary(ds: xr.Dataset) -> dict:
     Returns
     -------
     dict with ``max_force_kN``, ``min_force_kN``, ``loss_of_contact`` (the force was zero at
-    some step), ``static_force_kN``, ``x_max_force_m`` (where the peak occurred),
+    some step) of the wheel with the main flat (the first), ``wheels`` (the same per wheel,
+    :func:`wheel_summaries`), ``static_force_kN``, ``x_max_force_m`` (where the peak occurred),
     ``speed_kmh``, ``greens_time_s`` (loading or computing the Green's functions) and
     ``wall_time_s`` (the time stepping); with track loads also ``max_pad_force_kN``,
     ``min_pad_force_kN``, ``max_ballast_force_kN``, ``max_bending_moment_kNm`` (over the
@@ -347,10 +348,39 @@ def summary(ds: xr.Dataset) -> dict:
         speed_kmh=round(float(ds.attrs["run_speed"]) * 3.6, 9),   # no 150.00000000000003
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),
+        wheels=wheel_summaries(ds),
         **_contact_summary(ds),
         **_track_load_summary(ds),
         **({"notes": notes} if notes else {}),
     )
+
+
+def wheel_summaries(ds: xr.Dataset) -> list:
+    """The key figures of each wheel of a result: its offset and its contact force's extremes.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`wheelrail.simulate` or :func:`wheelrail.simulate_direct`: one
+        wheel (the scalar coordinates ``wheel`` and ``wheel_offset``; a file without them is
+        the first wheel, at 0 m) or several (over the dimension ``wheel``).
+
+    Returns
+    -------
+    list of dict
+        Per wheel in the order of ``wheel``: ``offset_m`` [m] (along the rail from the first
+        wheel, negative behind it), ``max_force_kN``, ``min_force_kN`` [kN] and
+        ``loss_of_contact`` (the force was zero at some step).
+    """
+    per = ([ds.isel(wheel=i) for i in range(ds.sizes["wheel"])] if "wheel" in ds.dims
+           else [ds])
+    out = []
+    for w in per:
+        f_max, f_min, loss, _ = force_extrema(w["contact_force"].values, w["x"].values)
+        offset = float(w["wheel_offset"]) if "wheel_offset" in w.coords else 0.0
+        out.append(dict(offset_m=offset, max_force_kN=f_max / 1e3, min_force_kN=f_min / 1e3,
+                        loss_of_contact=loss))
+    return out
 
 
 #: the largest rail deflection [m] under the static wheel load that a track has: 0.5-3 mm on
@@ -548,6 +578,8 @@ class WheelrailAccessor:
                        f"{format_value(figures['max_force_kN'])} kN ({where})")
         else:
             figures = summary(self._ds)
+            if len(figures["wheels"]) == 1:
+                figures.pop("wheels")            # one wheel: its figures are the top-level ones
             caption = (f"wheelrail result: peak {format_value(figures['max_force_kN'])} kN "
                        f"at x = {format_value(figures['x_max_force_m'])} m")
         return figures_table(figures, caption)
