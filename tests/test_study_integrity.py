@@ -439,6 +439,30 @@ def test_finished_study_checksum_covers_coordinates(tmp_path, monkeypatch):
     assert n == N
 
 
+def test_finished_study_names_its_wheel_and_its_checksum_covers_it(tmp_path, monkeypatch):
+    """A study stores the maxima of the first wheel: the scalar coordinates ``wheel`` (1)
+    and ``wheel_offset`` (0 m), covered by its checksum; a file of the same study without
+    them (the layout before the wheel, with checksums valid for it) is not read as this
+    study but computed again; its sidecar records are not touched."""
+    out = tmp_path / "s.nc"
+    ds = studies.sweep(coarse_model(), out=out, **STUDY)
+    assert ds["wheel"].dims == () and int(ds["wheel"]) == 1
+    assert float(ds["wheel_offset"]) == 0.0 and ds["wheel_offset"].attrs["units"] == "m"
+    back = xr.load_dataset(out)
+    assert int(back["wheel"]) == 1 and studies.check_study(back) is None
+    moved = back.assign_coords(wheel=np.int64(2))
+    assert studies.check_study(moved) == "its numbers do not match their checksum"
+    old = back.drop_vars(["wheel", "wheel_offset"])
+    old.attrs["study_checksum"] = studies.study_checksum(old)
+    assert studies.check_study(old) is None                  # valid for its own layout ...
+    old.to_netcdf(out)
+    with pytest.warns(WheelrailWarning, match="its coordinate wheel None is not the study's 1"):
+        again, n = resume(out, monkeypatch)                  # ... but not this study's
+    assert n == N and int(again["wheel"]) == 1
+    for v in ("max_force", "min_force", "loss_of_contact", "x_max_force"):
+        np.testing.assert_array_equal(again[v].values, ds[v].values)
+
+
 def _forge(path, mg, *, key=None, scalars=None):
     """Write ``mg`` as a cache file with another key and/or scalars and a valid checksum."""
     arrays = dict(x0=mg.x0, offsets=mg.offsets, g=mg.g, interior=mg.interior, g_near=mg.g_near,

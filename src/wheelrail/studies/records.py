@@ -7,7 +7,9 @@ of the maximum [m] (x = 0 at a sleeper); a study with track loads four more
 (:data:`TRACK_LOAD_RESULTS`): the highest and lowest rail-seat (pad) force [N], the highest
 ballast force [N] over its sleepers and the highest rail bending moment [N m] over its rail
 points, each over the whole run.  Such a study also holds the static values of those loads
-(:data:`STATIC_LOAD_VARIABLES`, over the varied dimensions only).
+(:data:`STATIC_LOAD_VARIABLES`, over the varied dimensions only).  The numbers are those of
+the first wheel: the study's scalar coordinates ``wheel`` (1) and ``wheel_offset`` (0 m)
+name it, and its checksum covers them as it covers every coordinate.
 
 * :func:`result_names`: the numbers of one run of a study;
 * :func:`force_limits`, :func:`check_results`: what a stored run's numbers must satisfy

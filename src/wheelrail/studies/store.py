@@ -36,7 +36,7 @@ from .._version import __version__
 from ..errors import ParameterError, WheelrailWarning
 from ..model.flats import FlatKind
 from ..model.parameters import Model
-from ..results.dataset import netcdf_encoding
+from ..results.dataset import netcdf_encoding, wheel_coords
 from .grid import STUDY_SCHEMA, SWEPT_FIELDS, StudyGrid, vary_metadata
 from .records import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS,
                       attrs_checksum, check_results, check_study, result_names, study_checksum)
@@ -121,6 +121,12 @@ class Recorder:
 
 
 # ---------------------------------------------------------------------------------- dataset
+#: the wheel whose per-run maxima a study stores: its number (counted from 1) and offset [m],
+#: the scalar coordinates ``wheel`` and ``wheel_offset`` of the study (the squeezed form of a
+#: ``wheel`` dimension, as in a result: :mod:`wheelrail.results.dataset`)
+_STUDY_WHEEL = (1, 0.0)
+
+
 def _vary_coord(key: str, values) -> tuple:
     """The coordinate of a varied field: its values with the field's unit and description."""
     md = vary_metadata(key)
@@ -178,6 +184,7 @@ def study_dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict,
             length=(*length, dict(
                 units="m", long_name="true flat length (new flat: l0 of its depth)")),
             **{k: _vary_coord(k, values) for k, values in grid.vary},
+            **wheel_coords(*_STUDY_WHEEL),           # the wheel the maxima are of
         ),
     )
     for name, (unit, long) in TRACK_LOAD_RESULTS.items():
@@ -352,7 +359,9 @@ def _same_grid(ds: xr.Dataset, grid: StudyGrid) -> str | None:
                 f"study's {grid.dims} {grid.shape}")
     want = dict(flat=[f.value for f in grid.flats], depth=list(grid.depths),
                 speed=list(grid.speeds), position=list(grid.positions),
-                **{k: list(v) for k, v in grid.vary})
+                **{k: list(v) for k, v in grid.vary},
+                # a file without the wheel (the layout before it) is computed again
+                wheel=_STUDY_WHEEL[0], wheel_offset=_STUDY_WHEEL[1])
     for name, values in want.items():
         got = ds[name].values.tolist() if name in ds.coords else None
         if got != values:
