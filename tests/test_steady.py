@@ -87,7 +87,7 @@ def test_steady_state_is_periodic(states, kmh):
     assert status == 0 and step == len(asm.x)
     F = asm.out.force[:, 0]
     assert np.max(np.abs(F[n:] - F[:-n])) < 1.0
-    assert np.max(np.abs(F - st.contact_force[st.phases(asm.x)])) < 1.0
+    assert np.max(np.abs(F - st.contact_force[st.phases(asm.x), 0])) < 1.0
     assert np.ptp(F) > 500.0                         # there is a sleeper-passing response
 
 
@@ -104,7 +104,7 @@ def test_steady_state_is_where_a_long_static_start_ends(states, kmh):
     n = st.steps_per_bay
     assert ds.attrs["static_wheel_position"] == pytest.approx(st.xi_wheel0, abs=1e-15)
     last = slice(len(F) - n, len(F))
-    assert np.max(np.abs(F[last] - st.contact_force[st.phases(x[last])])) < 1.0
+    assert np.max(np.abs(F[last] - st.contact_force[st.phases(x[last]), 0])) < 1.0
 
 
 @pytest.mark.parametrize("kmh", [50, 70, 150])

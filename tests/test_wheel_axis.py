@@ -3,9 +3,11 @@
 A one-wheel result is the squeezed form of the layout over (time, wheel) of a result with
 several wheels (:mod:`wheelrail.results.dataset`); these tests pin the coordinates on the
 fast, the steady-state-filled and the direct result, the expanded layout, that the values do
-not change, that NetCDF keeps the coordinates, and the summary's and ``--json``'s ``wheels``.
+not change, that NetCDF keeps the coordinates, the summary's and ``--json``'s ``wheels``, and
+the steady state's arrays over (phase, wheel).
 """
 
+import dataclasses
 import json
 
 import numpy as np
@@ -16,6 +18,8 @@ from conftest import coarse_model
 from wheelrail import simulate, simulate_direct
 from wheelrail.cli import main
 from wheelrail.results.dataset import PER_WHEEL_VARIABLES, summary, wheel_summaries
+from wheelrail.solvers.fast import prepare_greens, prepare_steady
+from wheelrail.solvers.steady import STEADY_SCHEMA, read_steady, write_steady
 
 
 @pytest.fixture(scope="module")
@@ -103,3 +107,25 @@ def test_run_json_lists_the_wheels(capsys):
     assert out["wheels"] == [dict(offset_m=0.0, max_force_kN=out["max_force_kN"],
                                   min_force_kN=out["min_force_kN"],
                                   loss_of_contact=out["loss_of_contact"])]
+
+
+def test_steady_state_arrays_are_per_wheel_and_the_old_layout_is_not_read(tmp_path):
+    """The steady state's arrays are (phase, wheel); a cache file of the layout before the
+    wheel axis (arrays over phase only) is not read, under its own schema or the current."""
+    m = coarse_model()
+    g = prepare_greens(m)
+    st = prepare_steady(m, g)
+    n = st.steps_per_bay
+    for name in ("force", "contact_force", "wheel_displacement", "rail_displacement",
+                 "contact_length", "rail_history", "wheel_history"):
+        assert getattr(st, name).shape == (n, 1), name
+    assert st.key["schema"] == STEADY_SCHEMA >= 2
+    path = tmp_path / "s.npz"
+    write_steady(st, path)
+    assert read_steady(path, st.key) is not None
+    flat = dataclasses.replace(st, **{a: getattr(st, a)[:, 0] for a in (
+        "force", "contact_force", "wheel_displacement", "rail_displacement",
+        "contact_length", "rail_history", "wheel_history")})
+    for key in (st.key, {**st.key, "schema": 1}):
+        write_steady(dataclasses.replace(flat, key=key), path)
+        assert read_steady(path, key) is None

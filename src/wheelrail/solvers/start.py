@@ -442,16 +442,16 @@ def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
     if idx.size == 0:
         return
     p = steady.phases(asm.x[idx])
-    o.force[idx, 0] = steady.contact_force[p]        # the one wheel: column 0
-    o.xi_wheel[idx, 0] = steady.wheel_displacement[p]
-    o.xi_rail[idx, 0] = steady.rail_displacement[p]
-    o.contact_length[idx, 0] = steady.contact_length[p]
+    o.force[idx] = steady.contact_force[p]           # both over (step or phase, wheel)
+    o.xi_wheel[idx] = steady.wheel_displacement[p]
+    o.xi_rail[idx] = steady.rail_displacement[p]
+    o.contact_length[idx] = steady.contact_length[p]
     if o.contact_area.shape[0] and steady.contact_area is not None:
-        o.contact_area[idx, 0] = steady.contact_area[p]
-        o.peak_pressure[idx, 0] = steady.peak_pressure[p]
+        o.contact_area[idx] = steady.contact_area[p]
+        o.peak_pressure[idx] = steady.peak_pressure[p]
     if o.springs.shape[0]:
         base = round_profile_values(asm.contact.xp, asm.profile.radius)
-        delta = (steady.wheel_displacement - steady.rail_displacement)[p]
+        delta = (steady.wheel_displacement - steady.rail_displacement)[p, 0]   # one wheel
         block = 4096                                 # rows at a time: no full-size temporaries
         for k in range(0, len(idx), block):
             o.springs[idx[k:k + block]] = bedding_spring_forces(delta[k:k + block], base,

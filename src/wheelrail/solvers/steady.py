@@ -70,8 +70,9 @@ __all__ = ["SteadyState", "compute_steady_state", "steady_state", "steady_key",
            "STEADY_TOLERANCE", "SETTLE_FORCE", "SETTLE_DISPLACEMENT", "SETTLE_TIME",
            "ENTRY_MARGIN", "MAX_BAYS"]
 
-#: bump when the computation changes, so that old cache files are not used
-STEADY_SCHEMA = 1
+#: bump when the computation or the layout changes, so that old cache files are not used
+#: (2: the per-wheel arrays over (phase, wheel))
+STEADY_SCHEMA = 2
 #: convergence of the steady state [N]: the force of the last bay of the march repeats the
 #: bay before within this at every step (1e-7 of the paper's preload)
 STEADY_TOLERANCE = 0.01
@@ -95,7 +96,8 @@ _AREA_ARRAYS = ("contact_area", "peak_pressure")
 class SteadyState:
     """The periodic steady state of the round wheel at one speed, per phase of a bay.
 
-    Phase p is the wheel centre at x = p L_S / N (mod L_S) from a sleeper.
+    Phase p is the wheel centre at x = p L_S / N (mod L_S) from a sleeper.  The arrays are
+    per wheel, (N, n_wheels) as the kernels' outputs (one wheel: column 0).
 
     Attributes
     ----------
@@ -105,15 +107,15 @@ class SteadyState:
     steps_per_bay : int
         N.
     sleeper_spacing : float, m
-    force : ndarray (N,), N
+    force : ndarray (N, n_wheels), N
         The periodic force F_ss: the last bay of the march.
-    contact_force : ndarray (N,), N
+    contact_force : ndarray (N, n_wheels), N
         The kernel's force over one bay started from the periodic history (F_ss within
         ``consistency``); a run's output outside its stepped part.
-    wheel_displacement, rail_displacement : ndarray (N,), m
+    wheel_displacement, rail_displacement : ndarray (N, n_wheels), m
         At the contact point, downward, of that bay.
-    contact_length : ndarray (N,), m
-    rail_history, wheel_history : ndarray (N,), m
+    contact_length : ndarray (N, n_wheels), m
+    rail_history, wheel_history : ndarray (N, n_wheels), m
         Displacements at phase p due to the steps before it (the kernel's reference).
     xi_wheel0 : float, m
         Static wheel position xi_W0 (the static equilibrium above a sleeper, where the march
@@ -128,7 +130,7 @@ class SteadyState:
         Time the computation took (0 for a state read from the cache).
     key : dict
         What it was computed for (:func:`steady_key`).
-    contact_area, peak_pressure : ndarray (N,) or None, m2 and Pa
+    contact_area, peak_pressure : ndarray (N, n_wheels) or None, m2 and Pa
         Contact area and peak pressure of that bay (the half-space contact model).
     """
 
@@ -154,8 +156,8 @@ class SteadyState:
 
     @property
     def mean_force(self) -> float:
-        """Mean contact force over a bay [N]."""
-        return float(np.mean(self.contact_force))
+        """Mean contact force over a bay [N] (of the first wheel)."""
+        return float(np.mean(self.contact_force[:, 0]))
 
     def phases(self, x) -> np.ndarray:
         """Phase index of the wheel-centre positions ``x`` [m] on the grid k L_S / N."""
@@ -173,10 +175,11 @@ class SteadyState:
         settle : bool
             Whether it may stop early at all.
         """
+        force = self.force[:, 0]                     # the kernel's one wheel
         return HistoryRecord(
             pre_force=np.zeros(0), wheel_state=np.zeros(4), wheel_input=0.0,
-            ref_force=self.force, ref_input=self.force - self.key["preload"],
-            ref_rail=self.rail_history, ref_wheel=self.wheel_history,
+            ref_force=force, ref_input=force - self.key["preload"],
+            ref_rail=self.rail_history[:, 0], ref_wheel=self.wheel_history[:, 0],
             phase0=int(phase0) % self.steps_per_bay, xi_wheel0=float(self.xi_wheel0),
             settle_force=SETTLE_FORCE if settle else -1.0, settle_disp=SETTLE_DISPLACEMENT,
             settle_steps=max(1, int(round(SETTLE_TIME / self.dt))),
@@ -264,8 +267,8 @@ def read_steady(path, key: dict | None = None) -> SteadyState | None:
         sc = arrays["scalars"]
         n = int(stored["steps_per_bay"])
         if (sc.shape != (8,) or int(sc[2]) != n
-                or any(arrays[a].shape != (n,) for a in _ARRAYS[:-1])
-                or any(arrays[a].shape not in ((0,), (n,)) for a in _AREA_ARRAYS)
+                or any(arrays[a].shape != (n, 1) for a in _ARRAYS[:-1])
+                or any(arrays[a].shape not in ((0,), (n, 1)) for a in _AREA_ARRAYS)
                 or not all(np.all(np.isfinite(arrays[a])) for a in _ARRAYS + _AREA_ARRAYS)):
             return None
     except Exception:
@@ -298,8 +301,10 @@ def _reference(rm: Model, asm: Assembly, F: np.ndarray, xi_w0: float, key: dict,
     x_per = np.linalg.solve(np.eye(4) - np.linalg.matrix_power(wheel.Phi, n), x_rest)
     periodic_wheel(wheel, u, x_per, wheel_hist)
     L = rm.track.sleeper_spacing
-    return SteadyState(float(rm.run.speed), float(asm.run.dt), n, float(L), F, F, F, F, F,
-                       rail_hist, wheel_hist, xi_w0, residual, math.inf, distance, 0.0, key)
+    Fw = F[:, np.newaxis]                             # (phase, wheel): one wheel
+    return SteadyState(float(rm.run.speed), float(asm.run.dt), n, float(L), Fw, Fw, Fw, Fw,
+                       Fw, rail_hist[:, np.newaxis], wheel_hist[:, np.newaxis], xi_w0,
+                       residual, math.inf, distance, 0.0, key)
 
 
 def _sweep(asm: Assembly, st: SteadyState, contact) -> SteadyState:
@@ -314,14 +319,12 @@ def _sweep(asm: Assembly, st: SteadyState, contact) -> SteadyState:
                             asm.roughness, st.history(0, settle=False), out)
     raise_for_status(status, step, asm.x, run.dt, run.force_limit, contact, asm.geometry,
                      "steady-state computation")
-    # the kernel's outputs are (n, n_wheels), the one wheel in column 0
-    area = {a: getattr(out, a)[:, 0].copy() if getattr(out, a).shape[0] else None
+    area = {a: getattr(out, a).copy() if getattr(out, a).shape[0] else None
             for a in _AREA_ARRAYS}
-    force = out.force[:, 0]
-    return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, force,
-                       out.xi_wheel[:, 0], out.xi_rail[:, 0], out.contact_length[:, 0],
-                       st.rail_history, st.wheel_history, st.xi_wheel0, st.residual,
-                       float(np.max(np.abs(force - st.force))), st.distance, 0.0, st.key,
+    return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, out.force,
+                       out.xi_wheel, out.xi_rail, out.contact_length, st.rail_history,
+                       st.wheel_history, st.xi_wheel0, st.residual,
+                       float(np.max(np.abs(out.force - st.force))), st.distance, 0.0, st.key,
                        **area)
 
 

@@ -237,7 +237,7 @@ def _influence(steady, tables: PointTables):
     k_lo = -K * N - 1
     k_hi = (K + 1) * N + n_g + 1
     k_src = np.arange(k_lo - n_g + 1, k_hi + 1)
-    force = steady.force[np.mod(k_src, N)]
+    force = steady.force[np.mod(k_src, N), 0]          # the one wheel
     n_k = len(tables.kinds)
     out = convolve(tables, force, k_src * h, np.arange(n_k, dtype=np.int64), np.zeros(n_k),
                    n_g - 1, len(k_src))
@@ -299,7 +299,7 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
                 values[a:b, c] = infl[kind[c], i0 + a:i0 + b]
         if n_done > 0:
             sl = slice(first, first + n_done)
-            dF = force[sl] - steady.force[steady.phases(x[sl])]
+            dF = force[sl] - steady.force[steady.phases(x[sl]), 0]
             end = min(n, first + n_done + n_g)
             values[first:end] += convolve(tables, dF, x[sl], kind, base, 0, end - first)
     out = _split(values, len(s), len(r))
