@@ -5,17 +5,12 @@ variables with ``units`` and ``long_name``, and the model parameters in ``attrs`
 ``section_field``).  The accessor ``ds.wheelrail`` gives :meth:`summary`, :meth:`plot` and
 :meth:`to_netcdf`; plotting is imported only when called.
 
-The wheel: the per-wheel variables (:data:`PER_WHEEL_VARIABLES`: the contact force, the
-wheel's and the rail's displacement at the contact, the contact length, and the half-space's
-contact area and peak pressure) belong to a wheel of the vehicle.  A result of one wheel holds
-them over ``time`` with the scalar coordinates ``wheel`` (1: wheels are counted from 1) and
-``wheel_offset`` [m] (0: the wheel's position along the rail from the first wheel, negative
-behind it).  That is the squeezed form of the layout over ``(time, wheel)`` that a result of
-several wheels has, the layout of the kernels' outputs (n_steps, n_wheels):
-``ds.expand_dims("wheel", axis=-1)`` gives it (``wheel_offset`` stays a scalar there; over
-several wheels it is a coordinate over ``wheel``), and ``ds.sel(wheel=1)`` reads either.
-The spring forces and the track loads are not per wheel: the springs are the first
-wheel's, the track loads those under the whole vehicle.
+The wheel: a one-wheel result holds the per-wheel variables (:data:`PER_WHEEL_VARIABLES`)
+over ``time`` with the scalar coordinates ``wheel`` (1, counted from 1) and ``wheel_offset``
+(0 m along the rail from the first wheel, negative behind it): the squeezed form of the
+layout over ``(time, wheel)`` of several wheels (and of the kernels' outputs), which
+``ds.expand_dims("wheel", axis=-1)`` gives (``wheel_offset`` stays a scalar there) and
+``ds.sel(wheel=1)`` reads.  Spring forces are the first wheel's, track loads the vehicle's.
 """
 
 from __future__ import annotations
@@ -361,9 +356,8 @@ def wheel_summaries(ds: xr.Dataset) -> list:
     Parameters
     ----------
     ds : xarray.Dataset
-        A result of :func:`wheelrail.simulate` or :func:`wheelrail.simulate_direct`: one
-        wheel (the scalar coordinates ``wheel`` and ``wheel_offset``; a file without them is
-        the first wheel, at 0 m) or several (over the dimension ``wheel``).
+        A result: one wheel (scalar ``wheel``, ``wheel_offset``; without them the first, at
+        0 m) or several (over the dimension ``wheel``).
 
     Returns
     -------

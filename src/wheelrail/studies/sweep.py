@@ -198,11 +198,10 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         ``static_bending_moment`` [N m] (the highest static value of the points under the
         preload above them; the points [m] in ``attrs["track_load_sleepers"]`` and
         ``attrs["track_load_rail_points"]``); coordinates ``flat``, ``depth`` [m], ``speed``
-        [m/s], ``position`` [-], ``length`` (flat, depth) [m] (and
-        ``wheel.radius`` when it is varied), one per varied key (SI, with the field's
-        ``units`` and ``long_name``), and the scalar coordinates ``wheel`` (1) and
-        ``wheel_offset`` (0 m) of the wheel the maxima are of (as in a result,
-        :mod:`wheelrail.results.dataset`); the model's parameters (but those the grid sets or
+        [m/s], ``position`` [-], ``length`` (flat, depth) [m] (and ``wheel.radius`` when it
+        is varied), one per varied key (SI, with the field's ``units`` and ``long_name``),
+        the scalars ``wheel`` (1) and ``wheel_offset`` (0 m) of the wheel the maxima are of;
+        the model's parameters (but those the grid sets or
         varies), the study's hash (``study_key``) and the checksum of its numbers
         (``study_checksum``, :func:`wheelrail.studies.study_checksum`) in ``attrs``.
 
