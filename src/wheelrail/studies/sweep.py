@@ -201,9 +201,8 @@ def sweep(model: Model | None = None, *, speeds, positions, flats=("rounded",), 
         [m/s], ``position`` [-], ``length`` (flat, depth) [m] (and ``wheel.radius`` when it
         is varied), one per varied key (SI, with the field's ``units`` and ``long_name``),
         the scalars ``wheel`` (1) and ``wheel_offset`` (0 m) of the wheel the maxima are of;
-        the model's parameters (but those the grid sets or
-        varies), the study's hash (``study_key``) and the checksum of its numbers
-        (``study_checksum``, :func:`wheelrail.studies.study_checksum`) in ``attrs``.
+        the model's parameters (but those the grid sets or varies), the study's hash
+        (``study_key``) and its checksum (:func:`wheelrail.studies.study_checksum`) in ``attrs``.
 
     Raises
     ------
