@@ -4,6 +4,13 @@ A result Dataset has the dimension ``time`` [s] (and ``x_prime`` [m] for spring 
 variables with ``units`` and ``long_name``, and the model parameters in ``attrs`` (as
 ``section_field``).  The accessor ``ds.wheelrail`` gives :meth:`summary`, :meth:`plot` and
 :meth:`to_netcdf`; plotting is imported only when called.
+
+The wheel: a one-wheel result holds the per-wheel variables (:data:`PER_WHEEL_VARIABLES`)
+over ``time`` with the scalar coordinates ``wheel`` (1, counted from 1) and ``wheel_offset``
+(0 m along the rail from the first wheel, negative behind it): the squeezed form of the
+layout over ``(time, wheel)`` of several wheels (and of the kernels' outputs), which
+``ds.expand_dims("wheel", axis=-1)`` gives (``wheel_offset`` stays a scalar there) and
+``ds.sel(wheel=1)`` reads.  Spring forces are the first wheel's, track loads the vehicle's.
 """
 
 from __future__ import annotations
@@ -22,7 +29,34 @@ from ..model.html import figures_table, format_value
 __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load_extrema",
            "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
            "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT",
-           "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO"]
+           "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO",
+           "PER_WHEEL_VARIABLES", "wheel_coords", "wheel_summaries"]
+
+#: the result variables that belong to one wheel (module docstring)
+PER_WHEEL_VARIABLES = ("contact_force", "wheel_displacement", "rail_displacement",
+                       "contact_length", "contact_area", "peak_pressure")
+
+
+def wheel_coords(number: int = 1, offset: float = 0.0) -> dict:
+    """The scalar coordinates that name the wheel of a one-wheel result.
+
+    Parameters
+    ----------
+    number : int
+        The wheel, counted from 1 along the vehicle.
+    offset : float, m
+        Its position along the rail from the first wheel (negative behind it).
+
+    Returns
+    -------
+    dict
+        ``wheel`` and ``wheel_offset`` as xarray coordinate tuples with their attributes.
+    """
+    return dict(
+        wheel=((), np.int64(number), dict(long_name="wheel of the vehicle, counted from 1")),
+        wheel_offset=((), float(offset), dict(
+            units="m", long_name="position of the wheel along the rail from the first wheel "
+                                 "(negative behind it)")))
 
 
 def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.Dataset:
@@ -49,10 +83,12 @@ def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.D
         time stepping; stored as ``compile_time_s`` when not zero.
     """
     model, x, dt, out = plan.model, plan.x, plan.dt, asm.out
-    F, xiw, xir, clen = out.force, out.xi_wheel, out.xi_rail, out.contact_length
+    # the kernel's per-wheel outputs are (n_steps, n_wheels): one wheel, column 0
+    F, xiw, xir, clen = (out.force[:, 0], out.xi_wheel[:, 0], out.xi_rail[:, 0],
+                         out.contact_length[:, 0])
     springs = out.springs if out.springs.shape[0] else None
     xp, roughness = asm.contact.xp, asm.roughness
-    contact_area, peak_pressure = out.contact_area, out.peak_pressure
+    contact_area, peak_pressure = out.contact_area[:, 0], out.peak_pressure[:, 0]
     x_impact, static_wheel = plan.x_impact, float(out.xi_wheel0[0])
     t = np.arange(len(F)) * dt
     ds = xr.Dataset(
@@ -67,6 +103,7 @@ def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.D
         coords=dict(
             time=("time", t, dict(units="s", long_name="time")),
             x=("time", x, dict(units="m", long_name="wheel centre position (0 at a sleeper)")),
+            **wheel_coords(),                        # one wheel, the first (module docstring)
         ),
     )
     for name, values, unit, long_name in (
@@ -280,7 +317,8 @@ def summary(ds: xr.Dataset) -> dict:
     Returns
     -------
     dict with ``max_force_kN``, ``min_force_kN``, ``loss_of_contact`` (the force was zero at
-    some step), ``static_force_kN``, ``x_max_force_m`` (where the peak occurred),
+    some step) of the wheel with the main flat (the first), ``wheels`` (the same per wheel,
+    :func:`wheel_summaries`), ``static_force_kN``, ``x_max_force_m`` (where the peak occurred),
     ``speed_kmh``, ``greens_time_s`` (loading or computing the Green's functions) and
     ``wall_time_s`` (the time stepping); with track loads also ``max_pad_force_kN``,
     ``min_pad_force_kN``, ``max_ballast_force_kN``, ``max_bending_moment_kNm`` (over the
@@ -306,10 +344,38 @@ def summary(ds: xr.Dataset) -> dict:
         speed_kmh=round(float(ds.attrs["run_speed"]) * KMH_PER_M_S, 9),   # no 150.00000000000003
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),
+        wheels=wheel_summaries(ds),
         **_contact_summary(ds),
         **_track_load_summary(ds),
         **({"notes": notes} if notes else {}),
     )
+
+
+def wheel_summaries(ds: xr.Dataset) -> list:
+    """The key figures of each wheel of a result: its offset and its contact force's extremes.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result: one wheel (scalar ``wheel``, ``wheel_offset``; without them the first, at
+        0 m) or several (over the dimension ``wheel``).
+
+    Returns
+    -------
+    list of dict
+        Per wheel in the order of ``wheel``: ``offset_m`` [m] (along the rail from the first
+        wheel, negative behind it), ``max_force_kN``, ``min_force_kN`` [kN] and
+        ``loss_of_contact`` (the force was zero at some step).
+    """
+    per = ([ds.isel(wheel=i) for i in range(ds.sizes["wheel"])] if "wheel" in ds.dims
+           else [ds])
+    out = []
+    for w in per:
+        f_max, f_min, loss, _ = force_extrema(w["contact_force"].values, w["x"].values)
+        offset = float(w["wheel_offset"]) if "wheel_offset" in w.coords else 0.0
+        out.append(dict(offset_m=offset, max_force_kN=f_max / 1e3, min_force_kN=f_min / 1e3,
+                        loss_of_contact=loss))
+    return out
 
 
 #: the largest rail deflection [m] under the static wheel load that a track has: 0.5-3 mm on
@@ -507,6 +573,8 @@ class WheelrailAccessor:
                        f"{format_value(figures['max_force_kN'])} kN ({where})")
         else:
             figures = summary(self._ds)
+            if len(figures["wheels"]) == 1:
+                figures.pop("wheels")            # one wheel: its figures are the top-level ones
             caption = (f"wheelrail result: peak {format_value(figures['max_force_kN'])} kN "
                        f"at x = {format_value(figures['x_max_force_m'])} m")
         return figures_table(figures, caption)

@@ -350,7 +350,7 @@ class SteadyStart(StartStrategy):
         springs = oa.springs
         if spring_forces:
             base = round_profile_values(then.contact.xp, then.profile.radius)
-            delta = (ra.xi_wheel - ra.xi_rail)[i_roll]
+            delta = (ra.xi_wheel - ra.xi_rail)[i_roll, 0]     # the one wheel
             springs = np.concatenate([bedding_spring_forces(delta, base, then.contact.kdx),
                                       oa.springs[i_on]])
         out = oa._replace(
@@ -364,7 +364,7 @@ class SteadyStart(StartStrategy):
                            if oa.peak_pressure.shape[0] else oa.peak_pressure),
             track_loads=(join(ra.track_loads, oa.track_loads) if ra.track_loads.shape[0]
                          else oa.track_loads))
-        n, Fr = p.steps_per_bay, ra.force
+        n, Fr = p.steps_per_bay, ra.force[:, 0]
         residual = (float(np.max(np.abs(Fr[-n:] - Fr[-2 * n:-n]))) if len(Fr) >= 2 * n
                     else float("inf"))
         attrs = dict(start="steady", time_step=float(first.run.dt),
@@ -442,7 +442,7 @@ def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
     if idx.size == 0:
         return
     p = steady.phases(asm.x[idx])
-    o.force[idx] = steady.contact_force[p]
+    o.force[idx] = steady.contact_force[p]           # both over (step or phase, wheel)
     o.xi_wheel[idx] = steady.wheel_displacement[p]
     o.xi_rail[idx] = steady.rail_displacement[p]
     o.contact_length[idx] = steady.contact_length[p]
@@ -451,7 +451,7 @@ def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
         o.peak_pressure[idx] = steady.peak_pressure[p]
     if o.springs.shape[0]:
         base = round_profile_values(asm.contact.xp, asm.profile.radius)
-        delta = (steady.wheel_displacement - steady.rail_displacement)[p]
+        delta = (steady.wheel_displacement - steady.rail_displacement)[p, 0]   # one wheel
         block = 4096                                 # rows at a time: no full-size temporaries
         for k in range(0, len(idx), block):
             o.springs[idx[k:k + block]] = bedding_spring_forces(delta[k:k + block], base,

@@ -237,7 +237,7 @@ def _influence(steady, tables: PointTables):
     k_lo = -K * N - 1
     k_hi = (K + 1) * N + n_g + 1
     k_src = np.arange(k_lo - n_g + 1, k_hi + 1)
-    force = steady.force[np.mod(k_src, N)]
+    force = steady.force[np.mod(k_src, N), 0]          # the one wheel
     n_k = len(tables.kinds)
     out = convolve(tables, force, k_src * h, np.arange(n_k, dtype=np.int64), np.zeros(n_k),
                    n_g - 1, len(k_src))
@@ -253,8 +253,9 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
     model : Model
     x : ndarray (n,), m
         Wheel-centre positions of the run (equally spaced by v dt).
-    force : ndarray (n,), N
-        Its contact force.
+    force : ndarray (n, n_wheels), N
+        Its contact force per wheel (the kernel's output, :class:`~wheelrail.core.records.
+        OutputRecord`); one wheel (n_wheels = 1).
     tables : PointTables
         At the run's time step.
     spec : TrackLoads
@@ -269,6 +270,10 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
         ``sleeper_x``, ``rail_point_x`` [m] and, over (time, point), the quantities of
         :data:`SLEEPER_QUANTITIES` and :data:`RAIL_QUANTITIES`.
     """
+    if force.ndim != 2 or force.shape[1] != 1:
+        raise ValueError(f"fast_track_loads: the force must be (n, 1), one wheel; got the "
+                         f"shape {force.shape}")
+    force = force[:, 0]
     s, r, kind, base = channels(model, spec, tables)
     n = len(x)
     L = tables.sleeper_spacing
@@ -291,7 +296,7 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
                 values[a:b, c] = infl[kind[c], i0 + a:i0 + b]
         if n_done > 0:
             sl = slice(first, first + n_done)
-            dF = force[sl] - steady.force[steady.phases(x[sl])]
+            dF = force[sl] - steady.force[steady.phases(x[sl]), 0]
             end = min(n, first + n_done + n_g)
             values[first:end] += convolve(tables, dF, x[sl], kind, base, 0, end - first)
     out = _split(values, len(s), len(r))
