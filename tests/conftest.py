@@ -32,6 +32,40 @@ def isolated_greens_cache(tmp_path_factory):
         yield path
 
 
+class HeavyWorkStarted(AssertionError):
+    """Raised by :func:`no_heavy_work` where a run would start its heavy work."""
+
+
+def _refuse(what):
+    def refuse(*args, **kwargs):
+        raise HeavyWorkStarted(f"heavy work started: {what}")
+    return refuse
+
+
+def refuse_heavy_work(monkeypatch) -> type:
+    """Make every entry to a run's heavy work raise :class:`HeavyWorkStarted`: the track's
+    Newmark factorisation (the Green's functions and the direct solver), the Green's-function
+    tables, and the time-stepping kernels of both solvers and of the steady state.  A check
+    that must refuse an input "before any work" is then shown to do so by its logic, not by a
+    wall-clock limit that a busy machine can break."""
+    from wheelrail.solvers import direct, fast, steady
+    from wheelrail.track import fe, greens, point_tables
+
+    monkeypatch.setattr(fe.TrackModel, "newmark_factor", _refuse("TrackModel.newmark_factor"))
+    for mod in (greens, point_tables):
+        monkeypatch.setattr(mod, "compute_tables", _refuse("compute_tables"))
+    for mod in (fast, steady):
+        monkeypatch.setattr(mod, "run_fast", _refuse("run_fast"))
+    monkeypatch.setattr(direct, "run_direct", _refuse("run_direct"))
+    return HeavyWorkStarted
+
+
+@pytest.fixture
+def no_heavy_work(monkeypatch):
+    """:func:`refuse_heavy_work` for the whole test; gives the exception it raises."""
+    return refuse_heavy_work(monkeypatch)
+
+
 @pytest.fixture(scope="session")
 def default_model():
     return wheelrail.Model()

@@ -185,15 +185,12 @@ def test_config_command_writes_a_model_that_reads_back(tmp_path):
     ["run", "--speed", "0.01"],
     ["run", "--flat", "none", "--speed", "15", "--distance", "100", "--springs", "--out", "X.nc"],
 ])
-def test_too_large_runs_are_refused_at_once(args, capsys, tmp_path, monkeypatch):
-    """Each would need gigabytes or hours; it is refused before any work (well under 2 s),
-    in one line that gives the estimate, the limit and the option that raises it."""
-    import time
-
+def test_too_large_runs_are_refused_at_once(args, capsys, tmp_path, monkeypatch, no_heavy_work):
+    """Each would need gigabytes or hours; it is refused before any work (no factorisation,
+    table or time step is started), in one line that gives the estimate, the limit and the
+    option that raises it."""
     monkeypatch.chdir(tmp_path)
-    t0 = time.perf_counter()
     assert main(args) == 2
-    assert time.perf_counter() - t0 < 2.0
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "Traceback" not in err
     assert "more than the limit of" in err

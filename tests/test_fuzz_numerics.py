@@ -1,7 +1,6 @@
 """Hostile inputs to the solvers' size and accuracy checks: each exits with status 2 and one line, before
 any heavy work (no Green's functions, no roughness realised, no file read whole)."""
 
-import time
 
 import pytest
 
@@ -32,18 +31,16 @@ CASES = {
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_hostile_numerics_input(name, tmp_path, capsys):
+def test_hostile_numerics_input(name, tmp_path, capsys, no_heavy_work):
     argv, needle = CASES[name]
     with open(tmp_path / "big.csv", "wb") as fh:
         fh.truncate(100 * 2 ** 20)
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
-    t0 = time.perf_counter()
-    code = main(argv)
+    code = main(argv)                     # refused before the work (no_heavy_work)
     err = capsys.readouterr().err.strip()
     assert code == 2, err
     assert "Traceback" not in err and len(err.splitlines()) == 1, err
     assert needle in err, err
-    assert time.perf_counter() - t0 < 30          # refused before the work
 
 
 def test_out_of_memory_is_one_line(monkeypatch, capsys):

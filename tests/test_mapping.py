@@ -110,7 +110,7 @@ def test_extra_flats_and_run_in_keep_their_true_spacing():
 
 
 # ---------------------------------------------------------------- right by default
-def test_the_default_is_within_the_issue_bands_of_the_halfspace_at_150_kmh():
+def test_the_default_is_within_the_bands_of_the_halfspace_at_150_kmh():
     """With no model options the 0.9 mm flats at 150 km/h lie within 5 % (rounded) and 7 %
     (new) of the 3D half-space of an independent implementation; the paper's mapping is
     27 % and 17 % low there."""

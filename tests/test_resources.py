@@ -10,7 +10,6 @@ import os
 import re
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -75,17 +74,15 @@ def _steps(m):
     return (r.run_in + r.run_out) / (r.speed * r.time_step), r.greens_duration / r.time_step
 
 
-def test_oversized_memory_is_refused_at_once():
+def test_oversized_memory_is_refused_at_once(no_heavy_work):
     """dt = 1 ns: 1.66e8 steps.  The estimate stated must at least hold the five output
     histories of 8-byte floats (force, wheel, rail, contact length, position), a bound from
     the inputs alone, and exceed the limit it names."""
     m = Model().replace(time_step=1e-9)
     n_steps, _ = _steps(m)
-    t0 = time.perf_counter()
     with pytest.raises(ParameterError, match=r"needs about ([\d.e+]+) GiB of memory, more "
                                              r"than the limit of ([\d.e+]+) GiB") as exc:
         simulate(m, cache=False)
-    assert time.perf_counter() - t0 < 1.0
     need, limit = (float(v) for v in re.search(r"about ([\d.e+]+) GiB.*limit of ([\d.e+]+) GiB",
                                                str(exc.value)).groups())
     assert need * 2 ** 30 >= 5 * 8 * n_steps and need > limit
@@ -94,17 +91,15 @@ def test_oversized_memory_is_refused_at_once():
     assert "raise the limit" in msg and "--max-memory" in msg
 
 
-def test_oversized_time_is_refused_at_once():
+def test_oversized_time_is_refused_at_once(no_heavy_work):
     """dt = 0.1 us: 1.66e6 steps, each convolving 4e5 lags of the Green's functions.  The
     stated time must at least be that many multiply-adds at 1e10 per second (a bound no core
     beats, 66 s), and exceed the 120 s limit."""
     m = Model().replace(time_step=1e-7)
     n_steps, n_lags = _steps(m)
-    t0 = time.perf_counter()
     with pytest.raises(ParameterError, match=r"would take about ([\d.e+]+) s on one core, more "
                                              r"than the limit of 120 s") as exc:
         simulate(m, cache=False)
-    assert time.perf_counter() - t0 < 1.0
     stated = float(re.search(r"about ([\d.e+]+) s", str(exc.value)).group(1))
     assert stated >= n_steps * n_lags * 1e-10 and stated > 120
     assert "--max-time" in str(exc.value)

@@ -1,13 +1,13 @@
 """The fast solver: the paper's Figure 7 cases, sleeper passing, result layout, error handling."""
 
 import dataclasses
-import time
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from wheelrail import Flat, Model, Run, simulate, summary
+from conftest import refuse_heavy_work
+from wheelrail import Flat, Model, Run, simulate, simulate_direct, summary
 from wheelrail.contact.rules import static_approach
 from wheelrail.errors import NumericalInstabilityError, ParameterError
 from wheelrail.plan.checks import max_time_step
@@ -123,12 +123,21 @@ def test_summary_reports_the_papers_findings(fig7_results):
 
 
 # ---------------------------------------------------------------- errors
-def test_too_coarse_time_step_is_rejected_before_any_work():
+def test_the_heavy_work_probe_catches_a_run(no_heavy_work):
+    """The probe the "before any work" tests use does stop a valid run, with or without
+    the Green's-function cache, and of both solvers."""
+    with pytest.raises(no_heavy_work):
+        simulate(Model(), cache=False)
+    with pytest.raises(no_heavy_work):
+        simulate(Model())
+    with pytest.raises(no_heavy_work):
+        simulate_direct(Model())
+
+
+def test_too_coarse_time_step_is_rejected_before_any_work(no_heavy_work):
     m = Model().replace(time_step=2 * max_time_step(Model()))
-    t0 = time.perf_counter()
     with pytest.raises(ParameterError, match=r"Run.time_step = .* too coarse .*valid range"):
         simulate(m, cache=False)
-    assert time.perf_counter() - t0 < 0.5
 
 
 def test_divergence_is_reported_not_returned_as_nan():
@@ -159,14 +168,14 @@ def test_greens_for_another_model_are_rejected():
         simulate(m.replace(n_positions=64), greens=g)
 
 
-def test_new_flat_too_long_for_the_window_is_rejected_before_any_work():
+def test_new_flat_too_long_for_the_window_is_rejected_before_any_work(monkeypatch):
     # a 3 mm new flat has its corners 36.6 mm from its centre on the reduced wheel; a window
     # the user chose (not the default, which is sized automatically) is checked
     m = Model().replace(kind="new", depth=3e-3, half_window=0.030)
-    t0 = time.perf_counter()
-    with pytest.raises(ParameterError, match=r"half_window = 0.03 m .*new flat 3 mm.*36.6 mm"):
-        simulate(m, cache=False)
-    assert time.perf_counter() - t0 < 0.5
+    with monkeypatch.context() as mp:
+        refuse_heavy_work(mp)
+        with pytest.raises(ParameterError, match=r"half_window = 0.03 m .*new flat 3 mm.*36.6 mm"):
+            simulate(m, cache=False)
     # with the window it suggests the run goes through, and (paper Fig. 9) the deeper new
     # flat gives the higher force
     wide = m.replace(half_window=0.047, speed=100 / 3.6)

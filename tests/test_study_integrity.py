@@ -110,9 +110,8 @@ def resume(out, monkeypatch, **kw):
 # ------------------------------------------------------------------------------ 1. limits
 def test_huge_grid_refused_before_any_array():
     """10^8 impact positions (or speeds) are refused from their count alone: no tuple of
-    10^8 floats (2.4 GB) is built, the peak memory stays under 1 MB and it takes no time."""
+    10^8 floats (2.4 GB) is built and the peak memory stays under 1 MB."""
     tracemalloc.start()
-    t0 = time.perf_counter()
     try:
         with pytest.raises(ParameterError) as info:
             studies.sweep(coarse_model(), speeds=[10.0], positions=100_000_000, progress=False)
@@ -122,7 +121,6 @@ def test_huge_grid_refused_before_any_array():
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert time.perf_counter() - t0 < 2.0
     assert peak < 2 ** 20
     msg = str(info.value)
     assert "100,000,000 runs" in msg and "100,000,000 positions" in msg
@@ -204,10 +202,8 @@ def test_workers_capped_at_the_cores(reference, monkeypatch):
 def test_bad_scheduler_address_is_one_line_before_work(monkeypatch, address, words):
     monkeypatch.setattr(sweep_mod, "moving_greens", boom)
     monkeypatch.setattr(backends, "connect", boom)
-    t0 = time.perf_counter()
     with pytest.raises(ParameterError) as info:
         studies.sweep(coarse_model(), **dict(STUDY, scheduler=address))
-    assert time.perf_counter() - t0 < 2.0
     msg = str(info.value)
     assert words in msg and "tcp://HOST:PORT" in msg and "\n" not in msg, msg
 

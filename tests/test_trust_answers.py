@@ -261,20 +261,15 @@ def test_a_result_without_roughness_has_no_roughness_variables():
     assert not {"roughness", "rail_roughness", "wheel_roughness"} & set(ds.data_vars)
 
 
-def test_rail_roughness_of_500k_points_takes_seconds_and_is_the_exact_sum():
-    """ISO 3095 over 100 m (35 000 cosines): 500 000 points by FFT (twenty minutes by direct
-    summation before: 25 s per 10 000 points) agree with the direct sum of the cosines."""
-    import time
-
+def test_rail_roughness_of_500k_points_is_the_exact_sum():
+    """ISO 3095 over 100 m (35 000 cosines): 500 000 points by FFT agree with the direct sum
+    of the cosines (its time, against the direct sum's, is ``benchmarks/bench_roughness.py``)."""
     from wheelrail.model.irregularities import Irregularities, SpectrumRoughness, rail_roughness
 
     src = SpectrumRoughness(name="iso3095", seed=7)
     irr = Irregularities(rail_roughness=[src])
     X = np.linspace(-30.0, 170.0, 500_000)            # over more than one period of 100 m
-    t0 = time.perf_counter()
     r = rail_roughness(irr, X)
-    seconds = time.perf_counter() - t0
-    assert seconds < 30.0, seconds
     real = src.realisation()
     pick = np.random.default_rng(0).choice(X.size, 400, replace=False)
     direct = np.cos(2 * np.pi * np.outer(X[pick], real.wavenumber) + real.phase) @ real.amplitude

@@ -10,7 +10,6 @@ test_direct.py's agreement.
 """
 
 import re
-import time
 
 import numpy as np
 import pytest
@@ -26,7 +25,7 @@ from wheelrail.solvers.verification import verify
 
 from test_direct import PEAK_TOL_PCT, RMS_TOL_PCT
 
-ISSUE_ARGS = ["verify", "--flat", "none", "--speed", "138", "--start", "static",
+LIGHT_ARGS = ["verify", "--flat", "none", "--speed", "138", "--start", "static",
               "--set", "track.pad_damping=5e3"]
 
 
@@ -54,16 +53,14 @@ def test_more_damping_decays_the_waves_faster():
     assert np.all(light < paper)
 
 
-def test_issue_case_is_refused_before_work_with_the_bays_needed(capsys):
-    t0 = time.perf_counter()
-    code = main(ISSUE_ARGS)
+def test_light_pad_damping_is_refused_before_work_with_the_bays_needed(capsys, no_heavy_work):
+    code = main(LIGHT_ARGS)                       # refused before the Green's functions
     err = capsys.readouterr().err.strip()
     assert code == 2, err
     assert len(err.splitlines()) == 1 and "Traceback" not in err, err
     assert "Track.n_bays = 70 is too few" in err, err
     need = int(re.search(r"use at least (\d+) bays", err).group(1))
     assert 70 < need <= 1000
-    assert time.perf_counter() - t0 < 5           # refused before the Green's functions
 
 
 def test_suggested_bays_bring_fast_and_direct_into_agreement(monkeypatch):
@@ -95,11 +92,12 @@ def test_paper_track_and_its_variants_pass(over, kmh):
         assert got < ends.MAX_END_RETURN / 3
 
 
-def test_check_is_cheap():
+def test_check_needs_no_finite_element_solve(no_heavy_work):
+    """The check reads the waves of one bay (an eigenproblem of its 4 x 4 end stiffness per
+    frequency): no factorisation of the track and no table.  Its cost is in
+    ``benchmarks/bench_checks.py``."""
     ends._end_waves.cache_clear()
-    t0 = time.perf_counter()
     ends.check_ends(Model().track, 138 / 3.6, 0.04)
-    assert time.perf_counter() - t0 < 0.05
 
 
 def test_waves_that_return_after_the_greens_functions_do_not_count():
