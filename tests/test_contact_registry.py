@@ -93,3 +93,28 @@ def test_declarations_match_the_models():
         generic = ContactLaw.static_approach(law, ct, R, P)
         assert generic == pytest.approx(d, rel=1e-9)
     assert reference_law().result_variables == ("contact_area", "peak_pressure")
+
+
+def test_the_plan_asks_the_model_for_its_steady_start_and_track_loads(monkeypatch):
+    """A contact model that declares no steady start runs from static equilibrium (with the
+    reason in the plan), one that declares no track loads refuses them before any work; the
+    four models of today declare both."""
+
+    from wheelrail import Model
+    from wheelrail.plan.runplan import plan_run
+    from wheelrail.plan.track_loads import track_load_spec
+    from wheelrail.model.run import Start
+
+    model = Model().replace(kind="rounded")
+    assert all(law.steady_start and law.track_loads for law in CONTACT_LAWS.values())
+    assert plan_run(model).start is Start.STEADY
+    track_load_spec(True, model)
+
+    law = CONTACT_LAWS[ContactModel.WINKLER]
+    limited = type("LimitedWinkler", (type(law),), {"steady_start": False, "track_loads": False})
+    monkeypatch.setitem(CONTACT_LAWS, ContactModel.WINKLER, limited())
+    plan = plan_run(model)
+    assert plan.start is Start.STATIC
+    assert "winkler contact model has no periodic steady state" in plan.note
+    with pytest.raises(ParameterError, match="track loads: the winkler contact model gives none"):
+        track_load_spec(True, model)

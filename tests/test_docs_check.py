@@ -105,7 +105,7 @@ def test_the_api_reference_lists_every_public_name():
     public = set(wheelrail.__all__) - {"__version__"}
     assert public <= listed, sorted(public - listed)
     assert listed <= public | {"irregularities", "track_loads", "spectra", "studies", "results",
-                               "plotting", "figures", "html"}, sorted(listed - public)
+                               "plotting", "figures", "html", "extending"}, sorted(listed - public)
     assert "__version__" in text
     for name in re.findall(r"^   ([a-z_]+)$", text, re.M):             # the module pages
         if name not in public:

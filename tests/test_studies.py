@@ -368,21 +368,27 @@ def test_sidecar_with_wrong_header_or_cut_line(reference, tmp_path, monkeypatch)
 
 def test_parallel_study_interrupted_resumes(reference, tmp_path, monkeypatch):
     """Ctrl-C during a 2-worker study (raised from the progress callback) keeps every batch
-    that finished; the resumed study computes only the rest and equals the reference."""
-    out = tmp_path / "study.nc"
+    that finished; the resumed study computes only the rest and equals the reference.
+
+    The interrupt comes at the first finished batch; on a loaded machine the workers may have
+    finished every batch by the time the study handles it (all are then kept), so the study
+    is tried up to three times until the interrupt leaves runs to resume."""
     m = coarse_model()
-    kw = dict(speeds=SPEEDS, positions=N_POS, flats=FLATS, out=out)
     n = reference.attrs["n_runs"]
-    seen = []
 
     def stop(done, total):
-        seen.append(done)
         raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt):
-        studies.sweep(m, workers=2, progress=stop, **kw)
-    _, _, recorded = sidecar_records(out)
-    assert 1 <= len(recorded) < n and len(set(recorded)) == len(recorded)
+    for attempt in range(3):
+        out = tmp_path / f"study-{attempt}.nc"
+        kw = dict(speeds=SPEEDS, positions=N_POS, flats=FLATS, out=out)
+        with pytest.raises(KeyboardInterrupt):
+            studies.sweep(m, workers=2, progress=stop, **kw)
+        _, _, recorded = sidecar_records(out)
+        assert 1 <= len(recorded) <= n and len(set(recorded)) == len(recorded)
+        if len(recorded) < n:
+            break
+    assert len(recorded) < n, "the workers finished every run before each of 3 interrupts"
     count = Counter()
     monkeypatch.setattr(backends, "run_one", count)
     ds = studies.sweep(m, workers=1, progress=False, **kw)

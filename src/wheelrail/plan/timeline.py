@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from ..contact.registry import contact_law
 from ..model.parameters import Model, Start
 
 __all__ = ["uses_steady_start", "steps_per_bay", "run_time_step", "grid_time_step",
@@ -28,8 +29,9 @@ def uses_steady_start(model: Model) -> tuple[bool, str]:
 
     ``Run.start = "steady"`` asks for it; a model with any combined roughness (rail or wheel
     roughness, joints, defects, out-of-roundness) has no steady state periodic over a bay
-    and starts from static equilibrium instead.  Further flats are no obstacle: the run
-    starts before the first of them enters the contact window.
+    and starts from static equilibrium instead, as does a contact model that declares no
+    steady start (:attr:`~wheelrail.contact.base.ContactLaw.steady_start`).  Further flats
+    are no obstacle: the run starts before the first of them enters the contact window.
 
     Parameters
     ----------
@@ -48,6 +50,10 @@ def uses_steady_start(model: Model) -> tuple[bool, str]:
                        "out-of-roundness) is not periodic over a sleeper bay, so it has no "
                        "periodic steady state: the run starts from static equilibrium "
                        "run_in before the impact position")
+    law = contact_law(model.contact)
+    if not law.steady_start:
+        return False, (f"the {law.name} contact model has no periodic steady state: the run "
+                       "starts from static equilibrium run_in before the impact position")
     return True, ""
 
 

@@ -7,6 +7,7 @@ The loads themselves (point tables, convolution, static loads) are computed by
 
 from __future__ import annotations
 
+from ..contact.registry import contact_law
 from ..errors import ParameterError
 from ..model.parameters import Model
 from ..track.loads import TrackLoads, points_memory
@@ -35,6 +36,11 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
     plan : RunPlan, optional
         The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
+    law = contact_law(model.contact)
+    if not law.track_loads:
+        raise ParameterError(f"track loads: the {law.name} contact model gives none; choose "
+                             "another Contact.model or run without track loads",
+                             field="Contact.model")
     tr = model.track
     E = tr.elements_per_bay
     n = model.run.n_positions

@@ -9,9 +9,8 @@ The wheel: a one-wheel result holds the per-wheel variables (:data:`PER_WHEEL_VA
 over ``time`` with the scalar coordinates ``wheel`` (1, counted from 1) and ``wheel_offset``
 (0 m along the rail from the first wheel, negative behind it): the squeezed form of the
 layout over ``(time, wheel)`` of several wheels (and of the kernels' outputs), which
-``ds.expand_dims("wheel", axis=-1)`` gives (``wheel_offset`` stays a scalar there) and
-``ds.sel(wheel=1)`` reads.  Spring forces are the first wheel's, track loads the vehicle's.
-"""
+``ds.expand_dims("wheel", axis=-1)`` gives (``wheel_offset`` stays scalar), ``ds.sel(wheel=1)``
+reads.  Spring forces are the first wheel's, track loads the vehicle's."""
 
 from __future__ import annotations
 
@@ -21,10 +20,10 @@ import math
 import numpy as np
 import xarray as xr
 
-from ..model.units import KMH_PER_M_S
 from .._version import __version__
 from ..contact.rules import reach_note
 from ..model.html import figures_table, format_value
+from ..model.units import KMH_PER_M_S
 
 __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load_extrema",
            "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
