@@ -17,7 +17,6 @@ Where a run starts, its time step and the positions it covers come from its plan
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +32,7 @@ from ..core.records import (DirectState, FETrack, GreensTrack, HistoryRecord,
                            StateSpaceWheel)
 from ..core.roughness import sample_roughness
 from ..errors import NumericalInstabilityError, ParameterError
+from ..memo import PerObjectCache
 from ..model.flats import FlatGeometry, angle_scale, flat_geometry
 from ..track.greens import MovingGreens
 from ..model.irregularities import roughness_table
@@ -317,7 +317,8 @@ def _shared(model: Model, plan: RunPlan, roughness, spring_forces: bool, x=None,
                 x=x, geometry=geom)
 
 
-_TRACK_WHEEL_MEMO: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+#: per table of Green's functions, the track and wheel records of its last 8 wheels
+_TRACK_WHEEL = PerObjectCache(8)
 
 
 def fast_track_wheel(model: Model, greens: MovingGreens):
@@ -336,7 +337,7 @@ def fast_track_wheel(model: Model, greens: MovingGreens):
     -------
     GreensTrack, StateSpaceWheel
     """
-    per_table = _TRACK_WHEEL_MEMO.setdefault(greens, {})
+    per_table = _TRACK_WHEEL.of(greens)
     key = (model.wheel, float(greens.dt))
     if key in per_table:
         return per_table[key]
@@ -349,10 +350,7 @@ def fast_track_wheel(model: Model, greens: MovingGreens):
     Phi, G0, G1, C = wheel_mod.discretise(model.wheel, greens.dt)
     wheel = StateSpaceWheel(Phi=np.ascontiguousarray(Phi), G0=np.ascontiguousarray(G0),
                             G1=np.ascontiguousarray(G1), C=np.ascontiguousarray(C, dtype=float))
-    if len(per_table) >= 8:
-        per_table.pop(next(iter(per_table)))
-    per_table[key] = (track, wheel)
-    return track, wheel
+    return per_table.put(key, (track, wheel))
 
 
 def check_greens(model: Model, greens: MovingGreens, plan: RunPlan | None = None) -> None:

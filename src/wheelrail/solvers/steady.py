@@ -45,7 +45,6 @@ import hashlib
 import json
 import math
 import time
-import weakref
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -59,6 +58,7 @@ from ..core.jit import ensure_compiled
 from ..core.records import HistoryRecord
 from ..core.stepping import periodic_wheel, reference_rail, run_fast
 from ..errors import NumericalInstabilityError
+from ..memo import PerObjectCache
 from ..model.flats import Flat, FlatKind
 from ..track.greens import MovingGreens
 from ..track.storage import cache_dir, load_checked, save_checked
@@ -204,7 +204,16 @@ def _table_checksum(greens: MovingGreens) -> str:
     return h.hexdigest()
 
 
-_CHECKSUMS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+#: the checksum of each live table of Green's functions
+_CHECKSUMS = PerObjectCache(1)
+
+
+def _checksum(greens: MovingGreens) -> str:
+    """:func:`_table_checksum` of ``greens``, computed once per table."""
+    held = _CHECKSUMS.of(greens)
+    if "sha256" not in held:
+        held.put("sha256", _table_checksum(greens))
+    return held["sha256"]
 
 
 def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOLERANCE, *,
@@ -222,10 +231,7 @@ def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOL
         Its plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     plan = plan_run(model) if plan is None else plan
-    cs = _CHECKSUMS.get(greens)
-    if cs is None:
-        cs = _CHECKSUMS[greens] = _table_checksum(greens)
-    return dict(schema=STEADY_SCHEMA, greens=greens.key, greens_checksum=cs,
+    return dict(schema=STEADY_SCHEMA, greens=greens.key, greens_checksum=_checksum(greens),
                 wheel=asdict(model.wheel), contact=asdict(model.contact),
                 steps_per_bay=plan.steps_per_bay, tolerance=float(tolerance),
                 preload=float(model.wheel.preload))
@@ -488,8 +494,8 @@ def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float,
                        st.contact_area, st.peak_pressure)
 
 
-_MEMO: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-_MEMO_PER_TABLE = 8
+#: per table of Green's functions, the steady states of its last 8 keys
+_MEMO = PerObjectCache(8)
 
 
 def remember(greens: MovingGreens, steady: SteadyState) -> None:
@@ -504,15 +510,9 @@ def remember(greens: MovingGreens, steady: SteadyState) -> None:
     """
     if steady.key.get("greens") != greens.key:
         return
-    cs = _CHECKSUMS.get(greens)
-    if cs is None:
-        cs = _CHECKSUMS[greens] = _table_checksum(greens)
-    if steady.key.get("greens_checksum") != cs:
+    if steady.key.get("greens_checksum") != _checksum(greens):
         return
-    per_table = _MEMO.setdefault(greens, {})
-    if len(per_table) >= _MEMO_PER_TABLE:
-        per_table.pop(next(iter(per_table)))
-    per_table[json.dumps(steady.key, sort_keys=True)] = steady
+    _MEMO.of(greens).put(json.dumps(steady.key, sort_keys=True), steady)
 
 
 def steady_state(model: Model, greens: MovingGreens, cache=True, *,
@@ -538,7 +538,7 @@ def steady_state(model: Model, greens: MovingGreens, cache=True, *,
         plan = plan_run(rm)
     key = steady_key(rm, greens, plan=plan)
     text = json.dumps(key, sort_keys=True)
-    per_table = _MEMO.setdefault(greens, {})
+    per_table = _MEMO.of(greens)
     st = per_table.get(text)
     if st is not None:
         return st
@@ -554,7 +554,4 @@ def steady_state(model: Model, greens: MovingGreens, cache=True, *,
                 write_steady(st, path)
             except OSError:
                 pass
-    if len(per_table) >= _MEMO_PER_TABLE:
-        per_table.pop(next(iter(per_table)))
-    per_table[text] = st
-    return st
+    return per_table.put(text, st)
