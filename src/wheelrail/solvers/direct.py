@@ -39,14 +39,14 @@ import time
 import numpy as np
 
 from ..assembly.assemble import compile_note
-from ..plan.checks import check_model, sized_window, raise_for_status
+from ..plan.checks import raise_for_status
+from ..plan.entry import plan_checked
 from ..plan.resources import Limits
 from ..core.direct import run_direct
 from ..core.jit import ensure_compiled
 from ..errors import NumericalInstabilityError
 from ..model.parameters import Model
 from ..results.dataset import add_track_loads, make_dataset
-from ..plan.track_loads import track_load_spec
 from ..track.loads import direct_readout, split_direct, static_loads
 from .start import DIRECT_SETTLE_TIME, start_for
 
@@ -111,14 +111,9 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     NumericalInstabilityError
         The contact force diverged.
     """
-    if model is None:
-        model = Model()
-    elif not isinstance(model, Model):
-        raise TypeError(f"simulate_direct() takes a wheelrail.Model, got {type(model).__name__}")
-    model = sized_window(model)
-    plan = check_model(model, limits, solver="direct", spring_forces=spring_forces,
-                       roughness=roughness)
-    spec = track_load_spec(track_loads, model, solver="direct", plan=plan)
+    model, plan, spec = plan_checked(model, "direct", limits=limits,
+                                     spring_forces=spring_forces, roughness=roughness,
+                                     track_loads=track_loads)
     readout = None if spec is None else direct_readout(model, spec)
     start = start_for(plan)
     t0 = time.perf_counter()

@@ -14,7 +14,8 @@ import time
 from dataclasses import dataclass
 
 from ..assembly.assemble import Assembly, compile_note
-from ..plan.checks import check_model, sized_window, raise_for_status
+from ..plan.checks import check_model, raise_for_status
+from ..plan.entry import plan_checked
 from ..plan.resources import Limits
 from ..errors import ParameterError
 from ..plan.runplan import RunPlan, plan_run
@@ -23,7 +24,6 @@ from ..core.stepping import run_fast
 from ..track.greens import MovingGreens, moving_greens
 from ..model.parameters import Model
 from ..results.dataset import add_track_loads, make_dataset
-from ..plan.track_loads import track_load_spec
 from ..track.loads import fast_track_loads, static_loads
 from ..track.point_tables import prepare_tables, table_kinds
 from .start import StartStrategy, start_for
@@ -139,14 +139,8 @@ def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=T
     NumericalInstabilityError
         The time stepping diverged.
     """
-    if model is None:
-        model = Model()
-    elif not isinstance(model, Model):
-        raise TypeError(f"simulate() takes a wheelrail.Model, got {type(model).__name__}")
-    model = sized_window(model)
-    plan = check_model(model, limits, solver="fast", spring_forces=spring_forces,
-                       roughness=roughness)
-    spec = track_load_spec(track_loads, model, limits=limits, plan=plan)
+    model, plan, spec = plan_checked(model, "fast", limits=limits, spring_forces=spring_forces,
+                                     roughness=roughness, track_loads=track_loads)
     if spec is not None:
         kinds = table_kinds(spec.resolve(model)[1], model.track.sleeper_spacing)
     t0 = time.perf_counter()
