@@ -182,3 +182,17 @@ def test_new_flat_too_long_for_the_window_is_rejected_before_any_work(monkeypatc
     deep = summary(simulate(wide))["max_force_kN"]
     shallow = summary(simulate(wide.replace(depth=0.9e-3)))["max_force_kN"]
     assert deep > shallow > 117.7
+
+
+def test_warnings_point_at_the_callers_line():
+    """A warning raised deep in the package (the half-space's window widened for a new
+    flat, a value outside its plausibility band) names the line that called the library,
+    not a line of the library: here, this file."""
+    from wheelrail.errors import ImplausibleValueWarning, WheelrailWarning
+
+    with pytest.warns(WheelrailWarning, match="contact window widened") as rec:
+        simulate(Model().replace(kind="new", depth=0.9e-3, speed=150 / 3.6, model="halfspace"))
+    assert {w.filename for w in rec if "widened" in str(w.message)} == {__file__}
+    with pytest.warns(ImplausibleValueWarning, match="Wheel.preload") as rec:
+        simulate(Model().replace(preload=1e6, speed=150 / 3.6))
+    assert {w.filename for w in rec if "Wheel.preload" in str(w.message)} == {__file__}

@@ -1,7 +1,27 @@
-"""Exceptions raised by wheelrail."""
+"""Exceptions raised by wheelrail, its warnings, and where a warning points."""
+
+import os
+import sys
 
 __all__ = ["WheelrailError", "ParameterError", "NumericalInstabilityError", "ConfigError", "StudyError",
-           "WheelrailWarning", "ImplausibleValueWarning"]
+           "WheelrailWarning", "ImplausibleValueWarning", "user_stacklevel"]
+
+#: the package's folder: frames in it are the library's, not the user's
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def user_stacklevel() -> int:
+    """The ``stacklevel`` for :func:`warnings.warn` that names the first caller outside
+    wheelrail, however deep in the package the warning is raised: a user sees the line of
+    their script (``simulate(model)``), not a line of the library.
+
+    Called in the argument list of the ``warnings.warn`` call:
+    ``warnings.warn(text, WheelrailWarning, stacklevel=user_stacklevel())``.
+    """
+    frame, level = sys._getframe(1), 1           # the function that warns: stacklevel 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE_DIR):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 class WheelrailError(Exception):

@@ -10,7 +10,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 
-from ..errors import WheelrailWarning
+from ..errors import WheelrailWarning, user_stacklevel
 from .validation import param, validate
 
 __all__ = ["Wheel"]
@@ -77,4 +77,4 @@ class Wheel:
                 f"Wheel.contact_mass = {self.contact_mass:g} kg is larger than the wheel mass "
                 f"Wheel.mass = {self.mass:g} kg: m_W is the small mass below the wheel "
                 f"stiffness (the paper's 3 kg against 592.5 kg); check the two values",
-                WheelrailWarning, stacklevel=3)
+                WheelrailWarning, stacklevel=user_stacklevel())

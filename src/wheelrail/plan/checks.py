@@ -21,7 +21,7 @@ from ..contact.rules import (WINDOW_CLEARANCE, WINDOW_MARGIN, auto_window, hertz
                       suggested_half_window, window_needed)
 from ..core.stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_UNSTABLE
 from .coverage import warn_irregularities_outside
-from ..errors import ImplausibleValueWarning, NumericalInstabilityError, ParameterError
+from ..errors import ImplausibleValueWarning, NumericalInstabilityError, ParameterError, user_stacklevel
 from ..model.flats import FlatKind
 from ..track.ends import END_MARGIN_BAYS, check_ends, check_reach
 from ..model.parameters import Model
@@ -72,7 +72,7 @@ def sized_window(model: Model, depths=()) -> Model:
 
     wider, note = auto_window(model, depths)
     if note:
-        warnings.warn(f"{note}; Contact.half_window sets it", WheelrailWarning, stacklevel=3)
+        warnings.warn(f"{note}; Contact.half_window sets it", WheelrailWarning, stacklevel=user_stacklevel())
     return wider
 
 
@@ -299,7 +299,7 @@ def check_plausible(model: Model) -> None:
     model : Model
     """
     for w in plausibility(model):
-        warnings.warn(w, stacklevel=3)
+        warnings.warn(w, stacklevel=user_stacklevel())
 
 
 def roughness_half_window(values, dx: float, reduced_radius: float, approach: float,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 
-from ..errors import ParameterError, WheelrailWarning
+from ..errors import ParameterError, WheelrailWarning, user_stacklevel
 from ..model.parameters import Model
 from .runplan import RunPlan, plan_run
 
@@ -193,4 +193,4 @@ def warn_irregularities_outside(model: Model, plan: RunPlan | None = None) -> No
                  + [f"{it.name} ({it.where()}) lies after the run's end" for it in after])
         warnings.warn(f"{'; '.join(parts)}: {_stretch_text(model, plan)}, so "
                       f"{'they have' if len(parts) > 1 else 'it has'} no effect on the result",
-                      WheelrailWarning, stacklevel=4)
+                      WheelrailWarning, stacklevel=user_stacklevel())

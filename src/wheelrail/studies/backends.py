@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from ..memo import BoundedCache
-from ..errors import ParameterError, StudyError, WheelrailError, WheelrailWarning
+from ..errors import ParameterError, StudyError, WheelrailError, WheelrailWarning, user_stacklevel
 from ..plan.runplan import plan_run
 from ..track.greens import MovingGreens, read_npz, write_npz
 from ..model.parameters import Model
@@ -152,7 +152,7 @@ class Backend:
             warnings.warn(f"sweep runs serially: {script} calls it outside `if "
                           f"__name__ == \"__main__\":`, and each worker process would "
                           f"run the script again; put the call under that guard to "
-                          f"use {n} workers", WheelrailWarning, stacklevel=4)
+                          f"use {n} workers", WheelrailWarning, stacklevel=user_stacklevel())
             n = 1
         self.kind = Execution.SERIAL if n <= 1 else Execution.PROCESSES
         if self.kind is Execution.PROCESSES:
@@ -200,7 +200,7 @@ def _n_workers(workers) -> int:
         return cores
     if workers > cores:
         warnings.warn(f"workers = {workers} is more than the {cores} CPU core(s) this process "
-                      f"may run on; using {cores} worker(s)", WheelrailWarning, stacklevel=4)
+                      f"may run on; using {cores} worker(s)", WheelrailWarning, stacklevel=user_stacklevel())
         return cores
     return int(workers)
 

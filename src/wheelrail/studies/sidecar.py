@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import WheelrailWarning
+from ..errors import WheelrailWarning, user_stacklevel
 from .grid import STUDY_SCHEMA, StudyGrid
 from .records import RESULT_VARIABLES, canonical_json, check_results, result_names
 
@@ -401,7 +401,7 @@ def remove_other_sidecars(out: Path, key: str) -> None:
             continue
         warnings.warn(f"removed {p.name}, the sidecar of an unfinished study with other "
                       f"arguments ({n} finished run(s)) that also wrote to {out}: it now holds "
-                      f"this study", WheelrailWarning, stacklevel=4)
+                      f"this study", WheelrailWarning, stacklevel=user_stacklevel())
 
 
 def open_sidecar(side: Path, key: str, grid: StudyGrid, limit):
@@ -454,5 +454,5 @@ def open_sidecar(side: Path, key: str, grid: StudyGrid, limit):
     kept = f"; the file as it was is kept as {aside}" if aside is not None else ""
     warnings.warn(f"the sidecar {side}: {' and '.join(what)}; resuming the {len(done)} "
                   f"records verified as this study's, the other runs are computed again{kept}",
-                  WheelrailWarning, stacklevel=4)
+                  WheelrailWarning, stacklevel=user_stacklevel())
     return done, sidecar

@@ -34,7 +34,7 @@ import xarray as xr
 
 from ..model.units import KMH_PER_M_S
 from .._version import __version__
-from ..errors import ParameterError, WheelrailWarning
+from ..errors import ParameterError, WheelrailWarning, user_stacklevel
 from ..model.flats import FlatKind
 from ..model.parameters import Model
 from ..results.dataset import netcdf_encoding, wheel_coords
@@ -489,7 +489,7 @@ class Store:
                 return finished.ds
             if finished.status == "damaged":
                 warnings.warn(f"{self.out} holds this study, but {finished.why}: it is computed "
-                              f"again and replaced", WheelrailWarning, stacklevel=3)
+                              f"again and replaced", WheelrailWarning, stacklevel=user_stacklevel())
             _remove_stale_tmp(self.out, self.alive)
             self.done, self.sidecar = open_sidecar(sidecar_path(self.out, study.key), study.key,
                                                    study.grid, study.force_limit)

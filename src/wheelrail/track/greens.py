@@ -49,7 +49,7 @@ import scipy.linalg
 import scipy.sparse
 
 from ..core.newmark import newmark_step
-from ..errors import NumericalInstabilityError, ParameterError, WheelrailWarning
+from ..errors import NumericalInstabilityError, ParameterError, WheelrailWarning, user_stacklevel
 from ..model.track import Track
 from .ends import check_reach
 from .fe import TrackModel
@@ -584,6 +584,6 @@ def moving_greens(track: Track, speeds, dt: float, duration: float, n_positions:
                         f"({exc.strerror or exc}): the tables are computed again every time; "
                         f"make it writable, set WHEELRAIL_CACHE to a writable folder, or turn "
                         f"the cache off (cache=False, --no-cache)", WheelrailWarning,
-                        stacklevel=2)
+                        stacklevel=user_stacklevel())
                     folder = None
     return [out[i] for i in range(len(speeds))]
