@@ -246,7 +246,7 @@ def periodic_wheel(wheel, u, x_start, out_hist):
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rail_step(Fa, Fb, row, seg_id, seg_lo, Wrev, Fa_n, Fb_n, row_n, alpha_n, seg_id_n,
                seg_lo_n, Wrev_n, W_near, interior, element_length, kk, x):
     """The rail under the contact at history step ``kk`` (wheel centre at ``x`` [m]).
