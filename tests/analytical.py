@@ -190,7 +190,7 @@ def pinned_pinned_euler_bernoulli(EI, rhoA, L, rhoI=0.0):
     return float(np.sqrt(EI * k ** 4 / (rhoA + rhoI * k ** 2)) / (2 * np.pi))
 
 
-def moving_load_deflection(EI, kGA, rhoA, rhoI, k, c, v):
+def moving_load_deflection(EI, kGA, rhoA, rhoI, k, c, v, xi=0.0):
     """Steady deflection [m/N] under a unit constant load moving at v [m/s] on an infinite
     Rayleigh-Timoshenko beam on a damped Winkler foundation (k [N/m2], c [N s/m2]).
 
@@ -204,6 +204,9 @@ def moving_load_deflection(EI, kGA, rhoA, rhoI, k, c, v):
     Euler-Bernoulli limit kGA -> inf, rhoI = 0).  Below the critical speed, with c > 0, no root
     of Q is real, and w(0) = (1/2 pi) int W dkappa = i sum over the roots kappa_j in the upper
     half plane of D(kappa_j) / Q'(kappa_j) (two of them; D/Q ~ kappa^-2: the arc vanishes).
+    At a distance ``xi`` [m] ahead of the load (negative: behind), w(xi) = (1/2 pi) int W
+    e^(i kappa xi) dkappa: the residues of the upper half plane for xi >= 0 and minus those of
+    the lower one for xi < 0, each with its factor e^(i kappa_j xi), which decays there.
     """
     a = EI - rhoI * v ** 2
     D = np.array([a, 0.0, kGA], dtype=complex)
@@ -213,5 +216,7 @@ def moving_load_deflection(EI, kGA, rhoA, rhoI, k, c, v):
     up = roots[roots.imag > 0]
     if len(up) != 2:
         raise ValueError("a root of the characteristic equation is real: at or above a critical speed")
-    w = 1j * np.sum(np.polyval(D, up) / np.polyval(np.polyder(Q), up))
+    half, sign = (up, 1.0) if xi >= 0 else (roots[roots.imag < 0], -1.0)
+    w = sign * 1j * np.sum(np.polyval(D, half) / np.polyval(np.polyder(Q), half)
+                           * np.exp(1j * half * xi))
     return float(w.real)

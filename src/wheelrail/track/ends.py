@@ -186,12 +186,14 @@ def check_ends(track: Track, speed: float, duration: float) -> None:
         f"shorter Green's functions (Run.greens_duration)")
 
 
-def check_reach(track: Track, speed: float, duration: float) -> None:
-    """Raise ParameterError if the moving load leaves the track model within ``duration``.
+def check_reach(track: Track, speed: float, duration: float, offset: float = 0.0) -> None:
+    """Raise ParameterError if the observed point leaves the track model within ``duration``.
 
     The excitation starts in the middle bay (index n_bays // 2, from the model coordinate
-    (n_bays // 2) L) and moves v T during the Green's function; it must stay END_MARGIN_BAYS bays from
-    the model's end: (n_bays // 2 + 1) L + v T <= (n_bays - END_MARGIN_BAYS) L.
+    (n_bays // 2) L) and the point observed moves |d| + v T from it during the Green's
+    function (d: the largest offset from the load, :mod:`wheelrail.track.coupling`); it must
+    stay END_MARGIN_BAYS bays from the model's end: (n_bays // 2 + 1) L + |d| + v T <=
+    (n_bays - END_MARGIN_BAYS) L.
 
     Parameters
     ----------
@@ -199,14 +201,20 @@ def check_reach(track: Track, speed: float, duration: float) -> None:
     speed : float, m/s
     duration : float, s
         Length of the Green's functions.
+    offset : float, m
+        The largest offset |d| of an observed point from the load (0: the load point).
     """
     L, n = track.sleeper_spacing, track.n_bays
-    if (n // 2 + 1) * L + speed * duration > (n - END_MARGIN_BAYS) * L:
+    offset = abs(float(offset))
+    if (n // 2 + 1) * L + speed * duration + offset > (n - END_MARGIN_BAYS) * L:
+        travel = (f"the moving load travels speed * greens_duration = {speed * duration:.3g} m"
+                  if offset == 0.0 else
+                  f"the point observed {offset:.3g} m from the moving load reaches "
+                  f"{offset:.3g} + speed * greens_duration = {offset + speed * duration:.3g} m")
         raise ParameterError(
-            f"Track.n_bays = {n!r} is too few for the Green's functions: the moving load "
-            f"travels speed * greens_duration = {speed * duration:.3g} m from the middle bay, "
+            f"Track.n_bays = {n!r} is too few for the Green's functions: {travel} from the middle bay, "
             f"but only {(n - END_MARGIN_BAYS - n // 2 - 1) * L:.3g} m of track lie beyond it "
             f"({END_MARGIN_BAYS} bays are "
-            f"kept free at the end); use at least {_bays_needed(track, speed, duration)} bays "
+            f"kept free at the end); use at least {_bays_needed(track, speed + offset / duration, duration)} bays "
             f"(Track.n_bays) or shorter Green's functions (Run.greens_duration)")
 

@@ -296,8 +296,7 @@ def compute_tables(track: Track, speeds, dt: float, duration: float, n_positions
                              f"each in (0, dt = {dt!r}] s")
     offsets = _checked_offsets(offsets)
     # an offset d moves the observed point |d| further than the load travels
-    check_reach(track, float(np.max(speeds, initial=0.0)) + float(np.max(np.abs(offsets))) / duration,
-                duration)
+    check_reach(track, float(np.max(speeds, initial=0.0)), duration, float(np.max(np.abs(offsets))))
     tm = TrackModel(track)
     tab = _Tabulation(tm, speeds, sdts, dt, duration, n_positions, offsets, readout)
     csr, cK, cM = newmark_system(tm, dt)
