@@ -11,7 +11,7 @@ A cross term differs from the wheel's own term in what it must cover.  At the lo
 the response is there at once and has decayed after some tens of milliseconds; at an
 offset d it is the quasi-static deflection basin (formed within milliseconds where the
 rail is stiff, with the uplift of a neighbour beyond about 1.5 m on the paper's track) plus
-the waves that reach it, |d| / c_g later.  :func:`moving_load_compliance` reads a table as
+the waves that reach it, ``|d| / c_g`` later.  :func:`moving_load_compliance` reads a table as
 the solvers do, for a constant load moving over the bay (its time integral), and
 :func:`cut_time` gives the time after which the rest of a table changes that compliance by
 less than a tolerance, i.e. where a cross term may be cut.  ``docs/accuracy.md`` shows how

@@ -190,10 +190,10 @@ def check_reach(track: Track, speed: float, duration: float, offset: float = 0.0
     """Raise ParameterError if the observed point leaves the track model within ``duration``.
 
     The excitation starts in the middle bay (index n_bays // 2, from the model coordinate
-    (n_bays // 2) L) and the point observed moves |d| + v T from it during the Green's
+    (n_bays // 2) L) and the point observed moves ``|d| + v T`` from it during the Green's
     function (d: the largest offset from the load, :mod:`wheelrail.track.coupling`); it must
-    stay END_MARGIN_BAYS bays from the model's end: (n_bays // 2 + 1) L + |d| + v T <=
-    (n_bays - END_MARGIN_BAYS) L.
+    stay END_MARGIN_BAYS bays from the model's end: ``(n_bays // 2 + 1) L + |d| + v T <=
+    (n_bays - END_MARGIN_BAYS) L``.
 
     Parameters
     ----------
@@ -202,7 +202,7 @@ def check_reach(track: Track, speed: float, duration: float, offset: float = 0.0
     duration : float, s
         Length of the Green's functions.
     offset : float, m
-        The largest offset |d| of an observed point from the load (0: the load point).
+        The largest offset ``|d|`` of an observed point from the load (0: the load point).
     """
     L, n = track.sleeper_spacing, track.n_bays
     offset = abs(float(offset))
