@@ -150,3 +150,21 @@ def test_an_offset_beyond_the_track_is_refused_with_the_bays_it_needs(isolated_g
     check_reach(Track(n_bays=need), 150 / 3.6, 0.04, 20.0)
     with pytest.raises(ParameterError):
         check_reach(Track(n_bays=need - 1), 150 / 3.6, 0.04, 20.0)
+
+
+def test_a_neighbour_does_not_feel_this_step_s_force(isolated_greens_cache):
+    """Lag 0 and 1 of a cross term (the weights of the current force in the convolution) are
+    zero to round-off: 1.25 m away the response is 2.5e-14 of the load point's peak in the
+    first step, 2.5 m away 2e-27.  So the contact forces of several wheels are coupled through
+    their histories only, and each wheel's contact can be solved on its own in each step.
+    The response at an offset peaks about 0.6 ms (1.25 m) and 1.1 ms (2.5 m) after the
+    impulse."""
+    offs = [0.0, -2.5, 2.5, -1.25, 1.25]
+    mg = moving_greens(Track(), [150 / 3.6], 2e-5, 0.01, 16, cache=isolated_greens_cache,
+                       offsets=offs)[0]
+    own = np.abs(mg.g_near[0]).max()
+    for o, d in enumerate(offs[1:], start=1):
+        first = np.abs(mg.g_near[o][:, :2]).max() / own
+        assert first < (1e-20 if abs(d) == 2.5 else 1e-12), (d, first)
+        peak = np.abs(mg.g_near[o]).max(axis=0).argmax() * mg.dt
+        assert 0.4e-3 * abs(d) < peak < 0.6e-3 * abs(d), (d, peak)
