@@ -37,27 +37,15 @@ import pytest
 
 import analytical as an
 from wheelrail import Track
+from wheelrail.track.coupling import moving_load_compliance
 from wheelrail.track.greens import moving_greens
 from wheelrail.track.fe import TrackModel
 
 
 def steady_deflection(mg, x):
-    """w(x) / F [m/N] of a constant load at ``x`` (from a sleeper) read from table ``mg``."""
-    L, t = mg.sleeper_spacing, mg.t
-
-    def along(tab, tt):
-        npos = tab.shape[0]
-        s = ((x - mg.speed * tt) / L) % 1.0 * npos
-        i = np.floor(s).astype(int) % npos
-        a = s - np.floor(s)
-        j = np.arange(len(tt))
-        return (1 - a) * tab[i, j] + a * tab[(i + 1) % npos, j]
-
-    nn = mg.g_near.shape[-1]
-    g = np.concatenate([along(mg.g_near[0], t[:nn]), along(mg.g[0], t)[nn:]])
-    n_int = len(mg.interior)
-    c_int = mg.interior[int(round((x % mg.element_length) / mg.element_length * n_int)) % n_int]
-    return g.sum() * mg.dt + c_int
+    """w(x) / F [m/N] of a constant load at ``x`` (from a sleeper) read from table ``mg``
+    (:func:`wheelrail.track.coupling.moving_load_compliance` at the load point)."""
+    return moving_load_compliance(mg, x, 0)
 
 
 # ---------------------------------------------------------------- (a) quasi-static
