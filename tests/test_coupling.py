@@ -2,11 +2,13 @@
 wheel under the load of another, read from the tables' offset axis, against independent
 solutions, and how they converge with the tables' duration and the track's length.
 
-(a) Quasi-static, the paper's track at 0.01 m/s: the moving-load compliance at +-1.3 m and
-    +-2.5 m from the load (where the neighbour lifts the rail: -3.3 % of the load point's
-    deflection) is the static deflection of the beam on discrete springs from the
-    flexibility method (tests/analytical.py), with the load at a sleeper, a quarter and the
-    middle of the bay.  Measured within 8.3e-6 of the load point's compliance; asserted 2e-5.
+(a) Quasi-static, the paper's track at 0.01 m/s (in tests/test_moving_load.py, on the table
+    of its load-point test): the moving-load compliance 1.3 m ahead of and 2.5 m behind the
+    load (where the neighbour lifts the rail: -3.3 % of the load point's deflection) is the
+    static deflection of the beam on discrete springs from the flexibility method
+    (tests/analytical.py), with the load at a sleeper, a quarter and the middle of the bay.
+    Measured within 8.3e-6 of the load point's compliance (at +-1.3 and +-2.5 m); asserted
+    2e-5.
 (b) Dynamic, the closely supported track of tests/test_moving_load.py: the deflection at
     +-0.5, +-1 and +-2 m ahead of and behind a load moving at 0.1 to 0.7 of the critical
     speed against the closed form on the infinite beam at those distances.  The damping
@@ -30,7 +32,6 @@ from wheelrail import Track
 from wheelrail.errors import ParameterError
 from wheelrail.track.coupling import (cumulative_compliance, cut_time, moving_load_compliance,
                                       pair_offsets)
-from wheelrail.track.fe import TrackModel
 from wheelrail.track.greens import moving_greens
 
 
@@ -50,27 +51,6 @@ def test_pair_offsets_of_a_bogie_and_a_car():
         pair_offsets([0.0, -2.5, -2.5])
     with pytest.raises(ParameterError, match="at least one finite offset"):
         pair_offsets([0.0, float("nan")])
-
-
-def test_slow_load_gives_the_static_deflection_at_its_neighbours(isolated_greens_cache):
-    track = Track()
-    offs = [0.0, -2.5, -1.3, 1.3, 2.5]
-    mg = moving_greens(track, [0.01], 2e-5, 0.3, 16, cache=isolated_greens_cache, offsets=offs)[0]
-    tm = TrackModel(track)
-    L = track.sleeper_spacing
-    k_eff = track.pad_stiffness * track.ballast_stiffness / (track.pad_stiffness
-                                                             + track.ballast_stiffness)
-    errors = []
-    for local in (0.0, 0.25 * L, 0.5 * L):              # tabulated load positions
-        w0 = moving_load_compliance(mg, local, 0)
-        for o, d in enumerate(offs):
-            ref = an.discretely_supported_static(track.bending_stiffness, track.shear_stiffness,
-                                                 k_eff, L, track.n_bays, tm.origin + local,
-                                                 tm.origin + local + d)[0]
-            errors.append((moving_load_compliance(mg, local, o) - ref) / w0)
-            if abs(d) == 2.5:
-                assert ref < -0.02 * w0                  # the neighbour's uplift is resolved
-    assert np.max(np.abs(errors)) < 2e-5, errors
 
 
 def test_cross_terms_on_a_closely_supported_track_match_the_closed_form(isolated_greens_cache):

@@ -50,8 +50,12 @@ def steady_deflection(mg, x):
 
 # ---------------------------------------------------------------- (a) quasi-static
 def test_slowly_moving_load_gives_the_static_deflection_over_the_bay(isolated_greens_cache):
+    """Under the load over the bay, and at its neighbours (tests/test_coupling.py: 1.3 m
+    ahead and 2.5 m behind, where the rail lifts, read from the same table's offsets)."""
     track = Track()
-    mg = moving_greens(track, [0.01], 2e-5, 0.3, 16, cache=isolated_greens_cache)[0]
+    offsets = [0.0, -2.5, 1.3]
+    mg = moving_greens(track, [0.01], 2e-5, 0.3, 16, cache=isolated_greens_cache,
+                       offsets=offsets)[0]
     tm = TrackModel(track)
     L = track.sleeper_spacing
     k_eff = track.pad_stiffness * track.ballast_stiffness / (track.pad_stiffness
@@ -65,6 +69,19 @@ def test_slowly_moving_load_gives_the_static_deflection_over_the_bay(isolated_gr
         err.append(steady_deflection(mg, local) / ref - 1)
     assert np.max(np.abs(err)) < 1e-5
     assert np.ptp(refs) > 0.05 * np.min(refs)              # the bay's variation is resolved
+    # the neighbours: within 2e-5 of the load point's compliance (measured 8.3e-6), with the
+    # load at tabulated positions (a sleeper, a quarter and the middle of the bay)
+    cross = []
+    for local in (0.0, 0.25 * L, 0.5 * L):
+        w0 = moving_load_compliance(mg, local, 0)
+        for o, d in enumerate(offsets[1:], start=1):
+            ref = an.discretely_supported_static(track.bending_stiffness, track.shear_stiffness,
+                                                 k_eff, L, track.n_bays, tm.origin + local,
+                                                 tm.origin + local + d)[0]
+            cross.append((moving_load_compliance(mg, local, o) - ref) / w0)
+            if d == -2.5:
+                assert ref < -0.02 * w0                  # the neighbour's uplift is resolved
+    assert np.max(np.abs(cross)) < 2e-5, cross
 
 
 # ---------------------------------------------------------------- (b) dynamic
