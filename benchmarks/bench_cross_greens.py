@@ -1,9 +1,8 @@
 """The cross terms of the moving Green's functions between wheels: how they converge with
 the tables' duration and the track's length, and where they may be cut.
 
-For the paper's track at 50 and 150 km/h, with the offsets of a bogie (2.5 m) and of the
-wheels of two bogies' inner axles (a 17.5 m gap would need a longer track; see below), it
-prints the compliance of a constant moving load at each offset, relative to the load
+For the paper's track at 50 and 150 km/h, with the offsets of a bogie's wheelbase (2.5 m)
+and of half of it (1.25 m, inside the deflection basin), it prints the compliance of a constant moving load at each offset, relative to the load
 point's, summed over the tables' first 10, 20, 40 (the default greens_duration), 80 and
 120 ms, on tracks of 70 (the paper's) and 110 bays, and the times after which the rest of
 the table changes it by less than 1 % and 0.3 % of the load point's compliance

@@ -14,13 +14,14 @@ solutions, and how they converge with the tables' duration and the track's lengt
     speed against the closed form on the infinite beam at those distances.  The damping
     makes it asymmetric (at 0.7 v_cr: 0.19 of the load point's 2 m behind, -0.20 2 m ahead);
     measured within 7.4e-4 of the load point's deflection; asserted 1.5e-3.
-(c) Convergence on the paper's track at 150 km/h, the cross terms at -+2.5 m (-0.0331 and
-    -0.0339 of the load point's compliance over 120 ms of a 110-bay track): within 1 % of
-    the load point's compliance after 6.6-7.0 ms and 0.3 % after 20-29 ms (cut_time); from
-    20 ms on within 5.1e-4 of the 120-ms value (40 ms, the default greens_duration: 1.2e-4;
-    after it the sum wanders by up to 7.6e-4, as the load point's own term does), and the
-    paper's 70 bays change the 40-ms value by 2.6e-4.  Asserted: 3e-3 at 20 ms, 1.5e-3 at
-    40 and 80 ms, 1e-3 for the track length, the cuts below 10 and 40 ms.
+(c) Convergence on the paper's track, the cross terms at -+2.5 m (-0.0325 to -0.0344 of the
+    load point's compliance over 120 ms of a 110-bay track, at 10 to 200 km/h): within 1 %
+    of the load point's compliance after 6.1-7.1 ms and 0.3 % after 11-32 ms (cut_time);
+    from 20 ms on within 8.4e-4 of the 120-ms value (at 150 km/h: 5.1e-4 at 20 ms, 1.2e-4
+    at 40 ms, the default greens_duration; after it the sum wanders by up to 7.6e-4, as the
+    load point's own term does), and the paper's 70 bays change the 40-ms value by 2.6e-4.
+    Run here at 63 and 150 km/h; asserted: 3e-3 at 20 ms, 1.5e-3 at 40 and 80 ms, 1e-3 for
+    the track length, the cuts below 10 and 40 ms.
 """
 
 import numpy as np
@@ -91,9 +92,10 @@ def test_closed_form_ahead_and_behind_is_the_fourier_integral():
         assert w == pytest.approx(num, rel=1e-6)
 
 
-def test_cross_terms_converge_with_duration_and_track_length(isolated_greens_cache):
+@pytest.mark.parametrize("kmh", [63, 150])
+def test_cross_terms_converge_with_duration_and_track_length(isolated_greens_cache, kmh):
     offs = [0.0, -2.5, 2.5]
-    v = 150 / 3.6
+    v = kmh / 3.6
     long = moving_greens(Track(n_bays=110), [v], 2e-5, 0.12, 16, cache=isolated_greens_cache,
                          offsets=offs)[0]
     short = moving_greens(Track(), [v], 2e-5, 0.04, 16, cache=isolated_greens_cache,
@@ -133,18 +135,28 @@ def test_an_offset_beyond_the_track_is_refused_with_the_bays_it_needs(isolated_g
 
 
 def test_a_neighbour_does_not_feel_this_step_s_force(isolated_greens_cache):
-    """Lag 0 and 1 of a cross term (the weights of the current force in the convolution) are
-    zero to round-off: 1.25 m away the response is 2.5e-14 of the load point's peak in the
-    first step, 2.5 m away 2e-27.  So the contact forces of several wheels are coupled through
-    their histories only, and each wheel's contact can be solved on its own in each step.
-    The response at an offset peaks about 0.6 ms (1.25 m) and 1.1 ms (2.5 m) after the
-    impulse."""
+    """Causality: the fastest wave of the Rayleigh-Timoshenko rail travels at
+    sqrt(EI / rho I) = 5.17 km/s, so at |d| it cannot arrive before |d| / 5.17 km/s (0.24 ms
+    at 1.25 m, 0.48 ms at 2.5 m: 12 and 24 steps).  Before then the cross term is below
+    6.7e-4 of its peak (the FE and Newmark's dispersion; asserted 2e-3), and in the first two
+    samples, the weights of the current force in the convolution, zero to round-off
+    (2.5e-14 of the load point's peak at 1.25 m, 2e-27 at 2.5 m).  So the contact forces of
+    several wheels are coupled through their histories only, and each wheel's contact can be
+    solved on its own in each step.  The response peaks with the shear wave,
+    |d| / sqrt(kGA / m') (2.04 km/s): measured at 0.91-0.98 of that time; asserted within
+    15 %."""
+    track = Track()
+    c_fast = np.sqrt(track.bending_stiffness / track.rotary_inertia)
+    c_shear = np.sqrt(track.shear_stiffness / track.mass_per_length)
     offs = [0.0, -2.5, 2.5, -1.25, 1.25]
-    mg = moving_greens(Track(), [150 / 3.6], 2e-5, 0.01, 16, cache=isolated_greens_cache,
+    mg = moving_greens(track, [150 / 3.6], 2e-5, 0.01, 16, cache=isolated_greens_cache,
                        offsets=offs)[0]
     own = np.abs(mg.g_near[0]).max()
     for o, d in enumerate(offs[1:], start=1):
-        first = np.abs(mg.g_near[o][:, :2]).max() / own
+        a = np.abs(mg.g_near[o]).max(axis=0)
+        first = a[:2].max() / own
         assert first < (1e-20 if abs(d) == 2.5 else 1e-12), (d, first)
-        peak = np.abs(mg.g_near[o]).max(axis=0).argmax() * mg.dt
-        assert 0.4e-3 * abs(d) < peak < 0.6e-3 * abs(d), (d, peak)
+        before = a[:int(abs(d) / c_fast / mg.dt)].max() / a.max()
+        assert before < 2e-3, (d, before)
+        peak = a.argmax() * mg.dt
+        assert peak == pytest.approx(abs(d) / c_shear, rel=0.15), (d, peak)

@@ -9,9 +9,10 @@ serves every wheel group with those differences (:func:`pair_offsets`).
 
 A cross term differs from the wheel's own term in what it must cover.  At the load point
 the response is there at once and has decayed after some tens of milliseconds; at an
-offset d it is the quasi-static deflection basin (formed within milliseconds where the
-rail is stiff, with the uplift of a neighbour beyond about 1.5 m on the paper's track) plus
-the waves that reach it, ``|d| / c_g`` later.  :func:`moving_load_compliance` reads a table as
+offset d nothing arrives before the fastest wave of the rail (``|d| / sqrt(EI / rho I)``),
+the response peaks with the shear wave (``|d| / sqrt(kGA / m')``, about 1.2 ms at 2.5 m),
+and its time integral is the quasi-static deflection basin (on the paper's track the rail
+lifts beyond 1.68 m from a load, by up to 5.8 % of the deflection under it at 2.24 m).  :func:`moving_load_compliance` reads a table as
 the solvers do, for a constant load moving over the bay (its time integral), and
 :func:`cut_time` gives the time after which the rest of a table changes that compliance by
 less than a tolerance, i.e. where a cross term may be cut.  ``docs/accuracy.md`` shows how
