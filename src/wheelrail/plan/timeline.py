@@ -45,15 +45,14 @@ def uses_steady_start(model: Model) -> tuple[bool, str]:
     """
     if model.run.start is not Start.STEADY:
         return False, ""
+    static = "the run starts from static equilibrium run_in before the impact position"
     if model.irregularities.has_roughness:
         return False, ("the model's combined roughness (roughness, joints, defects or "
                        "out-of-roundness) is not periodic over a sleeper bay, so it has no "
-                       "periodic steady state: the run starts from static equilibrium "
-                       "run_in before the impact position")
+                       f"periodic steady state: {static}")
     law = contact_law(model.contact)
     if not law.steady_start:
-        return False, (f"the {law.name} contact model has no periodic steady state: the run "
-                       "starts from static equilibrium run_in before the impact position")
+        return False, f"the {law.name} contact model has no periodic steady state: {static}"
     return True, ""
 
 
