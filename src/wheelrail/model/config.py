@@ -19,6 +19,7 @@ from .flats import Flat
 from .irregularities import Irregularities
 from .run import Run
 from .track import Track
+from .vehicle import Vehicle
 from .wheel import Wheel
 
 __all__ = ["SECTIONS", "OPTIONAL_SECTIONS", "read_config", "PRESETS", "apply_preset",
@@ -27,7 +28,7 @@ __all__ = ["SECTIONS", "OPTIONAL_SECTIONS", "read_config", "PRESETS", "apply_pre
 #: the five sections of a model: ``{name: class}``, in the order of the TOML text
 SECTIONS = {"wheel": Wheel, "track": Track, "contact": Contact, "flat": Flat, "run": Run}
 #: optional sections: written to TOML and dicts only when not empty
-OPTIONAL_SECTIONS = {"irregularities": Irregularities}
+OPTIONAL_SECTIONS = {"irregularities": Irregularities, "vehicle": Vehicle}
 
 
 def read_config(path) -> dict:

@@ -48,6 +48,7 @@ from .irregularities import Irregularities
 from .run import Run, Start
 from .track import Track
 from .validation import range_text
+from .vehicle import Frame, Vehicle
 from .wheel import Wheel
 
 __all__ = [
@@ -63,6 +64,8 @@ __all__ = [
     "Start",
     "Model",
     "Irregularities",
+    "Vehicle",
+    "Frame",
     "new_flat_length",
     "run_in_limit",
     "read_config",
@@ -175,6 +178,9 @@ class Model:
     irregularities : Irregularities
         Roughness of rail and wheel, rail joints and defects, further flats and
         out-of-roundness (:mod:`wheelrail.model.irregularities`); empty by default.
+    vehicle : Vehicle
+        The wheels on the rail and what is above them (:mod:`wheelrail.model.vehicle`); by
+        default the paper's one wheel under a held suspension top.
     """
 
     wheel: Wheel = field(default_factory=Wheel)
@@ -183,6 +189,7 @@ class Model:
     flat: Flat = field(default_factory=Flat)
     run: Run = field(default_factory=Run)
     irregularities: Irregularities = field(default_factory=Irregularities)
+    vehicle: Vehicle = field(default_factory=Vehicle)
 
     def __post_init__(self):
         for name, cls in {**SECTIONS, **OPTIONAL_SECTIONS}.items():
@@ -324,6 +331,8 @@ class Model:
                        for f in dataclasses.fields(sec) for v in [getattr(sec, f.name)]}
         if not self.irregularities.is_empty:
             d["irregularities"] = self.irregularities.to_dict()
+        if not self.vehicle.is_default:
+            d["vehicle"] = self.vehicle.to_dict()
         return d
 
     @classmethod
@@ -346,6 +355,8 @@ class Model:
         kwargs = {}
         if "irregularities" in data:
             kwargs["irregularities"] = Irregularities.from_dict(data["irregularities"], base_dir)
+        if "vehicle" in data:
+            kwargs["vehicle"] = Vehicle.from_dict(data["vehicle"])
         for name, sec_cls in SECTIONS.items():
             values = data.get(name, {})
             if not isinstance(values, dict):
@@ -461,6 +472,11 @@ class Model:
                                       f"rebuilt", field=key) from None
         if irr:
             data["irregularities"] = irr
+        vehicle = {f.name: _plain_attr(attrs[f"vehicle_{f.name}"])
+                   for f in dataclasses.fields(Vehicle) if f"vehicle_{f.name}" in attrs}
+        if vehicle:
+            vehicle["wheels"] = json.loads(str(vehicle.get("wheels", "[]")))
+            data["vehicle"] = vehicle
         return cls.from_dict(data)
 
     def to_toml_text(self) -> str:
@@ -497,6 +513,11 @@ class Model:
 
             lines.append("# roughness and discrete irregularities (wheelrail.model.irregularities)")
             lines.append(tomli_w.dumps({"irregularities": self.irregularities.to_dict()}))
+        if not self.vehicle.is_default:
+            import tomli_w
+
+            lines.append("# the wheels on the rail and what is above them (wheelrail.model.vehicle)")
+            lines.append(tomli_w.dumps({"vehicle": self.vehicle.to_dict()}))
         return "\n".join(lines).rstrip("\n") + "\n"
 
     def to_toml(self, path) -> None:
@@ -517,6 +538,10 @@ class Model:
         """
         d = self.to_dict()
         d.pop("irregularities", None)
+        vehicle = d.pop("vehicle", None)
         out = {f"{s}_{k}": v for s, sec in d.items() for k, v in sec.items()}
+        if vehicle is not None:      # the offsets as a JSON text (NetCDF has no empty lists)
+            out.update({f"vehicle_{k}": (json.dumps(v) if k == "wheels" else v)
+                        for k, v in vehicle.items()})
         out.update(self.irregularities.attrs())
         return out
