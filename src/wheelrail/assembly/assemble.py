@@ -365,10 +365,13 @@ def check_greens(model: Model, greens: MovingGreens, plan: RunPlan | None = None
     plan : RunPlan, optional
         The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
+    from ..track.coupling import pair_offsets
+
     r = model.run
     dt = (plan_run(model) if plan is None else plan).dt
+    offsets = None if model.vehicle.is_single else list(pair_offsets(model.vehicle.offsets)[0])
     greens.check_for(model.track, r.speed, dt, r.greens_duration,
-                     r.n_positions, r.time_step)
+                     r.n_positions, r.time_step, offsets=offsets)
 
 
 def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,

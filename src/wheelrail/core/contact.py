@@ -29,8 +29,8 @@ six functions registered for that type with :func:`register_model`:
 ``approach(rec, ws, P) -> delta``
     the approach [m] at which the model carries the load P [N] on the current geometry
     (NaN for non-finite or absurd inputs);
-``record(rec, ws, n, delta, n_c, out, store_springs) -> edge``
-    the outputs of step n into the OutputRecord ``out`` (contact length; the spring forces
+``record(rec, ws, n, delta, n_c, out, store_springs, col) -> edge``
+    the outputs of step n into column ``col`` (the wheel) of the OutputRecord ``out`` (contact length; the spring forces
     of the bedding; the contact area and peak pressure of the half-space); True when the
     contact reached the edge of the model's area (the window is too short).
 
@@ -169,7 +169,7 @@ def contact_approach(rec, ws, P):
     return _python("approach", rec)(rec, ws, P)
 
 
-def contact_record(rec, ws, n, delta, n_c, out, store_springs):
+def contact_record(rec, ws, n, delta, n_c, out, store_springs, col):
     """Write the outputs of step ``n``; True when the contact reached the area's edge.
 
     Parameters
@@ -181,8 +181,10 @@ def contact_record(rec, ws, n, delta, n_c, out, store_springs):
     n_c : int
     out : OutputRecord
     store_springs : bool
+    col : int
+        The wheel's column of the per-wheel outputs.
     """
-    return _python("record", rec)(rec, ws, n, delta, n_c, out, store_springs)
+    return _python("record", rec)(rec, ws, n, delta, n_c, out, store_springs, col)
 
 
 @overload(contact_workspace, inline="always")
@@ -221,7 +223,7 @@ def _ov_approach(rec, ws, P):
 
 
 @overload(contact_record, inline="always")
-def _ov_record(rec, ws, n, delta, n_c, out, store_springs):
+def _ov_record(rec, ws, n, delta, n_c, out, store_springs, col):
     impl = _implementation("record", rec)
     if impl is not None:
         return impl.py_func

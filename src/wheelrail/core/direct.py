@@ -287,6 +287,6 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
         out.xi_rail[n, 0] = xir
         if out.track_loads.shape[0]:
             _read_loads(track, u, ud, n_dof, out.track_loads[n])
-        if contact_record(contact, ws, n, delta, n_c, out, store_springs):
+        if contact_record(contact, ws, n, delta, n_c, out, store_springs, 0):
             return STATUS_EDGE, n
     return STATUS_OK, n1

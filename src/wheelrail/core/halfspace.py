@@ -549,7 +549,7 @@ def halfspace_approach(rec, ws, P):
 
 
 @njit(cache=True)
-def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
+def halfspace_record(rec, ws, n, delta, n_c, out, store_springs, col):
     """Contact length along the rail [m], contact area [m2] and peak pressure [Pa] of step
     ``n`` (the latter two if ``out`` holds them); True when an element at the edge of the
     area is in contact.
@@ -567,9 +567,11 @@ def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
     n_c : int
         Elements in contact (unused).
     out : OutputRecord
-        Output arrays, written at step ``n`` in column 0 (one wheel).
+        Output arrays, written at step ``n`` in column ``col``.
     store_springs : bool
         Whether to store spring forces (unused: the half-space has no springs).
+    col : int
+        The wheel: the column of the per-wheel outputs.
     """
     f, ints, si, sj = ws.forces, ws.ints, ws.si, ws.sj
     nx = rec.xp.shape[0]
@@ -586,10 +588,10 @@ def halfspace_record(rec, ws, n, delta, n_c, out, store_springs):
         fmax = max(fmax, f[p])
         if i == 0 or i == nx - 1 or j == 0 or j == ny - 1:
             edge = True
-    out.contact_length[n, 0] = (i_hi - i_lo + 1) * (rec.xp[1] - rec.xp[0]) if m > 0 else 0.0
+    out.contact_length[n, col] = (i_hi - i_lo + 1) * (rec.xp[1] - rec.xp[0]) if m > 0 else 0.0
     if out.contact_area.shape[0] > n:
-        out.contact_area[n, 0] = m * rec.element_area
-        out.peak_pressure[n, 0] = fmax / rec.element_area
+        out.contact_area[n, col] = m * rec.element_area
+        out.peak_pressure[n, col] = fmax / rec.element_area
     return edge
 
 

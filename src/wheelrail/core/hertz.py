@@ -286,7 +286,7 @@ def hertz_approach_kernel(rec, ws, P):
 
 
 @njit(cache=True)
-def hertz_record(rec, ws, n, delta, n_c, out, store_springs):
+def hertz_record(rec, ws, n, delta, n_c, out, store_springs, col):
     """Contact length 2 a = 2 sqrt(R_e u) [m] of the Hertz circle; never at an edge.
 
     Parameters
@@ -302,12 +302,14 @@ def hertz_record(rec, ws, n, delta, n_c, out, store_springs):
     n_c : int
         Springs in contact (unused).
     out : OutputRecord
-        Output arrays, written at step ``n`` in column 0 (one wheel).
+        Output arrays, written at step ``n`` in column ``col``.
     store_springs : bool
         Whether spring forces are stored (unused: the spring has none).
+    col : int
+        The wheel: the column of the per-wheel outputs.
     """
     u = delta - ws.s[0]
-    out.contact_length[n, 0] = 2.0 * math.sqrt(rec.radius * u) if u > 0.0 else 0.0
+    out.contact_length[n, col] = 2.0 * math.sqrt(rec.radius * u) if u > 0.0 else 0.0
     return False
 
 

@@ -12,14 +12,17 @@ same name means the same quantity in both kernels.
 
 Axes for several wheels: the per-wheel outputs of :class:`OutputRecord` are (n_steps, n_wheels)
 and the Green's-function tables of :class:`GreensTrack` (n_pairs, ...), pair 0 the wheel on
-itself.  The kernels run one wheel (n_wheels = 1): they write column 0 and read pair 0.
+itself.  :func:`wheelrail.core.stepping.run_fast` runs one wheel (it writes column 0 and
+reads pair 0); :func:`wheelrail.core.group.run_group` runs several, with the vehicle as one
+linear system (:class:`VehicleRecord`), the wheels' places and the pairs' tables
+(:class:`GroupRecord`) and their history (:class:`GroupHistory`).
 """
 
 from collections import namedtuple
 
 __all__ = ["RunRecord", "ContactRecord", "ProfileRecord", "RoughnessRecord", "OutputRecord",
            "GreensTrack", "StateSpaceWheel", "HistoryRecord", "FETrack", "NewmarkWheel",
-           "DirectState"]
+           "DirectState", "VehicleRecord", "GroupRecord", "GroupHistory"]
 
 RunRecord = namedtuple("RunRecord", [
     "n_steps",        # int: steps of the run
@@ -160,3 +163,49 @@ DirectState = namedtuple("DirectState", [
     "work",           # ndarray (4, n_dof): scratch space
 ])
 DirectState.__doc__ = "The direct kernel's state, updated in place (a run may be chunked)."
+
+VehicleRecord = namedtuple("VehicleRecord", [
+    "Phi",            # ndarray (n, n): state transition of the vehicle over one step
+    "G0",             # ndarray (n, n_wheels), per N: input of the forces at the step's start
+    "G1",             # ndarray (n, n_wheels), per N: input of the forces at the step's end
+    "C",              # ndarray (n_wheels, n): outputs, the contact masses' displacements (up)
+    "CG1",            # ndarray (n_wheels, n_wheels), m/N: C G1, the current forces' weights
+    "coupled",        # bool: C G1 has off-diagonal terms (a bogie frame): the contacts of a
+                      # step are solved together
+])
+VehicleRecord.__doc__ = ("The vehicle of several wheels as its exact first-order-hold "
+                         "discretisation (wheelrail.wheel.vehicle.discretise).")
+
+GroupRecord = namedtuple("GroupRecord", [
+    "rel",            # ndarray (n_wheels,), m: each wheel's position relative to the run's x
+                      # (the wheel with the main flat)
+    "pair",           # ndarray (n_wheels, n_wheels), int64: table pair of the rail at wheel i
+                      # under the load of wheel j (0 on the diagonal)
+    "lag_lo",         # ndarray (n_pairs,), int64: first lag a pair's table is summed from
+                      # (1 for pair 0; a cross term is zero before its first wave)
+    "lag_hi",         # ndarray (n_pairs,), int64: lag at which a pair's sum is cut
+    "static_approach",  # ndarray (n_wheels,), m: each wheel's approach under P at the start
+    "main",           # int: the wheel with the main flat (its springs are stored)
+])
+GroupRecord.__doc__ = "Where the wheels of a vehicle stand and which tables couple them."
+
+GroupHistory = namedtuple("GroupHistory", [
+    "pre_force",      # ndarray (n_wheels, n_pre), N: each wheel's force before step 0
+    "state",          # ndarray (n,): the vehicle's state deviation at step -1
+    "inputs",         # ndarray (n_wheels,), N: its input deviations at step -1
+    "ref_force",      # ndarray (n_ref, n_wheels), N: periodic reference force
+    "ref_input",      # ndarray (n_ref, n_wheels), N: the vehicle's periodic input F_ref - P
+    "ref_rail",       # ndarray (n_ref, n_wheels), m: rail displacement of the reference from
+                      # its past steps
+    "ref_wheel",      # ndarray (n_ref, n_wheels), m: wheel displacement of the reference from
+                      # its past steps
+    "phase0",         # int: reference phase of step 0
+    "xi_wheel0",      # ndarray (n_wheels,), m: static wheel positions (NaN: set at step 0 so
+                      # that F_0 = P)
+    "settle_force",   # float, N: as HistoryRecord's, for every wheel
+    "settle_disp",    # float, m
+    "settle_steps",   # int
+    "settle_after",   # int
+])
+GroupHistory.__doc__ = ("What the group kernel starts from: the wheels' past forces, the "
+                        "vehicle's state, a periodic reference and when to stop.")

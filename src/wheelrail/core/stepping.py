@@ -134,17 +134,24 @@ def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
 @njit(cache=True)
 def _history_arrays(run, track, pre_force, n_steps):
     """Table rows and the split force history of the main and the near-field table."""
-    W = track.W
+    return history_at(run.x_start, run.speed * run.dt, track.sleeper_spacing,
+                      track.W.shape[1] - 1, track.W_near.shape[1] - 1, pre_force, n_steps)
+
+
+@njit(cache=True)
+def history_at(x_start, step, sleeper_spacing, n_rows, n_rows_near, pre_force, n_steps):
+    """Table rows and the split force history of one load moving from ``x_start`` [m] by
+    ``step`` [m] per step over tables of ``n_rows`` and ``n_rows_near`` positions per bay,
+    with ``pre_force`` [N] before step 0 (:func:`run_fast`; a wheel of
+    :func:`wheelrail.core.group.run_group`)."""
     n_pre = pre_force.shape[0]
     tot = n_pre + n_steps
     row = np.zeros(tot, dtype=np.int64)
     alpha = np.zeros(tot)
     row_n = np.zeros(tot, dtype=np.int64)
     alpha_n = np.zeros(tot)
-    step = run.speed * run.dt
-    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, W.shape[1] - 1, row, alpha)
-    _table_rows(run.x_start, step, n_pre, track.sleeper_spacing, track.W_near.shape[1] - 1,
-                row_n, alpha_n)
+    _table_rows(x_start, step, n_pre, sleeper_spacing, n_rows, row, alpha)
+    _table_rows(x_start, step, n_pre, sleeper_spacing, n_rows_near, row_n, alpha_n)
     Fa = np.zeros(tot)
     Fb = np.zeros(tot)
     Fa_n = np.zeros(tot)
@@ -402,7 +409,7 @@ def run_fast(run, track, wheel, contact, prof, rough, hist, out):
         F_out[n] = F
         xiw_out[n] = xi_w0 - y_hist - cW * (F - P)
         xir_out[n] = acc + (w_now + c_int) * F
-        if contact_record(contact, ws, n, delta, n_c, out, store_springs):
+        if contact_record(contact, ws, n, delta, n_c, out, store_springs, 0):
             status, n_done = STATUS_EDGE, n
             break
         # --- back at the reference: the rest of the run is the reference itself

@@ -294,7 +294,7 @@ def winkler_approach(rec, ws, P):
 
 
 @njit(cache=True, inline="always")
-def winkler_record(rec, ws, n, delta, n_c, out, store_springs):
+def winkler_record(rec, ws, n, delta, n_c, out, store_springs, col):
     """Contact length [m] (and the spring forces [N]) of step ``n``; True when a spring at
     either edge of the window is in contact.
 
@@ -311,15 +311,17 @@ def winkler_record(rec, ws, n, delta, n_c, out, store_springs):
     n_c : int
         Springs in contact.
     out : OutputRecord
-        Output arrays, written at step ``n`` in column 0 (one wheel).
+        Output arrays, written at step ``n`` in column ``col``.
     store_springs : bool
         Whether to write the spring forces (``out.springs``).
+    col : int
+        The wheel: the column of the per-wheel outputs.
     """
     s = ws.s
     xp = rec.xp
     kdx = rec.kdx
     ns = s.shape[0]
-    out.contact_length[n, 0] = n_c * (xp[1] - xp[0])
+    out.contact_length[n, col] = n_c * (xp[1] - xp[0])
     if store_springs:
         for j in range(ns):
             d = delta - s[j]

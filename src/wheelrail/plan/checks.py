@@ -124,7 +124,9 @@ def check_track_length(model: Model, solver: str = "fast", plan: RunPlan | None 
     Fast solver: the moving load of the Green's functions must stay in the model
     (:func:`wheelrail.track.ends.check_reach`), and the waves reflected at the rail ends must
     have decayed (:func:`wheelrail.track.ends.check_ends`).  Direct solver: the whole run, with the contact
-    window, must stay END_MARGIN_BAYS bays from either end of the model.
+    window, must stay END_MARGIN_BAYS bays from either end of the model.  With several
+    wheels the Green's functions must reach across the whole group, and the direct run
+    covers every wheel's path.
 
     Parameters
     ----------
@@ -134,13 +136,14 @@ def check_track_length(model: Model, solver: str = "fast", plan: RunPlan | None 
     plan : RunPlan, optional
         The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
-    tr = model.track
+    tr, rel = model.track, model.vehicle.relative_offsets
     if solver != "direct":
-        check_reach(tr, model.run.speed, model.run.greens_duration)
+        # the rail at each wheel under every other wheel's load: the group's length
+        check_reach(tr, model.run.speed, model.run.greens_duration, max(rel) - min(rel))
         check_ends(tr, model.run.speed, model.run.greens_duration)
         return
     plan = plan_run(model) if plan is None else plan
-    x0, x1 = plan.x_start, plan.x_end
+    x0, x1 = plan.x_start + min(rel), plan.x_end + max(rel)
     L = tr.sleeper_spacing
     origin, length = (tr.n_bays // 2) * L, tr.n_bays * L      # as TrackModel lays them out
     margin = END_MARGIN_BAYS * L + model.contact.half_window

@@ -29,11 +29,26 @@ __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load
            "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
            "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT",
            "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO",
-           "PER_WHEEL_VARIABLES", "wheel_coords", "wheel_summaries"]
+           "PER_WHEEL_VARIABLES", "wheel_coords", "group_coords", "wheel_summaries"]
 
 #: the result variables that belong to one wheel (module docstring)
 PER_WHEEL_VARIABLES = ("contact_force", "wheel_displacement", "rail_displacement",
                        "contact_length", "contact_area", "peak_pressure")
+
+
+def group_coords(offsets) -> dict:
+    """The coordinates ``wheel`` (counted from 1) and ``wheel_offset`` [m] along the
+    dimension ``wheel`` of a result of several wheels.
+
+    Parameters
+    ----------
+    offsets : sequence of float, m
+        The wheels' positions along the rail from the first (negative behind it).
+    """
+    one = wheel_coords()
+    return dict(wheel=("wheel", np.arange(1, len(offsets) + 1, dtype=np.int64),
+                       one["wheel"][2]),
+                wheel_offset=("wheel", np.asarray(offsets, dtype=float), one["wheel_offset"][2]))
 
 
 def wheel_coords(number: int = 1, offset: float = 0.0) -> dict:
@@ -82,34 +97,45 @@ def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.D
         time stepping; stored as ``compile_time_s`` when not zero.
     """
     model, x, dt, out = plan.model, plan.x, plan.dt, asm.out
-    # the kernel's per-wheel outputs are (n_steps, n_wheels): one wheel, column 0
-    F, xiw, xir, clen = (out.force[:, 0], out.xi_wheel[:, 0], out.xi_rail[:, 0],
-                         out.contact_length[:, 0])
+    n_w = out.force.shape[1]
+    if n_w == 1:        # the kernels' per-wheel outputs are (n_steps, n_wheels): squeezed
+        dims, cut = "time", (slice(None), 0)
+        coords = wheel_coords()                      # one wheel, the first (module docstring)
+    else:
+        dims, cut = ("time", "wheel"), (slice(None), slice(None))
+        coords = group_coords(model.vehicle.offsets)
+    F, xiw, xir, clen = (out.force[cut], out.xi_wheel[cut], out.xi_rail[cut],
+                         out.contact_length[cut])
     springs = out.springs if out.springs.shape[0] else None
     xp, roughness = asm.contact.xp, asm.roughness
-    contact_area, peak_pressure = out.contact_area[:, 0], out.peak_pressure[:, 0]
-    x_impact, static_wheel = plan.x_impact, float(out.xi_wheel0[0])
+    contact_area, peak_pressure = out.contact_area[cut], out.peak_pressure[cut]
+    x_impact = plan.x_impact
+    static_wheel = out.xi_wheel0[model.vehicle.flat_wheel - 1]
     t = np.arange(len(F)) * dt
+    where = "" if n_w == 1 else " of each wheel"
     ds = xr.Dataset(
         data_vars=dict(
-            contact_force=("time", F, dict(units="N", long_name="normal contact force")),
-            wheel_displacement=("time", xiw, dict(
+            contact_force=(dims, F, dict(units="N", long_name="normal contact force" + where)),
+            wheel_displacement=(dims, xiw, dict(
                 units="m", long_name="wheel displacement at the contact point (downward)")),
-            rail_displacement=("time", xir, dict(
+            rail_displacement=(dims, xir, dict(
                 units="m", long_name="rail displacement at the contact point (downward)")),
-            contact_length=("time", clen, dict(units="m", long_name="length of the contact zone")),
+            contact_length=(dims, clen, dict(units="m", long_name="length of the contact zone")),
         ),
         coords=dict(
             time=("time", t, dict(units="s", long_name="time")),
-            x=("time", x, dict(units="m", long_name="wheel centre position (0 at a sleeper)")),
-            **wheel_coords(),                        # one wheel, the first (module docstring)
+            x=("time", x, dict(units="m", long_name=(
+                "wheel centre position (0 at a sleeper)" if n_w == 1 else
+                "centre position of the wheel with the main flat (0 at a sleeper); wheel "
+                "k stands at x + wheel_offset[k] - wheel_offset[flat wheel]"))),
+            **coords,
         ),
     )
     for name, values, unit, long_name in (
             ("contact_area", contact_area, "m2", "area of the contact patch"),
             ("peak_pressure", peak_pressure, "Pa", "largest contact pressure")):
         if values is not None and len(values):
-            ds[name] = ("time", np.asarray(values), dict(units=unit, long_name=long_name))
+            ds[name] = (dims, np.asarray(values), dict(units=unit, long_name=long_name))
     for name, (values, attrs) in roughness_variables(model, x, roughness).items():
         ds[name] = ("time", values, attrs)
     if springs is not None:
@@ -126,6 +152,8 @@ def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.D
         speed_kmh=round(float(model.run.speed) * KMH_PER_M_S, 9),     # run_speed [m/s] in field units
         static_force=float(model.wheel.preload),
         static_wheel_position=float(static_wheel),
+        **({} if n_w == 1 else dict(flat_wheel=int(model.vehicle.flat_wheel),
+                                    static_wheel_positions=np.asarray(out.xi_wheel0, float))),
         greens_time_s=float(greens_time),
         wall_time_s=float(wall_time),
     )

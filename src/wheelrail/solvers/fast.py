@@ -20,7 +20,9 @@ from ..plan.resources import Limits
 from ..errors import ParameterError
 from ..plan.runplan import RunPlan, plan_run
 from ..core.jit import ensure_compiled
+from ..core.group import run_group
 from ..core.stepping import run_fast
+from ..assembly.group import GroupAssembly, group_offsets
 from ..track.greens import MovingGreens, moving_greens
 from ..model.parameters import Model
 from ..results.dataset import add_track_loads, make_dataset
@@ -50,7 +52,8 @@ def prepare_greens(model: Model, cache=True, progress=None,
     r = model.run
     dt = (plan_run(model) if plan is None else plan).dt
     return moving_greens(model.track, [r.speed], r.time_step, r.greens_duration, r.n_positions,
-                         cache=cache, progress=progress, sample_dts=[dt])[0]
+                         cache=cache, progress=progress, sample_dts=[dt],
+                         offsets=group_offsets(model))[0]
 
 
 def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True) -> SteadyState:
@@ -181,12 +184,20 @@ def _run(plan: RunPlan, start: StartStrategy, greens: MovingGreens, cache, rough
     asm = start.assemble_fast(greens, roughness=roughness, spring_forces=spring_forces,
                               cache=cache)
     args = asm.kernel_args()
+    group = isinstance(asm, GroupAssembly)
+    kernel = run_group if group else run_fast
     compile_time = 0.0
-    if compile_first or not getattr(run_fast, "overloads", True):
+    if compile_first or not getattr(kernel, "overloads", True):
         # numba: compiled before the clock
-        compile_time = ensure_compiled(run_fast, args, compile_note)
+        compile_time = ensure_compiled(kernel, args, compile_note)
     t1 = time.perf_counter()
-    status, step = run_fast(*args) if asm.run.n_steps > 0 else (0, 0)
+    wheel = -1
+    if asm.run.n_steps <= 0:
+        status, step = 0, 0
+    elif group:
+        status, step, wheel = kernel(*args)
+    else:
+        status, step = kernel(*args)
     wall = time.perf_counter() - t1
     raise_for_status(status, step, asm.x[asm.first:], asm.run.dt, asm.run.force_limit,
                      plan.model.contact, asm.geometry, "time stepping", roughness=asm.roughness,

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..contact.winkler import bedding_spring_forces, round_profile_values
 from ..assembly.assemble import Assembly, assemble_direct, assemble_fast, continue_direct
+from ..assembly.group import assemble_group
 from ..model.parameters import Model, Start
 from ..plan.checks import direct_start_range
 from ..plan.runplan import RunPlan, plan_run
@@ -172,6 +173,9 @@ class StaticStart(StartStrategy):
             Not used.
         """
         p = self.plan
+        if not p.model.vehicle.is_single:
+            return assemble_group(p.model, greens, roughness=roughness,
+                                  spring_forces=spring_forces, plan=p)
         return assemble_fast(p.model, greens, roughness=roughness,
                              spring_forces=spring_forces, plan=p)
 

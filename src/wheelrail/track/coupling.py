@@ -55,7 +55,8 @@ def pair_offsets(wheel_offsets) -> tuple[np.ndarray, np.ndarray]:
     if len(np.unique(x)) != x.size:
         raise ParameterError(f"wheel offsets = {list(x)!r}: two wheels at the same place; the "
                              "offsets [m] must be distinct", field="wheel_offsets")
-    d = x[:, None] - x[None, :]
+    # rounded to 1e-9 m: -19 - (-16.44) and 0 - 2.56 are one distance, not two floats
+    d = np.round(x[:, None] - x[None, :], 9)
     others = np.unique(d[d != 0.0])
     offsets = np.concatenate([[0.0], others])
     pair = np.searchsorted(others, d) + 1
