@@ -228,7 +228,7 @@ def static_group_history(n_wheels: int, n_states: int, n_pre: int, preload: floa
 
 def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
                    spring_forces: bool = False, history: GroupHistory | None = None,
-                   contour: bool = False, first: int = 0,
+                   contour: bool = False, first: int = 0, x=None,
                    plan: RunPlan | None = None) -> GroupAssembly:
     """The group kernel's inputs for a checked model of several wheels.
 
@@ -247,6 +247,8 @@ def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
         Read a rounded main flat's profile from its contour table.
     first : int
         The kernel steps ``x[first:]`` only.
+    x : ndarray, m, optional
+        Positions of the wheel with the main flat (default ``plan.x``).
     plan : RunPlan, optional
     """
     plan = plan_run(model) if plan is None else plan
@@ -256,10 +258,11 @@ def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
     v = model.vehicle
     main = v.flat_wheel - 1
     rel = np.asarray(v.relative_offsets, dtype=float)
-    shared = [_shared(m, plan, roughness, spring_forces and j == main, x=plan.x + rel[j],
+    xs = plan.x if x is None else np.asarray(x, dtype=float)
+    shared = [_shared(m, plan, roughness, spring_forces and j == main, x=xs + rel[j],
                       contour=contour and j == main)
               for j, m in enumerate(wheel_models(model))]
-    n_steps, n_w = len(plan.x), v.n_wheels
+    n_steps, n_w = len(xs), v.n_wheels
     own = shared[main]
     o = own["out"]
 
@@ -282,7 +285,7 @@ def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
     run = own["run"]
     if first:
         run = run._replace(n_steps=int(n_steps - first),
-                           x_start=float(plan.x[first]) if first < n_steps else 0.0)
+                           x_start=float(xs[first]) if first < n_steps else 0.0)
     return GroupAssembly(run=run, track=track, vehicle=veh, group=group, contact=contact,
                          wss=wss, profiles=profiles,
                          roughnesses=tuple(s["roughness"] for s in shared), state=history,

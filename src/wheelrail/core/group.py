@@ -41,7 +41,7 @@ from .contact_models import contact_geometry, contact_record, contact_solve
 from .stepping import (STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE,
                        _convolve, history_at)
 
-__all__ = ["run_group", "group_histories", "group_rail"]
+__all__ = ["run_group", "group_histories", "group_rail", "reference_group_rail", "periodic_vehicle"]
 
 #: Gauss-Seidel sweeps of a step's coupled contacts before the step counts as not converged
 MAX_SWEEPS = 50
@@ -319,3 +319,85 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
     for i in range(n_w):
         out.state[n_x + i] = u_prev[i]
     return status, n_done, bad
+
+
+@njit(cache=True)
+def reference_group_rail(run, track, group, force, out_hist):
+    """Rail displacement at each wheel of a periodic group force from its past steps, per
+    phase (:func:`wheelrail.core.stepping.reference_rail` for a group).
+
+    ``force[p, j]`` [N] is wheel j's force at phase p (the run's x at x_start + p v dt),
+    repeating every n_ref = len(force) steps; ``out_hist[p, i]`` [m] is written with the
+    rail displacement at wheel i from the lags >= 1 of every wheel's periodic history, with
+    the tables, rows and splitting of :func:`run_group`.
+
+    Parameters
+    ----------
+    run : RunRecord
+    track : GreensTrack
+    group : GroupRecord
+    force : ndarray (n_ref, n_wheels), N
+    out_hist : ndarray (n_ref, n_wheels), m
+    """
+    n_ref, n_w = force.shape
+    n_g = track.W.shape[2]
+    n_pre = ((n_g + n_ref - 1) // n_ref) * n_ref
+    pre = np.empty((n_w, n_pre))
+    for j in range(n_w):
+        for k in range(n_pre):
+            pre[j, k] = force[k % n_ref, j]
+    ints, segs, flts = group_histories(run, track, group, pre, n_ref)
+    for j in range(n_w):
+        for p in range(n_ref):
+            kk = n_pre + p
+            flts[2, j, kk] = (1.0 - flts[0, j, kk]) * force[p, j]
+            flts[3, j, kk] = flts[0, j, kk] * force[p, j]
+            flts[4, j, kk] = (1.0 - flts[1, j, kk]) * force[p, j]
+            flts[5, j, kk] = flts[1, j, kk] * force[p, j]
+    Wrev = np.ascontiguousarray(track.W[:, :, ::-1])
+    Wrev_n = np.ascontiguousarray(track.W_near[:, :, ::-1])
+    for p in range(n_ref):
+        for i in range(n_w):
+            out_hist[p, i] = group_rail(track, group, ints, segs, flts, Wrev, Wrev_n, i,
+                                        n_pre + p)
+
+
+@njit(cache=True)
+def periodic_vehicle(vehicle, u, x_start, out_hist):
+    """The vehicle's response to the periodic inputs ``u`` (n_ref, n_wheels) [N] over one
+    period from the state ``x_start`` at phase n_ref - 1 (:func:`wheelrail.core.stepping.
+    periodic_wheel` for the vehicle): ``out_hist[p, i]`` [m] is written with
+    C_i (Phi x_{p-1} + G0 u_{p-1}); returns the state at the period's end.
+
+    Parameters
+    ----------
+    vehicle : VehicleRecord
+    u : ndarray (n_ref, n_wheels), N
+    x_start : ndarray (n,)
+    out_hist : ndarray (n_ref, n_wheels), m
+    """
+    Phi, G0, G1, C = vehicle.Phi, vehicle.G0, vehicle.G1, vehicle.C
+    n = Phi.shape[0]
+    n_ref, n_w = u.shape
+    x = x_start.copy()
+    tmp = np.empty(n)
+    for p in range(n_ref):
+        pp = p - 1 if p > 0 else n_ref - 1
+        for q in range(n):
+            t = 0.0
+            for j in range(n_w):
+                t += G0[q, j] * u[pp, j]
+            for r in range(n):
+                t += Phi[q, r] * x[r]
+            tmp[q] = t
+        for i in range(n_w):
+            y = 0.0
+            for q in range(n):
+                y += C[i, q] * tmp[q]
+            out_hist[p, i] = y
+        for q in range(n):
+            t = tmp[q]
+            for j in range(n_w):
+                t += G1[q, j] * u[p, j]
+            x[q] = t
+    return x

@@ -26,7 +26,7 @@ from ..track.greens import MovingGreens
 from .steady import SteadyState, round_model, steady_state
 
 __all__ = ["StartStrategy", "StaticStart", "SteadyStart", "STARTS", "start_for",
-           "assemble_steady", "fill_steady", "DIRECT_SETTLE_TIME"]
+           "assemble_steady", "assemble_steady_group", "fill_steady", "DIRECT_SETTLE_TIME"]
 
 #: travel time [s] of round-wheel rolling before the steady start's first step in the
 #: direct solver: the fast solver's steady states converge to 0.01 N within 0.13-0.4 s at
@@ -256,6 +256,9 @@ class SteadyStart(StartStrategy):
         p = self.plan
         if self.steady is None:
             self.steady = steady_state(p.model, greens, cache=cache, plan=p)
+        if not p.model.vehicle.is_single:
+            return assemble_steady_group(p.model, greens, self.steady,
+                                         spring_forces=spring_forces, plan=p)
         return assemble_steady(p.model, greens, self.steady, spring_forces=spring_forces,
                                plan=p)
 
@@ -428,6 +431,31 @@ def assemble_steady(model: Model, greens: MovingGreens, steady: SteadyState, *,
                     x=x, geometry=asm.geometry, first=first)
 
 
+def assemble_steady_group(model: Model, greens: MovingGreens, steady: SteadyState, *,
+                          spring_forces: bool = False, plan: RunPlan | None = None):
+    """The group kernel's inputs for a run of several wheels that starts from ``steady``
+    (:func:`assemble_steady` for a vehicle; the stepped span is the main flat's).
+
+    Parameters
+    ----------
+    model : Model
+    greens : MovingGreens
+    steady : SteadyState
+        The group's (:func:`wheelrail.solvers.steady.steady_state`).
+    spring_forces : bool
+    plan : RunPlan, optional
+    """
+    plan = plan_run(model) if plan is None else plan
+    x = plan.x
+    first, last = plan.stepped
+    asm = assemble_group(model, greens, spring_forces=spring_forces, contour=True, plan=plan,
+                         first=first)
+    phase0 = int(steady.phases(x[:1])[0]) + first
+    hist = steady.group_history(phase0, asm.vehicle.Phi.shape[0], settle_after=last - first,
+                                settle=last < len(x))
+    return dataclasses.replace(asm, state=hist)
+
+
 def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
     """Fill the output outside the kernel's steps ``first .. first + n_done - 1`` from the
     steady state (force, displacements, contact length, spring forces).
@@ -455,9 +483,13 @@ def fill_steady(asm: Assembly, steady: SteadyState, n_done: int) -> None:
         o.peak_pressure[idx] = steady.peak_pressure[p]
     if o.springs.shape[0]:
         base = round_profile_values(asm.contact.xp, asm.profile.radius)
-        delta = (steady.wheel_displacement - steady.rail_displacement)[p, 0]   # one wheel
+        main = getattr(getattr(asm, "group", None), "main", 0)    # the springs' wheel
+        delta = (steady.wheel_displacement - steady.rail_displacement)[p, main]
         block = 4096                                 # rows at a time: no full-size temporaries
         for k in range(0, len(idx), block):
             o.springs[idx[k:k + block]] = bedding_spring_forces(delta[k:k + block], base,
                                                                 asm.contact.kdx)
-    o.xi_wheel0[0] = steady.xi_wheel0
+    if steady.wheel_positions is None:
+        o.xi_wheel0[0] = steady.xi_wheel0
+    else:
+        o.xi_wheel0[:] = steady.wheel_positions

@@ -55,7 +55,7 @@ from ..assembly.assemble import (Assembly, assemble_fast, check_greens, compile_
 from ..plan.checks import plausibility, raise_for_status
 from ..plan.runplan import ENTRY_MARGIN, RunPlan, plan_run
 from ..core.jit import ensure_compiled
-from ..core.records import HistoryRecord
+from ..core.records import GroupHistory, HistoryRecord
 from ..core.stepping import periodic_wheel, reference_rail, run_fast
 from ..errors import NumericalInstabilityError
 from ..memo import PerObjectCache
@@ -90,6 +90,8 @@ _ARRAYS = ("force", "contact_force", "wheel_displacement", "rail_displacement",
            "contact_length", "rail_history", "wheel_history", "scalars")
 #: arrays of one bay that only some contact models have (empty in the file otherwise)
 _AREA_ARRAYS = ("contact_area", "peak_pressure")
+#: each wheel's static position (several wheels; empty for one)
+_GROUP_ARRAYS = ("wheel_positions",)
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,6 +134,9 @@ class SteadyState:
         What it was computed for (:func:`steady_key`).
     contact_area, peak_pressure : ndarray (N, n_wheels) or None, m2 and Pa
         Contact area and peak pressure of that bay (the half-space contact model).
+    wheel_positions : ndarray (n_wheels,) or None, m
+        Several wheels: each wheel's static position xi_W0 (``xi_wheel0`` is the main
+        wheel's); None for one wheel.
     """
 
     speed: float
@@ -153,6 +158,7 @@ class SteadyState:
     key: dict
     contact_area: np.ndarray | None = None
     peak_pressure: np.ndarray | None = None
+    wheel_positions: np.ndarray | None = None
 
     @property
     def mean_force(self) -> float:
@@ -181,6 +187,32 @@ class SteadyState:
             ref_force=force, ref_input=force - self.key["preload"],
             ref_rail=self.rail_history[:, 0], ref_wheel=self.wheel_history[:, 0],
             phase0=int(phase0) % self.steps_per_bay, xi_wheel0=float(self.xi_wheel0),
+            settle_force=SETTLE_FORCE if settle else -1.0, settle_disp=SETTLE_DISPLACEMENT,
+            settle_steps=max(1, int(round(SETTLE_TIME / self.dt))),
+            settle_after=int(settle_after))
+
+    def group_history(self, phase0: int, n_states: int, settle_after: int = 0,
+                      settle: bool = True) -> GroupHistory:
+        """The group kernel's history record of a run whose step 0 is at phase ``phase0``
+        (:meth:`history` for several wheels).
+
+        Parameters
+        ----------
+        phase0 : int
+        n_states : int
+            States of the vehicle's discretisation.
+        settle_after : int
+        settle : bool
+        """
+        n_w = self.force.shape[1]
+        return GroupHistory(
+            pre_force=np.zeros((n_w, 0)), state=np.zeros(n_states), inputs=np.zeros(n_w),
+            ref_force=np.ascontiguousarray(self.force),
+            ref_input=np.ascontiguousarray(self.force - self.key["preload"]),
+            ref_rail=np.ascontiguousarray(self.rail_history),
+            ref_wheel=np.ascontiguousarray(self.wheel_history),
+            phase0=int(phase0) % self.steps_per_bay,
+            xi_wheel0=np.asarray(self.wheel_positions, dtype=float),
             settle_force=SETTLE_FORCE if settle else -1.0, settle_disp=SETTLE_DISPLACEMENT,
             settle_steps=max(1, int(round(SETTLE_TIME / self.dt))),
             settle_after=int(settle_after))
@@ -231,10 +263,14 @@ def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOL
         Its plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     plan = plan_run(model) if plan is None else plan
-    return dict(schema=STEADY_SCHEMA, greens=greens.key, greens_checksum=_checksum(greens),
-                wheel=asdict(model.wheel), contact=asdict(model.contact),
-                steps_per_bay=plan.steps_per_bay, tolerance=float(tolerance),
-                preload=float(model.wheel.preload))
+    key = dict(schema=STEADY_SCHEMA, greens=greens.key, greens_checksum=_checksum(greens),
+               wheel=asdict(model.wheel), contact=asdict(model.contact),
+               steps_per_bay=plan.steps_per_bay, tolerance=float(tolerance),
+               preload=float(model.wheel.preload))
+    if not model.vehicle.is_single:                   # one wheel: the key it always had
+        key["vehicle"] = model.vehicle.to_dict()
+        key["n_wheels"] = model.vehicle.n_wheels
+    return key
 
 
 def _hash(key: dict) -> str:
@@ -254,7 +290,9 @@ def write_steady(st: SteadyState, path) -> None:
                                   st.xi_wheel0, st.residual, st.consistency, st.distance])
     for n in _AREA_ARRAYS:
         arrays[n] = np.zeros(0) if getattr(st, n) is None else getattr(st, n)
-    save_checked(path, st.key, {n: arrays[n] for n in _ARRAYS + _AREA_ARRAYS})
+    arrays["wheel_positions"] = (np.zeros(0) if st.wheel_positions is None
+                                 else np.asarray(st.wheel_positions, dtype=float))
+    save_checked(path, st.key, {n: arrays[n] for n in _ARRAYS + _AREA_ARRAYS + _GROUP_ARRAYS})
 
 
 def read_steady(path, key: dict | None = None) -> SteadyState | None:
@@ -265,21 +303,26 @@ def read_steady(path, key: dict | None = None) -> SteadyState | None:
     path : str or Path
     key : dict, optional
     """
-    loaded = load_checked(path, _ARRAYS + _AREA_ARRAYS, key)
+    loaded = load_checked(path, _ARRAYS + _AREA_ARRAYS + _GROUP_ARRAYS, key)
     if loaded is None:
         return None
     stored, arrays = loaded
     try:
         sc = arrays["scalars"]
         n = int(stored["steps_per_bay"])
+        n_w = int(stored.get("n_wheels", 1))
+        wp = arrays["wheel_positions"]
         if (sc.shape != (8,) or int(sc[2]) != n
-                or any(arrays[a].shape != (n, 1) for a in _ARRAYS[:-1])
-                or any(arrays[a].shape not in ((0,), (n, 1)) for a in _AREA_ARRAYS)
-                or not all(np.all(np.isfinite(arrays[a])) for a in _ARRAYS + _AREA_ARRAYS)):
+                or any(arrays[a].shape != (n, n_w) for a in _ARRAYS[:-1])
+                or any(arrays[a].shape not in ((0,), (n, n_w)) for a in _AREA_ARRAYS)
+                or wp.shape != ((0,) if n_w == 1 and "n_wheels" not in stored else (n_w,))
+                or not all(np.all(np.isfinite(arrays[a]))
+                           for a in _ARRAYS + _AREA_ARRAYS + _GROUP_ARRAYS)):
             return None
     except Exception:
         return None
     area = {a: arrays[a] if arrays[a].shape[0] else None for a in _AREA_ARRAYS}
+    area["wheel_positions"] = wp if wp.shape[0] else None
     return SteadyState(float(sc[0]), float(sc[1]), n, float(sc[3]),
                        *(arrays[a] for a in _ARRAYS[:-1]), float(sc[4]), float(sc[5]),
                        float(sc[6]), float(sc[7]), 0.0, stored, **area)
@@ -547,7 +590,11 @@ def steady_state(model: Model, greens: MovingGreens, cache=True, *,
         folder = cache_dir() if cache is True else Path(cache)
         path = folder / f"steady-{_hash(key)}.npz"
         st = read_steady(path, key)
-    if st is None:
+    if st is None and not rm.vehicle.is_single:
+        from .steady_group import compute_group_steady_state
+
+        st = compute_group_steady_state(rm, greens, tolerance=STEADY_TOLERANCE, plan=plan)
+    elif st is None:
         st = compute_steady_state(rm, greens, plan=plan)
         if path is not None:
             try:
