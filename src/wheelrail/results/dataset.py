@@ -29,7 +29,7 @@ __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load
            "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
            "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT",
            "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO",
-           "PER_WHEEL_VARIABLES", "wheel_coords", "group_coords", "wheel_summaries"]
+           "PER_WHEEL_VARIABLES", "wheel_coords", "group_coords", "wheel_summaries", "main_wheel"]
 
 #: the result variables that belong to one wheel (module docstring)
 PER_WHEEL_VARIABLES = ("contact_force", "wheel_displacement", "rail_displacement",
@@ -344,7 +344,7 @@ def summary(ds: xr.Dataset) -> dict:
     Returns
     -------
     dict with ``max_force_kN``, ``min_force_kN``, ``loss_of_contact`` (the force was zero at
-    some step) of the wheel with the main flat (the first), ``wheels`` (the same per wheel,
+    some step) of the wheel with the main flat (:func:`main_wheel`), ``wheels`` (the same per wheel,
     :func:`wheel_summaries`), ``static_force_kN``, ``x_max_force_m`` (where the peak occurred),
     ``speed_kmh``, ``greens_time_s`` (loading or computing the Green's functions) and
     ``wall_time_s`` (the time stepping); with track loads also ``max_pad_force_kN``,
@@ -360,6 +360,8 @@ def summary(ds: xr.Dataset) -> dict:
     half-space (:func:`wheelrail.contact.rules.reach_note`); ``notes`` (a list of texts) only where
     the result lies far outside the field's experience (:func:`experience_notes`).
     """
+    wheels = wheel_summaries(ds)
+    ds = main_wheel(ds)
     f_max, f_min, loss, x_max = force_extrema(ds["contact_force"].values, ds["x"].values)
     notes = experience_notes(ds, f_max)
     return dict(
@@ -371,11 +373,24 @@ def summary(ds: xr.Dataset) -> dict:
         speed_kmh=round(float(ds.attrs["run_speed"]) * KMH_PER_M_S, 9),   # no 150.00000000000003
         greens_time_s=float(ds.attrs["greens_time_s"]),
         wall_time_s=float(ds.attrs["wall_time_s"]),
-        wheels=wheel_summaries(ds),
+        wheels=wheels,
         **_contact_summary(ds),
         **_track_load_summary(ds),
         **({"notes": notes} if notes else {}),
     )
+
+
+def main_wheel(ds: xr.Dataset) -> xr.Dataset:
+    """The result of the wheel with the main flat (``attrs["flat_wheel"]``, counted from 1):
+    a result of several wheels at that wheel, a one-wheel result as it is.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    """
+    if "wheel" not in ds.dims:
+        return ds
+    return ds.sel(wheel=int(ds.attrs.get("flat_wheel", 1)))
 
 
 def wheel_summaries(ds: xr.Dataset) -> list:
