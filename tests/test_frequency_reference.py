@@ -5,11 +5,12 @@ several wheels on one rail (used by tests/test_linear_group.py against the fast 
 * The wavenumber integral (QUADPACK) agrees with the closed form by residues within 1e-9 of
   the load point's receptance (measured 5e-11 over 0-300 m/s, 0-150 Hz, -2 to 5 m).
 * At f = 0 it is the constant moving load of tests/test_moving_load.py, ahead of and behind
-  the load, at 0.1-0.7 v_cr (measured 1e-10 of the load point's deflection).
+  the load, at 0.1-0.7 v_cr (measured 5.6e-13 of the load point's deflection; asserted 1e-9).
 * At v = 0, stiff in shear and without rotary inertia, it is the closed-form receptance of
   the Euler-Bernoulli beam on a damped Winkler foundation, below and above the cut-on
-  frequency (measured 3e-9, kGA = 1e16 N leaves 6e-10 of shear); the Timoshenko beam at rest
-  is symmetric in xi, and in motion it is not (by 0.3 of the load point's at 80 Hz, 1 m,
+  frequency (measured 5.9e-9 of the load point's, asserted 1e-8; kGA = 1e16 N leaves
+  6e-10 of shear); the Timoshenko beam at rest
+  is symmetric in xi, and in motion it is not (by 0.51 of the load point's at 80 Hz, 1 m,
   150 m/s).
 * The vehicle: the preload frame is the 2-DOF wheel on every diagonal; a bogie frame on a
   rigid, massive secondary suspension is the preload frame (1e-9); the symmetric and the
