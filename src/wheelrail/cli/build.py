@@ -316,7 +316,7 @@ def build_model(args, *, new_flat_depths=(), positions=None):
         Bad options or config (exit status 2 on the command line).
     """
     from ..model.parameters import Run, merge_layers, read_config
-    from ..plan.policy import choose_window, cover_run
+    from ..plan.policy import choose_window, cover_run, fit_track_to_vehicle
 
     config = read_config(args.config) if getattr(args, "config", None) else {}
     config = _with_preset(config, getattr(args, "preset", None))
@@ -364,6 +364,9 @@ def build_model(args, *, new_flat_depths=(), positions=None):
                      f"{covered.run.run_out:.4g} m so that the run passes the rail joints, "
                      f"defects and flat impacts after its end; --distance sets it")
     model = covered
+    chosen = "track.n_bays" in over or "n_bays" in _section(config, "track")
+    model, note = fit_track_to_vehicle(model, chosen=chosen)
+    notes += [note] if note else []
     return model, notes
 
 

@@ -44,6 +44,22 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
          f"  direct time integration {s['wall_time_s']:.3f} s"),
     ]
     lines.insert(1, "  model             " + model_text(s))
+    wheels = s.get("wheels") or []
+    if len(wheels) > 1:
+        v = model.vehicle
+        above = ("a bogie frame" if v.frame.value == "bogie"
+                 else "the suspension tops held (preload)")
+        lines[0] += f", wheel {v.flat_wheel} of {len(wheels)}"
+        lines.insert(2, f"  vehicle           {len(wheels)} wheels, {above}; the figures below "
+                        f"are wheel {v.flat_wheel}'s (x: its position)")
+        at = len(lines) - 1
+        rows = ["  per wheel          offset     maximum    minimum"]
+        for k, w in enumerate(wheels, start=1):
+            mark = " (flat)" if k == v.flat_wheel else ""
+            rows.append(f"    wheel {k:<2d}{mark:8s}{w['offset_m']:8.2f} m {w['max_force_kN']:8.1f} kN "
+                        f"{w['min_force_kN']:7.1f} kN  "
+                        f"{'loss of contact' if w['loss_of_contact'] else 'contact kept'}")
+        lines[at:at] = rows
     reach = s.get("reach_note")
     if reach:
         lines.insert(2, f"  note: {reach}")

@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 
 from ..model.contact import ContactModel
+from ..model.vehicle import VEHICLE_PRESETS
 
 __all__ = [
     "add_model_options",
@@ -64,6 +65,16 @@ def number(text: str) -> float:
     value = _Number(text)
     value.text = str(text).strip()
     return value
+
+
+def _offsets(text: str) -> list:
+    """``0,-2.5`` as a list of floats [m] (the option ``--wheels``)."""
+    parts = [t.strip() for t in str(text).split(",")]
+    try:
+        return [number(t) for t in parts if t]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: give the offsets [m] separated by commas, e.g. 0,-2.5") from None
 
 
 def _add_config_option(p, help) -> None:
@@ -140,6 +151,22 @@ def add_field_options(p) -> None:
                       help="static wheel load P [kN] (default 117.7)")
     g.add_argument("--pad-stiffness", type=number, metavar="MN/M",
                    help="rail pad stiffness k_P [MN/m] (default 120)")
+    v = p.add_argument_group(
+        "vehicle",
+        "Several wheels on the rail, interacting through the track (and a bogie frame): "
+        "results over (time, wheel); the summary's top-level figures are the flat wheel's "
+        "(--set vehicle.FIELD=VALUE sets the others: frame, frame_mass, wheelbase, ...)")
+    v.add_argument("--vehicle", choices=list(VEHICLE_PRESETS),
+                   help="one-wheel (default): the paper's wheel under a held suspension top; "
+                        "bogie: two wheels 2.56 m apart on a bogie frame; car: four wheels, two "
+                        "bogies 19 m apart (the track is lengthened to hold it, --set "
+                        "track.n_bays)")
+    v.add_argument("--wheels", type=_offsets, metavar="M,M,...",
+                   help="the wheels' offsets along the rail [m], the first 0 and the others "
+                        "behind it, e.g. --wheels 0,-2.5 (with --vehicle bogie or car: their "
+                        "frame over these wheels, paired in order)")
+    v.add_argument("--flat-wheel", type=int, metavar="N",
+                   help="which wheel, counted from 1, carries the flat (default 1)")
 
 
 def add_impact_position_option(p, help: str) -> None:

@@ -166,7 +166,26 @@ def overrides_from_args(args):
         value = getattr(args, dest, None)
         if value is not None:
             put(key, float(value) * factor, Origin(option, typed_text(value), factor, unit))
+    _vehicle_overrides(args, put)
     return over, origins
+
+
+def _vehicle_overrides(args, put) -> None:
+    """``--vehicle`` (the preset's fields), ``--wheels`` and ``--flat-wheel`` as overrides of
+    the vehicle's fields; explicit wheels replace the preset's number of axles."""
+    from ..model.vehicle import vehicle_preset
+
+    name, wheels = getattr(args, "vehicle", None), getattr(args, "wheels", None)
+    if name is not None:
+        for field, value in vehicle_preset(name).items():
+            if not (field == "axles" and wheels is not None):
+                put(f"vehicle.{field}", value, Origin("--vehicle", name))
+    if wheels is not None:
+        text = ",".join(getattr(w, "text", repr(w)) for w in wheels)
+        put("vehicle.wheels", [float(w) for w in wheels], Origin("--wheels", text, 1.0, "m"))
+    if getattr(args, "flat_wheel", None) is not None:
+        put("vehicle.flat_wheel", int(args.flat_wheel),
+            Origin("--flat-wheel", str(args.flat_wheel)))
 
 
 def restate(exc, origins):

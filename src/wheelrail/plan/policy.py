@@ -24,7 +24,7 @@ from ..model.parameters import Model, Run, run_in_limit
 from .checks import check_window
 from .coverage import MAX_EXTENDED_RUN_OUT, cover_irregularities, discrete_irregularities
 
-__all__ = ["MIN_FITTED_RUN_IN", "fit_run_in", "cover_run", "choose_window"]
+__all__ = ["MIN_FITTED_RUN_IN", "fit_run_in", "cover_run", "choose_window", "fit_track_to_vehicle"]
 
 #: the shortest run-in [m] that :func:`fit_run_in` shortens a run-in to
 MIN_FITTED_RUN_IN = 0.1
@@ -169,3 +169,40 @@ def choose_window(model: Model, depths=(), *, chosen: bool = False):
     for case in cases:                # the model, and the deepest new flat of a study's grid
         check_window(case)
     return model, None
+
+
+def fit_track_to_vehicle(model: Model, *, chosen: bool = False):
+    """The model with a track long enough for its vehicle's Green's functions, and a note.
+
+    The rail at each wheel under every other wheel's load must stay in the track model for
+    the Green's functions' duration (:func:`wheelrail.track.ends.check_reach` over the
+    group's length): a car of 21.6 m needs some 90 bays where the default track has 70.
+    Where the number of bays was left at its default it is raised to the fewest that hold the
+    group; where it was ``chosen`` (an option or the config set it) a short track stays an
+    error of the checks.
+
+    Parameters
+    ----------
+    model : Model
+    chosen : bool
+        Whether ``Track.n_bays`` was set by the user.
+
+    Returns
+    -------
+    model : Model
+    note : str
+        What was raised ("" when nothing was).
+    """
+    from ..track.ends import bays_needed
+
+    rel = model.vehicle.relative_offsets
+    if chosen or len(rel) == 1:
+        return model, ""
+    length = max(rel) - min(rel)
+    r = model.run
+    need = bays_needed(model.track, r.speed + length / r.greens_duration, r.greens_duration)
+    if need <= model.track.n_bays or need > 1000:
+        return model, ""
+    note = (f"Track.n_bays raised from {model.track.n_bays} to {need} so that the Green's "
+            f"functions reach across the vehicle's {length:.4g} m; --set track.n_bays sets it")
+    return model.replace(n_bays=need), note

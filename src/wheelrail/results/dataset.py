@@ -638,6 +638,7 @@ class WheelrailAccessor:
         written (the compression is lossless).
         """
         ds = self._ds.copy()
-        ds.attrs = {k: (v if isinstance(v, (int, float, str, np.number)) else json.dumps(v))
-                    for k, v in ds.attrs.items()}
+        ds.attrs = {k: (v if isinstance(v, (int, float, str, np.number))
+                        or (isinstance(v, np.ndarray) and v.dtype.kind in "if" and v.ndim == 1)
+                        else json.dumps(v)) for k, v in ds.attrs.items()}
         ds.to_netcdf(path, engine="netcdf4", encoding=netcdf_encoding(ds))

@@ -18,7 +18,7 @@ from ..errors import ParameterError
 from ..model.track import Track
 from .fe import element_matrices
 
-__all__ = ["END_MARGIN_BAYS", "bay_waves", "end_return", "check_ends", "check_reach", "END_BAND", "MAX_END_RETURN"]
+__all__ = ["END_MARGIN_BAYS", "bay_waves", "end_return", "check_ends", "check_reach", "bays_needed", "END_BAND", "MAX_END_RETURN"]
 
 #: bays of track kept free between what a computation uses (the moving load of the Green's
 #: functions, the direct solver's contact window) and either end of the finite-element model
@@ -96,7 +96,7 @@ def bay_waves(track: Track, frequency):
     return -np.log(np.abs(best)), np.abs(np.angle(best))
 
 
-def _bays_needed(track: Track, speed: float, duration: float) -> int:
+def bays_needed(track: Track, speed: float, duration: float) -> int:
     """Fewest bays n with (n // 2 + 1) L + v T <= (n - END_MARGIN_BAYS) L (see :func:`check_reach`) whose
     rail ends return at most MAX_END_RETURN (see :func:`check_ends`); 1001 if none of the
     valid 13 .. 1000 does."""
@@ -167,7 +167,7 @@ def check_ends(track: Track, speed: float, duration: float) -> None:
     got = end_return(track, speed, duration)
     if got <= MAX_END_RETURN:
         return
-    need = _bays_needed(track, speed, duration)
+    need = bays_needed(track, speed, duration)
     decay = float(np.median(_end_waves(replace(track, n_bays=70))[0]))
     undamped = ("the track has no damping (Track.pad_damping = 0 N s/m, Track.ballast_damping "
                 "= 0 N s/m): " if track.pad_damping == 0 and track.ballast_damping == 0 else "")
@@ -215,6 +215,6 @@ def check_reach(track: Track, speed: float, duration: float, offset: float = 0.0
             f"Track.n_bays = {n!r} is too few for the Green's functions: {travel} from the middle bay, "
             f"but only {(n - END_MARGIN_BAYS - n // 2 - 1) * L:.3g} m of track lie beyond it "
             f"({END_MARGIN_BAYS} bays are "
-            f"kept free at the end); use at least {_bays_needed(track, speed + offset / duration, duration)} bays "
+            f"kept free at the end); use at least {bays_needed(track, speed + offset / duration, duration)} bays "
             f"(Track.n_bays) or shorter Green's functions (Run.greens_duration)")
 
