@@ -468,7 +468,7 @@ def test_round_wheel_at_the_window_edge_gets_a_window_that_holds():
     import re
 
     from wheelrail import Model, ParameterError, simulate
-    from wheelrail.assembly.assemble import _shared
+    from wheelrail.assembly.assemble import shared_records
     from wheelrail.plan.runplan import plan_run
     from wheelrail.plan.checks import raise_for_status
     from wheelrail.core.stepping import STATUS_EDGE
@@ -481,7 +481,7 @@ def test_round_wheel_at_the_window_edge_gets_a_window_that_holds():
         simulate(m)
     msg = str(info.value)
     assert "reduced length 0" not in msg and "roughness" in msg and "edge" in msg
-    sh = _shared(m, plan_run(m), None, False)
+    sh = shared_records(m, plan_run(m), None, False)
     with pytest.raises(ParameterError) as info:
         raise_for_status(STATUS_EDGE, 10, sh["x"], m.run.time_step, 20 * m.wheel.preload,
                          m.contact, sh["geometry"], "time stepping", roughness=sh["roughness"])

@@ -41,7 +41,7 @@ from ..model.parameters import Model
 from ..plan.runplan import RunPlan, extra_flat_arrays, plan_run
 from ..track.fe import TrackModel
 
-__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "excitation_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
+__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "foh_weights", "shared_records", "excitation_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
 
 #: a contact force above this many times the preload is taken as numerical divergence: no
 #: wheel/rail impact comes near it (the paper's largest is 2.7 P), and a run-away must be
@@ -233,7 +233,7 @@ class Assembly:
                                          else o.peak_pressure))
 
 
-def _foh_weights(g: np.ndarray, dt: float, n_lags: int) -> np.ndarray:
+def foh_weights(g: np.ndarray, dt: float, n_lags: int) -> np.ndarray:
     """First-order-hold weights of lags 0 .. n_lags-1 from samples g[:, 0 ..] (zero beyond)."""
     gp = np.zeros((g.shape[0], n_lags + 1))
     k = min(g.shape[1], n_lags + 1)
@@ -264,10 +264,10 @@ def convolution_weights(mg: MovingGreens):
         Weights of lags 0 .. n_near - 1 at the near-field positions.
     """
     g, g_near = mg.g[0], mg.g_near[0]                # offset 0: at the load point
-    return _foh_weights(g, mg.dt, g.shape[1]), _foh_weights(g_near, mg.dt, g_near.shape[1] - 1)
+    return foh_weights(g, mg.dt, g.shape[1]), foh_weights(g_near, mg.dt, g_near.shape[1] - 1)
 
 
-def _shared(model: Model, plan: RunPlan, roughness, spring_forces: bool, x=None,
+def shared_records(model: Model, plan: RunPlan, roughness, spring_forces: bool, x=None,
             contour: bool = False, n_loads: int = 0):
     """The records both kernels take: run, contact, profile, roughness and outputs.
 
@@ -405,7 +405,7 @@ def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
     plan = plan_run(model) if plan is None else plan
     check_greens(model, greens, plan)
     track, wheel = fast_track_wheel(model, greens)
-    shared = _shared(model, plan, roughness, spring_forces, x=x, contour=contour)
+    shared = shared_records(model, plan, roughness, spring_forces, x=x, contour=contour)
     if history is None:
         history = static_history(track.W.shape[2], model.wheel.preload)
     xs = shared["x"]
@@ -453,7 +453,7 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
         The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     plan = plan_run(model) if plan is None else plan
-    shared = _shared(model, plan, roughness, spring_forces, x=x,
+    shared = shared_records(model, plan, roughness, spring_forces, x=x,
                      n_loads=0 if readout is None else readout[0].shape[0])
     x = shared["x"]
     # the run's time step (the steady start's grid step where it is shorter than
@@ -499,7 +499,7 @@ def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = 
         The run's plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     plan = plan_run(model) if plan is None else plan
-    shared = _shared(model, plan, None, spring_forces, x=x,
+    shared = shared_records(model, plan, None, spring_forces, x=x,
                      n_loads=before.out.track_loads.shape[1])
     tm = TrackModel(model.track)
     dofs, Nw, cint = tm.contact_path(tm.origin + shared["x"])

@@ -5,7 +5,7 @@ Each wheel j runs as its own one-wheel model (:func:`wheel_models`): the wheel w
 flat is the model itself, every other wheel is round and meets only the rail's
 irregularities; wheel j stands at x + rel_j (:attr:`wheelrail.model.vehicle.Vehicle.
 relative_offsets`), so its run, profile and roughness are those of the one-wheel assembly
-(:func:`wheelrail.assembly.assemble._shared`) at those positions.  The track's tables hold
+(:func:`wheelrail.assembly.assemble.shared_records`) at those positions.  The track's tables hold
 one moving Green's function per distinct distance between two wheels
 (:func:`wheelrail.track.coupling.pair_offsets`), the vehicle is its exact discretisation
 (:func:`wheelrail.wheel.vehicle.discretise`).
@@ -28,7 +28,7 @@ from ..plan.runplan import RunPlan, plan_run
 from ..track.coupling import cut_time, pair_offsets
 from ..track.greens import MovingGreens
 from ..wheel import vehicle as vehicle_mod
-from .assemble import _foh_weights, _shared, check_greens
+from .assemble import foh_weights, shared_records, check_greens
 
 __all__ = ["GroupAssembly", "wheel_models", "group_offsets", "assemble_group",
            "group_track", "static_group_history", "CROSS_CUT_TOLERANCE", "FIRST_WAVE"]
@@ -168,8 +168,8 @@ def group_track(model: Model, greens: MovingGreens):
                          f"offsets (wheelrail.assembly.group.group_offsets)")
     rows = [index[float(d)] for d in offsets]
     n_g = greens.g.shape[2]
-    W = np.stack([_foh_weights(greens.g[r], greens.dt, n_g) for r in rows])
-    W_near = np.stack([_foh_weights(greens.g_near[r], greens.dt, greens.g_near.shape[2] - 1)
+    W = np.stack([foh_weights(greens.g[r], greens.dt, n_g) for r in rows])
+    W_near = np.stack([foh_weights(greens.g_near[r], greens.dt, greens.g_near.shape[2] - 1)
                        for r in rows])
     track = GreensTrack(W=np.ascontiguousarray(W), W_near=np.ascontiguousarray(W_near),
                         interior=np.ascontiguousarray(np.append(greens.interior,
@@ -259,7 +259,7 @@ def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
     main = v.flat_wheel - 1
     rel = np.asarray(v.relative_offsets, dtype=float)
     xs = plan.x if x is None else np.asarray(x, dtype=float)
-    shared = [_shared(m, plan, roughness, spring_forces and j == main, x=xs + rel[j],
+    shared = [shared_records(m, plan, roughness, spring_forces and j == main, x=xs + rel[j],
                       contour=contour and j == main)
               for j, m in enumerate(wheel_models(model))]
     n_steps, n_w = len(xs), v.n_wheels

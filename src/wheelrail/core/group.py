@@ -39,7 +39,7 @@ from numba import njit
 
 from .contact_models import contact_geometry, contact_record, contact_solve
 from .stepping import (STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE,
-                       _convolve, history_at)
+                       convolve, history_at)
 
 __all__ = ["run_group", "group_histories", "group_rail", "reference_group_rail", "periodic_vehicle"]
 
@@ -106,10 +106,10 @@ def group_rail(track, group, ints, segs, flts, Wrev, Wrev_n, i, kk):
         lo = max(group.lag_lo[p], 1)
         hi = min(group.lag_hi[p], n_g)
         if lo < n_near:
-            acc += _convolve(flts[4, j], flts[5, j], ints[1, j], ints[3, j], segs[1, j],
+            acc += convolve(flts[4, j], flts[5, j], ints[1, j], ints[3, j], segs[1, j],
                              Wrev_n[p], kk, lo, min(hi, n_near))
         if hi > n_near:
-            acc += _convolve(flts[2, j], flts[3, j], ints[0, j], ints[2, j], segs[0, j],
+            acc += convolve(flts[2, j], flts[3, j], ints[0, j], ints[2, j], segs[0, j],
                              Wrev[p], kk, max(lo, n_near), hi)
     return acc
 
@@ -130,6 +130,64 @@ def _now(track, ints, flts, j, kk, x):
     ae = e - ie
     return ((1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]
             + (1.0 - ae) * interior[ie] + ae * interior[ie + 1])
+
+
+@njit(cache=True)
+def _push(flts, i, kk, dF):
+    """Wheel i's force deviation ``dF`` [N] of history step ``kk``, split for the main and
+    the near-field table's interpolation between rows."""
+    flts[2, i, kk] = (1.0 - flts[0, i, kk]) * dF
+    flts[3, i, kk] = flts[0, i, kk] * dF
+    flts[4, i, kk] = (1.0 - flts[1, i, kk]) * dF
+    flts[5, i, kk] = flts[1, i, kk] * dF
+
+
+@njit(cache=True)
+def _propagate(Phi, G0, C, state, u_prev, tmp, y):
+    """tmp = Phi x_(n-1) + G0 u_(n-1) (the state before the current inputs) and its outputs
+    y = C tmp [m]: the vehicle's part of a step that the past gives."""
+    n_x, n_w = G0.shape
+    for q in range(n_x):
+        t = 0.0
+        for j in range(n_w):
+            t += G0[q, j] * u_prev[j]
+        for r in range(n_x):
+            t += Phi[q, r] * state[r]
+        tmp[q] = t
+    for i in range(n_w):
+        acc = 0.0
+        for q in range(n_x):
+            acc += C[i, q] * tmp[q]
+        y[i] = acc
+
+
+@njit(cache=True)
+def _solve_contacts(contact, wss, coupled, CG1, d_own, c_own, F, P, Fn, dl, nc):
+    """The contact equations of a step: each wheel's scalar solve, in Gauss-Seidel sweeps
+    when the vehicle couples them (the other wheels' current forces through C G1, starting
+    from their last step's ``F``), until no force changes by more than SWEEP_TOLERANCE.
+
+    Writes each wheel's force ``Fn`` [N], approach ``dl`` [m] and elements in contact ``nc``;
+    returns (status, the wheel that failed or -1).
+    """
+    n_w = d_own.shape[0]
+    for sweep in range(MAX_SWEEPS):
+        change = 0.0
+        for i in range(n_w):
+            dh = d_own[i]
+            if coupled:
+                for j in range(n_w):
+                    if j != i:
+                        dh -= CG1[i, j] * ((Fn[j] if j < i or sweep > 0 else F[j]) - P)
+            f, delta, n_c = contact_solve(contact, wss[i], dh, c_own[i])
+            if sweep > 0:
+                change = max(change, abs(f - Fn[i]))
+            Fn[i], dl[i], nc[i] = f, delta, n_c
+            if n_c < 0:
+                return (STATUS_UNSTABLE if not c_own[i] > 0.0 else STATUS_NO_CONVERGENCE), i
+        if not coupled or (sweep > 0 and change <= SWEEP_TOLERANCE):
+            return STATUS_OK, -1
+    return STATUS_NO_CONVERGENCE, 0
 
 
 @njit(cache=True)
@@ -185,17 +243,11 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
     state = hist.state.copy()
     u_prev = hist.inputs.copy()
     tmp = np.zeros(n_x)
-    y_dev = np.zeros(n_w)
-    acc = np.zeros(n_w)
-    conv = np.zeros(n_w)
-    c_own = np.zeros(n_w)
-    w_own = np.zeros(n_w)
-    d_own = np.zeros(n_w)
+    wk = np.zeros((9, n_w))                   # per-wheel scratch of a step
+    y_dev, acc, conv, c_own, w_own, d_own, Fn, dl, du = (wk[0], wk[1], wk[2], wk[3], wk[4],
+                                                         wk[5], wk[6], wk[7], wk[8])
     F = np.full(n_w, P)
-    Fn = np.zeros(n_w)
-    dl = np.zeros(n_w)
     nc = np.zeros(n_w, dtype=np.int64)
-    du = np.zeros(n_w)
     xi_w0 = hist.xi_wheel0.copy()
     static_w0 = not math.isfinite(xi_w0[0])
     settle = hist.settle_force > 0.0
@@ -207,18 +259,7 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
         kk = n_pre + n
         ph = (hist.phase0 + n) % n_ref
         # --- the vehicle's state propagated with the previous inputs
-        for q in range(n_x):
-            t = 0.0
-            for j in range(n_w):
-                t += G0[q, j] * u_prev[j]
-            for r in range(n_x):
-                t += Phi[q, r] * state[r]
-            tmp[q] = t
-        for i in range(n_w):
-            y = 0.0
-            for q in range(n_x):
-                y += Cv[i, q] * tmp[q]
-            y_dev[i] = y
+        _propagate(Phi, G0, Cv, state, u_prev, tmp, y_dev)
         # --- each wheel's rail from the past forces, its geometry
         for i in range(n_w):
             x = x_start + group.rel[i] + n * v * dt
@@ -239,26 +280,8 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
             phi = (x - x_impact) * profs[i].angle_rate
             contact_geometry(contact, wss[i], phi, x, bound, profs[i], roughs[i])
         # --- the contact equations (together when the vehicle couples them)
-        for sweep in range(MAX_SWEEPS):
-            change = 0.0
-            for i in range(n_w):
-                dh = d_own[i]
-                if vehicle.coupled:
-                    for j in range(n_w):
-                        if j != i:
-                            dh -= CG1[i, j] * ((Fn[j] if j < i or sweep > 0 else F[j]) - P)
-                f, delta, n_c = contact_solve(contact, wss[i], dh, c_own[i])
-                if sweep > 0:
-                    change = max(change, abs(f - Fn[i]))
-                Fn[i], dl[i], nc[i] = f, delta, n_c
-                if n_c < 0:
-                    status = STATUS_UNSTABLE if not c_own[i] > 0.0 else STATUS_NO_CONVERGENCE
-                    bad = i
-                    break
-            if bad >= 0 or not vehicle.coupled or (sweep > 0 and change <= SWEEP_TOLERANCE):
-                break
-            if sweep == MAX_SWEEPS - 1:
-                status, bad = STATUS_NO_CONVERGENCE, 0
+        status, bad = _solve_contacts(contact, wss, vehicle.coupled, CG1, d_own, c_own, F, P,
+                                      Fn, dl, nc)
         if bad >= 0:
             n_done = n
             break
@@ -277,15 +300,12 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
             t = tmp[q]
             for j in range(n_w):
                 t += G1[q, j] * du[j]
-            state[q] = t
+            state[q] = t                           # x_n = Phi x_n-1 + G0 u_n-1 + G1 u_n
         dev = 0.0
         for i in range(n_w):
             u_prev[i] = du[i]
             dF = Fn[i] - ref_force[ph, i]
-            flts[2, i, kk] = (1.0 - flts[0, i, kk]) * dF
-            flts[3, i, kk] = flts[0, i, kk] * dF
-            flts[4, i, kk] = (1.0 - flts[1, i, kk]) * dF
-            flts[5, i, kk] = flts[1, i, kk] * dF
+            _push(flts, i, kk, dF)
             cw = 0.0
             for j in range(n_w):
                 cw += CG1[i, j] * (Fn[j] - P)
@@ -312,12 +332,9 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
             if quiet >= hist.settle_steps:
                 n_done = n + 1
                 break
-    for i in range(n_w):
-        out.xi_wheel0[i] = xi_w0[i]
-    for q in range(n_x):
-        out.state[q] = state[q]
-    for i in range(n_w):
-        out.state[n_x + i] = u_prev[i]
+    out.xi_wheel0[:] = xi_w0
+    out.state[:n_x] = state
+    out.state[n_x:] = u_prev
     return status, n_done, bad
 
 
@@ -349,11 +366,7 @@ def reference_group_rail(run, track, group, force, out_hist):
     ints, segs, flts = group_histories(run, track, group, pre, n_ref)
     for j in range(n_w):
         for p in range(n_ref):
-            kk = n_pre + p
-            flts[2, j, kk] = (1.0 - flts[0, j, kk]) * force[p, j]
-            flts[3, j, kk] = flts[0, j, kk] * force[p, j]
-            flts[4, j, kk] = (1.0 - flts[1, j, kk]) * force[p, j]
-            flts[5, j, kk] = flts[1, j, kk] * force[p, j]
+            _push(flts, j, n_pre + p, force[p, j])
     Wrev = np.ascontiguousarray(track.W[:, :, ::-1])
     Wrev_n = np.ascontiguousarray(track.W_near[:, :, ::-1])
     for p in range(n_ref):

@@ -57,7 +57,7 @@ from numba import njit
 
 from .contact_models import contact_geometry, contact_record, contact_solve, contact_workspace
 
-__all__ = ["run_fast", "reference_rail", "periodic_wheel", "STATUS_OK",
+__all__ = ["run_fast", "reference_rail", "periodic_wheel", "convolve", "history_at", "STATUS_OK",
            "STATUS_UNSTABLE", "STATUS_EDGE", "STATUS_NO_CONVERGENCE"]
 
 STATUS_OK = 0
@@ -111,7 +111,7 @@ def _segments(row, seg_id, seg_lo):
 
 
 @njit(cache=True)
-def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
+def convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
     """sum over lags m_lo <= m < m_hi of Fa[kk-m] W[row, m] + Fb[kk-m] W[row+1, m].
 
     ``Wrev`` holds the weights time-reversed, W[i, m] = Wrev[i, L - 1 - m]; each run of
@@ -204,8 +204,8 @@ def reference_rail(run, track, force, out_hist, out_now):
     Wrev_n = np.ascontiguousarray(W_near[:, ::-1])
     for p in range(n_ref):
         kk = n_pre + p
-        out_hist[p] = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
-                       + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
+        out_hist[p] = (convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+                       + convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
         i0 = row_n[kk]
         a0 = alpha_n[kk]
         x = run.x_start + p * run.speed * run.dt
@@ -270,8 +270,8 @@ def _rail_step(Fa, Fb, row, seg_id, seg_lo, Wrev, Fa_n, Fb_n, row_n, alpha_n, se
     """
     n_near = W_near.shape[1]
     n_int = interior.shape[0] - 1
-    conv = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
-            + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, Wrev.shape[1]))
+    conv = (convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+            + convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, Wrev.shape[1]))
     i0 = row_n[kk]
     a0 = alpha_n[kk]
     w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]

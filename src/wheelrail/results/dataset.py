@@ -24,54 +24,14 @@ from .._version import __version__
 from ..contact.rules import reach_note
 from ..model.html import figures_table, format_value
 from ..model.units import KMH_PER_M_S
+from .wheels import (PER_WHEEL_VARIABLES, force_extrema, group_coords, main_wheel,
+                     wheel_coords, wheel_summaries)
 
 __all__ = ["make_dataset", "roughness_variables", "add_track_loads", "track_load_extrema",
            "track_load_peaks", "force_extrema", "summary", "netcdf_encoding", "is_study",
            "study_figures", "WheelrailAccessor", "TRACK_LOAD_VARIABLES", "PEAK_PRESSURE_CAVEAT",
            "experience_notes", "MAX_STATIC_RAIL_DEFLECTION", "MIN_FLAT_FORCE_RATIO",
            "PER_WHEEL_VARIABLES", "wheel_coords", "group_coords", "wheel_summaries", "main_wheel"]
-
-#: the result variables that belong to one wheel (module docstring)
-PER_WHEEL_VARIABLES = ("contact_force", "wheel_displacement", "rail_displacement",
-                       "contact_length", "contact_area", "peak_pressure")
-
-
-def group_coords(offsets) -> dict:
-    """The coordinates ``wheel`` (counted from 1) and ``wheel_offset`` [m] along the
-    dimension ``wheel`` of a result of several wheels.
-
-    Parameters
-    ----------
-    offsets : sequence of float, m
-        The wheels' positions along the rail from the first (negative behind it).
-    """
-    one = wheel_coords()
-    return dict(wheel=("wheel", np.arange(1, len(offsets) + 1, dtype=np.int64),
-                       one["wheel"][2]),
-                wheel_offset=("wheel", np.asarray(offsets, dtype=float), one["wheel_offset"][2]))
-
-
-def wheel_coords(number: int = 1, offset: float = 0.0) -> dict:
-    """The scalar coordinates that name the wheel of a one-wheel result.
-
-    Parameters
-    ----------
-    number : int
-        The wheel, counted from 1 along the vehicle.
-    offset : float, m
-        Its position along the rail from the first wheel (negative behind it).
-
-    Returns
-    -------
-    dict
-        ``wheel`` and ``wheel_offset`` as xarray coordinate tuples with their attributes.
-    """
-    return dict(
-        wheel=((), np.int64(number), dict(long_name="wheel of the vehicle, counted from 1")),
-        wheel_offset=((), float(offset), dict(
-            units="m", long_name="position of the wheel along the rail from the first wheel "
-                                 "(negative behind it)")))
-
 
 def make_dataset(plan, asm, *, greens_time, wall_time, compile_time=0.0) -> xr.Dataset:
     """Label the kernel's output as a Dataset (see :func:`wheelrail.solvers.fast.simulate`).
@@ -309,30 +269,6 @@ def track_load_extrema(ds: xr.Dataset) -> dict:
     return out
 
 
-def force_extrema(force, x):
-    """The per-run reduction of a contact-force history (summaries and studies).
-
-    Parameters
-    ----------
-    force : ndarray (n_steps,), N
-        Contact force.
-    x : ndarray (n_steps,), m
-        Wheel-centre position of each step.
-
-    Returns
-    -------
-    max_force : float, N
-    min_force : float, N
-    loss_of_contact : bool
-        The force was zero at some step (no spring in contact).
-    x_max_force : float, m
-        Position of the (first) maximum.
-    """
-    F = np.asarray(force)
-    i = int(np.argmax(F))
-    return float(F[i]), float(F.min()), bool(np.any(F <= 0.0)), float(np.asarray(x)[i])
-
-
 def summary(ds: xr.Dataset) -> dict:
     """Key figures of a result: forces in kN, times in s.
 
@@ -378,46 +314,6 @@ def summary(ds: xr.Dataset) -> dict:
         **_track_load_summary(ds),
         **({"notes": notes} if notes else {}),
     )
-
-
-def main_wheel(ds: xr.Dataset) -> xr.Dataset:
-    """The result of the wheel with the main flat (``attrs["flat_wheel"]``, counted from 1):
-    a result of several wheels at that wheel, a one-wheel result as it is.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-    """
-    if "wheel" not in ds.dims:
-        return ds
-    return ds.sel(wheel=int(ds.attrs.get("flat_wheel", 1)))
-
-
-def wheel_summaries(ds: xr.Dataset) -> list:
-    """The key figures of each wheel of a result: its offset and its contact force's extremes.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A result: one wheel (scalar ``wheel``, ``wheel_offset``; without them the first, at
-        0 m) or several (over the dimension ``wheel``).
-
-    Returns
-    -------
-    list of dict
-        Per wheel in the order of ``wheel``: ``offset_m`` [m] (along the rail from the first
-        wheel, negative behind it), ``max_force_kN``, ``min_force_kN`` [kN] and
-        ``loss_of_contact`` (the force was zero at some step).
-    """
-    per = ([ds.isel(wheel=i) for i in range(ds.sizes["wheel"])] if "wheel" in ds.dims
-           else [ds])
-    out = []
-    for w in per:
-        f_max, f_min, loss, _ = force_extrema(w["contact_force"].values, w["x"].values)
-        offset = float(w["wheel_offset"]) if "wheel_offset" in w.coords else 0.0
-        out.append(dict(offset_m=offset, max_force_kN=f_max / 1e3, min_force_kN=f_min / 1e3,
-                        loss_of_contact=loss))
-    return out
 
 
 #: the largest rail deflection [m] under the static wheel load that a track has: 0.5-3 mm on

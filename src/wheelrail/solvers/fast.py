@@ -29,7 +29,8 @@ from ..results.dataset import add_track_loads, make_dataset
 from ..track.loads import fast_track_loads, static_loads
 from ..track.point_tables import prepare_tables, table_kinds
 from .start import StartStrategy, start_for
-from .steady import SteadyState, round_model, steady_state
+from .steady import SteadyState, round_model
+from .steady_group import steady_for
 
 __all__ = ["simulate", "prepare_greens", "prepare_steady", "contact_forces"]
 
@@ -72,7 +73,7 @@ def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True)
     model = round_model(model)
     if greens is None:
         greens = prepare_greens(model, cache=cache)
-    return steady_state(model, greens, cache=cache)
+    return steady_for(model, greens, cache=cache)
 
 
 def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=True,

@@ -23,7 +23,8 @@ from ..model.parameters import Model, Start
 from ..plan.checks import direct_start_range
 from ..plan.runplan import RunPlan, plan_run
 from ..track.greens import MovingGreens
-from .steady import SteadyState, round_model, steady_state
+from .steady import SteadyState, round_model
+from .steady_group import group_history, steady_for
 
 __all__ = ["StartStrategy", "StaticStart", "SteadyStart", "STARTS", "start_for",
            "assemble_steady", "assemble_steady_group", "fill_steady", "DIRECT_SETTLE_TIME"]
@@ -255,7 +256,7 @@ class SteadyStart(StartStrategy):
         """
         p = self.plan
         if self.steady is None:
-            self.steady = steady_state(p.model, greens, cache=cache, plan=p)
+            self.steady = steady_for(p.model, greens, cache=cache, plan=p)
         if not p.model.vehicle.is_single:
             return assemble_steady_group(p.model, greens, self.steady,
                                          spring_forces=spring_forces, plan=p)
@@ -451,8 +452,8 @@ def assemble_steady_group(model: Model, greens: MovingGreens, steady: SteadyStat
     asm = assemble_group(model, greens, spring_forces=spring_forces, contour=True, plan=plan,
                          first=first)
     phase0 = int(steady.phases(x[:1])[0]) + first
-    hist = steady.group_history(phase0, asm.vehicle.Phi.shape[0], settle_after=last - first,
-                                settle=last < len(x))
+    hist = group_history(steady, phase0, asm.vehicle.Phi.shape[0], settle_after=last - first,
+                         settle=last < len(x))
     return dataclasses.replace(asm, state=hist)
 
 

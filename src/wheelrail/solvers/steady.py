@@ -55,7 +55,7 @@ from ..assembly.assemble import (Assembly, assemble_fast, check_greens, compile_
 from ..plan.checks import plausibility, raise_for_status
 from ..plan.runplan import ENTRY_MARGIN, RunPlan, plan_run
 from ..core.jit import ensure_compiled
-from ..core.records import GroupHistory, HistoryRecord
+from ..core.records import HistoryRecord
 from ..core.stepping import periodic_wheel, reference_rail, run_fast
 from ..errors import NumericalInstabilityError
 from ..memo import PerObjectCache
@@ -187,32 +187,6 @@ class SteadyState:
             ref_force=force, ref_input=force - self.key["preload"],
             ref_rail=self.rail_history[:, 0], ref_wheel=self.wheel_history[:, 0],
             phase0=int(phase0) % self.steps_per_bay, xi_wheel0=float(self.xi_wheel0),
-            settle_force=SETTLE_FORCE if settle else -1.0, settle_disp=SETTLE_DISPLACEMENT,
-            settle_steps=max(1, int(round(SETTLE_TIME / self.dt))),
-            settle_after=int(settle_after))
-
-    def group_history(self, phase0: int, n_states: int, settle_after: int = 0,
-                      settle: bool = True) -> GroupHistory:
-        """The group kernel's history record of a run whose step 0 is at phase ``phase0``
-        (:meth:`history` for several wheels).
-
-        Parameters
-        ----------
-        phase0 : int
-        n_states : int
-            States of the vehicle's discretisation.
-        settle_after : int
-        settle : bool
-        """
-        n_w = self.force.shape[1]
-        return GroupHistory(
-            pre_force=np.zeros((n_w, 0)), state=np.zeros(n_states), inputs=np.zeros(n_w),
-            ref_force=np.ascontiguousarray(self.force),
-            ref_input=np.ascontiguousarray(self.force - self.key["preload"]),
-            ref_rail=np.ascontiguousarray(self.rail_history),
-            ref_wheel=np.ascontiguousarray(self.wheel_history),
-            phase0=int(phase0) % self.steps_per_bay,
-            xi_wheel0=np.asarray(self.wheel_positions, dtype=float),
             settle_force=SETTLE_FORCE if settle else -1.0, settle_disp=SETTLE_DISPLACEMENT,
             settle_steps=max(1, int(round(SETTLE_TIME / self.dt))),
             settle_after=int(settle_after))
@@ -559,7 +533,7 @@ def remember(greens: MovingGreens, steady: SteadyState) -> None:
 
 
 def steady_state(model: Model, greens: MovingGreens, cache=True, *,
-                 plan: RunPlan | None = None) -> SteadyState:
+                 plan: RunPlan | None = None, compute=None) -> SteadyState:
     """The steady state of ``model`` with ``greens``: remembered, cached or computed.
 
     Remembered in this process for as long as ``greens`` lives; on disk in the cache folder
@@ -575,6 +549,10 @@ def steady_state(model: Model, greens: MovingGreens, cache=True, *,
         A steady start's plan of the run (:func:`wheelrail.plan.runplan.plan_run`): only its
         time step, steps per bay and impact position are read, which the round wheel
         shares (default: the plan of :func:`round_model` of ``model``).
+    compute : callable, optional
+        What computes a state that is neither remembered nor cached:
+        ``compute(model, greens, tolerance=, plan=)``, default :func:`compute_steady_state`
+        (a vehicle's: :func:`wheelrail.solvers.steady_group.steady_for` passes its own).
     """
     rm = round_model(model)
     if plan is None or not plan.steady:
@@ -590,12 +568,11 @@ def steady_state(model: Model, greens: MovingGreens, cache=True, *,
         folder = cache_dir() if cache is True else Path(cache)
         path = folder / f"steady-{_hash(key)}.npz"
         st = read_steady(path, key)
-    if st is None and not rm.vehicle.is_single:
-        from .steady_group import compute_group_steady_state
-
-        st = compute_group_steady_state(rm, greens, tolerance=STEADY_TOLERANCE, plan=plan)
-    elif st is None:
-        st = compute_steady_state(rm, greens, plan=plan)
+    if st is None:
+        if compute is None and not rm.vehicle.is_single:
+            raise ValueError("a vehicle's steady state is computed by wheelrail.solvers."
+                             "steady_group (steady_for)")
+        st = (compute or compute_steady_state)(rm, greens, tolerance=STEADY_TOLERANCE, plan=plan)
         if path is not None:
             try:
                 write_steady(st, path)

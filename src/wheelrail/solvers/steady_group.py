@@ -38,9 +38,11 @@ from ..model.parameters import Model
 from ..plan.checks import raise_for_status
 from ..plan.runplan import RunPlan, plan_run
 from ..track.greens import MovingGreens
-from .steady import MAX_BAYS, SteadyState, round_model, steady_key
+from ..core.records import GroupHistory
+from .steady import (MAX_BAYS, SETTLE_DISPLACEMENT, SETTLE_FORCE, SETTLE_TIME, SteadyState,
+                     round_model, steady_key, steady_state)
 
-__all__ = ["compute_group_steady_state"]
+__all__ = ["compute_group_steady_state", "steady_for", "group_history"]
 
 _AREA = ("contact_area", "peak_pressure")
 #: singular values of I - Phi^N below this share of the largest belong to a rigid-body
@@ -171,7 +173,7 @@ def _sweep(asm: GroupAssembly, rm: Model, F, x_end, xi_w0, key, distance, residu
                      0.0, key, wheel_positions=xi_w0)
     out = _bay_out(asm, n)
     run = asm.run._replace(x_start=0.0, n_steps=n)
-    hist = st.group_history(0, asm.vehicle.Phi.shape[0], settle=False)
+    hist = group_history(st, 0, asm.vehicle.Phi.shape[0], settle=False)
     _step(asm, rm, run, hist, out, np.arange(n) * (L / n))
     area = {a: getattr(out, a).copy() if getattr(out, a).shape[0] else None for a in _AREA}
     return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, F, out.force.copy(),
@@ -179,3 +181,49 @@ def _sweep(asm: GroupAssembly, rm: Model, F, x_end, xi_w0, key, distance, residu
                        rail, wheel, st.xi_wheel0, residual,
                        float(np.max(np.abs(out.force - F))), distance, 0.0, key,
                        wheel_positions=xi_w0, **area)
+
+
+def steady_for(model: Model, greens: MovingGreens, cache=True, *,
+               plan: RunPlan | None = None) -> SteadyState:
+    """The steady state of the model's wheel or group of wheels: remembered, cached or
+    computed (:func:`wheelrail.solvers.steady.steady_state`, with
+    :func:`compute_group_steady_state` for several wheels).
+
+    Parameters
+    ----------
+    model : Model
+    greens : MovingGreens
+    cache : bool or path
+    plan : RunPlan, optional
+    """
+    compute = None if model.vehicle.is_single else compute_group_steady_state
+    return steady_state(model, greens, cache, plan=plan, compute=compute)
+
+
+def group_history(steady: SteadyState, phase0: int, n_states: int, settle_after: int = 0,
+                  settle: bool = True) -> GroupHistory:
+    """The group kernel's history record of a run whose step 0 is at phase ``phase0``
+    (:meth:`SteadyState.history` for several wheels).
+
+    Parameters
+    ----------
+    steady : SteadyState
+        The group's steady state.
+    phase0 : int
+    n_states : int
+        States of the vehicle's discretisation.
+    settle_after : int
+    settle : bool
+    """
+    n_w = steady.force.shape[1]
+    return GroupHistory(
+        pre_force=np.zeros((n_w, 0)), state=np.zeros(n_states), inputs=np.zeros(n_w),
+        ref_force=np.ascontiguousarray(steady.force),
+        ref_input=np.ascontiguousarray(steady.force - steady.key["preload"]),
+        ref_rail=np.ascontiguousarray(steady.rail_history),
+        ref_wheel=np.ascontiguousarray(steady.wheel_history),
+        phase0=int(phase0) % steady.steps_per_bay,
+        xi_wheel0=np.asarray(steady.wheel_positions, dtype=float),
+        settle_force=SETTLE_FORCE if settle else -1.0, settle_disp=SETTLE_DISPLACEMENT,
+        settle_steps=max(1, int(round(SETTLE_TIME / steady.dt))),
+        settle_after=int(settle_after))

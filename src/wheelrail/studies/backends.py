@@ -61,7 +61,8 @@ from ..track.greens import MovingGreens, read_npz, write_npz
 from ..model.parameters import Model
 from ..results.dataset import force_extrema, track_load_peaks
 from ..solvers.fast import contact_forces
-from ..solvers.steady import read_steady, remember, steady_state, write_steady
+from ..solvers.steady import read_steady, remember, write_steady
+from ..solvers.steady_group import steady_for
 from ..track.point_tables import prepare_tables, table_kinds
 from .grid import apply_overrides
 from .processes import PoolStarter, cpu_count, remove_folder, study_folder, unguarded_script
@@ -329,7 +330,7 @@ def _steady_file(path: str, model: Model) -> list:
     """Compute the steady state of ``model`` with the table in ``path`` and write it beside
     it, so that each table's steady state is computed once for all workers (the ones that
     read the table later); no runs (an empty list of records)."""
-    write_steady(steady_state(model, _worker_table(path), cache=False), path + ".steady.npz")
+    write_steady(steady_for(model, _worker_table(path), cache=False), path + ".steady.npz")
     return []
 
 

@@ -99,7 +99,17 @@ def bay_waves(track: Track, frequency):
 def bays_needed(track: Track, speed: float, duration: float) -> int:
     """Fewest bays n with (n // 2 + 1) L + v T <= (n - END_MARGIN_BAYS) L (see :func:`check_reach`) whose
     rail ends return at most MAX_END_RETURN (see :func:`check_ends`); 1001 if none of the
-    valid 13 .. 1000 does."""
+    valid 13 .. 1000 does.
+
+    Parameters
+    ----------
+    track : Track
+    speed : float, m/s
+        The speed the reach is checked at (a group: the speed plus its length over the
+        duration).
+    duration : float, s
+        Length of the Green's functions.
+    """
     n = 13
     while ((n // 2 + 1) * track.sleeper_spacing + speed * duration
            > (n - END_MARGIN_BAYS) * track.sleeper_spacing):

@@ -31,7 +31,12 @@ __all__ = ["matrices", "state_space", "discretise", "greens_matrix", "receptance
 
 
 def contact_dofs(vehicle: Vehicle) -> np.ndarray:
-    """Indices of the contact masses' DOFs u_m,i in :func:`matrices` (wheel order)."""
+    """Indices of the contact masses' DOFs u_m,i in :func:`matrices` (wheel order).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    """
     return 2 * np.arange(vehicle.n_wheels) + 1
 
 
@@ -85,6 +90,11 @@ def matrices(wheel: Wheel, vehicle: Vehicle):
 
 def state_space(wheel: Wheel, vehicle: Vehicle):
     """State-space matrices, x = (q, q') with q the DOFs of :func:`matrices`.
+
+    Parameters
+    ----------
+    wheel : Wheel
+    vehicle : Vehicle
 
     Returns
     -------
@@ -195,6 +205,12 @@ def receptance_matrix(wheel: Wheel, vehicle: Vehicle, frequency):
 
 
 def static_compliance(wheel: Wheel, vehicle: Vehicle) -> np.ndarray:
-    """Static compliance matrix [m/N] of the contact masses, E^T K^-1 E (N, N)."""
+    """Static compliance matrix [m/N] of the contact masses, E^T K^-1 E (N, N).
+
+    Parameters
+    ----------
+    wheel : Wheel
+    vehicle : Vehicle
+    """
     M, Cd, K, E = matrices(wheel, vehicle)
     return E.T @ np.linalg.solve(K, E)
