@@ -234,7 +234,16 @@ class Assembly:
 
 
 def foh_weights(g: np.ndarray, dt: float, n_lags: int) -> np.ndarray:
-    """First-order-hold weights of lags 0 .. n_lags-1 from samples g[:, 0 ..] (zero beyond)."""
+    """First-order-hold weights [m/N] of lags 0 .. n_lags-1 from samples g[:, 0 ..] (zero
+    beyond), the last row repeating the first (:func:`convolution_weights`).
+
+    Parameters
+    ----------
+    g : ndarray (n_positions, n_samples), m/(N s)
+        A moving Green's function over the excitation positions.
+    dt : float, s
+    n_lags : int
+    """
     gp = np.zeros((g.shape[0], n_lags + 1))
     k = min(g.shape[1], n_lags + 1)
     gp[:, :k] = g[:, :k]
@@ -268,13 +277,24 @@ def convolution_weights(mg: MovingGreens):
 
 
 def shared_records(model: Model, plan: RunPlan, roughness, spring_forces: bool, x=None,
-            contour: bool = False, n_loads: int = 0):
-    """The records both kernels take: run, contact, profile, roughness and outputs.
+                   contour: bool = False, n_loads: int = 0):
+    """The records both kernels take: run, contact, profile, roughness and outputs (a dict;
+    for several wheels one per wheel, :mod:`wheelrail.assembly.group`).
 
-    ``plan``: the run's plan (time step, impact position and positions);
-    ``x`` [m]: the wheel-centre positions of the steps (default ``plan.x``);
-    ``contour``: give a rounded main flat its contour table (the steady start's profile);
-    ``n_loads``: the track loads the output holds per step (:mod:`wheelrail.track.loads`).
+    Parameters
+    ----------
+    model : Model
+    plan : RunPlan
+        The run's plan (time step, impact position and positions).
+    roughness : tuple (x0, dx, values), optional
+        An explicit roughness table (:func:`excitation_arrays`).
+    spring_forces : bool
+    x : ndarray, m, optional
+        The wheel-centre positions of the steps (default ``plan.x``).
+    contour : bool
+        Give a rounded main flat its contour table (the steady start's profile).
+    n_loads : int
+        The track loads the output holds per step (:mod:`wheelrail.track.loads`).
     """
     run, w, ct = model.run, model.wheel, model.contact
     x = plan.x if x is None else np.asarray(x, dtype=float)

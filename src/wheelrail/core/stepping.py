@@ -116,6 +116,20 @@ def convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
 
     ``Wrev`` holds the weights time-reversed, W[i, m] = Wrev[i, L - 1 - m]; each run of
     past steps in one table interval is one contiguous dot product.
+
+    Parameters
+    ----------
+    Fa, Fb : ndarray (n_hist,), N
+        The force history split for the rows' interpolation, (1 - alpha) F and alpha F.
+    row : ndarray (n_hist,), int64
+        Table interval of each history step.
+    seg_id, seg_lo : ndarray, int64
+        The runs of equal rows (:func:`_segments`).
+    Wrev : ndarray (n_rows + 1, L), m/N
+    kk : int
+        The current history step.
+    m_lo, m_hi : int
+        The lags summed.
     """
     k_lo = max(kk - m_hi + 1, 0)
     k_hi = kk - m_lo
@@ -143,7 +157,17 @@ def history_at(x_start, step, sleeper_spacing, n_rows, n_rows_near, pre_force, n
     """Table rows and the split force history of one load moving from ``x_start`` [m] by
     ``step`` [m] per step over tables of ``n_rows`` and ``n_rows_near`` positions per bay,
     with ``pre_force`` [N] before step 0 (:func:`run_fast`; a wheel of
-    :func:`wheelrail.core.group.run_group`)."""
+    :func:`wheelrail.core.group.run_group`).
+
+    Parameters
+    ----------
+    x_start : float, m
+    step : float, m
+    sleeper_spacing : float, m
+    n_rows, n_rows_near : int
+    pre_force : ndarray (n_pre,), N
+    n_steps : int
+    """
     n_pre = pre_force.shape[0]
     tot = n_pre + n_steps
     row = np.zeros(tot, dtype=np.int64)
