@@ -593,6 +593,13 @@ def netcdf_encoding(ds: xr.Dataset, complevel: int = 4) -> dict:
             if var.ndim > 0 and var.dtype.kind in "biufc"}
 
 
+def _array_attr(value) -> bool:
+    """Whether NetCDF keeps ``value`` as it is: a 1-D numeric array of at least two values
+    (one comes back as a scalar)."""
+    return (isinstance(value, np.ndarray) and value.ndim == 1 and value.size > 1
+            and value.dtype.kind in "iuf")
+
+
 @xr.register_dataset_accessor("wheelrail")
 class WheelrailAccessor:
     """``ds.wheelrail``: summary, plotting and output of a wheelrail result."""
@@ -634,10 +641,11 @@ class WheelrailAccessor:
     def to_netcdf(self, path) -> None:
         """Write the result to the file ``path`` in NetCDF-4, its arrays zlib-compressed (:func:`netcdf_encoding`).
 
-        Attributes that NetCDF cannot hold become JSON.  The values read back are the ones
-        written (the compression is lossless).
+        Attributes that NetCDF cannot hold become JSON; a 1-D numeric array of two or more
+        values (``static_wheel_positions`` of several wheels) stays an array attribute.  The
+        values read back are the ones written (the compression is lossless).
         """
         ds = self._ds.copy()
-        ds.attrs = {k: (v if isinstance(v, (int, float, str, np.number)) else json.dumps(v))
-                    for k, v in ds.attrs.items()}
+        ds.attrs = {k: (v if isinstance(v, (int, float, str, np.number)) or _array_attr(v)
+                        else json.dumps(v)) for k, v in ds.attrs.items()}
         ds.to_netcdf(path, engine="netcdf4", encoding=netcdf_encoding(ds))

@@ -17,6 +17,7 @@ __all__ = [
     "model_description",
     "model_title",
     "plot_result",
+    "wheel_label",
     "save_figure",
     "finish_figure",
     "pyplot",
@@ -134,6 +135,13 @@ def _impact_label(attrs) -> str:
 def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     """Wheel and rail displacement (upper) and contact force (lower) over x (paper Fig. 7).
 
+    A result of several wheels (over the dimension ``wheel``) draws every wheel, each in its
+    own colour and labelled with its number and offset ("wheel 2 (-2.56 m)"), the wheel
+    with the main flat in black and marked "flat"; all over the position x of that wheel
+    (the result's ``x``, a time axis: x = x0 + v t, the time [ms] on the upper axis), so that
+    a neighbour's response to the impact stands where and when it happens, not shifted by
+    the wheel's offset.
+
     Parameters
     ----------
     ds : xarray.Dataset
@@ -158,15 +166,19 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     x = ds["x"].values
     x_imp = ds.attrs.get("x_impact", None)
     ax1, ax2 = axes
-    ax1.plot(x, ds["wheel_displacement"].values * 1e3, "k-", label="wheel")
-    ax1.plot(x, ds["rail_displacement"].values * 1e3, "k--", label="rail")
+    if "wheel" in ds.dims:
+        _draw_wheels(ax1, ax2, ds)
+    else:
+        ax1.plot(x, ds["wheel_displacement"].values * 1e3, "k-", label="wheel")
+        ax1.plot(x, ds["rail_displacement"].values * 1e3, "k--", label="rail")
+        ax2.plot(x, ds["contact_force"].values / 1e3, "k-", label="contact force")
     ax1.set_ylabel("displacement [mm] (down)")
     ax1.invert_yaxis()
-    ax1.legend(loc="best")
-    ax2.plot(x, ds["contact_force"].values / 1e3, "k-", label="contact force")
+    ax1.legend(loc="best", fontsize=8 if "wheel" in ds.dims else None)
     static_line(ax2, ds)
     ax2.set_ylabel("contact force [kN]")
-    ax2.set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)")
+    ax2.set_xlabel("wheel centre position x [m] (x = 0 at a sleeper)" if "wheel" not in ds.dims
+                   else "position x of the wheel with the main flat [m] (x = 0 at a sleeper)")
     for ax in axes:
         if x_imp is not None:
             ax.axvline(x_imp, color="0.5", lw=0.8,
@@ -174,8 +186,8 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
         ax.grid(True, lw=0.3)
     ax2.legend(loc="best", fontsize=8)
     if title is None:
-        title = model_title(f"{flat_description(ds.attrs)}\n{_run_description(ds.attrs)}",
-                            ds.attrs)
+        title = model_title(f"{flat_description(ds.attrs)}{_vehicle_description(ds)}\n"
+                            f"{_run_description(ds.attrs)}", ds.attrs)
     ax1.set_title(title, fontsize=11)
     if isinstance(xlim, str) and xlim == "impact" and x_imp is not None:
         xlim = (max(x[0], x_imp - 0.3), x[-1])
@@ -184,6 +196,67 @@ def plot_result(ds, path=None, axes=None, title=None, xlim="impact"):
     if path is not None:
         save_figure(fig, path)
     return fig
+
+
+def wheel_label(number: int, offset: float, flat: bool = False) -> str:
+    """The legend label of one wheel of a result of several: "wheel 2 (-2.56 m)", with
+    ", flat" for the wheel with the main flat.
+
+    Parameters
+    ----------
+    number : int
+        The wheel, counted from 1.
+    offset : float, m
+        Its offset along the rail from the first wheel (negative behind it).
+    flat : bool
+        Whether it carries the main flat.
+    """
+    return f"wheel {int(number)} ({float(offset) + 0.0:g} m{', flat' if flat else ''})"
+
+
+def _wheel_styles(ds) -> list:
+    """(label, line keywords) of each wheel of a result over ``wheel``: the wheel with the
+    main flat black and thick, the others thinner in the colours C0, C1, ... in order."""
+    flat = int(ds.attrs.get("flat_wheel", 1))
+    out, colour = [], 0
+    for number, offset in zip(ds["wheel"].values, ds["wheel_offset"].values):
+        is_flat = int(number) == flat
+        style = dict(color="k", lw=1.6, zorder=3) if is_flat else dict(
+            color=f"C{colour}", lw=1.1)
+        colour += 0 if is_flat else 1
+        out.append((wheel_label(number, offset, is_flat), style))
+    return out
+
+
+def _draw_wheels(ax1, ax2, ds) -> None:
+    """The displacements (wheel solid, rail dashed) and contact force of every wheel of a
+    result over ``wheel``, over the main wheel's x, with the time [ms] on a top axis."""
+    from matplotlib.lines import Line2D
+
+    x = ds["x"].values
+    for i, (label, style) in enumerate(_wheel_styles(ds)):
+        w = ds.isel(wheel=i)
+        ax1.plot(x, w["wheel_displacement"].values * 1e3, ls="-", label=label, **style)
+        ax1.plot(x, w["rail_displacement"].values * 1e3, ls="--", **style)
+        ax2.plot(x, w["contact_force"].values / 1e3, ls="-", label=label, **style)
+    ax1.add_line(Line2D([], [], color="0.4", ls="-", label="wheel (solid)"))
+    ax1.add_line(Line2D([], [], color="0.4", ls="--", label="rail under it (dashed)"))
+    t = ds["time"].values
+    if len(t) > 1 and x[-1] != x[0]:
+        v = (x[-1] - x[0]) / (t[-1] - t[0])               # x = x0 + v t: one axis for both
+        top = ax1.secondary_xaxis("top", functions=(lambda p: (p - x[0]) / v * 1e3,
+                                                    lambda q: x[0] + v * q / 1e3))
+        top.set_xlabel("time t [ms]", fontsize=8)
+        top.tick_params(labelsize=7)
+
+
+def _vehicle_description(ds) -> str:
+    """", 2 wheels (bogie frame)" for a result of several wheels, "" for one."""
+    if "wheel" not in ds.dims:
+        return ""
+    frame = str(ds.attrs.get("vehicle_frame", "preload"))
+    where = "bogie frame" if frame == "bogie" else "suspensions held"
+    return f", {ds.sizes['wheel']} wheels ({where})"
 
 
 def plot_track_loads(ds, path=None, title=None, xlim="sleepers"):
