@@ -247,7 +247,7 @@ def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=Non
     states = {}
     for model in models:
         plan = check_model(model, solver="fast")
-        key = (model.wheel, model.contact)
+        key = (model.wheel, model.contact, model.vehicle)    # a vehicle's state is its own
         start = start_for(plan, states.get(key))
         r = _run(plan, start, greens, cache, None, False, False)
         steady = start.steady

@@ -11,10 +11,11 @@ one track variant), ``[(index, overrides), ...]`` (index (flat, depth, speed, po
 *vary) into the grid, overrides the run's values for
 :func:`wheelrail.studies.grid.apply_overrides`: the grid's fields and the varied ones).
 ``_run_batch`` simulates it with that table and returns per run ``(index, max_force [N],
-min_force [N], loss_of_contact (bool), x_max_force [m])``
-(:func:`wheelrail.results.dataset.force_extrema`), with track loads followed by ``max_pad_force,
+min_force [N], loss_of_contact (bool), x_max_force [m])`` of the wheel with the main flat
+(:func:`wheelrail.studies.records.run_results`), with track loads followed by ``max_pad_force,
 min_pad_force, max_ballast_force [N], max_bending_moment [N m]``
-(:func:`wheelrail.results.dataset.track_load_peaks`).
+(:func:`wheelrail.results.dataset.track_load_peaks`), with several wheels then by the four
+per-wheel tuples of :data:`wheelrail.studies.records.WHEEL_RESULTS`.
 
 Track loads: the backends take ``loads = (TrackLoads, folder)`` (None: none).  A batch gets
 the point tables of its table's time step from
@@ -59,11 +60,12 @@ from ..errors import ParameterError, StudyError, WheelrailError, WheelrailWarnin
 from ..plan.runplan import plan_run
 from ..track.greens import MovingGreens, read_npz, write_npz
 from ..model.parameters import Model
-from ..results.dataset import force_extrema, track_load_peaks
+from ..results.dataset import track_load_peaks
 from ..solvers.fast import contact_forces
 from ..solvers.steady import read_steady, remember, steady_state, write_steady
 from ..track.point_tables import prepare_tables, table_kinds
 from .grid import apply_overrides
+from .records import run_results
 from .processes import PoolStarter, cpu_count, remove_folder, study_folder, unguarded_script
 
 __all__ = ["Backend", "Execution", "run_one", "point_tables", "check_scheduler_address",
@@ -223,14 +225,17 @@ def _run_batch(greens: MovingGreens, model: Model, batch, loads=None) -> list:
     Returns
     -------
     list of (index, max_force [N], min_force [N], loss_of_contact, x_max_force [m])
-        With ``loads`` each followed by ``max_pad_force``, ``min_pad_force``,
-        ``max_ballast_force`` [N] and ``max_bending_moment`` [N m].
+        Those of the wheel with the main flat (:func:`wheelrail.studies.records.run_results`);
+        with ``loads`` each followed by ``max_pad_force``, ``min_pad_force``,
+        ``max_ballast_force`` [N] and ``max_bending_moment`` [N m]; with several wheels then
+        by four tuples of N values (:data:`wheelrail.studies.records.WHEEL_RESULTS`).
     """
     if loads is None:
         out = []
         for idx, over in batch:
-            force, x = run_one(apply_overrides(model, over), greens=greens)
-            out.append((tuple(idx), *force_extrema(force[:, 0], x)))   # the one wheel
+            m = apply_overrides(model, over)
+            force, x = run_one(m, greens=greens)
+            out.append((tuple(idx), *run_results(m, force, x)))
         return out
     spec, folder = loads
     out = []
@@ -240,8 +245,15 @@ def _run_batch(greens: MovingGreens, model: Model, batch, loads=None) -> list:
         if tables is None:          # one table for the batch: one track, time step, speed
             tables = point_tables(m, spec, folder, greens)
         force, x, tl = run_one(m, greens=greens, track_loads=spec, tables=tables)
-        out.append((tuple(idx), *force_extrema(force[:, 0], x), *track_load_peaks(tl)))
+        main, wheels = _split(run_results(m, force, x))
+        out.append((tuple(idx), *main, *track_load_peaks(tl), *wheels))
     return out
+
+
+def _split(results: tuple) -> tuple:
+    """The main wheel's four numbers and the per-wheel ones (empty for one wheel) of
+    :func:`~wheelrail.studies.records.run_results`: the track loads go between them."""
+    return results[:4], results[4:]
 
 
 def run_one(model: Model, *, greens: MovingGreens, track_loads=None, tables=None):

@@ -31,11 +31,13 @@ from .._version import __version__
 from ..errors import ParameterError
 from ..track.greens import SCHEMA as GREENS_SCHEMA
 from ..model.parameters import Contact, Flat, FlatKind, Model, Run, Track, Wheel, new_flat_length
+from ..model.vehicle import Vehicle
 from ..plan.track_loads import track_load_spec
+from ..results.dataset import group_coords
 from ..track.loads import TrackLoads
 
 __all__ = ["StudyGrid", "make_grid", "vary_keys", "vary_metadata", "apply_overrides",
-           "STUDY_SCHEMA", "GRID_DIMS", "MAX_RUNS", "SWEPT_FIELDS"]
+           "STUDY_SCHEMA", "GRID_DIMS", "MAX_RUNS", "SWEPT_FIELDS", "study_wheel_coords"]
 
 #: bump when the meaning of a study's numbers or of its sidecar records changes, so that old
 #: sidecars are not used (2: records index (flat, depth, speed, position, *vary); 3: header
@@ -62,7 +64,8 @@ _SWEPT_ARGUMENT = {
 }
 
 #: the model sections whose fields a study can vary, in the order of :meth:`Model.to_dict`
-_VARY_SECTIONS = {"wheel": Wheel, "track": Track, "contact": Contact, "flat": Flat, "run": Run}
+_VARY_SECTIONS = {"wheel": Wheel, "track": Track, "contact": Contact, "flat": Flat, "run": Run,
+                  "vehicle": Vehicle}
 
 #: the grid dimensions, in front of the varied ones
 GRID_DIMS = ("flat", "depth", "speed", "position")
@@ -81,9 +84,11 @@ def _vary_fields() -> dict:
 def vary_keys() -> list[str]:
     """The keys ``SECTION.FIELD`` that ``vary`` of :func:`sweep` accepts (in model order).
 
-    Every numerical field of the sections wheel, track, contact, flat and run, except those
-    the grid sets itself (run.speed, run.impact_position, flat.kind, flat.depth,
-    flat.length).
+    Every numerical field of the sections wheel, track, contact, flat, run and vehicle,
+    except those the grid sets itself (run.speed, run.impact_position, flat.kind,
+    flat.depth, flat.length).  A varied vehicle field keeps the number of wheels (varying
+    ``vehicle.axles`` from 2 to 4 is refused: a study per vehicle), e.g.
+    ``vehicle.wheelbase`` of ``Vehicle(axles=2)``.
     """
     return list(_vary_fields())
 
@@ -129,6 +134,10 @@ class StudyGrid:
         (:mod:`wheelrail.track.loads`; positions in m, x = 0 at a sleeper), None for none.
         The default points depend on the impact position's bay only, which is the first
         for every position of a study: the same points for every run.
+    n_wheels : int, -
+        The wheels of every run's vehicle (:attr:`wheelrail.model.vehicle.Vehicle.n_wheels`);
+        with more than one, every run also gives the numbers of each wheel
+        (:data:`wheelrail.studies.records.WHEEL_RESULTS`).
     """
 
     flats: tuple
@@ -140,6 +149,7 @@ class StudyGrid:
     vary: tuple = ()
     radius_lengths: tuple | None = None
     track_loads: TrackLoads | None = None
+    n_wheels: int = 1
 
     def __post_init__(self):
         for name in ("flats", "depths", "speeds", "positions"):
@@ -271,6 +281,8 @@ class StudyGrid:
                 name: None if v is None else list(v)
                 for name, v in (("sleepers", self.track_loads.sleepers),
                                 ("rail_points", self.track_loads.rail_points))})
+        if self.n_wheels > 1:          # per-wheel numbers: a one-wheel study's key unchanged
+            payload["wheel_results"] = int(self.n_wheels)
         text = json.dumps(payload, sort_keys=True, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
 
@@ -481,7 +493,53 @@ def make_grid(model: Model, *, speeds, positions, flats=("rounded",), depths=Non
             radius_lengths = tuple(_lengths(model, kinds, dep, R, length, length_ratio)
                                    for R in values)
     return StudyGrid(tuple(kinds), dep, lengths, _floats(speeds, "speeds"), pos,
-                     length_ratio, varied, radius_lengths, _track_loads(model, track_loads))
+                     length_ratio, varied, radius_lengths, _track_loads(model, track_loads),
+                     _n_wheels(model, varied))
+
+
+def study_wheel_coords(grid: StudyGrid, model: Model) -> dict:
+    """The coordinates ``wheel`` (1 .. N) and ``wheel_offset`` [m] of a study of several
+    wheels: the offsets over ``wheel`` alone, or over the varied vehicle fields that move
+    the wheels and ``wheel`` (``vehicle.wheelbase``, ...).
+
+    Parameters
+    ----------
+    grid : StudyGrid
+    model : Model
+        The base model (its vehicle).
+    """
+    coords = group_coords(model.vehicle.offsets)
+    keys = [k for k in grid.vary_keys if k.startswith("vehicle.")]
+    values = [dict(grid.vary)[k] for k in keys]
+    offsets = np.empty((*(len(v) for v in values), grid.n_wheels))
+    for vidx in np.ndindex(*offsets.shape[:-1]):
+        fields = {k.partition(".")[2]: v[i] for k, v, i in zip(keys, values, vidx)}
+        offsets[vidx] = dataclasses.replace(model.vehicle, **fields).offsets
+    moved = [k for j, k in enumerate(keys)
+             if not np.all(offsets == offsets.take([0], axis=j))]
+    if moved:
+        keep = tuple(slice(None) if k in moved else 0 for k in keys)
+        coords["wheel_offset"] = ((*moved, "wheel"), offsets[keep],
+                                  coords["wheel_offset"][2])
+    return coords
+
+
+def _n_wheels(model: Model, varied) -> int:
+    """The wheels of every run [-]; ParameterError where a varied vehicle field changes
+    their number (a study's per-wheel results share one ``wheel`` dimension)."""
+    n = model.vehicle.n_wheels
+    for key, values in varied:
+        section, _, name = key.partition(".")
+        if section != "vehicle":
+            continue
+        for v in values:
+            other = dataclasses.replace(model.vehicle, **{name: v}).n_wheels
+            if other != n:
+                raise ParameterError(
+                    f"vary {key} = {v!r} gives a vehicle of {other} wheels, the base model's "
+                    f"has {n}: the runs of a study share one wheel dimension; run a study per "
+                    f"number of wheels", field=key, reason="changes the number of wheels")
+    return n
 
 
 def _track_loads(model: Model, track_loads) -> TrackLoads | None:

@@ -8,8 +8,18 @@ of the maximum [m] (x = 0 at a sleeper); a study with track loads four more
 ballast force [N] over its sleepers and the highest rail bending moment [N m] over its rail
 points, each over the whole run.  Such a study also holds the static values of those loads
 (:data:`STATIC_LOAD_VARIABLES`, over the varied dimensions only).  The numbers are those of
-the first wheel: the study's scalar coordinates ``wheel`` (1) and ``wheel_offset`` (0 m)
-name it, and its checksum covers them as it covers every coordinate.
+the wheel with the main flat (the first of one wheel): a study of one wheel names it by the
+scalar coordinates ``wheel`` (1) and ``wheel_offset`` (0 m), and its checksum covers them as
+it covers every coordinate.
+
+A study of a vehicle of several wheels (``Model.vehicle``, :mod:`wheelrail.model.vehicle`)
+stores the same four numbers of every wheel too (:data:`WHEEL_RESULTS`, each over the
+study's dimensions and ``wheel``, whose coordinates are ``wheel`` (1 .. N) and
+``wheel_offset`` [m], over ``wheel`` and any varied vehicle field that moves the wheels):
+``max_force_wheel``, ``min_force_wheel``, ``loss_of_contact_wheel`` and
+``x_max_force_wheel`` (that wheel's own centre position at its maximum, x = 0 at a
+sleeper); ``max_force`` ... remain the main wheel's (``attrs["flat_wheel"]``), so that
+``ds.max_force`` equals ``ds.max_force_wheel.sel(wheel=flat_wheel)``.
 
 * :func:`result_names`: the numbers of one run of a study;
 * :func:`force_limits`, :func:`check_results`: what a stored run's numbers must satisfy
@@ -31,9 +41,10 @@ import xarray as xr
 
 from ..assembly.assemble import FORCE_LIMIT_FACTOR
 from ..model.parameters import Model
+from ..results.dataset import force_extrema
 from .grid import StudyGrid
 
-__all__ = ["RESULT_VARIABLES", "TRACK_LOAD_RESULTS", "STATIC_LOAD_VARIABLES", "result_names",
+__all__ = ["RESULT_VARIABLES", "TRACK_LOAD_RESULTS", "WHEEL_RESULTS", "run_results", "STATIC_LOAD_VARIABLES", "result_names",
            "force_limits", "check_results", "canonical_json", "study_checksum",
            "attrs_checksum", "check_study"]
 
@@ -68,17 +79,62 @@ STATIC_LOAD_VARIABLES = {
 }
 
 
+#: the per-wheel results of a study of several wheels, after :data:`RESULT_VARIABLES` (and
+#: :data:`TRACK_LOAD_RESULTS`) in a sidecar line's ``r`` field, N numbers each (one a wheel,
+#: in the order of ``wheel``): name -> (units, long name); over (*study dims, wheel)
+WHEEL_RESULTS = {
+    "max_force_wheel": ("N", "maximum contact force of each wheel in the run"),
+    "min_force_wheel": ("N", "minimum contact force of each wheel in the run"),
+    "loss_of_contact_wheel": (None, "contact force of each wheel zero at some time step"),
+    "x_max_force_wheel": ("m", "the wheel's own centre position at its maximum force (x = 0 "
+                               "at a sleeper)"),
+}
+
+
 def result_names(grid: StudyGrid) -> tuple:
-    """The numbers of one run of the study: :data:`RESULT_VARIABLES` and, with track loads,
-    :data:`TRACK_LOAD_RESULTS`.
+    """The numbers of one run of the study: :data:`RESULT_VARIABLES`, with track loads
+    :data:`TRACK_LOAD_RESULTS`, with several wheels :data:`WHEEL_RESULTS` (N values each).
 
     Parameters
     ----------
     grid : StudyGrid
     """
-    if grid.track_loads is None:
-        return RESULT_VARIABLES
-    return RESULT_VARIABLES + tuple(TRACK_LOAD_RESULTS)
+    names = RESULT_VARIABLES
+    if grid.track_loads is not None:
+        names = names + tuple(TRACK_LOAD_RESULTS)
+    if grid.n_wheels > 1:
+        names = names + tuple(WHEEL_RESULTS)
+    return names
+
+
+def run_results(model: Model, force, x) -> tuple:
+    """The contact-force numbers of one run (:data:`RESULT_VARIABLES`, then with several
+    wheels :data:`WHEEL_RESULTS`): the one rule of every backend.
+
+    Parameters
+    ----------
+    model : Model
+        The run's model (its vehicle: the wheel with the main flat, the offsets).
+    force : ndarray (n_steps, n_wheels), N
+        Contact force of each wheel (:func:`wheelrail.solvers.fast.contact_forces`).
+    x : ndarray (n_steps,), m
+        Centre position of the wheel with the main flat.
+
+    Returns
+    -------
+    tuple
+        max_force [N], min_force [N], loss_of_contact, x_max_force [m] of the main wheel
+        (:func:`wheelrail.results.dataset.force_extrema`); with several wheels followed by
+        four tuples of N values: each wheel's maximum and minimum [N], loss of contact and
+        own centre position at its maximum [m] (x plus its offset from the main wheel).
+    """
+    force = np.asarray(force)
+    main = force_extrema(force[:, model.vehicle.flat_wheel - 1], x)
+    if force.shape[1] == 1:
+        return main
+    per = [force_extrema(force[:, k], np.asarray(x) + d)
+           for k, d in enumerate(model.vehicle.relative_offsets)]
+    return (*main, *(tuple(p[j] for p in per) for j in range(4)))
 
 
 # ---------------------------------------------------------------------------------- checks
@@ -105,7 +161,7 @@ def force_limits(grid: StudyGrid, model: Model):
 
 
 def check_results(max_force, min_force, loss_of_contact, x_max_force,
-                  force_limit=math.inf, *, track_loads=None) -> str | None:
+                  force_limit=math.inf, *, track_loads=None, wheels=None) -> str | None:
     """What is wrong with stored run results, or None when they are plausible.
 
     The contact force is a sum of spring forces k dx max(0, ...) >= 0 and the kernels stop a
@@ -126,6 +182,10 @@ def check_results(max_force, min_force, loss_of_contact, x_max_force,
         ``max_pad_force`` [N], ``min_pad_force`` [N], ``max_ballast_force`` [N] and
         ``max_bending_moment`` [N m] (:data:`TRACK_LOAD_RESULTS`) of a study with track
         loads.
+    wheels : sequence of 4 sequences or ndarrays, optional
+        The per-wheel numbers of :data:`WHEEL_RESULTS` of a study of several wheels (one run:
+        four tuples of N values; a study: arrays whose last axis is ``wheel``), each wheel
+        under the rules of the main wheel's.
 
     Returns
     -------
@@ -135,7 +195,26 @@ def check_results(max_force, min_force, loss_of_contact, x_max_force,
     why = _check_forces(max_force, min_force, loss_of_contact, x_max_force, force_limit)
     if why is None and track_loads is not None:
         why = _check_loads(*track_loads)
+    if why is None and wheels is not None:
+        why = _check_wheels(wheels, force_limit)
     return why
+
+
+def _check_wheels(wheels, force_limit) -> str | None:
+    """The per-wheel rules of :func:`check_results`: each wheel's numbers those of a run."""
+    if any(isinstance(a, np.ndarray) for a in wheels):
+        lim = np.asarray(force_limit, dtype=float)[..., None]
+        why = _check_forces(*wheels, lim)
+    else:
+        why = None
+        if len({len(a) for a in wheels}) != 1:
+            return "the per-wheel results have different numbers of wheels"
+        for k, values in enumerate(zip(*wheels)):
+            why = _check_run(*values, force_limit)
+            if why is not None:
+                why = f"wheel {k + 1}: {why}"
+                break
+    return None if why is None else f"{why} (per wheel: *_wheel)"
 
 
 def _check_loads(max_pad, min_pad, max_ballast, max_moment) -> str | None:
@@ -246,7 +325,8 @@ def _canonical_bytes(values: np.ndarray) -> bytes:
 
 def study_checksum(ds: xr.Dataset) -> str:
     """Checksum [hex] of a study's numbers: its result variables (with track loads, those of
-    :data:`TRACK_LOAD_RESULTS` and :data:`STATIC_LOAD_VARIABLES` too) and its coordinates
+    :data:`TRACK_LOAD_RESULTS` and :data:`STATIC_LOAD_VARIABLES` too, with several wheels
+    :data:`WHEEL_RESULTS`) and its coordinates
     (names, dimensions, values) and its ``study_key`` (the ``study_checksum`` attribute of
     a study).
 
@@ -256,7 +336,8 @@ def study_checksum(ds: xr.Dataset) -> str:
         A result of :func:`wheelrail.studies.sweep`.
     """
     h = hashlib.sha256(str(ds.attrs.get("study_key", "")).encode())
-    loads = [n for n in (*TRACK_LOAD_RESULTS, *STATIC_LOAD_VARIABLES) if n in ds.variables]
+    loads = [n for n in (*TRACK_LOAD_RESULTS, *STATIC_LOAD_VARIABLES, *WHEEL_RESULTS)
+             if n in ds.variables]
     for name in [*RESULT_VARIABLES, *loads, *sorted(str(c) for c in ds.coords)]:
         if name not in ds.variables:
             h.update(f"|{name}:missing".encode())

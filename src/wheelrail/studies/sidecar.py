@@ -29,7 +29,8 @@ import numpy as np
 
 from ..errors import WheelrailWarning, user_stacklevel
 from .grid import STUDY_SCHEMA, StudyGrid
-from .records import RESULT_VARIABLES, canonical_json, check_results, result_names
+from .records import (RESULT_VARIABLES, WHEEL_RESULTS, canonical_json, check_results,
+                      result_names)
 
 __all__ = ["sidecar_path", "read_sidecar", "open_sidecar", "Sidecar", "record_checksum",
            "header", "remove_other_sidecars"]
@@ -93,8 +94,14 @@ def _header_ok(head) -> bool:
 
 
 def _record_line(key: str, idx, values) -> bytes:
-    mx, mn, loss, xm, *loads = values
-    r = [float(mx), float(mn), int(bool(loss)), float(xm), *(float(v) for v in loads)]
+    """A record of a run's numbers: the main wheel's four, the track loads' floats, then
+    with several wheels each per-wheel tuple's N values in turn (loss of contact 0/1)."""
+    mx, mn, loss, xm, *rest = values
+    r = [float(mx), float(mn), int(bool(loss)), float(xm)]
+    per = [v for v in rest if isinstance(v, tuple)]       # per wheel (records.WHEEL_RESULTS)
+    r.extend(float(v) for v in rest if not isinstance(v, tuple))
+    for j, v in enumerate(per):
+        r.extend(int(bool(w)) if j == 2 else float(w) for w in v)
     idx = [int(i) for i in idx]
     return json.dumps({"i": idx, "r": r, "c": record_checksum(key, idx, r)}).encode() + b"\n"
 
@@ -103,9 +110,15 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _parse_record(line: bytes, key: str, shape, force_limit, width: int = 4):
-    """``(index, (max, min, loss, x[, 4 track loads]))`` of a sidecar line (``width`` 4 or
-    8 numbers), or a text saying why it fails."""
+def _is_flag(v) -> bool:
+    return isinstance(v, bool) or (isinstance(v, int) and v in (0, 1))
+
+
+def _parse_record(line: bytes, key: str, shape, force_limit, width: int = 4,
+                  n_wheels: int = 1):
+    """``(index, (max, min, loss, x[, 4 track loads][, 4 tuples of n_wheels]))`` of a sidecar
+    line (``width`` 4 or 8 numbers, and with several wheels 4 n_wheels more), or a text
+    saying why it fails."""
     try:
         rec = json.loads(line)
     except ValueError:
@@ -118,13 +131,17 @@ def _parse_record(line: bytes, key: str, shape, force_limit, width: int = 4):
         return f"index {idx!r} is not a list of integers"
     if len(idx) != len(shape) or any(not 0 <= i < n for i, n in zip(idx, shape)):
         return f"index {idx} is outside the grid {list(shape)}"
-    if not (isinstance(r, list) and len(r) == width):
-        return f"results are not {width} numbers"
-    mx, mn, loss, xm, *loads = r
-    if not all(_is_number(v) for v in (mx, mn, xm, *loads)):
+    n_per = 4 * n_wheels if n_wheels > 1 else 0
+    if not (isinstance(r, list) and len(r) == width + n_per):
+        return f"results are not {width + n_per} numbers"
+    mx, mn, loss, xm, *loads = r[:width]
+    per = [r[width + j * n_wheels:width + (j + 1) * n_wheels] for j in range(4)] if n_per else []
+    flags = per[2] if per else []
+    numbers = [v for j, p in enumerate(per) if j != 2 for v in p]
+    if not all(_is_number(v) for v in (mx, mn, xm, *loads, *numbers)):
         return f"results {r!r} are not numbers"
-    if not (isinstance(loss, bool) or (isinstance(loss, int) and loss in (0, 1))):
-        return f"loss of contact {loss!r} is not 0, 1, true or false"
+    if not all(_is_flag(v) for v in (loss, *flags)):
+        return f"loss of contact {[loss, *flags]!r} is not 0, 1, true or false"
     try:
         ok = c == record_checksum(key, idx, r)
     except (TypeError, ValueError):       # NaN or infinity in the numbers
@@ -134,10 +151,13 @@ def _parse_record(line: bytes, key: str, shape, force_limit, width: int = 4):
     idx = tuple(idx)
     limit = force_limit if np.ndim(force_limit) == 0 else \
         float(np.broadcast_to(force_limit, shape)[idx])
-    why = check_results(mx, mn, bool(loss), xm, limit, track_loads=loads or None)
+    wheels = [tuple(bool(v) if j == 2 else float(v) for v in p) for j, p in enumerate(per)]
+    why = check_results(mx, mn, bool(loss), xm, limit, track_loads=loads or None,
+                        wheels=wheels or None)
     if why is not None:
         return why
-    return idx, (float(mx), float(mn), bool(loss), float(xm), *(float(v) for v in loads))
+    return idx, (float(mx), float(mn), bool(loss), float(xm), *(float(v) for v in loads),
+                 *wheels)
 
 
 # ---------------------------------------------------------------------------------- sidecar
@@ -171,11 +191,13 @@ class _Scan:
         return self.header == "ok" and not self.rejected
 
 
-def _scan_sidecar(path, key: str, shape, force_limit=math.inf, width: int = 4) -> _Scan | None:
+def _scan_sidecar(path, key: str, shape, force_limit=math.inf, width: int = 4,
+                  n_wheels: int = 1) -> _Scan | None:
     """Read and verify a sidecar; None if it does not exist or holds no complete line.
 
     ``width``: the numbers of a record, 4 (:data:`RESULT_VARIABLES`) or 8 (with
-    :data:`TRACK_LOAD_RESULTS`).
+    :data:`TRACK_LOAD_RESULTS`); ``n_wheels``: with more than one, 4 ``n_wheels`` numbers
+    more (:data:`~wheelrail.studies.records.WHEEL_RESULTS`).
 
     Every record is verified on its own (its checksum covers the study's key), so the
     records of a sidecar with a damaged header are still recovered.
@@ -208,7 +230,7 @@ def _scan_sidecar(path, key: str, shape, force_limit=math.inf, width: int = 4) -
             if not line.strip():
                 continue
             scan.n_lines += 1
-            got = _parse_record(line, key, shape, force_limit, width)
+            got = _parse_record(line, key, shape, force_limit, width, n_wheels)
             if isinstance(got, str):
                 scan.rejected.append((n, got))
                 continue
@@ -217,7 +239,7 @@ def _scan_sidecar(path, key: str, shape, force_limit=math.inf, width: int = 4) -
 
 
 def read_sidecar(path, key: str, shape, force_limit=math.inf,
-                 track_loads: bool = False) -> dict | None:
+                 track_loads: bool = False, n_wheels: int = 1) -> dict | None:
     """The verified finished runs of a sidecar: {index tuple: (max, min, loss, x)}, with
     ``track_loads`` {index tuple: (max, min, loss, x, max_pad, min_pad, max_ballast,
     max_moment)}.
@@ -241,8 +263,11 @@ def read_sidecar(path, key: str, shape, force_limit=math.inf,
     track_loads : bool
         Whether the study records track loads (:data:`TRACK_LOAD_RESULTS`, N and N m: 8
         numbers a record); a record of the other width is not used.
+    n_wheels : int
+        The wheels of the study's runs: with more than one, a record ends in their numbers
+        (:data:`~wheelrail.studies.records.WHEEL_RESULTS`, four tuples of ``n_wheels``).
     """
-    scan = _scan_sidecar(path, key, shape, force_limit, 8 if track_loads else 4)
+    scan = _scan_sidecar(path, key, shape, force_limit, 8 if track_loads else 4, n_wheels)
     if scan is None:
         return None if not Path(path).exists() else {}
     return scan.runs
@@ -428,7 +453,8 @@ def open_sidecar(side: Path, key: str, grid: StudyGrid, limit):
         {index tuple: the run's numbers} of the verified runs, and the sidecar.
     """
     names = result_names(grid)
-    scan = _scan_sidecar(side, key, grid.shape, limit, len(names))
+    width = len([n for n in names if n not in WHEEL_RESULTS])
+    scan = _scan_sidecar(side, key, grid.shape, limit, width, grid.n_wheels)
     if scan is None:
         return {}, Sidecar(side, key, grid.shape, valid=False, dims=grid.dims, names=names)
     done = {i: v for i, v in scan.runs.items() if grid.source(i) == i}

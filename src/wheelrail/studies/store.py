@@ -38,9 +38,9 @@ from ..errors import ParameterError, WheelrailWarning, user_stacklevel
 from ..model.flats import FlatKind
 from ..model.parameters import Model
 from ..results.dataset import netcdf_encoding, wheel_coords
-from .grid import STUDY_SCHEMA, SWEPT_FIELDS, StudyGrid, vary_metadata
+from .grid import STUDY_SCHEMA, SWEPT_FIELDS, StudyGrid, study_wheel_coords, vary_metadata
 from .records import (RESULT_VARIABLES, STATIC_LOAD_VARIABLES, TRACK_LOAD_RESULTS,
-                      attrs_checksum, check_results, check_study, result_names, study_checksum)
+                      WHEEL_RESULTS, attrs_checksum, check_results, check_study, result_names, study_checksum)
 from .sidecar import open_sidecar, remove_other_sidecars, sidecar_path
 
 __all__ = ["Store", "Recorder", "study_dataset", "study_lock", "lock_path"]
@@ -60,12 +60,18 @@ class Recorder:
         Told of every finished batch.
     names : tuple of str
         The numbers of a run (:func:`wheelrail.studies.records.result_names`).
+    n_wheels : int
+        The wheels of a run: the arrays of :data:`~wheelrail.studies.records.WHEEL_RESULTS`
+        have the shape ``(*shape, n_wheels)``.
     """
 
-    def __init__(self, shape, sidecar, bar, names=RESULT_VARIABLES):
+    def __init__(self, shape, sidecar, bar, names=RESULT_VARIABLES, n_wheels=1):
         self.names = tuple(names)
-        self.arrays = {n: np.zeros(shape, dtype=bool) if n == "loss_of_contact"
-                       else np.full(shape, np.nan) for n in self.names}
+        self.arrays = {}
+        for n in self.names:
+            full = (*shape, n_wheels) if n in WHEEL_RESULTS else tuple(shape)
+            self.arrays[n] = (np.zeros(full, dtype=bool) if n.startswith("loss_of_contact")
+                              else np.full(full, np.nan))
         self.have = np.zeros(shape, dtype=bool)
         self.sidecar = sidecar
         self.bar = bar
@@ -185,9 +191,15 @@ def study_dataset(grid: StudyGrid, model: Model, arrays, key: str, extra: dict,
             length=(*length, dict(
                 units="m", long_name="true flat length (new flat: l0 of its depth)")),
             **{k: _vary_coord(k, values) for k, values in grid.vary},
-            **wheel_coords(*_STUDY_WHEEL),           # the wheel the maxima are of
+            **(wheel_coords(*_STUDY_WHEEL) if grid.n_wheels == 1    # the wheel the maxima are of
+               else study_wheel_coords(grid, model)),
         ),
     )
+    for name, (unit, long) in WHEEL_RESULTS.items():
+        if name in arrays:
+            values = arrays[name].astype(bool) if unit is None else arrays[name]
+            ds[name] = ((*dims, "wheel"), values,
+                        dict(long_name=long) if unit is None else dict(units=unit, long_name=long))
     for name, (unit, long) in TRACK_LOAD_RESULTS.items():
         if name in arrays:
             ds[name] = (dims, arrays[name], dict(units=unit, long_name=long))
@@ -363,6 +375,9 @@ def _same_grid(ds: xr.Dataset, grid: StudyGrid) -> str | None:
                 **{k: list(v) for k, v in grid.vary},
                 # a file without the wheel (the layout before it) is computed again
                 wheel=_STUDY_WHEEL[0], wheel_offset=_STUDY_WHEEL[1])
+    if grid.n_wheels > 1:
+        want.update(wheel=list(range(1, grid.n_wheels + 1)))
+        want.pop("wheel_offset")              # checked with the model (study_wheel_coords)
     for name, values in want.items():
         got = ds[name].values.tolist() if name in ds.coords else None
         if got != values:
@@ -409,8 +424,14 @@ def _load_finished(out: Path, key: str, grid: StudyGrid | None = None,
         if missing:
             return _Finished("damaged", why=f"it lacks the track loads {', '.join(missing)}")
         loads = [ds[v].values for v in TRACK_LOAD_RESULTS]
+    wheels = None
+    if grid is not None and grid.n_wheels > 1:
+        missing = [n for n in WHEEL_RESULTS if n not in ds]
+        if missing:
+            return _Finished("damaged", why=f"it lacks the per-wheel results {', '.join(missing)}")
+        wheels = [ds[v].values for v in WHEEL_RESULTS]
     why = check_results(*(ds[v].values for v in RESULT_VARIABLES), force_limit,
-                        track_loads=loads)
+                        track_loads=loads, wheels=wheels)
     if why is not None:
         return _Finished("damaged", why=why)
     return _Finished("ok", ds)
@@ -507,7 +528,8 @@ class Store:
         progress : Progress
             Told of every finished batch.
         """
-        rec = Recorder(study.grid.shape, self.sidecar, progress, result_names(study.grid))
+        rec = Recorder(study.grid.shape, self.sidecar, progress, result_names(study.grid),
+                       study.grid.n_wheels)
         for idx, values in self.done.items():
             rec.put(idx, values)
         return rec

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from ..assembly.group import group_offsets
 from ..errors import ParameterError, StudyError
 from ..model.parameters import Model
 from ..plan.checks import check_model, sized_window
@@ -36,7 +37,7 @@ from .grid import StudyGrid, apply_overrides, make_grid
 from .records import STATIC_LOAD_VARIABLES, force_limits
 from .store import Recorder, study_dataset
 
-__all__ = ["Study", "StudyCost"]
+__all__ = ["Study", "StudyCost", "table_offsets"]
 
 _MAX_BATCH = 8          # runs per task at most
 #: runs per task at most with track loads, whose tasks are larger: a process takes the point
@@ -59,12 +60,20 @@ _SECONDS_PER_RUN = 1e-3
 _TRACK_LOADS_COST = 2.0
 
 
+def table_offsets(m: Model):
+    """The offsets [m] of the moving Green's functions of ``m``: None for one wheel (the
+    load point alone), else those of :func:`wheelrail.assembly.group.group_offsets` (the
+    cross terms between its wheels)."""
+    return None if m.vehicle.is_single else group_offsets(m)
+
+
 def _greens_signature(m: Model) -> str:
     """What the moving Green's functions of ``m`` depend on, but the speed (one integration
-    gives every speed): the key of :func:`wheelrail.track.greens.greens_key` at speed 0."""
+    gives every speed): the key of :func:`wheelrail.track.greens.greens_key` at speed 0,
+    with the offsets of the vehicle's wheels (:func:`table_offsets`)."""
     r = m.run
-    return json.dumps(greens_key(m.track, 0.0, r.time_step, r.greens_duration, r.n_positions),
-                      sort_keys=True)
+    return json.dumps(greens_key(m.track, 0.0, r.time_step, r.greens_duration, r.n_positions,
+                                 offsets=table_offsets(m)), sort_keys=True)
 
 
 def _fails_alike(model: Model, over: dict, exc: Exception, limits: Limits) -> bool:

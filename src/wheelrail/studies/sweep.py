@@ -37,7 +37,7 @@ from .backends import Backend, Execution, point_tables
 from .processes import process_alive, remove_folder, remove_stale_folders, study_folder
 from .progress import study_progress
 from .store import Store
-from .study import Study
+from .study import Study, table_offsets
 
 __all__ = ["sweep", "StudyInterrupted"]
 
@@ -60,7 +60,8 @@ def _tables(study: Study, needed: dict, cache, bar) -> dict:
         mgs = moving_greens(gm.track, [study.grid.speeds[i] for i in speed_ids], r.time_step, r.greens_duration, r.n_positions, cache=cache,
                             progress=bar.tables(),
                             sample_dts=[plan_run(study.table_model(gid, i)).dt
-                                        for i in speed_ids])   # steady start: N per bay
+                                        for i in speed_ids],   # steady start: N per bay
+                            offsets=table_offsets(gm))         # several wheels: cross terms
         greens.update({(gid, si): mg for si, mg in zip(speed_ids, mgs)})
     return greens
 
