@@ -8,8 +8,12 @@ Dataset with the dimensions (flat, depth, speed, position, *vary); with ``track_
 also the highest and lowest pad force, the highest ballast force [N] and the highest rail
 bending moment [N m] at the sleepers and rail points around the impact bay, the numbers of
 :func:`wheelrail.simulate` with ``track_loads`` (:func:`wheelrail.results.dataset.
-track_load_extrema`).  :func:`envelopes` reduces a study over the impact positions (the
-paper's Figures 6 and 9).
+track_load_extrema`).  With a vehicle of several wheels (``Model.vehicle``) those four
+numbers are the wheel with the main flat's, and the same four of every wheel follow over
+a further dimension ``wheel`` (``max_force_wheel``, ``min_force_wheel``,
+``loss_of_contact_wheel``, ``x_max_force_wheel``: :data:`wheelrail.studies.records.
+WHEEL_RESULTS`); the vehicle's fields can be varied too (``vehicle.wheelbase``).
+:func:`envelopes` reduces a study over the impact positions (the paper's Figures 6 and 9).
 
 Data flow::
 
@@ -86,7 +90,9 @@ further line is one run, ``{"i": [flat, depth, speed, position, *vary], "r": [ma
 min_force, loss_of_contact, x_max_force], "c": C}`` (indices into the grid, one per
 dimension; N, N, 0/1, m), with track loads followed in ``r`` by ``max_pad_force,
 min_pad_force, max_ballast_force, max_bending_moment`` (N, N, N, N m; a record of the other
-width is not used).  ``C`` is a checksum, the first 16 hex digits of SHA-256: of
+width is not used), with N > 1 wheels then by N maxima, N minima, N losses of contact (0/1)
+and N positions of each wheel (the header's ``"r"`` names them; the study's hash counts
+the wheels).  ``C`` is a checksum, the first 16 hex digits of SHA-256: of
 the header's other fields as compact sorted JSON, of a record's ``KEY`` followed by
 ``[i, r]`` as compact JSON.  A line without its newline (a write cut short) is ignored (and
 cut off before the sidecar is appended to); the records of another schema (1: no varied
