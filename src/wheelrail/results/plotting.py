@@ -221,8 +221,7 @@ def _wheel_styles(ds) -> list:
     out, colour = [], 0
     for number, offset in zip(ds["wheel"].values, ds["wheel_offset"].values):
         is_flat = int(number) == flat
-        style = dict(color="k", lw=1.6, zorder=3) if is_flat else dict(
-            color=f"C{colour}", lw=1.1)
+        style = dict(color="k", lw=1.6, zorder=3) if is_flat else dict(color=f"C{colour}", lw=1.1)
         colour += 0 if is_flat else 1
         out.append((wheel_label(number, offset, is_flat), style))
     return out
@@ -247,16 +246,14 @@ def _draw_wheels(ax1, ax2, ds) -> None:
         top = ax1.secondary_xaxis("top", functions=(lambda p: (p - x[0]) / v * 1e3,
                                                     lambda q: x[0] + v * q / 1e3))
         top.set_xlabel("time t [ms]", fontsize=8)
-        top.tick_params(labelsize=7)
 
 
 def _vehicle_description(ds) -> str:
     """", 2 wheels (bogie frame)" for a result of several wheels, "" for one."""
     if "wheel" not in ds.dims:
         return ""
-    frame = str(ds.attrs.get("vehicle_frame", "preload"))
-    where = "bogie frame" if frame == "bogie" else "suspensions held"
-    return f", {ds.sizes['wheel']} wheels ({where})"
+    bogie = str(ds.attrs.get("vehicle_frame", "preload")) == "bogie"
+    return f", {ds.sizes['wheel']} wheels ({'bogie frame' if bogie else 'suspensions held'})"
 
 
 def plot_track_loads(ds, path=None, title=None, xlim="sleepers"):

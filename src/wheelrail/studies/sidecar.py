@@ -140,8 +140,9 @@ def _parse_record(line: bytes, key: str, shape, force_limit, width: int = 4,
     numbers = [v for j, p in enumerate(per) if j != 2 for v in p]
     if not all(_is_number(v) for v in (mx, mn, xm, *loads, *numbers)):
         return f"results {r!r} are not numbers"
-    if not all(_is_flag(v) for v in (loss, *flags)):
-        return f"loss of contact {[loss, *flags]!r} is not 0, 1, true or false"
+    for v in (loss, *flags):
+        if not _is_flag(v):
+            return f"loss of contact {v!r} is not 0, 1, true or false"
     try:
         ok = c == record_checksum(key, idx, r)
     except (TypeError, ValueError):       # NaN or infinity in the numbers
