@@ -66,9 +66,10 @@ def test_hostile_input_is_one_line(argv, words, inputs, tmp_path, capsys):
     before = {p.name: p.read_bytes() for p in inputs.iterdir()}
     assert main(argv) == 2
     captured = capsys.readouterr()
-    # a warning about a likely unit slip may come before the error, each on one line
+    # a warning about a likely unit slip may come before the error, each on one line, and
+    # the note that a kernel compiles (the first run of a process with numba's cache cold)
     err = "\n".join(line for line in captured.err.strip().splitlines()
-                    if not line.startswith("wheelrail: warning: "))
+                    if not line.startswith(("wheelrail: warning: ", "wheelrail: compiling")))
     assert len(err.splitlines()) == 1 and "Traceback" not in captured.err, captured.err
     assert err.startswith("wheelrail: error: ") and words in err, err
     assert not list(out.iterdir())

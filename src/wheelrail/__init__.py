@@ -45,6 +45,7 @@ _LAZY = {
     "Contact": "model.parameters", "ContactModel": "model.parameters", "Flat": "model.parameters",
     "FlatKind": "model.parameters", "FlatMapping": "model.parameters",
     "Model": "model.parameters", "Run": "model.parameters", "Track": "model.parameters", "Wheel": "model.parameters",
+    "Vehicle": "model.parameters",
     "new_flat_length": "model.parameters",
     "summary": "results.dataset",
     "simulate_direct": "solvers.direct",
@@ -55,7 +56,7 @@ _LAZY = {
 
 __all__ = [
     "Model", "Wheel", "Track", "Contact", "ContactModel", "Flat", "FlatKind", "FlatMapping",
-    "Run", "new_flat_length",
+    "Run", "Vehicle", "new_flat_length",
     "simulate", "simulate_direct", "verify", "summary", "sweep", "envelopes", "moving_greens", "MovingGreens",
     "WheelrailError", "ParameterError", "ConfigError", "NumericalInstabilityError", "StudyError",
     "Limits", "__version__",
