@@ -142,6 +142,8 @@ FETrack = namedtuple("FETrack", [
     "M_ptr", "M_ind", "M_dat",  # CSR mass matrix (kg)
     "C_ptr", "C_ind", "C_dat",  # CSR damping matrix (N s/m)
     "dofs",           # ndarray (n_steps, 4), int64: DOFs of the element under the contact
+                      # (several wheels, run_direct_group: (n_wheels, n_steps, 4), each
+                      # wheel's contact path; so for Nw, cint and x)
     "Nw",             # ndarray (n_steps, 4): its deflection shape functions at the contact
     "cint",           # ndarray (n_steps,), m/N: element-interior compliance at the contact
     "x",              # ndarray (n_steps,), m: wheel-centre position of each step
@@ -151,7 +153,8 @@ FETrack = namedtuple("FETrack", [
 FETrack.__doc__ = "The track as its finite-element matrices along the contact path (direct)."
 
 NewmarkWheel = namedtuple("NewmarkWheel", [
-    "M",              # ndarray (2, 2), kg: mass matrix, DOFs (u_M, u_m) upward
+    "M",              # ndarray (2, 2), kg: mass matrix, DOFs (u_M, u_m) upward (several
+                      # wheels: the vehicle's (n_v, n_v), wheelrail.wheel.vehicle.matrices)
     "C",              # ndarray (2, 2), N s/m: damping matrix
     "K_eff_inv",      # ndarray (2, 2), m/N: inverse of K + (4/dt^2) M + (2/dt) C
 ])
@@ -160,7 +163,8 @@ NewmarkWheel.__doc__ = "The wheel as its matrices for the Newmark scheme (direct
 DirectState = namedtuple("DirectState", [
     "u", "ud", "udd",  # ndarray (n_dof,), m, m/s, m/s2: track state (downward)
     "z", "zd", "zdd",  # ndarray (2,), m, m/s, m/s2: wheel state from static equilibrium (up)
-    "work",           # ndarray (4, n_dof): scratch space
+                      # (several wheels: the vehicle's DOFs, wheelrail.wheel.vehicle.matrices)
+    "work",           # ndarray (4, n_dof): scratch space (several wheels: 3 + n_wheels rows)
 ])
 DirectState.__doc__ = "The direct kernel's state, updated in place (a run may be chunked)."
 

@@ -42,7 +42,9 @@ from ..assembly.assemble import compile_note
 from ..plan.checks import raise_for_status
 from ..plan.entry import plan_checked
 from ..plan.resources import Limits
+from ..assembly.direct_group import DirectGroupAssembly
 from ..core.direct import run_direct
+from ..core.direct_group import run_direct_group
 from ..core.jit import ensure_compiled
 from ..errors import NumericalInstabilityError
 from ..model.parameters import Model
@@ -56,17 +58,27 @@ __all__ = ["simulate_direct", "DIRECT_SETTLE_TIME"]
 _N_CHUNKS = 20
 
 
+def _kernel(asm):
+    """The direct kernel of ``asm``: one wheel or a vehicle of several."""
+    return run_direct_group if isinstance(asm, DirectGroupAssembly) else run_direct
+
+
 def _integrate(asm, n_first, n_total, done, progress):
-    """Run the direct kernel over steps n_first .. len - 1 of ``asm`` in chunks."""
+    """Run the direct kernel over steps n_first .. len - 1 of ``asm`` in chunks; the
+    status, the step and the wheel (-1: none or one wheel) at which it stopped."""
     n_steps = asm.run.n_steps
     bounds = np.linspace(n_first, n_steps, min(_N_CHUNKS, max(n_steps - n_first, 1)) + 1).astype(int)
+    group = isinstance(asm, DirectGroupAssembly)
     for n0, n1 in zip(bounds[:-1], bounds[1:]):
-        status, step = run_direct(int(n0), int(n1), *asm.kernel_args())
+        if group:
+            status, step, wheel = run_direct_group(int(n0), int(n1), *asm.kernel_args())
+        else:
+            (status, step), wheel = run_direct(int(n0), int(n1), *asm.kernel_args()), -1
         if status != 0:
-            return status, step
+            return status, step, wheel
         if progress is not None:
             progress(done + int(n1) - n_first, n_total)
-    return 0, n_steps
+    return 0, n_steps, -1
 
 
 def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, roughness=None,
@@ -122,7 +134,7 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
     setup = time.perf_counter() - t0
     n_total = start.direct_steps
     # compiled before the clock
-    compile_time = ensure_compiled(run_direct, (0, 0, *first.kernel_args()), compile_note)
+    compile_time = ensure_compiled(_kernel(first), (0, 0, *first.kernel_args()), compile_note)
     t1 = time.perf_counter()
     _march(first, 0, n_total, 0, progress, plan.model)
     t2 = time.perf_counter()
@@ -151,6 +163,7 @@ def simulate_direct(model: Model | None = None, *, spring_forces: bool = False, 
 
 def _march(asm, n_first, n_total, done, progress, model: Model) -> None:
     """:func:`_integrate` one stage and raise for a kernel that failed."""
-    status, step = _integrate(asm, n_first, n_total, done, progress)
+    status, step, wheel = _integrate(asm, n_first, n_total, done, progress)
+    what = "direct time integration" + (f" (wheel {wheel + 1})" if wheel >= 0 else "")
     raise_for_status(status, step, asm.x, asm.run.dt, asm.run.force_limit, model.contact,
-                     asm.geometry, "direct time integration", roughness=asm.roughness)
+                     asm.geometry, what, roughness=asm.roughness)

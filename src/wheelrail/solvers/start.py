@@ -18,6 +18,7 @@ import numpy as np
 
 from ..contact.winkler import bedding_spring_forces, round_profile_values
 from ..assembly.assemble import Assembly, assemble_direct, assemble_fast, continue_direct
+from ..assembly.direct_group import assemble_direct_group, continue_direct_group
 from ..assembly.group import assemble_group
 from ..model.parameters import Model, Start
 from ..plan.checks import direct_start_range
@@ -200,8 +201,9 @@ class StaticStart(StartStrategy):
         readout : (D, V), optional
         """
         p = self.plan
-        return assemble_direct(p.model, roughness=roughness, spring_forces=spring_forces,
-                               readout=readout, plan=p)
+        build = assemble_direct if p.model.vehicle.is_single else assemble_direct_group
+        return build(p.model, roughness=roughness, spring_forces=spring_forces,
+                     readout=readout, plan=p)
 
     def finish_direct(self, first: Assembly, then: Assembly | None,
                       spring_forces: bool = False) -> tuple[Assembly, dict]:
@@ -315,8 +317,9 @@ class SteadyStart(StartStrategy):
         readout : (D, V), optional
         """
         p, h = self.plan, self._h
-        return assemble_direct(round_model(p.model), x=np.arange(self._roll_start, self._k_sw) * h,
-                               readout=readout, plan=p)
+        build = assemble_direct if p.model.vehicle.is_single else assemble_direct_group
+        return build(round_model(p.model), x=np.arange(self._roll_start, self._k_sw) * h,
+                     readout=readout, plan=p)
 
     def continue_direct(self, before: Assembly, *, spring_forces: bool = False) -> Assembly:
         """The model's wheel from the last rolling position on (see :class:`StartStrategy`).
@@ -327,14 +330,15 @@ class SteadyStart(StartStrategy):
         spring_forces : bool
         """
         p, h = self.plan, self._h
-        return continue_direct(p.model, before, np.arange(self._k_sw - 1, self._k_end + 1) * h,
-                               spring_forces=spring_forces, plan=p)
+        go_on = continue_direct if p.model.vehicle.is_single else continue_direct_group
+        return go_on(p.model, before, np.arange(self._k_sw - 1, self._k_end + 1) * h,
+                     spring_forces=spring_forces, plan=p)
 
     def finish_direct(self, first: Assembly, then: Assembly | None,
                       spring_forces: bool = False) -> tuple[Assembly, dict]:
         """The rolling steps before the take-over, then the model's (see
         :class:`StartStrategy`); ``steady_residual_N`` says how far the last rolled bay
-        repeats the one before.
+        repeats the one before (the largest over the wheels).
 
         Parameters
         ----------
@@ -354,7 +358,8 @@ class SteadyStart(StartStrategy):
         springs = oa.springs
         if spring_forces:
             base = round_profile_values(then.contact.xp, then.profile.radius)
-            delta = (ra.xi_wheel - ra.xi_rail)[i_roll, 0]     # the one wheel
+            main = p.model.vehicle.flat_wheel - 1            # the wheel whose springs
+            delta = (ra.xi_wheel - ra.xi_rail)[i_roll, main]  # are stored
             springs = np.concatenate([bedding_spring_forces(delta, base, then.contact.kdx),
                                       oa.springs[i_on]])
         out = oa._replace(
@@ -368,7 +373,7 @@ class SteadyStart(StartStrategy):
                            if oa.peak_pressure.shape[0] else oa.peak_pressure),
             track_loads=(join(ra.track_loads, oa.track_loads) if ra.track_loads.shape[0]
                          else oa.track_loads))
-        n, Fr = p.steps_per_bay, ra.force[:, 0]
+        n, Fr = p.steps_per_bay, ra.force                      # (step, wheel)
         residual = (float(np.max(np.abs(Fr[-n:] - Fr[-2 * n:-n]))) if len(Fr) >= 2 * n
                     else float("inf"))
         attrs = dict(start="steady", time_step=float(first.run.dt),
