@@ -117,6 +117,10 @@ def format_verify(r) -> str:
         f"  RMS force difference over x = {r['window_start_m']:.3f} .. {r['window_end_m']:.3f} m: "
         f"{r['rms_diff_kN']:.3f} kN ({r['rms_diff_pct']:.3f} % of fast peak)",
     ]
+    for w in r.get("per_wheel", ()):      # several wheels: the table is the worst one's
+        lines.append(f"  wheel {w['wheel']} ({w['wheel_offset']:+g} m): maximum force "
+                     f"{w['max_force_diff_pct']:+.3f} %, RMS {w['rms_diff_pct']:.3f} % of its "
+                     f"fast peak" + ("  (the table's)" if w['wheel'] == r['worst_wheel'] else ""))
     return "\n".join(lines)
 
 

@@ -22,6 +22,11 @@ IMPACT_WINDOW_BEFORE = 0.05
 def compare(fast, direct) -> dict:
     """Compare two result Datasets of the same model on the same time grid.
 
+    With several wheels (``contact_force`` over (time, wheel)) every wheel is compared on
+    its own, relative to its own peak in the fast result (``per_wheel``), and the top-level
+    values are those of the worst wheel, the one whose peak forces differ most in percent
+    (``worst_wheel``).
+
     Parameters
     ----------
     fast, direct : xarray.Dataset
@@ -35,9 +40,30 @@ def compare(fast, direct) -> dict:
     """
     Ff = fast["contact_force"].values
     Fd = direct["contact_force"].values
-    if Ff.shape != Fd.shape or not np.allclose(fast["x"].values, direct["x"].values,
-                                                rtol=0.0, atol=1e-9):
+    if Ff.shape != Fd.shape:
+        raise ParameterError(
+            f"the two results differ in shape: contact_force {Ff.shape} (fast) and "
+            f"{Fd.shape} (direct) over (time[, wheel]); they are not runs of the same model "
+            f"on the same time grid")
+    if not np.allclose(fast["x"].values, direct["x"].values, rtol=0.0, atol=1e-9):
         raise ParameterError("the two results are not on the same time grid")
+    case = dict(speed_kmh=float(fast.attrs["run_speed"] * KMH_PER_M_S),
+                flat=str(fast.attrs["flat_kind"]),
+                impact_position=float(fast.attrs["run_impact_position"]))
+    times = dict(wall_time_fast_s=float(fast.attrs["wall_time_s"]),
+                 greens_time_fast_s=float(fast.attrs["greens_time_s"]),
+                 wall_time_direct_s=float(direct.attrs["wall_time_s"]))
+    if Ff.ndim == 1:
+        return {**case, **_compare_forces(fast, Ff, Fd), **times}
+    wheels = [dict(wheel=int(w), wheel_offset=float(o), **_compare_forces(fast, Ff[:, k], Fd[:, k]))
+              for k, (w, o) in enumerate(zip(fast["wheel"].values, fast["wheel_offset"].values))]
+    worst = max(wheels, key=lambda r: abs(r["max_force_diff_pct"]))
+    top = {k: v for k, v in worst.items() if k not in ("wheel", "wheel_offset")}
+    return {**case, **top, **times, "worst_wheel": worst["wheel"], "per_wheel": wheels}
+
+
+def _compare_forces(fast, Ff, Fd) -> dict:
+    """The peak, minimum and difference measures of one wheel's forces (n_steps,) [N]."""
     t = fast["time"].values
     x = fast["x"].values
     x_impact = float(fast.attrs["x_impact"])
@@ -48,9 +74,6 @@ def compare(fast, direct) -> dict:
     diff = Ff[window] - Fd[window]
     rms = float(np.sqrt(np.mean(diff ** 2)))
     return dict(
-        speed_kmh=float(fast.attrs["run_speed"] * KMH_PER_M_S),
-        flat=str(fast.attrs["flat_kind"]),
-        impact_position=float(fast.attrs["run_impact_position"]),
         max_force_fast_kN=peak_f / 1e3,
         max_force_direct_kN=peak_d / 1e3,
         max_force_diff_kN=(peak_f - peak_d) / 1e3,
@@ -68,9 +91,6 @@ def compare(fast, direct) -> dict:
         max_abs_diff_kN=float(np.max(np.abs(diff))) / 1e3,
         window_start_m=x_impact - IMPACT_WINDOW_BEFORE,
         window_end_m=float(x[-1]),
-        wall_time_fast_s=float(fast.attrs["wall_time_s"]),
-        greens_time_fast_s=float(fast.attrs["greens_time_s"]),
-        wall_time_direct_s=float(direct.attrs["wall_time_s"]),
     )
 
 
@@ -103,7 +123,9 @@ def verify(model: Model | None = None, *, cache=True, progress=None, limits=None
         ``rms_diff_kN`` and ``rms_diff_pct``, the RMS of F_fast - F_direct over the impact
         window; ``max_abs_diff_kN`` there; ``window_start_m``, ``window_end_m`` [m];
         the case (``speed_kmh``, ``flat``, ``impact_position``) and the solvers' wall times
-        [s].
+        [s].  With several wheels these are the worst wheel's (:func:`compare`), named by
+        ``worst_wheel`` (counted from 1), and ``per_wheel`` lists every wheel's (with its
+        ``wheel`` and ``wheel_offset`` [m]), each relative to that wheel's fast peak.
     """
     from ..plan.checks import check_track_length
     from ..plan.resources import check_resources
