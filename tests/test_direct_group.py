@@ -163,8 +163,10 @@ def test_static_start_superposes_both_preloads(frame):
 
 def test_steady_start_rolls_the_round_group():
     """The steady start of the direct solver rolls the round vehicle before the take-over:
-    the same forces as a static start 2 m before the impact (measured 0.020 % of the peak
-    at worst); the main wheel's spring forces sum to its force over the rolling too."""
+    the same forces as a static start 2 m before the impact (measured 0.005 % of the peak
+    at worst with the bogie, 0.020 % with the preload); the main wheel's spring forces sum
+    to its force over the rolling too; and the fast solver's steady start of the group
+    agrees per wheel (peak -0.047 % and -0.007 %, RMS 0.022 % and 0.029 %)."""
     m = _group("bogie").replace(start="steady")
     steady = simulate_direct(m, spring_forces=True)
     static = simulate_direct(m.replace(start="static", run_in=2.0))
@@ -175,6 +177,12 @@ def test_steady_start_rolls_the_round_group():
     assert np.all(np.abs(F - Fs).max(axis=0) <= 5e-4 * F.max(axis=0))
     np.testing.assert_allclose(steady["spring_force"].sum("x_prime").values, F[:, 0],
                                rtol=1e-9, atol=1e-6)
+    # and the fast solver's steady start of the group (its periodic steady state)
+    fast = compare(wheelrail.simulate(m), steady)
+    assert fast["worst_wheel"] in (1, 2)
+    for w in fast["per_wheel"]:
+        assert abs(w["max_force_diff_pct"]) <= PEAK_TOL_PCT, w["wheel"]
+        assert w["rms_diff_pct"] <= RMS_TOL_PCT, w["wheel"]
 
 
 def test_gauss_seidel_solves_strongly_coupled_contacts():
