@@ -21,8 +21,10 @@ __all__ = ["check_track_loads", "track_load_spec"]
 def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
                       limits=None, plan: RunPlan | None = None) -> None:
     """Raise ParameterError, before any heavy work, if the loads of ``spec`` cannot be given
-    for ``model``: a point is not where it may be, or farther from every wheel position of
-    the run than the tables reach untapered (REACH - TAPER_BAYS bays), or (fast solver) the
+    for ``model``: a point is not where it may be, or farther from every position of every
+    wheel of the run than the tables reach untapered (REACH - TAPER_BAYS bays; a point near
+    one wheel sees the others where they come within the tables' reach, the rest of their
+    far field left out, :mod:`wheelrail.track.loads`), or (fast solver) the
     excitation positions do not hold at least 3 per element, or the run with its point
     tables (:func:`points_memory`) needs more memory than ``limits`` allow.
 
@@ -52,15 +54,19 @@ def check_track_loads(model: Model, spec: TrackLoads, solver: str = "fast",
     s, r = spec.resolve(model)
     plan = plan_run(model) if plan is None else plan
     lo, hi = float(plan.x_start), float(plan.x_end)
+    rel = [float(d) for d in model.vehicle.relative_offsets]
     reach = (REACH - TAPER_BAYS) * tr.sleeper_spacing
     for name, pts in (("sleepers", s), ("rail_points", r)):
         for p in pts:
-            d = max(lo - p, p - hi, 0.0)
+            d = min(max(lo + o - p, p - hi - o, 0.0) for o in rel)
             if d > reach:
+                where = (f"the wheel goes from {lo:.3g} to {hi:.3g} m" if len(rel) == 1 else
+                         f"the wheel with the main flat goes from {lo:.3g} to {hi:.3g} m, "
+                         f"the others at {', '.join(f'{o:+.3g}' for o in rel if o)} m from it")
                 raise ParameterError(
                     f"TrackLoads.{name}: the point at {float(p):g} m is {d:.3g} m from the run "
-                    f"(the wheel goes from {lo:.3g} to {hi:.3g} m); loads on the track are "
-                    f"given within {reach:.3g} m ({REACH - TAPER_BAYS} bays) of the wheel",
+                    f"({where}); loads on the track are given within {reach:.3g} m "
+                    f"({REACH - TAPER_BAYS} bays) of {'the' if len(rel) == 1 else 'a'} wheel",
                     field=f"TrackLoads.{name}")
     if solver == "fast":
         limits = Limits() if limits is None else limits

@@ -16,6 +16,20 @@ A run's loads (:func:`fast_track_loads`):
   computed once per steady state, plus the convolution of the deviation F - F_ss over the
   stepped part of the run (zero elsewhere), so that the cost is that of the stepped part.
 
+A vehicle of several wheels (:class:`~wheelrail.model.vehicle.Vehicle`) loads every point
+with the sum of its wheels' contributions, each its own force history convolved at its own
+positions x + rel_j (``relative_offsets``; x is the wheel with the main flat), its steady
+state's part the influence line of its column of the steady state over (phase, wheel).
+The same tables serve every wheel, since they are functions of the force's position
+relative to the point: a neighbour 2.56 m from a point (a bogie) is read at 3.9 bays, well
+inside the reach.  A wheel farther than the reach from a point (a bogie 19 m away)
+contributes nothing there, which leaves out its far field: the static influence line
+beyond 8 bays is below 7.7e-4 of the peak for the pad force (1.8e-4 for the bending
+moment), and the tables' sums over their duration match the static influence line within
+1.1e-4 of the peak at every distance up to 6 bays, so the duration holds the neighbour's
+influence as well as the wheel's own (measured, Run.greens_duration = 40 ms).  The default
+points stay those near the main flat's impact; they see the neighbours' loads.
+
 The direct solver reads the same quantities from its finite-element state at every step
 (:mod:`wheelrail.solvers.direct`).
 """
@@ -220,47 +234,59 @@ def convolve(tables: PointTables, force: np.ndarray, x_src: np.ndarray, kind: np
 _INFLUENCE = BoundedCache(8)
 
 
-def _influence(steady, tables: PointTables):
-    """Loads of the steady state at a point of each kind over the wheel position (the
-    influence lines of the periodic steady state).
+def _influence(steady, tables: PointTables, wheel: int = 0, rel: float = 0.0):
+    """Loads of the steady state's wheel ``wheel`` (at ``rel`` [m] from the wheel with the
+    main flat) at a point of each kind over the main wheel's position (the influence lines
+    of the periodic steady state).
 
     Returns (k_lo, I): I[q, k - k_lo] is the load of kind q at a point whose sleeper is at
-    x = 0 when the wheel is at x = k h, h = L_S / N.
+    x = 0 when the wheel with the main flat is at x = k h, h = L_S / N (so that the wheel
+    is at k h + rel).
     """
-    memo = (key_hash(steady.key), key_hash(tables.key), float(tables.dt))
+    memo = (key_hash(steady.key), key_hash(tables.key), float(tables.dt), int(wheel),
+            float(rel))
     hit = _INFLUENCE.get(memo)
     if hit is not None:
         return hit
     L, N = tables.sleeper_spacing, steady.steps_per_bay
     h = L / N
     n_g, K = tables.n_g, tables.reach
-    k_lo = -K * N - 1
-    k_hi = (K + 1) * N + n_g + 1
+    k_lo = -K * N - 1 - int(math.ceil(rel / h))
+    k_hi = (K + 1) * N + n_g + 1 - int(math.floor(rel / h))
     k_src = np.arange(k_lo - n_g + 1, k_hi + 1)
-    force = steady.force[np.mod(k_src, N), 0]          # the one wheel
+    force = steady.force[np.mod(k_src, N), wheel]
     n_k = len(tables.kinds)
-    out = convolve(tables, force, k_src * h, np.arange(n_k, dtype=np.int64), np.zeros(n_k),
-                   n_g - 1, len(k_src))
+    out = convolve(tables, force, k_src * h + rel, np.arange(n_k, dtype=np.int64),
+                   np.zeros(n_k), n_g - 1, len(k_src))
     return _INFLUENCE.put(memo, (k_lo, np.ascontiguousarray(out.T)))
+
+
+def _in_reach(tables: PointTables, x_src: np.ndarray, base: np.ndarray) -> bool:
+    """Whether a force at the positions ``x_src`` [m] comes within some point's tables."""
+    L, K = tables.sleeper_spacing, tables.reach
+    return bool(x_src.size and x_src.min() < base.max() + (K + 1) * L
+                and x_src.max() > base.min() - K * L)
 
 
 def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: PointTables,
                      spec: TrackLoads, steady=None, first: int = 0, n_done: int = 0) -> dict:
-    """The loads at the chosen points over a fast run.
+    """The loads at the chosen points over a fast run: the sum of every wheel's.
 
     Parameters
     ----------
     model : Model
+        Its vehicle places the wheels (``Vehicle.relative_offsets``).
     x : ndarray (n,), m
-        Wheel-centre positions of the run (equally spaced by v dt).
+        Positions of the wheel with the main flat over the run (equally spaced by v dt).
     force : ndarray (n, n_wheels), N
         Its contact force per wheel (the kernel's output, :class:`~wheelrail.core.records.
-        OutputRecord`); one wheel (n_wheels = 1).
+        OutputRecord`), in the order of the vehicle's wheels.
     tables : PointTables
         At the run's time step.
     spec : TrackLoads
     steady : SteadyState, optional
-        The steady state the run started from (None: the static start).
+        The steady state the run started from (None: the static start), over (phase,
+        wheel).
     first, n_done : int
         With ``steady``: the run's steps first .. first + n_done - 1 were stepped.
 
@@ -270,38 +296,67 @@ def fast_track_loads(model: Model, x: np.ndarray, force: np.ndarray, tables: Poi
         ``sleeper_x``, ``rail_point_x`` [m] and, over (time, point), the quantities of
         :data:`SLEEPER_QUANTITIES` and :data:`RAIL_QUANTITIES`.
     """
-    if force.ndim != 2 or force.shape[1] != 1:
-        raise ValueError(f"fast_track_loads: the force must be (n, 1), one wheel; got the "
-                         f"shape {force.shape}")
-    force = force[:, 0]
+    rel = np.asarray(model.vehicle.relative_offsets, dtype=float)
+    if force.ndim != 2 or force.shape[1] != len(rel):
+        raise ValueError(f"fast_track_loads: the force must be (n, {len(rel)}), one column "
+                         f"per wheel of the vehicle; got the shape {force.shape}")
     s, r, kind, base = channels(model, spec, tables)
-    n = len(x)
-    L = tables.sleeper_spacing
-    n_g = tables.n_g
-    step = (x[-1] - x[0]) / (n - 1) if n > 1 else model.run.speed * tables.dt
     if steady is None:
-        F = np.concatenate([np.full(n_g, model.wheel.preload), force])
-        xs = x[0] + (np.arange(len(F)) - n_g) * step
-        values = convolve(tables, F, xs, kind, base, n_g, len(F))
+        values = _static_start(model, x, force, rel, tables, kind, base)
     else:
-        N = steady.steps_per_bay
-        k_lo, infl = _influence(steady, tables)
-        k0 = int(np.rint(x[0] * (N / L)))               # x is the grid k h, k = k0, k0 + 1, ..
-        values = np.zeros((n, len(kind)))
-        n_i = infl.shape[1]
-        for c in range(len(kind)):
-            i0 = k0 - int(np.rint(base[c] / L)) * N - k_lo     # influence index of step 0
-            a, b = max(0, -i0), min(n, n_i - i0)
-            if b > a:
-                values[a:b, c] = infl[kind[c], i0 + a:i0 + b]
-        if n_done > 0:
-            sl = slice(first, first + n_done)
-            dF = force[sl] - steady.force[steady.phases(x[sl]), 0]
-            end = min(n, first + n_done + n_g)
-            values[first:end] += convolve(tables, dF, x[sl], kind, base, 0, end - first)
+        values = _steady_start(x, force, rel, tables, kind, base, steady, first, n_done)
     out = _split(values, len(s), len(r))
     out.update(sleeper_x=s, rail_point_x=r)
     return out
+
+
+def _static_start(model: Model, x, force, rel, tables: PointTables, kind, base) -> np.ndarray:
+    """Every wheel's whole force history, the preload before t = 0 included, convolved at
+    its positions and summed (n, n_ch)."""
+    n, n_g = len(x), tables.n_g
+    step = (x[-1] - x[0]) / (n - 1) if n > 1 else model.run.speed * tables.dt
+    values = None
+    for j, d in enumerate(rel):
+        xs = x[0] + d + (np.arange(n + n_g) - n_g) * step
+        if values is not None and not _in_reach(tables, xs, base):
+            continue                   # beyond every point's reach: nothing (module)
+        F = np.concatenate([np.full(n_g, model.wheel.preload), force[:, j]])
+        y = convolve(tables, F, xs, kind, base, n_g, len(F))
+        values = y if values is None else values + y
+    return values
+
+
+def _steady_start(x, force, rel, tables: PointTables, kind, base, steady, first: int,
+                  n_done: int) -> np.ndarray:
+    """Every wheel's steady-state influence line and the convolution of its deviation from
+    the steady state over the stepped part, summed (n, n_ch)."""
+    n, n_g = len(x), tables.n_g
+    L, N = tables.sleeper_spacing, steady.steps_per_bay
+    k0 = int(np.rint(x[0] * (N / L)))               # x is the grid k h, k = k0, k0 + 1, ..
+    j_bay = np.rint(base / L).astype(np.int64)
+    values = np.zeros((n, len(kind)))
+    for j, d in enumerate(rel):
+        k_lo, infl = _influence(steady, tables, j, float(d))
+        n_i = infl.shape[1]
+        for c in range(len(kind)):
+            i0 = k0 - int(j_bay[c]) * N - k_lo     # influence index of step 0
+            a, b = max(0, -i0), min(n, n_i - i0)
+            if b > a:
+                if j == 0:
+                    values[a:b, c] = infl[kind[c], i0 + a:i0 + b]
+                else:
+                    values[a:b, c] += infl[kind[c], i0 + a:i0 + b]
+    if n_done > 0:
+        sl = slice(first, first + n_done)
+        phase = steady.phases(x[sl])
+        end = min(n, first + n_done + n_g)
+        for j, d in enumerate(rel):
+            xs = x[sl] + d
+            if j and not _in_reach(tables, xs, base):
+                continue
+            dF = force[sl, j] - steady.force[phase, j]
+            values[first:end] += convolve(tables, dF, xs, kind, base, 0, end - first)
+    return values
 
 
 def direct_readout(model: Model, spec: TrackLoads):
@@ -343,7 +398,9 @@ def split_direct(values: np.ndarray, s: np.ndarray, r: np.ndarray) -> dict:
 
 
 def static_loads(model: Model, spec: TrackLoads) -> dict:
-    """The static loads of the chosen points under the preload standing right above each.
+    """The static loads of the chosen points under the vehicle standing still, the wheel
+    with the main flat right above each point and every other wheel at its offset from it
+    (one wheel: the preload right above the point).
 
     Parameters
     ----------
@@ -354,21 +411,32 @@ def static_loads(model: Model, spec: TrackLoads) -> dict:
     -------
     dict
         For each quantity, an array over its points [its unit]: the pad force, ballast
-        force and displacement of each sleeper with the wheel above that sleeper, the
-        bending moment and shear force of each rail point with the wheel at that point (the
-        peak of the static influence line; the shear force there is the mean of both sides).
+        force and displacement of each sleeper with the main wheel above that sleeper, the
+        bending moment and shear force of each rail point with it at that point (one wheel:
+        the peak of the static influence line; the shear force there is the mean of both
+        sides).  With several wheels the track is taken as periodic (as the tables take
+        it): each point is placed in the bay at x = 0 at its own bay fraction, the wheels
+        about it (the track model holds every offset, :func:`wheelrail.track.ends.
+        check_reach`).
     """
     s, r = spec.resolve(model)
-    memo = (model.track, float(model.wheel.preload), tuple(s), tuple(r))
+    rel = tuple(float(d) for d in model.vehicle.relative_offsets)
+    memo = (model.track, float(model.wheel.preload), tuple(s), tuple(r), rel)
     if memo in _STATIC:
         return {k: v.copy() for k, v in _STATIC[memo].items()}
     tm = TrackModel(model.track)
     P = model.wheel.preload
+    L = model.track.sleeper_spacing
     cb = tm.static_factor()
     out = {}
     for q, pts in [(q, s) for q in SLEEPER_QUANTITIES] + [(q, r) for q in RAIL_QUANTITIES]:
-        xs = tm.origin + pts
-        u = scipy.linalg.cho_solve_banded((cb, False), tm.load_vector(xs) * P)
+        if len(rel) == 1:
+            xs = tm.origin + pts
+            f = tm.load_vector(xs) * P
+        else:
+            xs = tm.origin + pts - np.floor(pts / L + 1e-9) * L
+            f = sum(tm.load_vector(xs + d) for d in rel) * P
+        u = scipy.linalg.cho_solve_banded((cb, False), f)
         D, _ = tm.readout(q, xs)
         out[q] = np.asarray((D @ u).diagonal()).ravel()
     _STATIC.put(memo, out)

@@ -34,6 +34,7 @@ from ..core.trackloads import resample_rows
 from ..model.parameters import Model
 from ..model.track import Track
 from .fe import TrackModel, shape_functions
+from .coupling import pair_offsets
 from .greens import SCHEMA, MovingGreens, compute_tables, greens_key, moving_greens, read_npz, write_npz
 from .storage import cache_dir, key_hash, load_checked, save_checked
 
@@ -322,7 +323,9 @@ def prepare_tables(model: Model, kinds, dt: float, cache=True, progress=None,
     folder = None
     if cache:
         folder = cache_dir() if cache is True else cache
-    gkey = greens_key(tr, r.speed, dt_run, r.greens_duration, r.n_positions, r.time_step)
+    offsets = [float(d) for d in pair_offsets(model.vehicle.offsets)[0]]
+    gkey = greens_key(tr, r.speed, dt_run, r.greens_duration, r.n_positions, r.time_step,
+                      offsets)
     gpath = None if folder is None else Path(folder) / f"greens-{key_hash(gkey)}.npz"
     if greens is None and gpath is not None:
         greens = read_npz(gpath, gkey)
@@ -342,7 +345,7 @@ def prepare_tables(model: Model, kinds, dt: float, cache=True, progress=None,
         # one integration for both; each is cached
         computed, raw = compute_tables(
             tr, [r.speed], r.time_step, r.greens_duration, r.n_positions, progress=progress,
-            sample_dts=[dt_run], readout=readout_matrices(tr, kinds))
+            sample_dts=[dt_run], readout=readout_matrices(tr, kinds), offsets=offsets)
         raw = raw.astype(np.float32).astype(float)   # as the cache holds it
         if ppath is not None:
             try:
@@ -358,7 +361,8 @@ def prepare_tables(model: Model, kinds, dt: float, cache=True, progress=None,
                     pass
     if greens is None:
         greens = moving_greens(tr, [r.speed], r.time_step, r.greens_duration, r.n_positions,
-                               cache=cache, progress=progress, sample_dts=[dt_run])[0]
+                               cache=cache, progress=progress, sample_dts=[dt_run],
+                               offsets=offsets)[0]
     if tables is None:
         n_k = len(kinds)
         n_off = 2 * REACH + 1
