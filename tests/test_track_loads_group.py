@@ -27,6 +27,7 @@ import scipy.linalg
 import analytical as an
 import wheelrail as wr
 from wheelrail import Model, Track
+from wheelrail.errors import ParameterError
 from wheelrail.model.vehicle import Vehicle
 from wheelrail.track.fe import TrackModel
 from wheelrail.track.loads import TrackLoads
@@ -192,3 +193,15 @@ def test_steady_start_of_a_bogie_gives_the_static_starts_loads():
     for q in SLEEPER_Q + RAIL_Q:
         d = np.abs(a[q].values[late] - b[q].values[late]).max()
         assert d < STEADY_STATIC * np.abs(b[q].values).max(), q
+
+
+def test_a_point_out_of_every_wheels_reach_is_refused_before_any_work(monkeypatch):
+    from conftest import refuse_heavy_work
+
+    refuse_heavy_work(monkeypatch)
+    m = Model().replace(n_bays=80, vehicle=Vehicle(wheels=(0.0, -30 * L)))
+    # 8.53 m behind the wheel with the flat's run, 8.67 m ahead of the other's
+    with pytest.raises(ParameterError, match="the point at -10.4 m is 8.53 m from the run "
+                       r"\(the wheel with the main flat goes from -1.87 to 0.43 m, the "
+                       r"others at -19.5 m from it\); .* of a wheel"):
+        wr.simulate(m, track_loads=TrackLoads(sleepers=(-16 * L,)), cache=False)
