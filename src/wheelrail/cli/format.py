@@ -67,6 +67,9 @@ def format_summary(model, s, *, solver="fast", out=None, plot=None, spectrum=Non
         lines.insert(2, f"    peak pressure {s['peak_pressure_note']}")
     if "max_pad_force_kN" in s:
         lines += [
+            "  loads on the track (peak over the chosen points, every wheel's load; static: "
+            f"the vehicle at rest, wheel {model.vehicle.flat_wheel} above the point)"
+            if len(wheels) > 1 else
             "  loads on the track (peak over the chosen points; static: the wheel at rest "
             "above the point)",
             f"    pad force       {s['max_pad_force_kN']:8.1f} kN    static "
