@@ -57,7 +57,7 @@ from numba import njit
 
 from .contact_models import contact_geometry, contact_record, contact_solve, contact_workspace
 
-__all__ = ["run_fast", "reference_rail", "periodic_wheel", "STATUS_OK",
+__all__ = ["run_fast", "reference_rail", "periodic_wheel", "convolve", "history_at", "STATUS_OK",
            "STATUS_UNSTABLE", "STATUS_EDGE", "STATUS_NO_CONVERGENCE"]
 
 STATUS_OK = 0
@@ -111,11 +111,25 @@ def _segments(row, seg_id, seg_lo):
 
 
 @njit(cache=True)
-def _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
+def convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
     """sum over lags m_lo <= m < m_hi of Fa[kk-m] W[row, m] + Fb[kk-m] W[row+1, m].
 
     ``Wrev`` holds the weights time-reversed, W[i, m] = Wrev[i, L - 1 - m]; each run of
     past steps in one table interval is one contiguous dot product.
+
+    Parameters
+    ----------
+    Fa, Fb : ndarray (n_hist,), N
+        The force history split for the rows' interpolation, (1 - alpha) F and alpha F.
+    row : ndarray (n_hist,), int64
+        Table interval of each history step.
+    seg_id, seg_lo : ndarray, int64
+        The runs of equal rows (:func:`_segments`).
+    Wrev : ndarray (n_rows + 1, L), m/N
+    kk : int
+        The current history step.
+    m_lo, m_hi : int
+        The lags summed.
     """
     k_lo = max(kk - m_hi + 1, 0)
     k_hi = kk - m_lo
@@ -143,7 +157,17 @@ def history_at(x_start, step, sleeper_spacing, n_rows, n_rows_near, pre_force, n
     """Table rows and the split force history of one load moving from ``x_start`` [m] by
     ``step`` [m] per step over tables of ``n_rows`` and ``n_rows_near`` positions per bay,
     with ``pre_force`` [N] before step 0 (:func:`run_fast`; a wheel of
-    :func:`wheelrail.core.group.run_group`)."""
+    :func:`wheelrail.core.group.run_group`).
+
+    Parameters
+    ----------
+    x_start : float, m
+    step : float, m
+    sleeper_spacing : float, m
+    n_rows, n_rows_near : int
+    pre_force : ndarray (n_pre,), N
+    n_steps : int
+    """
     n_pre = pre_force.shape[0]
     tot = n_pre + n_steps
     row = np.zeros(tot, dtype=np.int64)
@@ -204,8 +228,8 @@ def reference_rail(run, track, force, out_hist, out_now):
     Wrev_n = np.ascontiguousarray(W_near[:, ::-1])
     for p in range(n_ref):
         kk = n_pre + p
-        out_hist[p] = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
-                       + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
+        out_hist[p] = (convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+                       + convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, n_g))
         i0 = row_n[kk]
         a0 = alpha_n[kk]
         x = run.x_start + p * run.speed * run.dt
@@ -270,8 +294,8 @@ def _rail_step(Fa, Fb, row, seg_id, seg_lo, Wrev, Fa_n, Fb_n, row_n, alpha_n, se
     """
     n_near = W_near.shape[1]
     n_int = interior.shape[0] - 1
-    conv = (_convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
-            + _convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, Wrev.shape[1]))
+    conv = (convolve(Fa_n, Fb_n, row_n, seg_id_n, seg_lo_n, Wrev_n, kk, 1, n_near)
+            + convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, n_near, Wrev.shape[1]))
     i0 = row_n[kk]
     a0 = alpha_n[kk]
     w_now = (1.0 - a0) * W_near[i0, 0] + a0 * W_near[i0 + 1, 0]

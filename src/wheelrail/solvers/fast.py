@@ -29,7 +29,8 @@ from ..results.dataset import add_track_loads, make_dataset
 from ..track.loads import fast_track_loads, static_loads
 from ..track.point_tables import prepare_tables, table_kinds
 from .start import StartStrategy, start_for
-from .steady import SteadyState, round_model, steady_state
+from .steady import SteadyState, round_model
+from .steady_group import steady_for
 
 __all__ = ["simulate", "prepare_greens", "prepare_steady", "contact_forces"]
 
@@ -72,7 +73,7 @@ def prepare_steady(model: Model, greens: MovingGreens | None = None, cache=True)
     model = round_model(model)
     if greens is None:
         greens = prepare_greens(model, cache=cache)
-    return steady_state(model, greens, cache=cache)
+    return steady_for(model, greens, cache=cache)
 
 
 def simulate(model: Model | None = None, *, spring_forces: bool = False, cache=True,
@@ -247,7 +248,7 @@ def contact_forces(models, greens: MovingGreens, *, cache=False, track_loads=Non
     states = {}
     for model in models:
         plan = check_model(model, solver="fast")
-        key = (model.wheel, model.contact)
+        key = (model.wheel, model.contact, model.vehicle)    # a vehicle's state is its own
         start = start_for(plan, states.get(key))
         r = _run(plan, start, greens, cache, None, False, False)
         steady = start.steady
