@@ -41,7 +41,7 @@ from ..model.parameters import Model
 from ..plan.runplan import RunPlan, extra_flat_arrays, plan_run
 from ..track.fe import TrackModel
 
-__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "foh_weights", "shared_records", "excitation_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
+__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "foh_weights", "shared_records", "readout_csr", "excitation_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
 
 #: a contact force above this many times the preload is taken as numerical divergence: no
 #: wheel/rail impact comes near it (the paper's largest is 2.7 P), and a run-away must be
@@ -435,8 +435,14 @@ def assemble_fast(model: Model, greens: MovingGreens, *, roughness=None,
     return Assembly(track=track, wheel=wheel, state=history, first=int(first), **shared)
 
 
-def _readout_csr(readout) -> dict:
-    """The FETrack fields R_ptr, R_ind, R_dat of a readout (D, V); an empty one for None."""
+def readout_csr(readout) -> dict:
+    """The FETrack fields R_ptr, R_ind, R_dat of a readout (D, V); an empty one for None.
+
+    Parameters
+    ----------
+    readout : (D, V) or None
+        Sparse matrices (n_points, n_dof) over the displacements and velocities.
+    """
     if readout is None:
         return dict(R_ptr=np.zeros(1, dtype=np.int64), R_ind=np.zeros(0, dtype=np.int64),
                     R_dat=np.zeros(0))
@@ -487,7 +493,7 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     dofs, Nw, cint = tm.contact_path(tm.origin + x)
     track = FETrack(U=np.ascontiguousarray(U), M_ptr=Mp, M_ind=Mi, M_dat=Md, C_ptr=Cp,
                     C_ind=Ci, C_dat=Cd, dofs=dofs, Nw=Nw, cint=cint,
-                    x=np.ascontiguousarray(x, dtype=float), **_readout_csr(readout))
+                    x=np.ascontiguousarray(x, dtype=float), **readout_csr(readout))
     Mw, Cw, Kw = wheel_mod.matrices(model.wheel)
     wheel = NewmarkWheel(M=Mw, C=Cw, K_eff_inv=np.ascontiguousarray(np.linalg.inv(Kw + a0 * Mw + a1 * Cw)))
     # static equilibrium under P at the start position

@@ -4,7 +4,7 @@
 The finite-element track and its Newmark factor are those of the one-wheel direct assembly
 (:func:`wheelrail.assembly.assemble.assemble_direct`); each wheel j has its own contact path
 on it at x + rel_j (:attr:`wheelrail.model.vehicle.Vehicle.relative_offsets`), its own run,
-profile and roughness as one wheel there (:func:`wheelrail.assembly.assemble._shared` of
+profile and roughness as one wheel there (:func:`wheelrail.assembly.assemble.shared_records` of
 :func:`wheelrail.assembly.group.wheel_models`, as the fast group's assembly), and the
 vehicle is one linear system with its Newmark matrices (:func:`wheelrail.wheel.vehicle.
 matrices`).  The static start: the static finite-element deflection under every wheel's
@@ -25,7 +25,7 @@ from ..model.parameters import Model
 from ..plan.runplan import RunPlan, plan_run
 from ..track.fe import TrackModel
 from ..wheel import vehicle as vehicle_mod
-from .assemble import _readout_csr, _shared
+from .assemble import readout_csr, shared_records
 from .group import wheel_models
 
 __all__ = ["DirectGroupAssembly", "assemble_direct_group", "continue_direct_group",
@@ -117,7 +117,7 @@ def _per_wheel(model: Model, plan: RunPlan, x, roughness, spring_forces: bool, n
     v = model.vehicle
     main = v.flat_wheel - 1
     rel = np.asarray(v.relative_offsets, dtype=float)
-    shared = [_shared(m, plan, roughness, spring_forces and j == main, x=x + rel[j],
+    shared = [shared_records(m, plan, roughness, spring_forces and j == main, x=x + rel[j],
                       n_loads=n_loads if j == main else 0)
               for j, m in enumerate(wheel_models(model))]
     paths = [tm.contact_path(tm.origin + s["x"]) for s in shared]
@@ -177,7 +177,7 @@ def assemble_direct_group(model: Model, *, roughness=None, spring_forces: bool =
     Mp, Mi, Md = tm.csr_arrays(tm.M)
     Cp, Ci, Cd = tm.csr_arrays(tm.C)
     track = FETrack(U=np.ascontiguousarray(tm.newmark_factor(dt)), M_ptr=Mp, M_ind=Mi,
-                    M_dat=Md, C_ptr=Cp, C_ind=Ci, C_dat=Cd, **path, **_readout_csr(readout))
+                    M_dat=Md, C_ptr=Cp, C_ind=Ci, C_dat=Cd, **path, **readout_csr(readout))
     P = float(model.wheel.preload)
     f0 = tm.load_vector(tm.origin + path["x"][:, 0]).sum(axis=1) * P
     u = np.ascontiguousarray(scipy.linalg.cho_solve_banded((tm.static_factor(), False), f0))

@@ -63,7 +63,7 @@ from .contact_models import (contact_force, contact_geometry, contact_record, co
                              contact_workspace)
 from .stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE
 
-__all__ = ["banded_cholesky_solve", "csr_matvec", "run_direct"]
+__all__ = ["banded_cholesky_solve", "csr_matvec", "read_loads", "run_direct"]
 
 
 @njit(cache=True)
@@ -108,8 +108,18 @@ def banded_cholesky_solve(U, b, first, out):
 
 
 @njit(cache=True)
-def _read_loads(track, u, ud, n_dof, out):
-    """out[i] = sum_j R[i, j] [u; ud]_j with the CSR readout of ``track`` (FETrack.R_*)."""
+def read_loads(track, u, ud, n_dof, out):
+    """out[i] = sum_j R[i, j] [u; ud]_j with the CSR readout of ``track`` (FETrack.R_*).
+
+    Parameters
+    ----------
+    track : FETrack
+    u, ud : ndarray (n_dof,), m and m/s
+        The track's displacements and velocities.
+    n_dof : int
+    out : ndarray (n_points,)
+        Written with the loads (their units).
+    """
     for i in range(out.shape[0]):
         acc = 0.0
         for k in range(track.R_ptr[i], track.R_ptr[i + 1]):
@@ -286,7 +296,7 @@ def run_direct(n0, n1, run, track, wheel, contact, prof, rough, state, out):
         out.xi_wheel[n, 0] = xi_w0 - z[1]
         out.xi_rail[n, 0] = xir
         if out.track_loads.shape[0]:
-            _read_loads(track, u, ud, n_dof, out.track_loads[n])
+            read_loads(track, u, ud, n_dof, out.track_loads[n])
         if contact_record(contact, ws, n, delta, n_c, out, store_springs, 0):
             return STATUS_EDGE, n
     return STATUS_OK, n1

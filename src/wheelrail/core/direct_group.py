@@ -50,7 +50,7 @@ import numpy as np
 from numba import njit
 
 from .contact_models import contact_force, contact_geometry, contact_record, contact_solve
-from .direct import _read_loads, banded_cholesky_solve, csr_matvec
+from .direct import read_loads, banded_cholesky_solve, csr_matvec
 from .stepping import STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE
 
 __all__ = ["run_direct_group", "coupling_ratio", "solve_coupled", "MAX_SWEEPS",
@@ -337,5 +337,5 @@ def run_direct_group(n0, n1, run, track, vehicle, group, contact, wss, profs, ro
                               store_springs and i == group.main, i):
                 return STATUS_EDGE, n, i
         if out.track_loads.shape[0]:
-            _read_loads(track, u, ud, n_dof, out.track_loads[n])
+            read_loads(track, u, ud, n_dof, out.track_loads[n])
     return STATUS_OK, n1, -1
