@@ -135,7 +135,7 @@ def _per_wheel(model: Model, plan: RunPlan, x, roughness, spring_forces: bool, n
     group = GroupRecord(rel=rel, pair=np.zeros((n_w, n_w), dtype=np.int64),
                         lag_lo=np.ones(1, dtype=np.int64), lag_hi=np.ones(1, dtype=np.int64),
                         static_approach=np.array([s["run"].static_approach for s in shared]),
-                        main=int(main))
+                        main=int(main), Wrev=np.zeros((0, 0, 0)), Wrev_near=np.zeros((0, 0, 0)))
     profiles = tuple(s["profile"] for s in shared)
     contact = shared[main]["contact"]
     return dict(run=shared[main]["run"], group=group, contact=contact,

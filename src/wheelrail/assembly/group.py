@@ -154,6 +154,8 @@ def group_track(model: Model, greens: MovingGreens):
     track : GreensTrack
     pair : ndarray (n_wheels, n_wheels), int64
     lag_lo, lag_hi : ndarray (n_pairs,), int64
+    reversed : (ndarray, ndarray)
+        The main and near-field weights time-reversed (GroupRecord.Wrev, Wrev_near).
     """
     per_table = _GROUP_TRACK.of(greens)
     key = tuple(model.vehicle.offsets)
@@ -188,7 +190,8 @@ def group_track(model: Model, greens: MovingGreens):
         lo[p] = max(1, int(first))
         cut = cut_time(greens, rows[p], CROSS_CUT_TOLERANCE)
         hi[p] = min(n_g, max(int(lo[p]) + 1, int(math.ceil(cut / greens.dt)) + 1))
-    return per_table.put(key, (track, np.ascontiguousarray(pair, dtype=np.int64), lo, hi))
+    rev = (np.ascontiguousarray(W[:, :, ::-1]), np.ascontiguousarray(W_near[:, :, ::-1]))
+    return per_table.put(key, (track, np.ascontiguousarray(pair, dtype=np.int64), lo, hi, rev))
 
 
 def vehicle_record(model: Model, dt: float) -> VehicleRecord:
@@ -253,7 +256,7 @@ def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
     """
     plan = plan_run(model) if plan is None else plan
     check_greens(model, greens, plan)
-    track, pair, lo, hi = group_track(model, greens)
+    track, pair, lo, hi, (Wrev, Wrev_n) = group_track(model, greens)
     veh = vehicle_record(model, plan.dt)
     v = model.vehicle
     main = v.flat_wheel - 1
@@ -275,7 +278,7 @@ def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
                      state=np.zeros(veh.Phi.shape[0] + n_w))
     group = GroupRecord(rel=rel, pair=pair, lag_lo=lo, lag_hi=hi,
                         static_approach=np.array([s["run"].static_approach for s in shared]),
-                        main=int(main))
+                        main=int(main), Wrev=Wrev, Wrev_near=Wrev_n)
     profiles = tuple(s["profile"] for s in shared)
     contact = own["contact"]
     wss = tuple(contact_workspace(contact, p) for p in profiles)

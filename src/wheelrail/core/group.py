@@ -39,9 +39,9 @@ from numba import njit
 
 from .contact_models import contact_geometry, contact_record, contact_solve
 from .stepping import (STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE,
-                       convolve, history_at)
+                       segment_dot, convolve, history_at)
 
-__all__ = ["run_group", "group_histories", "group_rail", "reference_group_rail", "periodic_vehicle"]
+__all__ = ["run_group", "group_histories", "group_rail", "group_rails", "reference_group_rail", "periodic_vehicle"]
 
 #: Gauss-Seidel sweeps of a step's coupled contacts before the step counts as not converged
 MAX_SWEEPS = 50
@@ -112,6 +112,60 @@ def group_rail(track, group, ints, segs, flts, Wrev, Wrev_n, i, kk):
             acc += convolve(flts[2, j], flts[3, j], ints[0, j], ints[2, j], segs[0, j],
                              Wrev[p], kk, max(lo, n_near), hi)
     return acc
+
+
+@njit(cache=True)
+def group_rails(group, ints, segs, flts, Wrev, Wrev_n, kk, out):
+    """The rail displacement [m] at every wheel at history step ``kk`` from all wheels' past
+    forces (lags >= 1), into ``out`` (n_wheels,): :func:`group_rail` of each wheel, with
+    each source wheel's history walked once for all the wheels it acts on (its runs of
+    equal table rows are the same for every pair; only the weights differ).
+
+    Parameters
+    ----------
+    group : GroupRecord
+    ints, segs, flts : ndarray
+        From :func:`group_histories`.
+    Wrev, Wrev_n : ndarray (n_pairs, n_rows + 1, n_lags)
+        The main and near-field weights of every pair, time-reversed.
+    kk : int
+        History step.
+    out : ndarray (n_wheels,), m
+    """
+    n_w = group.rel.shape[0]
+    n_near = Wrev_n.shape[2]
+    n_g = Wrev.shape[2]
+    off = n_g - 1 - kk
+    for i in range(n_w):
+        out[i] = 0.0
+    for j in range(n_w):
+        Fa, Fb = flts[2, j], flts[3, j]
+        row, seg_id, seg_lo = ints[0, j], ints[2, j], segs[0, j]
+        m_min, m_max = n_g, 0                    # the main table's lags of all pairs of j
+        for i in range(n_w):
+            p = group.pair[i, j]
+            lo = max(group.lag_lo[p], 1)
+            hi = min(group.lag_hi[p], n_g)
+            if lo < n_near:
+                out[i] += convolve(flts[4, j], flts[5, j], ints[1, j], ints[3, j], segs[1, j],
+                                   Wrev_n[p], kk, lo, min(hi, n_near))
+            if hi > n_near:
+                m_min = min(m_min, max(lo, n_near))
+                m_max = max(m_max, hi)
+        k_lo = max(kk - m_max + 1, 0)
+        k_hi = kk - m_min
+        if k_hi < k_lo:
+            continue
+        for sg in range(seg_id[k_lo], seg_id[k_hi] + 1):
+            a_ = max(seg_lo[sg], k_lo)
+            b_ = min(seg_lo[sg + 1], k_hi + 1)
+            r = row[a_]
+            for i in range(n_w):
+                p = group.pair[i, j]
+                ka = max(a_, kk - min(group.lag_hi[p], n_g) + 1)
+                kb = min(b_, kk - max(group.lag_lo[p], 1, n_near) + 1)
+                if ka < kb:
+                    out[i] += segment_dot(Fa, Fb, Wrev[p, r], Wrev[p, r + 1], ka, kb, off)
 
 
 @njit(cache=True)
@@ -237,8 +291,7 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
                                                  hist.ref_wheel)
     n_ref = ref_force.shape[0]
     ints, segs, flts = group_histories(run, track, group, hist.pre_force, n_steps)
-    Wrev = np.ascontiguousarray(track.W[:, :, ::-1])
-    Wrev_n = np.ascontiguousarray(track.W_near[:, :, ::-1])
+    Wrev, Wrev_n = group.Wrev, group.Wrev_near
     store_springs = out.springs.shape[0] == n_steps
     state = hist.state.copy()
     u_prev = hist.inputs.copy()
@@ -261,9 +314,9 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
         # --- the vehicle's state propagated with the previous inputs
         _propagate(Phi, G0, Cv, state, u_prev, tmp, y_dev)
         # --- each wheel's rail from the past forces, its geometry
+        group_rails(group, ints, segs, flts, Wrev, Wrev_n, kk, conv)
         for i in range(n_w):
             x = x_start + group.rel[i] + n * v * dt
-            conv[i] = group_rail(track, group, ints, segs, flts, Wrev, Wrev_n, i, kk)
             acc[i] = ref_rail[ph, i] + conv[i]
             w_c = _now(track, ints, flts, i, kk, x)
             if n == 0 and static_w0:
@@ -367,12 +420,10 @@ def reference_group_rail(run, track, group, force, out_hist):
     for j in range(n_w):
         for p in range(n_ref):
             _push(flts, j, n_pre + p, force[p, j])
-    Wrev = np.ascontiguousarray(track.W[:, :, ::-1])
-    Wrev_n = np.ascontiguousarray(track.W_near[:, :, ::-1])
+    conv = np.zeros(n_w)
     for p in range(n_ref):
-        for i in range(n_w):
-            out_hist[p, i] = group_rail(track, group, ints, segs, flts, Wrev, Wrev_n, i,
-                                        n_pre + p)
+        group_rails(group, ints, segs, flts, group.Wrev, group.Wrev_near, n_pre + p, conv)
+        out_hist[p] = conv
 
 
 @njit(cache=True)

@@ -190,6 +190,9 @@ GroupRecord = namedtuple("GroupRecord", [
     "lag_hi",         # ndarray (n_pairs,), int64: lag at which a pair's sum is cut
     "static_approach",  # ndarray (n_wheels,), m: each wheel's approach under P at the start
     "main",           # int: the wheel with the main flat (its springs are stored)
+    "Wrev",           # ndarray (n_pairs, n_pos + 1, n_g), m/N: GreensTrack.W time-reversed
+                      # (contiguous, made once per table: what the convolutions read)
+    "Wrev_near",      # ndarray (n_pairs, n_fine + 1, n_near), m/N: W_near time-reversed
 ])
 GroupRecord.__doc__ = "Where the wheels of a vehicle stand and which tables couple them."
 

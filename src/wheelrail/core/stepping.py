@@ -57,7 +57,7 @@ from numba import njit
 
 from .contact_models import contact_geometry, contact_record, contact_solve, contact_workspace
 
-__all__ = ["run_fast", "reference_rail", "periodic_wheel", "convolve", "history_at", "STATUS_OK",
+__all__ = ["run_fast", "reference_rail", "periodic_wheel", "convolve", "segment_dot", "history_at", "STATUS_OK",
            "STATUS_UNSTABLE", "STATUS_EDGE", "STATUS_NO_CONVERGENCE"]
 
 STATUS_OK = 0
@@ -67,8 +67,20 @@ STATUS_NO_CONVERGENCE = 3
 
 
 @njit(cache=True, fastmath=True)
-def _segment_dot(Fa, Fb, Wa, Wb, k0, k1, off):
-    """sum_{k0 <= k < k1} Fa[k] Wa[k + off] + Fb[k] Wb[k + off] (contiguous, vectorised)."""
+def segment_dot(Fa, Fb, Wa, Wb, k0, k1, off):
+    """sum_{k0 <= k < k1} Fa[k] Wa[k + off] + Fb[k] Wb[k + off] (contiguous, vectorised).
+
+    Parameters
+    ----------
+    Fa, Fb : ndarray, N
+        The split force history.
+    Wa, Wb : ndarray, m/N
+        Two rows of time-reversed weights.
+    k0, k1 : int
+        The history steps summed.
+    off : int
+        Offset of a step's weight in the rows.
+    """
     a = Fa[k0:k1]
     b = Fb[k0:k1]
     wa = Wa[k0 + off:k1 + off]
@@ -141,7 +153,7 @@ def convolve(Fa, Fb, row, seg_id, seg_lo, Wrev, kk, m_lo, m_hi):
         a_ = max(seg_lo[sg], k_lo)
         b_ = min(seg_lo[sg + 1], k_hi + 1)
         i = row[a_]
-        acc += _segment_dot(Fa, Fb, Wrev[i], Wrev[i + 1], a_, b_, off)
+        acc += segment_dot(Fa, Fb, Wrev[i], Wrev[i + 1], a_, b_, off)
     return acc
 
 

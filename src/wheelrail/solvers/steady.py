@@ -71,8 +71,8 @@ __all__ = ["SteadyState", "compute_steady_state", "steady_state", "steady_key",
            "ENTRY_MARGIN", "MAX_BAYS"]
 
 #: bump when the computation or the layout changes, so that old cache files are not used
-#: (2: the per-wheel arrays over (phase, wheel))
-STEADY_SCHEMA = 2
+#: (2: the per-wheel arrays over (phase, wheel); 3: groups of wheels, their static positions)
+STEADY_SCHEMA = 3
 #: convergence of the steady state [N]: the force of the last bay of the march repeats the
 #: bay before within this at every step (1e-7 of the paper's preload)
 STEADY_TOLERANCE = 0.01
