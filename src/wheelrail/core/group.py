@@ -146,12 +146,11 @@ def group_rails(group, ints, segs, flts, Wrev, Wrev_n, kk, out):
             p = group.pair[i, j]
             lo = max(group.lag_lo[p], 1)
             hi = min(group.lag_hi[p], n_g)
-            if lo < n_near:
+            if p == 0 and lo < n_near:           # the near field: local to the load point
                 out[i] += convolve(flts[4, j], flts[5, j], ints[1, j], ints[3, j], segs[1, j],
                                    Wrev_n[p], kk, lo, min(hi, n_near))
-            if hi > n_near:
-                m_min = min(m_min, max(lo, n_near))
-                m_max = max(m_max, hi)
+            m_min = min(m_min, max(lo, n_near) if p == 0 else lo)
+            m_max = max(m_max, hi)
         k_lo = max(kk - m_max + 1, 0)
         k_hi = kk - m_min
         if k_hi < k_lo:
@@ -163,7 +162,8 @@ def group_rails(group, ints, segs, flts, Wrev, Wrev_n, kk, out):
             for i in range(n_w):
                 p = group.pair[i, j]
                 ka = max(a_, kk - min(group.lag_hi[p], n_g) + 1)
-                kb = min(b_, kk - max(group.lag_lo[p], 1, n_near) + 1)
+                kb = min(b_, kk - (max(group.lag_lo[p], 1, n_near) if p == 0
+                                   else group.lag_lo[p]) + 1)
                 if ka < kb:
                     out[i] += segment_dot(Fa, Fb, Wrev[p, r], Wrev[p, r + 1], ka, kb, off)
 

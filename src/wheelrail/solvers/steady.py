@@ -224,8 +224,9 @@ def _checksum(greens: MovingGreens) -> str:
 
 def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOLERANCE, *,
                plan: RunPlan | None = None) -> dict:
-    """What a steady state depends on: its schema, the Green's functions (key and a checksum
-    of their arrays), the wheel, the contact, the steps per bay and the tolerance.
+    """What a steady state depends on: its schema, the kernels' sources, the Green's functions
+    (key and a checksum of their arrays), the wheel, the contact, the steps per bay and the
+    tolerance (and the vehicle of several wheels).
 
     Parameters
     ----------
@@ -237,7 +238,8 @@ def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOL
         Its plan (default :func:`wheelrail.plan.runplan.plan_run` of ``model``).
     """
     plan = plan_run(model) if plan is None else plan
-    key = dict(schema=STEADY_SCHEMA, greens=greens.key, greens_checksum=_checksum(greens),
+    key = dict(schema=STEADY_SCHEMA, kernels=_kernels_hash(), greens=greens.key,
+               greens_checksum=_checksum(greens),
                wheel=asdict(model.wheel), contact=asdict(model.contact),
                steps_per_bay=plan.steps_per_bay, tolerance=float(tolerance),
                preload=float(model.wheel.preload))
@@ -245,6 +247,21 @@ def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOL
         key["vehicle"] = model.vehicle.to_dict()
         key["n_wheels"] = model.vehicle.n_wheels
     return key
+
+
+def _kernels_hash() -> str:
+    """A hash of the numba kernels' sources (:func:`wheelrail.kernel_cache.sources_hash`):
+    a state cached by other kernels is computed again."""
+    global _KERNELS
+    if _KERNELS is None:
+        from .. import core
+        from ..kernel_cache import sources_hash
+
+        _KERNELS = sources_hash(Path(core.__file__).parent)[:16]
+    return _KERNELS
+
+
+_KERNELS = None
 
 
 def _hash(key: dict) -> str:
