@@ -5,19 +5,19 @@ solver.
 All runs start from static equilibrium with a short run-in (0.3 m before the impact, 0.3 m
 after it) at the default 50 km/h.  Measured on the day these tests were written, relative to
 each wheel's own peak in the fast result (two wheels 2.56 m apart, the default rounded flat
-0.9 mm deep, run-in 0.3 m):
+0.9 mm deep, run-in 0.3 m; remeasured after the cross terms moved to the main table):
 
 ================  =====  ========  =======  ===========  =======
 frame, flat        wheel  peak      RMS      max |diff|   minimum
 ================  =====  ========  =======  ===========  =======
-preload, wheel 1   1      -0.040 %  0.023 %  0.113 %      0.002 %
-preload, wheel 1   2      -0.007 %  0.030 %  0.132 %      0.027 %
-bogie, wheel 1     1      -0.040 %  0.023 %  0.114 %      0.002 %
-bogie, wheel 1     2      -0.008 %  0.030 %  0.133 %      0.028 %
-preload, wheel 2   1      +0.041 %  0.031 %  0.132 %      0.015 %
-preload, wheel 2   2      -0.033 %  0.021 %  0.130 %      0.009 %
-bogie, wheel 2     1      +0.042 %  0.031 %  0.133 %      0.014 %
-bogie, wheel 2     2      -0.033 %  0.021 %  0.130 %      0.009 %
+preload, wheel 1   1      -0.022 %  0.022 %  0.111 %      0.001 %
+preload, wheel 1   2      +0.003 %  0.030 %  0.114 %      0.027 %
+bogie, wheel 1     1      -0.022 %  0.022 %  0.111 %      0.002 %
+bogie, wheel 1     2      +0.002 %  0.030 %  0.113 %      0.028 %
+preload, wheel 2   1      +0.066 %  0.032 %  0.123 %      0.020 %
+preload, wheel 2   2      -0.038 %  0.022 %  0.105 %      0.012 %
+bogie, wheel 2     1      +0.067 %  0.032 %  0.124 %      0.018 %
+bogie, wheel 2     2      -0.038 %  0.022 %  0.105 %      0.012 %
 ================  =====  ========  =======  ===========  =======
 
 (one wheel with the same run-in: -0.025 %, 0.015 %, 0.101 %, 0.004 %).
@@ -42,9 +42,9 @@ from wheelrail.solvers.verification import IMPACT_WINDOW_BEFORE, compare, verify
 from wheelrail.track.fe import TrackModel
 
 BOGIE = 2.56                       # m, the wheelbase of the Manchester bogie
-PEAK_TOL_PCT = 0.1                 # peak force: 0.042 % at worst (table above)
-RMS_TOL_PCT = 0.06                 # RMS over the impact window: 0.031 %
-MAX_DIFF_TOL_PCT = 0.3             # largest difference over the impact window: 0.133 %
+PEAK_TOL_PCT = 0.1                 # peak force: 0.067 % at worst (table above)
+RMS_TOL_PCT = 0.06                 # RMS over the impact window: 0.032 %
+MAX_DIFF_TOL_PCT = 0.3             # largest difference over the impact window: 0.124 %
 MIN_TOL_PCT = 0.06                 # minimum force: 0.028 %
 
 NAMES = ("contact_force", "wheel_displacement", "rail_displacement")
@@ -89,11 +89,11 @@ def test_fast_group_agrees_with_direct_group_per_wheel(pairs, frame, flat_wheel)
 
 def test_the_other_wheel_changes_each_force_alike_in_both_solvers():
     """The interaction itself (group minus one wheel) is the same in both solvers: the
-    round wheel 2.56 m behind the flat feels the impact through the rail by up to 6.3 % of
-    its peak (8.2 kN), the flat wheel the round one by 2.4 %, and fast and direct agree on
-    that over the impact window within 4.1e-4 of the flat wheel's peak and 5.9e-4 of the
-    round wheel's (82 and 77 N; half of what the two solvers differ by with one wheel,
-    1.1e-3 of its peak)."""
+    round wheel 2.56 m behind the flat feels the impact through the rail by up to 12.6 kN
+    (9.5 % of its peak), the flat wheel the round one by 4.8 kN, and fast and direct agree on
+    that over the impact window within 3.5e-4 of the flat wheel's peak and 5.6e-4 of the
+    round wheel's (70 and 74 N; about half of what the two solvers differ by with one
+    wheel, 1.1e-3 of its peak)."""
     group = _group()
     one = _base()
     behind = _base(flat=Flat(kind=FlatKind.NONE), run_in=0.3 + BOGIE)   # wheel 2's path
