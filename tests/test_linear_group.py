@@ -156,7 +156,7 @@ def _group_result_is_labelled(ds, offsets):
 @pytest.mark.filterwarnings("ignore::wheelrail.errors.WheelrailWarning")
 def test_two_wheels_coupled_through_the_track_are_the_frequency_domain_response():
     """Wheels at 0 and -2 m, the preload frame: they interact through the rail only.  At
-    80 m/s within 4.7e-4 (lambda = 1 m, 80 Hz; per wheel 4.7e-4 and 6.4e-4) and 5.1e-4
+    80 m/s within 4.7e-4 (lambda = 1 m, 80 Hz; per wheel 4.7e-4 and 6.4e-4) and 5.5e-4
     (0.5 m, 160 Hz) of the larger force, asserted 1.5e-3, where the rail's cross terms
     change the forces by 0.38 and 0.55, the stationary receptances by 0.18 and 0.14."""
     from wheelrail.model.vehicle import Vehicle
@@ -175,9 +175,9 @@ def test_two_wheels_coupled_through_the_track_are_the_frequency_domain_response(
 def test_a_bogie_on_a_rough_rail_is_the_frequency_domain_response(speed, tol):
     """The two wheels under a bogie frame (bounce and pitch on their primary suspensions,
     the secondary suspension to a fixed car body; wheelrail's Vehicle defaults), lambda =
-    1 m.  At 20 Hz (20 m/s) within 1.0e-4 (1.8e-4 after a wait of 0.8 s instead of 0.4 s),
+    1 m.  At 20 Hz (20 m/s) within 9.7e-5 (1.8e-4 after a wait of 0.8 s instead of 0.4 s),
     where the frame changes the forces by 6.3e-2 of the preload frame's; at 40 Hz, the
-    resonance of the wheels on the track (|f| / a = 90 MN/m), within 1.04e-3 (a wheel
+    resonance of the wheels on the track (|f| / a = 90 MN/m), within 9.9e-4 (a wheel
     alone there: 9.8e-4, mostly phase), asserted 3e-3, where the frame changes them by
     2.45e-2."""
     from wheelrail.model.vehicle import Vehicle
