@@ -49,11 +49,11 @@ def main(repeat: int = 31):
                     simulate(m, greens=g, cache=cache)          # compile, steady state
                     cases[name] = (m, g, [])
                 for _ in range(repeat):                       # alternating: a fair share
-                    for name, (m, g, times) in cases.items():
+                    for m, g, times in cases.values():
                         times.append(simulate(m, greens=g, cache=cache).attrs["wall_time_s"])
                 one = min(cases["one wheel"][2])
                 print(f"{kmh} km/h, {start} start:")
-                for name, (m, g, times) in cases.items():
+                for name, (m, _, times) in cases.items():
                     t = min(times)
                     n = m.vehicle.n_wheels
                     target = f" (target <= {TARGETS[n]:g})" if n in TARGETS else ""

@@ -41,7 +41,7 @@ from ..model.parameters import Model
 from ..plan.runplan import RunPlan, extra_flat_arrays, plan_run
 from ..track.fe import TrackModel
 
-__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "foh_weights", "shared_records", "readout_csr", "excitation_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
+__all__ = ["Assembly", "assemble_fast", "assemble_direct", "continue_direct", "convolution_weights", "foh_weights", "shared_records", "readout_csr", "carry_last_output", "excitation_arrays", "start_approach", "static_history", "fast_track_wheel", "check_greens", "FORCE_LIMIT_FACTOR", "CONTOUR_INTERVALS", "compile_note"]
 
 #: a contact force above this many times the preload is taken as numerical divergence: no
 #: wheel/rail impact comes near it (the paper's largest is 2.7 P), and a run-away must be
@@ -505,6 +505,25 @@ def assemble_direct(model: Model, *, roughness=None, spring_forces: bool = False
     return Assembly(track=track, wheel=wheel, state=state, **shared)
 
 
+def carry_last_output(out: OutputRecord, before: OutputRecord) -> None:
+    """Step 0 of a continued direct run's outputs ``out``: the last step of ``before`` (and
+    its static wheel positions).
+
+    Parameters
+    ----------
+    out, before : OutputRecord
+    """
+    out.xi_wheel0[:] = before.xi_wheel0
+    out.force[0], out.xi_wheel[0], out.xi_rail[0] = (before.force[-1], before.xi_wheel[-1],
+                                                     before.xi_rail[-1])
+    out.contact_length[0] = before.contact_length[-1]
+    if out.contact_area.shape[0]:
+        out.contact_area[0], out.peak_pressure[0] = (before.contact_area[-1],
+                                                     before.peak_pressure[-1])
+    if out.track_loads.shape[0]:
+        out.track_loads[0] = before.track_loads[-1]
+
+
 def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = False,
                     plan: RunPlan | None = None) -> Assembly:
     """The direct kernel's inputs to go on from the state of ``before`` with ``model``.
@@ -531,12 +550,5 @@ def continue_direct(model: Model, before: Assembly, x, *, spring_forces: bool = 
     dofs, Nw, cint = tm.contact_path(tm.origin + shared["x"])
     track = before.track._replace(dofs=dofs, Nw=Nw, cint=cint,
                                   x=np.ascontiguousarray(shared["x"], dtype=float))
-    out, o = shared["out"], before.out
-    out.xi_wheel0[0] = o.xi_wheel0[0]
-    out.force[0], out.xi_wheel[0], out.xi_rail[0] = o.force[-1], o.xi_wheel[-1], o.xi_rail[-1]
-    out.contact_length[0] = o.contact_length[-1]
-    if out.contact_area.shape[0]:
-        out.contact_area[0], out.peak_pressure[0] = o.contact_area[-1], o.peak_pressure[-1]
-    if out.track_loads.shape[0]:
-        out.track_loads[0] = o.track_loads[-1]
+    carry_last_output(shared["out"], before.out)
     return Assembly(track=track, wheel=before.wheel, state=before.state, **shared)

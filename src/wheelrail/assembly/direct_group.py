@@ -19,21 +19,20 @@ import dataclasses
 import numpy as np
 import scipy.linalg
 
-from ..core.contact import contact_workspace
 from ..core.records import DirectState, FETrack, GroupRecord, NewmarkWheel, OutputRecord
 from ..model.parameters import Model
 from ..plan.runplan import RunPlan, plan_run
 from ..track.fe import TrackModel
 from ..wheel import vehicle as vehicle_mod
-from .assemble import readout_csr, shared_records
-from .group import wheel_models
+from .assemble import carry_last_output, readout_csr
+from .group import PerWheel, per_wheel_records
 
 __all__ = ["DirectGroupAssembly", "assemble_direct_group", "continue_direct_group",
            "newmark_vehicle"]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class DirectGroupAssembly:
+class DirectGroupAssembly(PerWheel):
     """A vehicle's run as the direct group kernel takes it, and what labels the result.
 
     Attributes
@@ -77,16 +76,6 @@ class DirectGroupAssembly:
     geometry: object
     first: int = 0
 
-    @property
-    def profile(self):
-        """The main wheel's profile."""
-        return self.profiles[self.group.main]
-
-    @property
-    def roughness(self):
-        """The roughness the main wheel meets."""
-        return self.roughnesses[self.group.main]
-
     def kernel_args(self) -> tuple:
         """The records in the order :func:`~wheelrail.core.direct_group.run_direct_group`
         takes them after its steps."""
@@ -112,36 +101,16 @@ def newmark_vehicle(model: Model, dt: float) -> NewmarkWheel:
 
 def _per_wheel(model: Model, plan: RunPlan, x, roughness, spring_forces: bool, n_loads: int,
                tm: TrackModel):
-    """Each wheel's shared records at x + rel_j, the contact paths stacked, the outputs
-    with one column per wheel."""
-    v = model.vehicle
-    main = v.flat_wheel - 1
-    rel = np.asarray(v.relative_offsets, dtype=float)
-    shared = [shared_records(m, plan, roughness, spring_forces and j == main, x=x + rel[j],
-                      n_loads=n_loads if j == main else 0)
-              for j, m in enumerate(wheel_models(model))]
-    paths = [tm.contact_path(tm.origin + s["x"]) for s in shared]
+    """Each wheel's records at x + rel_j (:func:`wheelrail.assembly.group.per_wheel_records`)
+    and the contact paths stacked."""
+    recs = per_wheel_records(model, plan, x, roughness, spring_forces, n_loads=n_loads)
+    xs = [x + r for r in recs["group"].rel]
+    paths = [tm.contact_path(tm.origin + xj) for xj in xs]
     path = dict(dofs=np.ascontiguousarray(np.stack([p[0] for p in paths])),
                 Nw=np.ascontiguousarray(np.stack([p[1] for p in paths])),
                 cint=np.ascontiguousarray(np.stack([p[2] for p in paths])),
-                x=np.ascontiguousarray(np.stack([s["x"] for s in shared]), dtype=float))
-    o, n_w = shared[main]["out"], v.n_wheels
-
-    def cols(a):
-        return np.zeros((a.shape[0], n_w))
-    out = o._replace(force=cols(o.force), xi_wheel=cols(o.xi_wheel), xi_rail=cols(o.xi_rail),
-                     contact_length=cols(o.contact_length), contact_area=cols(o.contact_area),
-                     peak_pressure=cols(o.peak_pressure), xi_wheel0=np.zeros(n_w))
-    group = GroupRecord(rel=rel, pair=np.zeros((n_w, n_w), dtype=np.int64),
-                        lag_lo=np.ones(1, dtype=np.int64), lag_hi=np.ones(1, dtype=np.int64),
-                        static_approach=np.array([s["run"].static_approach for s in shared]),
-                        main=int(main), Wrev=np.zeros((0, 0, 0)), Wrev_near=np.zeros((0, 0, 0)))
-    profiles = tuple(s["profile"] for s in shared)
-    contact = shared[main]["contact"]
-    return dict(run=shared[main]["run"], group=group, contact=contact,
-                wss=tuple(contact_workspace(contact, p) for p in profiles), profiles=profiles,
-                roughnesses=tuple(s["roughness"] for s in shared), out=out,
-                x=shared[main]["x"], geometry=shared[main]["geometry"]), path
+                x=np.ascontiguousarray(np.stack(xs), dtype=float))
+    return recs, path
 
 
 def assemble_direct_group(model: Model, *, roughness=None, spring_forces: bool = False,
@@ -211,12 +180,5 @@ def continue_direct_group(model: Model, before: DirectGroupAssembly, x, *,
     recs, path = _per_wheel(model, plan, np.asarray(x, dtype=float), None, spring_forces,
                             before.out.track_loads.shape[1], tm)
     track = before.track._replace(**path)
-    out, o = recs["out"], before.out
-    out.xi_wheel0[:] = o.xi_wheel0
-    out.force[0], out.xi_wheel[0], out.xi_rail[0] = o.force[-1], o.xi_wheel[-1], o.xi_rail[-1]
-    out.contact_length[0] = o.contact_length[-1]
-    if out.contact_area.shape[0]:
-        out.contact_area[0], out.peak_pressure[0] = o.contact_area[-1], o.peak_pressure[-1]
-    if out.track_loads.shape[0]:
-        out.track_loads[0] = o.track_loads[-1]
+    carry_last_output(recs["out"], before.out)
     return DirectGroupAssembly(track=track, vehicle=before.vehicle, state=before.state, **recs)

@@ -30,7 +30,8 @@ from ..track.greens import MovingGreens
 from ..wheel import vehicle as vehicle_mod
 from .assemble import foh_weights, shared_records, check_greens
 
-__all__ = ["GroupAssembly", "wheel_models", "group_offsets", "assemble_group",
+__all__ = ["GroupAssembly", "PerWheel", "per_wheel_records", "wheel_models", "group_offsets",
+           "assemble_group",
            "group_track", "static_group_history", "CROSS_CUT_TOLERANCE", "FIRST_WAVE"]
 
 #: a cross term of the track is cut where the rest of its table changes the compliance of a
@@ -65,8 +66,23 @@ def wheel_models(model: Model) -> list:
     return [model if j == main else other for j in range(model.vehicle.n_wheels)]
 
 
+class PerWheel:
+    """What the assemblies of several wheels (fast and direct) give of the main wheel: its
+    profile and its roughness, for the messages and the results."""
+
+    @property
+    def profile(self):
+        """The main wheel's profile."""
+        return self.profiles[self.group.main]
+
+    @property
+    def roughness(self):
+        """The roughness the main wheel meets."""
+        return self.roughnesses[self.group.main]
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
-class GroupAssembly:
+class GroupAssembly(PerWheel):
     """A vehicle's run as the group kernel takes it, and what labels the result.
 
     Attributes
@@ -105,16 +121,6 @@ class GroupAssembly:
     x: np.ndarray
     geometry: object
     first: int = 0
-
-    @property
-    def profile(self):
-        """The main wheel's profile."""
-        return self.profiles[self.group.main]
-
-    @property
-    def roughness(self):
-        """The roughness the main wheel meets."""
-        return self.roughnesses[self.group.main]
 
     def kernel_args(self) -> tuple:
         """The records in the order :func:`~wheelrail.core.group.run_group` takes them."""
@@ -258,38 +264,76 @@ def assemble_group(model: Model, greens: MovingGreens, *, roughness=None,
     check_greens(model, greens, plan)
     track, pair, lo, hi, (Wrev, Wrev_n) = group_track(model, greens)
     veh = vehicle_record(model, plan.dt)
-    v = model.vehicle
-    main = v.flat_wheel - 1
-    rel = np.asarray(v.relative_offsets, dtype=float)
     xs = plan.x if x is None else np.asarray(x, dtype=float)
-    shared = [shared_records(m, plan, roughness, spring_forces and j == main, x=xs + rel[j],
-                      contour=contour and j == main)
-              for j, m in enumerate(wheel_models(model))]
-    n_steps, n_w = len(xs), v.n_wheels
-    own = shared[main]
-    o = own["out"]
-
-    def per_wheel(a):
-        return np.zeros((a.shape[0], n_w))
-    out = o._replace(force=per_wheel(o.force), xi_wheel=per_wheel(o.xi_wheel),
-                     xi_rail=per_wheel(o.xi_rail), contact_length=per_wheel(o.contact_length),
-                     contact_area=per_wheel(o.contact_area),
-                     peak_pressure=per_wheel(o.peak_pressure), xi_wheel0=np.zeros(n_w),
-                     state=np.zeros(veh.Phi.shape[0] + n_w))
-    group = GroupRecord(rel=rel, pair=pair, lag_lo=lo, lag_hi=hi,
-                        static_approach=np.array([s["run"].static_approach for s in shared]),
-                        main=int(main), Wrev=Wrev, Wrev_near=Wrev_n)
-    profiles = tuple(s["profile"] for s in shared)
-    contact = own["contact"]
-    wss = tuple(contact_workspace(contact, p) for p in profiles)
+    recs = per_wheel_records(model, plan, xs, roughness, spring_forces, contour=contour,
+                             n_states=veh.Phi.shape[0])
+    n_steps, n_w = len(xs), model.vehicle.n_wheels
+    group = recs.pop("group")._replace(pair=pair, lag_lo=lo, lag_hi=hi, Wrev=Wrev,
+                                        Wrev_near=Wrev_n)
     if history is None:
         history = static_group_history(n_w, veh.Phi.shape[0], track.W.shape[2],
                                        model.wheel.preload)
-    run = own["run"]
     if first:
-        run = run._replace(n_steps=int(n_steps - first),
-                           x_start=float(xs[first]) if first < n_steps else 0.0)
-    return GroupAssembly(run=run, track=track, vehicle=veh, group=group, contact=contact,
-                         wss=wss, profiles=profiles,
-                         roughnesses=tuple(s["roughness"] for s in shared), state=history,
-                         out=out, x=own["x"], geometry=own["geometry"], first=int(first))
+        recs["run"] = recs["run"]._replace(n_steps=int(n_steps - first),
+                                           x_start=float(xs[first]) if first < n_steps else 0.0)
+    return GroupAssembly(track=track, vehicle=veh, group=group, state=history,
+                         first=int(first), **recs)
+
+
+def per_wheel_records(model: Model, plan: RunPlan, x, roughness, spring_forces: bool, *,
+                      contour: bool = False, n_loads: int = 0, n_states: int = 0) -> dict:
+    """What both kernels of several wheels take per wheel: each wheel's one-wheel records
+    at its positions x + rel_j (:func:`~wheelrail.assembly.assemble.shared_records` of
+    :func:`wheel_models`), the outputs with one column per wheel, and the group's places.
+
+    Parameters
+    ----------
+    model : Model
+    plan : RunPlan
+    x : ndarray (n_steps,), m
+        Positions of the wheel with the main flat.
+    roughness : tuple (x0, dx, values), optional
+        The rail's explicit roughness, met by every wheel.
+    spring_forces : bool
+        Store the main wheel's spring forces.
+    contour : bool
+        The main flat's contour table (the steady start's profile).
+    n_loads : int
+        Track loads per step of the outputs (the direct kernel's readout).
+    n_states : int
+        The vehicle's states in the fast kernel's final state output (0: none).
+
+    Returns
+    -------
+    dict
+        ``run`` (the main wheel's), ``group`` (GroupRecord: places, static approaches,
+        the main wheel; no tables), ``contact``, ``wss``, ``profiles``, ``roughnesses``,
+        ``out``, ``x``, ``geometry``.
+    """
+    v = model.vehicle
+    main = v.flat_wheel - 1
+    rel = np.asarray(v.relative_offsets, dtype=float)
+    shared = [shared_records(m, plan, roughness, spring_forces and j == main, x=x + rel[j],
+                             contour=contour and j == main,
+                             n_loads=n_loads if j == main else 0)
+              for j, m in enumerate(wheel_models(model))]
+    own, n_w = shared[main], v.n_wheels
+    o = own["out"]
+
+    def cols(a):
+        return np.zeros((a.shape[0], n_w))
+    out = o._replace(force=cols(o.force), xi_wheel=cols(o.xi_wheel), xi_rail=cols(o.xi_rail),
+                     contact_length=cols(o.contact_length), contact_area=cols(o.contact_area),
+                     peak_pressure=cols(o.peak_pressure), xi_wheel0=np.zeros(n_w),
+                     state=np.zeros(n_states + n_w) if n_states else o.state)
+    none = np.zeros((0, 0, 0))
+    group = GroupRecord(rel=rel, pair=np.zeros((n_w, n_w), dtype=np.int64),
+                        lag_lo=np.ones(1, dtype=np.int64), lag_hi=np.ones(1, dtype=np.int64),
+                        static_approach=np.array([s["run"].static_approach for s in shared]),
+                        main=int(main), Wrev=none, Wrev_near=none)
+    profiles = tuple(s["profile"] for s in shared)
+    contact = own["contact"]
+    return dict(run=own["run"], group=group, contact=contact,
+                wss=tuple(contact_workspace(contact, p) for p in profiles), profiles=profiles,
+                roughnesses=tuple(s["roughness"] for s in shared), out=out, x=own["x"],
+                geometry=own["geometry"])

@@ -41,7 +41,8 @@ from .contact_models import contact_geometry, contact_record, contact_solve
 from .stepping import (STATUS_EDGE, STATUS_NO_CONVERGENCE, STATUS_OK, STATUS_UNSTABLE,
                        segment_dot, convolve, history_at)
 
-__all__ = ["run_group", "group_histories", "group_rail", "group_rails", "reference_group_rail", "periodic_vehicle"]
+__all__ = ["run_group", "group_histories", "group_rails", "reference_group_rail",
+           "periodic_vehicle"]
 
 #: Gauss-Seidel sweeps of a step's coupled contacts before the step counts as not converged
 MAX_SWEEPS = 50
@@ -81,45 +82,13 @@ def group_histories(run, track, group, pre_force, n_steps):
 
 
 @njit(cache=True)
-def group_rail(track, group, ints, segs, flts, Wrev, Wrev_n, i, kk):
-    """Rail displacement [m] at wheel i at history step ``kk`` from all wheels' past forces
-    (lags >= 1; the current force's weight is the caller's).
-
-    Parameters
-    ----------
-    track : GreensTrack
-    group : GroupRecord
-    ints, segs, flts : ndarray
-        From :func:`group_histories`.
-    Wrev, Wrev_n : ndarray (n_pairs, n_rows + 1, n_lags)
-        The main and near-field weights of every pair, time-reversed.
-    i : int
-        The wheel.
-    kk : int
-        History step.
-    """
-    n_near = Wrev_n.shape[2]
-    n_g = Wrev.shape[2]
-    acc = 0.0
-    for j in range(group.rel.shape[0]):
-        p = group.pair[i, j]
-        lo = max(group.lag_lo[p], 1)
-        hi = min(group.lag_hi[p], n_g)
-        if lo < n_near:
-            acc += convolve(flts[4, j], flts[5, j], ints[1, j], ints[3, j], segs[1, j],
-                             Wrev_n[p], kk, lo, min(hi, n_near))
-        if hi > n_near:
-            acc += convolve(flts[2, j], flts[3, j], ints[0, j], ints[2, j], segs[0, j],
-                             Wrev[p], kk, max(lo, n_near), hi)
-    return acc
-
-
-@njit(cache=True)
 def group_rails(group, ints, segs, flts, Wrev, Wrev_n, kk, out):
     """The rail displacement [m] at every wheel at history step ``kk`` from all wheels' past
-    forces (lags >= 1), into ``out`` (n_wheels,): :func:`group_rail` of each wheel, with
-    each source wheel's history walked once for all the wheels it acts on (its runs of
-    equal table rows are the same for every pair; only the weights differ).
+    forces (lags >= 1), into ``out`` (n_wheels,): the pair of wheels i and j reads the table
+    of x_i - x_j over its lags ``group.lag_lo`` .. ``lag_hi`` at wheel j's past excitation
+    positions (a wheel on itself: the near-field table for the first lags), and each source
+    wheel's history is walked once for all the wheels it acts on (its runs of equal table
+    rows are the same for every pair; only the weights differ).
 
     Parameters
     ----------

@@ -24,6 +24,7 @@ one wheel's is, keyed by the vehicle too.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -154,11 +155,7 @@ def compute_group_steady_state(model: Model, greens: MovingGreens, *, tolerance:
             f"{residual:.3g} N, tolerance {tolerance:g} N); start from static equilibrium "
             f"(Run.start = \"static\", --start static) or check the damping of track, wheel "
             f"and vehicle")
-    return SteadyState(st.speed, st.dt, n, st.sleeper_spacing, st.force, st.contact_force,
-                       st.wheel_displacement, st.rail_displacement, st.contact_length,
-                       st.rail_history, st.wheel_history, st.xi_wheel0, st.residual,
-                       st.consistency, st.distance, time.perf_counter() - t0, key,
-                       st.contact_area, st.peak_pressure, wheel_positions=xi_w0)
+    return dataclasses.replace(st, compute_time=time.perf_counter() - t0)
 
 
 def _sweep(asm: GroupAssembly, rm: Model, F, x_end, xi_w0, key, distance, residual,
