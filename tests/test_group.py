@@ -146,3 +146,20 @@ def test_a_group_too_long_for_the_track_is_refused_before_any_work(no_heavy_work
     assert "21.6 m from the moving load" in str(exc.value)
     with pytest.raises(ParameterError, match="Track.n_bays"):
         wr.simulate_direct(model)
+
+
+def test_a_cars_front_bogie_is_a_lone_bogie_within_a_tenth_of_a_percent():
+    """Four wheels on two bogies (the car preset): the front bogie with the flat is the lone
+    bogie within 0.1 % of P (the rear bogie, 16.4 m and more behind, reaches it with its
+    sleeper-passing vibration only; measured 0.040 % and 0.045 % of P on wheels 1 and 2),
+    and the rear bogie feels the impact."""
+    base = Model().replace(n_bays=85, start="static", run_in=0.6, run_out=0.3)
+    car = wr.simulate(base.replace(vehicle=Vehicle(axles=4, frame="bogie")))
+    bogie = wr.simulate(base.replace(vehicle=Vehicle(axles=2, frame="bogie")))
+    assert car.contact_force.shape[1] == 4
+    np.testing.assert_array_equal(car.wheel_offset.values, [0.0, -2.56, -19.0, -21.56])
+    F, Fb = car.contact_force.values, bogie.contact_force.values
+    late = slice(len(F) // 3, None)
+    err = np.abs(F[late, :2] - Fb[late]).max(axis=0)
+    assert np.all(err < 1e-3 * P), err
+    assert F[:, 0].max() > 1.6 * P and F[:, 1:].max() < 1.2 * P

@@ -39,13 +39,22 @@ def test_vehicle_presets_set_the_frame_and_the_layout(capsys, tmp_path):
     assert [w["offset_m"] for w in out["wheels"]] == [0.0, -3.0]
 
 
-def test_the_car_lengthens_a_default_track_and_says_so(capsys):
-    assert main(["run", "--json", "--run-in", "0.3", "--vehicle", "car"]) == 0
-    cap = capsys.readouterr()
-    assert "Track.n_bays raised from 70 to" in cap.err
-    assert len(json.loads(cap.out)["wheels"]) == 4
+def test_the_car_lengthens_a_default_track_and_says_so(capsys, no_heavy_work):
+    from wheelrail.cli import build_parser
+    from wheelrail.cli.build import build_model
+    from wheelrail.plan.checks import check_model
+
+    args = build_parser().parse_args(["run", "--vehicle", "car"])
+    model, notes = build_model(args)
+    assert model.vehicle.offsets == (0.0, -2.56, -19.0, -21.56)
+    assert model.track.n_bays == 81 and "Track.n_bays raised from 70 to 81" in notes[-1]
+    check_model(model)                            # the lengthened track holds the car
+    with pytest.raises(Exception, match="too few"):
+        check_model(model.replace(n_bays=80))     # and it is the fewest bays that do
+    # a track the user chose stays his: refused before any work, with the bays it needs
     assert main(["run", "--vehicle", "car", "--set", "track.n_bays=70"]) == 2
-    assert "too few for the Green's functions" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "too few for the Green's functions" in err and "at least 81 bays" in err
 
 
 def test_a_config_file_with_a_vehicle_section(tmp_path, capsys):
