@@ -25,19 +25,15 @@ from ..memo import PerObjectCache
 from ..model.flats import Flat, FlatKind
 from ..model.parameters import Model
 from ..plan.runplan import RunPlan, plan_run
-from ..track.coupling import cut_time, pair_offsets
+from ..track.coupling import pair_offsets
 from ..track.greens import MovingGreens
 from ..wheel import vehicle as vehicle_mod
 from .assemble import foh_weights, shared_records, check_greens
 
 __all__ = ["GroupAssembly", "PerWheel", "per_wheel_records", "wheel_models", "group_offsets",
            "assemble_group",
-           "group_track", "static_group_history", "CROSS_CUT_TOLERANCE", "FIRST_WAVE"]
+           "group_track", "static_group_history", "FIRST_WAVE"]
 
-#: a cross term of the track is cut where the rest of its table changes the compliance of a
-#: constant moving load by less than this, relative to the load point's
-#: (:func:`wheelrail.track.coupling.cut_time`)
-CROSS_CUT_TOLERANCE = 1e-5
 #: a cross term's lags start where its weights first exceed this share of the largest weight
 #: of the load point (nothing arrives before the rail's fastest wave)
 FIRST_WAVE = 1e-12
@@ -186,7 +182,11 @@ def group_track(model: Model, greens: MovingGreens):
                         sleeper_spacing=float(greens.sleeper_spacing))
     peak = max(np.abs(W[0]).max(), np.abs(W_near[0]).max())
     lo = np.ones(len(rows), dtype=np.int64)
+    # every pair over the whole table: the 40-ms sums of the cross terms still wander by 1e-3
+    # of the load point's compliance (wheelrail.track.coupling.cut_time), and cutting a car's
+    # far terms after 5-30 ms moved its forces by 25-1100 N (docs/model.md)
     hi = np.full(len(rows), n_g, dtype=np.int64)
+
     def first_lag(w):
         nz = np.nonzero(np.abs(w).max(axis=0) > FIRST_WAVE * peak)[0]
         return int(nz[0]) if nz.size else n_g
@@ -194,8 +194,6 @@ def group_track(model: Model, greens: MovingGreens):
     for p in range(1, len(rows)):
         first = min(first_lag(W_near[p]), first_lag(W[p]))
         lo[p] = max(1, int(first))
-        cut = cut_time(greens, rows[p], CROSS_CUT_TOLERANCE)
-        hi[p] = min(n_g, max(int(lo[p]) + 1, int(math.ceil(cut / greens.dt)) + 1))
     rev = (np.ascontiguousarray(W[:, :, ::-1]), np.ascontiguousarray(W_near[:, :, ::-1]))
     return per_table.put(key, (track, np.ascontiguousarray(pair, dtype=np.int64), lo, hi, rev))
 

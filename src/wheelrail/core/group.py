@@ -10,9 +10,11 @@ feels the rail displacement that every wheel's past forces cause at its contact:
 with W[pair_ij] the moving Green's functions observed at x_i - x_j from a load
 (:mod:`wheelrail.track.coupling`), read at the excitation position of wheel j's past force.
 A cross term is zero at lag 0 (2.5e-14 of the load point's weight 1.25 m away, 2e-27 at
-2.5 m: nothing travels faster than the rail's fastest wave) and before its first wave, and
-may be cut where the rest of it changes the moving-load compliance by less than a tolerance:
-its lags run from ``group.lag_lo`` to ``group.lag_hi``.  So a step's contacts are coupled
+2.5 m: nothing travels faster than the rail's fastest wave) and before its first wave: its
+lags run from ``group.lag_lo`` (its first wave) to ``group.lag_hi`` (the table's length:
+the cross terms are not cut, docs/model.md), read from the main table (the near-field
+table resolves the loaded element's own response; a neighbour stands at least 1 m away).
+So a step's contacts are coupled
 through the track only by their past forces.
 
 The vehicle is one linear system (:mod:`wheelrail.wheel.vehicle`, exact first-order hold)::
