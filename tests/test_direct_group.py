@@ -59,15 +59,29 @@ def _group(frame="preload", flat_wheel=1, wheels=(0.0, -BOGIE), **over):
     return _base(vehicle=Vehicle(wheels=wheels, frame=frame, flat_wheel=flat_wheel), **over)
 
 
+class _Pairs(dict):
+    """Fast and direct results of a two-wheel case, computed when first asked for."""
+
+    def __missing__(self, case):
+        self[case] = (wheelrail.simulate(_group(*case)), simulate_direct(_group(*case)))
+        return self[case]
+
+
 @pytest.fixture(scope="module")
 def pairs():
-    """Fast and direct results of the two-wheel cases, computed once for the module."""
-    return {case: (wheelrail.simulate(_group(*case)), simulate_direct(_group(*case)))
-            for case in CASES}
+    """The two-wheel cases' results, each computed once for the module."""
+    return _Pairs()
+
+
+#: both frames and both flat wheels run by default; the other two combinations, the same
+#: code, are marked slow
+_DEFAULT = {("preload", 1), ("bogie", 2)}
 
 
 # ---------------------------------------------------------------- fast against direct
-@pytest.mark.parametrize("frame, flat_wheel", CASES, ids=[f"{f}-flat{w}" for f, w in CASES])
+@pytest.mark.parametrize("frame, flat_wheel", [
+    pytest.param(f, w, marks=() if (f, w) in _DEFAULT else pytest.mark.slow)
+    for f, w in CASES], ids=[f"{f}-flat{w}" for f, w in CASES])
 def test_fast_group_agrees_with_direct_group_per_wheel(pairs, frame, flat_wheel):
     fast, direct = pairs[frame, flat_wheel]
     assert fast["contact_force"].dims == direct["contact_force"].dims == ("time", "wheel")

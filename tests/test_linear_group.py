@@ -136,7 +136,9 @@ def _cases(model, m, c, wavelengths, offsets, bogie=None):
 
 
 @pytest.mark.filterwarnings("ignore::wheelrail.errors.WheelrailWarning")
-@pytest.mark.parametrize("speed, wavelengths", [(40.0, (0.5,)), (80.0, (1.0, 0.5))])
+@pytest.mark.parametrize("speed, wavelengths", [
+    pytest.param(40.0, (0.5,), marks=pytest.mark.slow),   # the same code as at 80 m/s
+    (80.0, (1.0, 0.5))])
 def test_one_wheel_on_a_rough_rail_is_the_frequency_domain_response(speed, wavelengths):
     model, m, c = _model(speed)
     res, _ = _cases(model, m, c, wavelengths, [0.0])
