@@ -200,8 +200,11 @@ def _run(plan: RunPlan, start: StartStrategy, greens: MovingGreens, cache, rough
     else:
         status, step = kernel(*args)
     wall = time.perf_counter() - t1
+    stopped = group and wheel >= 0                  # the wheel whose contact stopped it
     raise_for_status(status, step, asm.x[asm.first:], asm.run.dt, asm.run.force_limit,
-                     plan.model.contact, asm.geometry, "time stepping", roughness=asm.roughness,
+                     plan.model.contact, asm.geometry,
+                     f"time stepping of wheel {wheel + 1}" if stopped else "time stepping",
+                     roughness=asm.roughnesses[wheel] if stopped else asm.roughness,
                      preload=float(plan.model.wheel.preload))
     start.finish_fast(asm, step)
     return _Run(asm, int(step), wall, compile_time)
