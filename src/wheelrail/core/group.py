@@ -187,6 +187,18 @@ def _propagate(Phi, G0, C, state, u_prev, tmp, y):
 
 
 @njit(cache=True)
+def _advance(tmp, G1, u, state):
+    """state = tmp + G1 u: the state after the current inputs u [N],
+    x_n = Phi x_(n-1) + G0 u_(n-1) + G1 u_n (tmp from :func:`_propagate`)."""
+    n_x, n_w = G1.shape
+    for q in range(n_x):
+        t = tmp[q]
+        for j in range(n_w):
+            t += G1[q, j] * u[j]
+        state[q] = t
+
+
+@njit(cache=True)
 def _solve_contacts(contact, wss, coupled, CG1, d_own, c_own, F, P, Fn, dl, nc):
     """The contact equations of a step: each wheel's scalar solve, in Gauss-Seidel sweeps
     when the vehicle couples them (the other wheels' current forces through C G1, starting
@@ -320,11 +332,7 @@ def run_group(run, track, vehicle, group, contact, wss, profs, roughs, hist, out
         for i in range(n_w):
             F[i] = Fn[i]
             du[i] = Fn[i] - P - ref_input[ph, i]
-        for q in range(n_x):
-            t = tmp[q]
-            for j in range(n_w):
-                t += G1[q, j] * du[j]
-            state[q] = t                           # x_n = Phi x_n-1 + G0 u_n-1 + G1 u_n
+        _advance(tmp, G1, du, state)
         dev = 0.0
         for i in range(n_w):
             u_prev[i] = du[i]
@@ -413,26 +421,11 @@ def periodic_vehicle(vehicle, u, x_start, out_hist):
     """
     Phi, G0, G1, C = vehicle.Phi, vehicle.G0, vehicle.G1, vehicle.C
     n = Phi.shape[0]
-    n_ref, n_w = u.shape
+    n_ref = u.shape[0]
     x = x_start.copy()
     tmp = np.empty(n)
     for p in range(n_ref):
         pp = p - 1 if p > 0 else n_ref - 1
-        for q in range(n):
-            t = 0.0
-            for j in range(n_w):
-                t += G0[q, j] * u[pp, j]
-            for r in range(n):
-                t += Phi[q, r] * x[r]
-            tmp[q] = t
-        for i in range(n_w):
-            y = 0.0
-            for q in range(n):
-                y += C[i, q] * tmp[q]
-            out_hist[p, i] = y
-        for q in range(n):
-            t = tmp[q]
-            for j in range(n_w):
-                t += G1[q, j] * u[p, j]
-            x[q] = t
+        _propagate(Phi, G0, C, x, u[pp], tmp, out_hist[p])
+        _advance(tmp, G1, u[p], x)
     return x

@@ -41,6 +41,7 @@ starts from static equilibrium (:attr:`wheelrail.plan.runplan.RunPlan.start`).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -249,19 +250,14 @@ def steady_key(model: Model, greens: MovingGreens, tolerance: float = STEADY_TOL
     return key
 
 
+@functools.lru_cache(maxsize=1)
 def _kernels_hash() -> str:
     """A hash of the numba kernels' sources (:func:`wheelrail.kernel_cache.sources_hash`):
     a state cached by other kernels is computed again."""
-    global _KERNELS
-    if _KERNELS is None:
-        from .. import core
-        from ..kernel_cache import sources_hash
+    from .. import core
+    from ..kernel_cache import sources_hash
 
-        _KERNELS = sources_hash(Path(core.__file__).parent)[:16]
-    return _KERNELS
-
-
-_KERNELS = None
+    return sources_hash(Path(core.__file__).parent)[:16]
 
 
 def _hash(key: dict) -> str:
@@ -448,15 +444,21 @@ def compute_steady_state(model: Model, greens: MovingGreens, *,
             f"slips: {'; '.join(str(w) for w in slips)}; correct them") from None
 
 
-def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float,
-                          plan: RunPlan | None) -> SteadyState:
-    """The march of :func:`compute_steady_state`."""
-    t0 = time.perf_counter()
+def steady_setup(model: Model, greens: MovingGreens, tolerance: float, plan) -> tuple:
+    """Where a march (one wheel or a group) starts: the round ``model``, its steady ``plan``
+    (the given one if a steady start's), ``greens`` checked, the key with ``tolerance`` [N]."""
     rm = round_model(model)
     if plan is None or not plan.steady:
         plan = plan_run(rm)
     check_greens(rm, greens, plan)
-    key = steady_key(rm, greens, tolerance, plan=plan)
+    return rm, plan, steady_key(rm, greens, tolerance, plan=plan)
+
+
+def _compute_steady_state(model: Model, greens: MovingGreens, tolerance: float,
+                          plan: RunPlan | None) -> SteadyState:
+    """The march of :func:`compute_steady_state`."""
+    t0 = time.perf_counter()
+    rm, plan, key = steady_setup(model, greens, tolerance, plan)
     n = plan.steps_per_bay
     L = rm.track.sleeper_spacing
     P = float(rm.wheel.preload)

@@ -30,18 +30,18 @@ import time
 
 import numpy as np
 
-from ..assembly.assemble import check_greens, compile_note
+from ..assembly.assemble import compile_note
 from ..assembly.group import GroupAssembly, assemble_group
 from ..core.group import periodic_vehicle, reference_group_rail, run_group
 from ..core.jit import ensure_compiled
 from ..errors import NumericalInstabilityError
 from ..model.parameters import Model
 from ..plan.checks import raise_for_status
-from ..plan.runplan import RunPlan, plan_run
+from ..plan.runplan import RunPlan
 from ..track.greens import MovingGreens
 from ..core.records import GroupHistory
 from .steady import (MAX_BAYS, SETTLE_DISPLACEMENT, SETTLE_FORCE, SETTLE_TIME, SteadyState,
-                     round_model, steady_key, steady_state)
+                     steady_setup, steady_state)
 
 __all__ = ["compute_group_steady_state", "steady_for", "group_history"]
 
@@ -111,11 +111,7 @@ def compute_group_steady_state(model: Model, greens: MovingGreens, *, tolerance:
         The march diverged or did not settle within MAX_BAYS bays.
     """
     t0 = time.perf_counter()
-    rm = round_model(model)
-    if plan is None or not plan.steady:
-        plan = plan_run(rm)
-    check_greens(rm, greens, plan)
-    key = steady_key(rm, greens, tolerance, plan=plan)
+    rm, plan, key = steady_setup(model, greens, tolerance, plan)
     n, L, P = plan.steps_per_bay, rm.track.sleeper_spacing, float(rm.wheel.preload)
     x = np.arange(n) * (L / n)
     asm = assemble_group(rm, greens, x=x, plan=plan)
