@@ -7,7 +7,7 @@ solutions, and how they converge with the tables' duration and the track's lengt
     load (where the neighbour lifts the rail: -3.3 % of the load point's deflection) is the
     static deflection of the beam on discrete springs from the flexibility method
     (tests/analytical.py), with the load at a sleeper, a quarter and the middle of the bay.
-    Measured within 8.3e-6 of the load point's compliance (at +-1.3 and +-2.5 m); asserted
+    Measured within 2.5e-6 of the load point's compliance (at +-1.3 and +-2.5 m); asserted
     2e-5.
 (b) Dynamic, the closely supported track of tests/test_moving_load.py: the deflection at
     +-0.5, +-1 and +-2 m ahead of and behind a load moving at 0.1 to 0.7 of the critical

@@ -69,7 +69,7 @@ def test_slowly_moving_load_gives_the_static_deflection_over_the_bay(isolated_gr
         err.append(steady_deflection(mg, local) / ref - 1)
     assert np.max(np.abs(err)) < 1e-5
     assert np.ptp(refs) > 0.05 * np.min(refs)              # the bay's variation is resolved
-    # the neighbours: within 2e-5 of the load point's compliance (measured 8.3e-6), with the
+    # the neighbours: within 2e-5 of the load point's compliance (measured 2.5e-6), with the
     # load at tabulated positions (a sleeper, a quarter and the middle of the bay)
     cross = []
     for local in (0.0, 0.25 * L, 0.5 * L):

@@ -79,8 +79,10 @@ def cumulative_compliance(mg: MovingGreens, x: float, offset_index: int = 0) -> 
 
     The rail displacement [m/N] a distance ``offsets[offset_index]`` from a unit force that
     moves at the table's speed and is now at ``x``, summed over the impulses of its past
-    positions x - v t up to each lag: the near-field table for the first samples, the main
-    one after, linear in the excitation position, as the solvers read them.  The element
+    positions x - v t up to each lag, linear in the excitation position, as the solvers read
+    them: at the load point the near-field table for the first samples and the main one
+    after, at a neighbour (offset not 0) the main table throughout
+    (:mod:`wheelrail.core.group`).  The element
     interior compliance is not included (it belongs to the load point).
 
     Parameters
@@ -97,6 +99,8 @@ def cumulative_compliance(mg: MovingGreens, x: float, offset_index: int = 0) -> 
         Entry m: the sum over lags 0 .. m.
     """
     t = mg.t
+    if mg.offsets[offset_index] != 0.0:           # a neighbour: the main table throughout
+        return np.cumsum(_along(mg.g[offset_index], mg, x, t)) * mg.dt
     nn = mg.g_near.shape[-1]
     g = np.concatenate([_along(mg.g_near[offset_index], mg, x, t[:nn]),
                         _along(mg.g[offset_index], mg, x, t)[nn:]])
