@@ -257,13 +257,18 @@ def _checked_wheels(wheels) -> tuple:
                              field="Vehicle.wheels", reason="the first offset must be 0")
     for i in range(1, len(out)):
         gap = out[i - 1] - out[i]
-        if gap < MIN_WHEEL_DISTANCE:
-            what = ("behind" if gap > 0 else "not behind")
+        if gap <= 0:
             raise ParameterError(
-                f"Vehicle.wheels = {out!r}: wheel {i + 1} at {out[i]:g} m is {what} wheel {i} "
-                f"at {out[i - 1]:g} m by {gap:g} m; the wheels overlap unless each stands at "
-                f"least {MIN_WHEEL_DISTANCE:g} m behind the one before (decreasing offsets)",
-                field="Vehicle.wheels", reason="overlapping or unordered wheels")
+                f"Vehicle.wheels = {out!r}: wheel {i + 1} at {out[i]:g} m is not behind wheel "
+                f"{i} at {out[i - 1]:g} m; give the wheels front to back, the first at 0 and "
+                f"the others behind it at negative offsets [m] (e.g. 0,-2.5)",
+                field="Vehicle.wheels", reason="unordered wheels")
+        if gap < MIN_WHEEL_DISTANCE:
+            raise ParameterError(
+                f"Vehicle.wheels = {out!r}: wheel {i + 1} at {out[i]:g} m is only {gap:g} m "
+                f"behind wheel {i} at {out[i - 1]:g} m; the wheels overlap unless each stands "
+                f"at least {MIN_WHEEL_DISTANCE:g} m behind the one before",
+                field="Vehicle.wheels", reason="overlapping wheels")
     return tuple(out)
 
 
